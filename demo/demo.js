@@ -1,0 +1,39 @@
+// The demo's slider panel: each input sets one attribute of the viewer.
+const viewer = document.getElementById('viewer');
+const status = document.getElementById('status');
+const offset = [0, 0, 0];
+
+function show(input) {
+  const output = input.closest('label').querySelector('output');
+  if (output) output.textContent = input.value;
+}
+
+for (const input of document.querySelectorAll('#controls input')) {
+  show(input);
+  input.addEventListener('input', () => {
+    show(input);
+    if (input.dataset.attr) viewer.setAttribute(input.dataset.attr, input.value);
+    if (input.dataset.offset) {
+      offset[Number(input.dataset.offset)] = Number(input.value);
+      viewer.setAttribute('tract-offset', offset.join(' '));
+    }
+    if (input.dataset.hide) viewer.toggleAttribute(input.dataset.hide, !input.checked);
+  });
+}
+
+const loaded = new Set();
+viewer.addEventListener('progress', (event) => {
+  const { layer, loaded: bytes, total } = event.detail;
+  status.textContent = `Loading ${layer}: ${(bytes / 1e6).toFixed(1)}${total ? ` of ${(total / 1e6).toFixed(1)}` : ''} MB`;
+});
+viewer.addEventListener('load', (event) => {
+  loaded.add(event.detail.layer);
+  status.textContent = `Loaded ${[...loaded].join(' and ')}.`;
+});
+viewer.addEventListener('error', (event) => {
+  status.textContent = `Error (${event.detail.code}): ${event.detail.message}`;
+});
+viewer.addEventListener('render', (event) => {
+  const { ms, renderer } = event.detail;
+  status.textContent = `Loaded ${[...loaded].join(' and ') || 'nothing yet'} · last frame ${ms.toFixed(0)} ms (${renderer})`;
+});

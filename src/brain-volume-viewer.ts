@@ -1,0 +1,407 @@
+import { LitElement, css, html, type PropertyValues } from 'lit';
+import { property, state } from 'lit/decorators.js';
+import { finiteOr, parseHexColour, parseVector3 } from './element/attributes.js';
+import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
+import { LayerLoader, type LayerSource } from './element/layer-loader.js';
+import type { BrainVolumeViewerEventMap, ErrorEventDetail, RenderEventDetail } from './events.js';
+import { parseTractogram, parseVolume } from './loaders/index.js';
+import type { Tractogram, Volume } from './loaders/types.js';
+import type { FetchBytesHook } from './net/fetch-bytes.js';
+import type { RendererKind, RendererRequest } from './render/capabilities.js';
+import { buildFibreGeometry, type FibreGeometry } from './render/fibre-geometry.js';
+import type { FrameState } from './render/frame-state.js';
+import { pageGpuResources, type GpuResourceCounts } from './render/gpu-resources.js';
+import { RendererUnavailableError, ViewerRenderer } from './render/viewer-renderer.js';
+import { cameraMatrices, type SceneBounds } from './scene/camera.js';
+import { OrbitControls } from './scene/orbit-controls.js';
+import { boundsOfBox, volumeSpace, type VolumeSpace } from './scene/volume-space.js';
+import { intensityStats, parseWindow, type IntensityStats } from './volume/intensity-window.js';
+
+export type * from './events.js';
+export type { RendererKind, RendererRequest } from './render/capabilities.js';
+export type { GpuResourceCounts } from './render/gpu-resources.js';
+export type { Tractogram, Volume } from './loaders/types.js';
+export type { FetchBytesHook } from './net/fetch-bytes.js';
+
+/** The paper's original opacity factor Of. */
+export const DEFAULT_OPACITY = 6;
+/** The paper's 50 samples along the volume's longest edge. */
+export const DEFAULT_STEPS = 50;
+/** Most samples per longest edge a caller may ask for. */
+export const MAX_STEPS = 2048;
+/** Largest devicePixelRatio honoured, so a phone at DPR 3 keeps a drawing buffer the GPU can fill. */
+export const MAX_PIXEL_RATIO = 2;
+/** Scene shown before any data arrives: a 200 mm sphere around the origin. */
+const EMPTY_SCENE: SceneBounds = { center: [0, 0, 0], radius: 100, fitRadius: 100 };
+const BLACK: [number, number, number] = [0, 0, 0];
+
+/**
+ * `<brain-volume-viewer>`: a brain MRI volume by GPU ray casting with tractography fibres composited
+ * inside it (Congote et al., WSCG 2012). Attributes are wired to the scene and the pipeline here;
+ * the work lives in loaders/, volume/, render/ and scene/.
+ *
+ * @fires load - a layer finished loading: `{layer, url}`
+ * @fires progress - bytes of a layer arrived: `{layer, loaded, total}`
+ * @fires error - a layer or the renderer failed: `{layer, url, code, message}`; the previous scene stays
+ * @fires render - a frame finished on the GPU: `{ms, renderer}`
+ * @csspart canvas - the WebGL canvas
+ * @csspart notice - the message shown when the GPU context is lost or WebGL is unavailable
+ */
+export class BrainVolumeViewer extends LitElement {
+  static override styles = css`
+    :host {
+      display: block;
+      position: relative;
+      width: 100%;
+      height: 480px;
+      overflow: hidden;
+      contain: content;
+      outline: none;
+      touch-action: none;
+    }
+    :host(:focus-visible) {
+      outline: 2px solid var(--bvv-focus-color, #4c9ffe);
+      outline-offset: -2px;
+    }
+    .stage,
+    canvas {
+      position: absolute;
+      inset: 0;
+      width: 100%;
+      height: 100%;
+      display: block;
+    }
+    .notice {
+      position: absolute;
+      left: 0.5em;
+      bottom: 0.5em;
+      padding: 0.3em 0.6em;
+      font: var(--bvv-notice-font, 12px system-ui, sans-serif);
+      color: var(--bvv-notice-color, #fff);
+      background: var(--bvv-notice-background, rgba(0, 0, 0, 0.7));
+      border-radius: 4px;
+    }
+  `;
+
+  /** Volume URL: NIfTI-1/2 `.nii` or `.nii.gz` (detected by content). */
+  @property() src = '';
+  /** Tractogram URL: TrackVis `.trk` or MRtrix `.tck`, gzip allowed. */
+  @property() tracts = '';
+  /** Of, the volume opacity factor of the paper's equation 1. */
+  @property({ type: Number }) opacity = DEFAULT_OPACITY;
+  /** Lf, the light factor of equation 2. */
+  @property({ type: Number }) light = 1;
+  /** Samples along the volume's longest edge (s of equation 1). */
+  @property({ type: Number }) steps = DEFAULT_STEPS;
+  /** Tracts shorter than this (mm) are hidden, in the vertex shader. */
+  @property({ type: Number, attribute: 'min-tract-length' }) minTractLength = 0;
+  /** "x y z" mm added to every tract point. */
+  @property({ attribute: 'tract-offset' }) tractOffset = '0 0 0';
+  /** Degrees around the superior axis; 0 looks at the face, 90 at the right hemisphere. */
+  @property({ type: Number }) azimuth = 0;
+  /** Degrees above the axial plane. */
+  @property({ type: Number }) elevation = 0;
+  /** 1 fits the scene; larger moves the camera closer (into the volume if need be). */
+  @property({ type: Number }) zoom = 1;
+  /** Intensity window "min max" in the volume's scaled units; empty = cal_min..cal_max or the 0.5 %..99.5 % range. */
+  @property() window = '';
+  /** `auto`, `webgl2` or `webgl1`. */
+  @property() renderer: RendererRequest = 'auto';
+  /** Background colour, #rgb or #rrggbb. */
+  @property() background = '#000000';
+  /** Hides the volume (the fibres stay). */
+  @property({ type: Boolean, attribute: 'hide-volume' }) hideVolume = false;
+  /** Hides the tracts. */
+  @property({ type: Boolean, attribute: 'hide-tracts' }) hideTracts = false;
+  /** `anonymous` or `use-credentials`: the credentials mode of every fetch. */
+  @property() crossorigin: 'anonymous' | 'use-credentials' | null = null;
+  /** Merged into every fetch (headers such as an authorization token). */
+  requestInit: RequestInit | undefined;
+  /** A portal's own loader: when set, it is asked for the bytes of every URL instead of fetch(). */
+  fetchBytes: FetchBytesHook | undefined;
+
+  @state() private notice = '';
+
+  private volumeData: Volume | null = null;
+  private volumeStats: IntensityStats | null = null;
+  private volumePlacement: VolumeSpace | null = null;
+  private tractData: Tractogram | null = null;
+  private fibreGeometry: FibreGeometry | null = null;
+  private gpu: ViewerRenderer | null = null;
+  private stage: HTMLElement | null = null;
+  private sizePx: [number, number] = [0, 0];
+  private resizeObserver: ResizeObserver | null = null;
+  private readonly scheduler = new FrameScheduler(this, { drawFrame: () => this.drawFrame() });
+  private readonly volumeLoader = new LayerLoader<Volume>(this, this.scheduler, {
+    layer: 'volume',
+    isParsed: isVolume,
+    parse: parseVolume,
+    apply: (volume) => this.applyVolume(volume),
+  });
+  private readonly tractLoader = new LayerLoader<Tractogram>(this, this.scheduler, {
+    layer: 'tracts',
+    isParsed: isTractogram,
+    parse: parseTractogram,
+    apply: (tracts) => this.applyTracts(tracts),
+  });
+
+  constructor() {
+    super();
+    // The controller registers itself with the element (addController) and lives as long as it.
+    new OrbitControls(this);
+  }
+
+  /** The parsed volume on show; set it to a parsed Volume, a File/Blob or the bytes of a file. */
+  get volume(): Volume | null {
+    return this.volumeData;
+  }
+  set volume(source: LayerSource<Volume> | null) {
+    if (source === null) this.applyVolume(null);
+    else void this.volumeLoader.load(source);
+  }
+
+  /** The parsed tractogram on show; set it to a parsed Tractogram, a File/Blob or the bytes of a file. */
+  get tractogram(): Tractogram | null {
+    return this.tractData;
+  }
+  set tractogram(source: LayerSource<Tractogram> | null) {
+    if (source === null) this.applyTracts(null);
+    else void this.tractLoader.load(source);
+  }
+
+  /** The rendering path in use, or null when there is no live context. */
+  get activeRenderer(): RendererKind | null {
+    return this.gpu?.kind ?? null;
+  }
+
+  /** Resolves once every requested load has finished or failed and the current state is drawn and finished on the GPU. */
+  get renderComplete(): Promise<void> {
+    return this.updateComplete.then(() => this.scheduler.whenComplete());
+  }
+
+  /** Live GPU objects of this viewer (zero once it left the page). */
+  get gpuResources(): GpuResourceCounts {
+    return (
+      this.gpu?.resources() ?? { textures: 0, buffers: 0, framebuffers: 0, renderbuffers: 0, programs: 0, vertexArrays: 0, bytes: 0 }
+    );
+  }
+
+  /** Live GPU objects of every viewer on the page. */
+  static get pageGpuResources(): GpuResourceCounts {
+    return pageGpuResources();
+  }
+
+  /** A PNG of the current view at the drawing buffer's size. */
+  async snapshot(): Promise<Blob> {
+    await this.renderComplete;
+    const frame = this.frameState();
+    const pixels = frame && this.gpu?.drawAndRead(frame);
+    if (!frame || !pixels) throw new Error('snapshot: nothing is drawn (no WebGL context, or the element has no size)');
+    return pngFromPixels(pixels, frame.widthPx, frame.heightPx);
+  }
+
+  override addEventListener<K extends keyof BrainVolumeViewerEventMap>(
+    type: K,
+    listener: (this: BrainVolumeViewer, event: BrainVolumeViewerEventMap[K]) => unknown,
+    options?: boolean | AddEventListenerOptions,
+  ): void;
+  override addEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | AddEventListenerOptions): void;
+  override addEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | AddEventListenerOptions): void {
+    super.addEventListener(type, listener, options);
+  }
+
+  override connectedCallback(): void {
+    super.connectedCallback();
+    if (!this.hasAttribute('tabindex')) this.tabIndex = 0;
+    if (!this.hasAttribute('role')) this.setAttribute('role', 'img');
+    this.resizeObserver = new ResizeObserver((entries) => this.onResize(entries));
+    this.resizeObserver.observe(this);
+    if (this.stage) this.createRenderer();
+  }
+
+  override disconnectedCallback(): void {
+    super.disconnectedCallback();
+    this.resizeObserver?.disconnect();
+    this.resizeObserver = null;
+    this.gpu?.dispose();
+    this.gpu = null;
+  }
+
+  protected override render() {
+    return html`<div class="stage"></div>
+      ${this.notice ? html`<div class="notice" part="notice" role="status">${this.notice}</div>` : null}`;
+  }
+
+  protected override firstUpdated(): void {
+    this.stage = this.renderRoot.querySelector('.stage');
+    if (this.isConnected) this.createRenderer();
+  }
+
+  protected override updated(changed: PropertyValues<this>): void {
+    super.updated(changed);
+    if (changed.has('renderer') && changed.get('renderer') !== undefined) this.createRenderer();
+    if (changed.has('src')) {
+      if (this.src) void this.volumeLoader.load(this.src);
+      else if (changed.get('src')) this.volumeLoader.abort();
+    }
+    if (changed.has('tracts')) {
+      if (this.tracts) void this.tractLoader.load(this.tracts);
+      else if (changed.get('tracts')) this.tractLoader.abort();
+    }
+    this.scheduler.requestFrame();
+  }
+
+  private applyVolume(volume: Volume | null): void {
+    const stats = volume ? intensityStats(volume) : null;
+    const placement = volume ? volumeSpace(volume.dims, volume.affine) : null;
+    // Upload first: if the GPU refuses it, the previous volume stays on screen.
+    this.gpu?.setVolume(volume);
+    this.volumeData = volume;
+    this.volumeStats = stats;
+    this.volumePlacement = placement;
+    this.scheduler.requestFrame();
+  }
+
+  private applyTracts(tracts: Tractogram | null): void {
+    const geometry = tracts ? buildFibreGeometry(tracts) : null;
+    this.gpu?.setFibres(geometry);
+    this.tractData = tracts;
+    this.fibreGeometry = geometry;
+    this.scheduler.requestFrame();
+  }
+
+  private createRenderer(): void {
+    this.gpu?.dispose();
+    this.gpu = null;
+    if (!this.stage) return;
+    try {
+      this.gpu = new ViewerRenderer(this.stage, this.renderer, {
+        onContextLost: () => {
+          this.notice = 'The graphics context was lost; it is being restored…';
+        },
+        onContextRestored: () => {
+          this.notice = '';
+          this.scheduler.requestFrame();
+        },
+      });
+      this.gpu.setVolume(this.volumeData);
+      this.gpu.setFibres(this.fibreGeometry);
+      this.notice = '';
+    } catch (error) {
+      this.gpu?.dispose();
+      this.gpu = null;
+      const message = error instanceof RendererUnavailableError ? error.message : `renderer failed: ${String(error)}`;
+      this.notice = `Cannot show the brain: ${message}.`;
+      const detail: ErrorEventDetail = { layer: 'renderer', url: '', code: 'webgl-unavailable', message };
+      this.dispatchEvent(new CustomEvent('error', { detail }));
+    }
+    this.scheduler.requestFrame();
+  }
+
+  private onResize(entries: ResizeObserverEntry[]): void {
+    const entry = entries[entries.length - 1];
+    if (!entry) return;
+    const ratio = Math.min(window.devicePixelRatio || 1, MAX_PIXEL_RATIO);
+    const box = entry.contentBoxSize?.[0];
+    const width = box ? box.inlineSize : entry.contentRect.width;
+    const height = box ? box.blockSize : entry.contentRect.height;
+    const size: [number, number] = [Math.max(0, Math.round(width * ratio)), Math.max(0, Math.round(height * ratio))];
+    if (size[0] === this.sizePx[0] && size[1] === this.sizePx[1]) return;
+    this.sizePx = size;
+    this.scheduler.requestFrame();
+  }
+
+  /** The whole state of the next frame, or null when there is nothing to draw into. */
+  private frameState(): FrameState | null {
+    const [widthPx, heightPx] = this.sizePx;
+    if (widthPx === 0 || heightPx === 0) return null;
+    const bounds =
+      this.volumePlacement?.bounds ??
+      (this.fibreGeometry && this.fibreGeometry.tractCount > 0
+        ? boundsOfBox(
+            this.fibreGeometry.boxMin,
+            this.fibreGeometry.boxMin.map((m, a) => m + this.fibreGeometry!.boxSize[a]!),
+          )
+        : EMPTY_SCENE);
+    const camera = cameraMatrices(
+      { azimuthDeg: finiteOr(this.azimuth, 0), elevationDeg: finiteOr(this.elevation, 0), zoom: finiteOr(this.zoom, 1) },
+      bounds,
+      widthPx / heightPx,
+    );
+    const window = parseWindow(this.window) ?? this.volumeStats?.robust ?? { min: 0, max: 1 };
+    return {
+      widthPx,
+      heightPx,
+      camera,
+      background: parseHexColour(this.background, BLACK),
+      volume:
+        this.volumePlacement && !this.hideVolume
+          ? {
+              space: this.volumePlacement,
+              window,
+              opacity: Math.max(0, finiteOr(this.opacity, DEFAULT_OPACITY)),
+              light: Math.max(0, finiteOr(this.light, 1)),
+              steps: Math.min(MAX_STEPS, Math.max(1, Math.round(finiteOr(this.steps, DEFAULT_STEPS)))),
+            }
+          : null,
+      tracts:
+        this.fibreGeometry && !this.hideTracts
+          ? { minLengthMm: finiteOr(this.minTractLength, 0), offsetMm: parseVector3(this.tractOffset, [0, 0, 0]) }
+          : null,
+    };
+  }
+
+  private async drawFrame(): Promise<FrameOutcome> {
+    const gpu = this.gpu;
+    if (!gpu) return 'unavailable';
+    const frame = this.frameState();
+    if (!frame || gpu.contextLost) return 'deferred';
+    gpu.resize(frame.widthPx, frame.heightPx);
+    const start = performance.now();
+    const drawn = await gpu.draw(frame);
+    if (!drawn) return 'deferred';
+    const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind ?? 'webgl2' };
+    this.dispatchEvent(new CustomEvent('render', { detail }));
+    return 'drawn';
+  }
+}
+
+function isVolume(value: unknown): value is Volume {
+  return typeof value === 'object' && value !== null && 'dims' in value && 'data' in value && 'affine' in value;
+}
+
+function isTractogram(value: unknown): value is Tractogram {
+  return typeof value === 'object' && value !== null && 'points' in value && 'offsets' in value;
+}
+
+/** Encodes bottom-up RGBA rows (as readPixels gives them) as a PNG. */
+function pngFromPixels(pixels: Uint8Array, width: number, height: number): Promise<Blob> {
+  const canvas = document.createElement('canvas');
+  canvas.width = width;
+  canvas.height = height;
+  const context = canvas.getContext('2d')!;
+  const image = context.createImageData(width, height);
+  const row = width * 4;
+  for (let y = 0; y < height; y++) {
+    image.data.set(pixels.subarray((height - 1 - y) * row, (height - y) * row), y * row);
+  }
+  context.putImageData(image, 0, 0);
+  return new Promise((resolve, reject) =>
+    canvas.toBlob((blob) => (blob ? resolve(blob) : reject(new Error('snapshot: PNG encoding failed'))), 'image/png'),
+  );
+}
+
+/** The tag name. */
+export const TAG_NAME = 'brain-volume-viewer';
+
+// Guarded so that loading the script twice (two bundles on one CMS page) does not throw, and so
+// that importing in Node (SSR, tests) touches no browser API.
+if (typeof customElements !== 'undefined' && !customElements.get(TAG_NAME)) {
+  customElements.define(TAG_NAME, BrainVolumeViewer);
+}
+
+declare global {
+  interface HTMLElementTagNameMap {
+    'brain-volume-viewer': BrainVolumeViewer;
+  }
+}

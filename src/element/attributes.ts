@@ -1,0 +1,19 @@
+/** Parses "x y z" (spaces or commas) into three numbers; `fallback` when malformed. */
+export function parseVector3(text: string | null | undefined, fallback: [number, number, number]): [number, number, number] {
+  if (!text) return fallback;
+  const parts = text.trim().split(/[\s,]+/).map(Number);
+  return parts.length === 3 && parts.every(Number.isFinite) ? (parts as [number, number, number]) : fallback;
+}
+
+/** Parses a CSS hex colour (#rgb or #rrggbb) into 0..1 RGB; `fallback` when malformed. */
+export function parseHexColour(text: string | null | undefined, fallback: [number, number, number]): [number, number, number] {
+  const match = /^#?([0-9a-f]{3}|[0-9a-f]{6})$/i.exec(text?.trim() ?? '');
+  if (!match) return fallback;
+  const hex = match[1]!.length === 3 ? [...match[1]!].map((c) => c + c).join('') : match[1]!;
+  return [0, 2, 4].map((i) => parseInt(hex.slice(i, i + 2), 16) / 255) as [number, number, number];
+}
+
+/** A finite number, else `fallback`. */
+export function finiteOr(value: number, fallback: number): number {
+  return Number.isFinite(value) ? value : fallback;
+}

@@ -1,0 +1,51 @@
+import type { RendererKind } from './render/capabilities.js';
+
+/** Layers that load data. */
+export type LayerName = 'volume' | 'tracts';
+
+/** Why a layer failed: a loader code, an HTTP/network code, or a renderer problem. */
+export type ViewerErrorCode =
+  | 'bad-magic'
+  | 'truncated'
+  | 'unsupported'
+  | 'too-large'
+  | 'corrupt'
+  | 'network'
+  | `http-${number}`
+  | 'webgl-unavailable'
+  | 'internal';
+
+export interface LoadEventDetail {
+  layer: LayerName;
+  url: string;
+}
+
+export interface ProgressEventDetail {
+  layer: LayerName;
+  /** Bytes received so far. */
+  loaded: number;
+  /** Bytes expected (Content-Length), 0 when the server does not say. */
+  total: number;
+}
+
+export interface ErrorEventDetail {
+  /** The layer that failed, or 'renderer' when no WebGL context could be had. */
+  layer: LayerName | 'renderer';
+  url: string;
+  code: ViewerErrorCode;
+  message: string;
+}
+
+export interface RenderEventDetail {
+  /** Milliseconds from the start of the frame's draw calls until the GPU finished them. */
+  ms: number;
+  renderer: RendererKind;
+}
+
+/** The element's events, for typed addEventListener. */
+export interface BrainVolumeViewerEventMap {
+  load: CustomEvent<LoadEventDetail>;
+  progress: CustomEvent<ProgressEventDetail>;
+  error: CustomEvent<ErrorEventDetail>;
+  render: CustomEvent<RenderEventDetail>;
+}

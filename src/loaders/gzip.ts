@@ -1,0 +1,80 @@
+import { Gunzip } from 'fflate';
+import { LoaderError, checkSize, type LoaderOptions } from './errors.js';
+
+/** Bytes fed to the inflater per call, so a gzip bomb is stopped within one chunk of the cap. */
+const INFLATE_CHUNK_BYTES = 1 << 20;
+/** Smallest complete gzip member: 10-byte header, an empty deflate block, 8-byte trailer (CRC32, ISIZE). */
+const MIN_GZIP_BYTES = 20;
+const TRAILER_BYTES = 8;
+
+/** True if `bytes` starts with the gzip magic 1f 8b. */
+export function isGzip(bytes: Uint8Array): boolean {
+  return bytes.length >= 2 && bytes[0] === 0x1f && bytes[1] === 0x8b;
+}
+
+/** Normalises any byte container to a Uint8Array view (no copy). */
+export function asBytes(input: ArrayBuffer | ArrayBufferView): Uint8Array {
+  if (input instanceof Uint8Array) return input;
+  if (ArrayBuffer.isView(input)) return new Uint8Array(input.buffer, input.byteOffset, input.byteLength);
+  return new Uint8Array(input);
+}
+
+/**
+ * Returns the decompressed bytes when `bytes` is gzip (detected by magic, never by name), else `bytes`.
+ * Stops with `too-large` as soon as the output passes the cap, so a bomb never allocates past it.
+ */
+export function gunzipIfNeeded(bytes: Uint8Array, options?: LoaderOptions, what = 'the file'): Uint8Array {
+  if (!isGzip(bytes)) return bytes;
+  if (bytes.length < MIN_GZIP_BYTES) {
+    throw new LoaderError('truncated', `${what} starts like gzip but has only ${bytes.length} bytes: the file is truncated.`);
+  }
+  const chunks: Uint8Array[] = [];
+  let total = 0;
+  let lastMemberStart = 0;
+  let ended = false;
+  const inflater = new Gunzip((chunk, final) => {
+    total += chunk.length;
+    checkSize(total, options, `Decompressing ${what}`);
+    chunks.push(chunk);
+    if (final) ended = true;
+  });
+  // Concatenated members (bgzip, `cat a.gz b.gz`) each end in their own trailer.
+  inflater.onmember = () => {
+    lastMemberStart = total;
+  };
+  try {
+    for (let at = 0; at < bytes.length; at += INFLATE_CHUNK_BYTES) {
+      const end = Math.min(bytes.length, at + INFLATE_CHUNK_BYTES);
+      inflater.push(bytes.subarray(at, end), end === bytes.length);
+    }
+  } catch (error) {
+    if (error instanceof LoaderError) throw error;
+    const message = error instanceof Error ? error.message : String(error);
+    if (/unexpected EOF/i.test(message)) {
+      throw new LoaderError('truncated', `${what} is gzip-compressed but the compressed stream ends early (${message}).`);
+    }
+    throw new LoaderError('corrupt', `${what} is gzip-compressed but could not be inflated: ${message}.`);
+  }
+  if (!ended) {
+    throw new LoaderError('truncated', `${what} is gzip-compressed but the compressed stream ends early.`);
+  }
+  // NOTE: fflate stops at the end of the deflate data and never reads the trailer, so a file cut
+  // inside its last 8 bytes would pass; the trailer's ISIZE (length mod 2^32) catches that.
+  const trailer = new DataView(bytes.buffer, bytes.byteOffset + bytes.length - TRAILER_BYTES, TRAILER_BYTES);
+  const expected = trailer.getUint32(4, true);
+  const actual = (total - lastMemberStart) % 2 ** 32;
+  if (expected !== actual) {
+    throw new LoaderError(
+      'truncated',
+      `${what} is gzip-compressed but its trailer does not match the data (${actual} bytes inflated, the trailer says ${expected}): the file is truncated or damaged.`,
+    );
+  }
+  if (chunks.length === 1) return chunks[0]!;
+  const out = new Uint8Array(total);
+  let offset = 0;
+  for (const chunk of chunks) {
+    out.set(chunk, offset);
+    offset += chunk.length;
+  }
+  return out;
+}

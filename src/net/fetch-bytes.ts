@@ -1,0 +1,100 @@
+/** Codes of a failed download: `http-<status>`, `network`, or `aborted` (a newer load replaced it). */
+export type FetchErrorCode = `http-${number}` | 'network' | 'aborted';
+
+/** A download that did not deliver its bytes. */
+export class FetchError extends Error {
+  constructor(
+    readonly code: FetchErrorCode,
+    message: string,
+  ) {
+    super(message);
+    this.name = 'FetchError';
+  }
+}
+
+/** A portal's own loader: gets the URL and an abort signal, returns the bytes. */
+export type FetchBytesHook = (url: string, init: { signal: AbortSignal }) => Promise<ArrayBuffer | ArrayBufferView | Blob>;
+
+export interface FetchOptions {
+  signal: AbortSignal;
+  requestInit?: RequestInit | undefined;
+  crossOrigin?: string | null | undefined;
+  fetchBytes?: FetchBytesHook | undefined;
+  onProgress?: ((loaded: number, total: number) => void) | undefined;
+}
+
+/** Credentials mode the `crossorigin` attribute asks for, as <img crossorigin> defines it. */
+function credentialsFor(crossOrigin: string | null | undefined): RequestCredentials | undefined {
+  if (crossOrigin === 'use-credentials') return 'include';
+  if (crossOrigin === 'anonymous' || crossOrigin === '') return 'same-origin';
+  return undefined;
+}
+
+/** Downloads `url` with progress, honouring abort, requestInit, crossorigin and a portal's fetchBytes hook. */
+export async function fetchBytes(url: string, options: FetchOptions): Promise<Uint8Array> {
+  const { signal, onProgress } = options;
+  try {
+    if (options.fetchBytes) {
+      const result = await options.fetchBytes(url, { signal });
+      const bytes = await toBytes(result);
+      onProgress?.(bytes.length, bytes.length);
+      return bytes;
+    }
+    const credentials = credentialsFor(options.crossOrigin);
+    const response = await fetch(url, {
+      ...options.requestInit,
+      ...(credentials ? { credentials } : {}),
+      signal,
+    });
+    if (!response.ok) {
+      throw new FetchError(`http-${response.status}`, `Loading ${url} failed: HTTP ${response.status} ${response.statusText}.`);
+    }
+    const total = Number(response.headers.get('content-length')) || 0;
+    if (!response.body) {
+      const bytes = new Uint8Array(await response.arrayBuffer());
+      onProgress?.(bytes.length, bytes.length);
+      return bytes;
+    }
+    return await readWithProgress(response.body, total, onProgress);
+  } catch (error) {
+    if (error instanceof FetchError) throw error;
+    if (signal.aborted) throw new FetchError('aborted', `Loading ${url} was replaced by a newer load.`);
+    const reason = error instanceof Error ? error.message : String(error);
+    throw new FetchError('network', `Loading ${url} failed: ${reason}. Check the URL, the network and the server's CORS headers.`);
+  }
+}
+
+/** Reads a body stream into one buffer, reporting bytes as they arrive. */
+async function readWithProgress(
+  body: ReadableStream<Uint8Array>,
+  total: number,
+  onProgress: FetchOptions['onProgress'],
+): Promise<Uint8Array> {
+  const reader = body.getReader();
+  const chunks: Uint8Array[] = [];
+  let loaded = 0;
+  for (;;) {
+    const { done, value } = await reader.read();
+    if (done) break;
+    chunks.push(value);
+    loaded += value.length;
+    onProgress?.(loaded, Math.max(total, loaded));
+  }
+  if (chunks.length === 1) return chunks[0]!;
+  const bytes = new Uint8Array(loaded);
+  let offset = 0;
+  for (const chunk of chunks) {
+    bytes.set(chunk, offset);
+    offset += chunk.length;
+  }
+  onProgress?.(loaded, loaded);
+  return bytes;
+}
+
+/** Bytes of anything a caller may hand over directly. */
+export async function toBytes(data: ArrayBuffer | ArrayBufferView | Blob): Promise<Uint8Array> {
+  if (data instanceof Uint8Array) return data;
+  if (ArrayBuffer.isView(data)) return new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
+  if (data instanceof ArrayBuffer) return new Uint8Array(data);
+  return new Uint8Array(await data.arrayBuffer());
+}

@@ -1,0 +1,158 @@
+import type { Tractogram } from '../loaders/types.js';
+
+/** Bytes per fibre vertex: uint16 x, y, z, length (normalised) + uint8 r, g, b, pad. */
+export const FIBRE_VERTEX_BYTES = 12;
+/** Largest value of a normalised uint16. */
+const UINT16_MAX = 65535;
+/** Index that ends a line strip in WebGL2 (PRIMITIVE_RESTART_FIXED_INDEX for UNSIGNED_INT). */
+export const STRIP_RESTART_INDEX = 0xffffffff;
+
+/**
+ * Tracts packed for the GPU: one interleaved vertex buffer (12 bytes a vertex), positions quantised
+ * to 16 bits inside the tracts' bounding box, the tract's length per vertex (16 bits of `maxLengthMm`)
+ * so the minimum-length filter runs in the vertex shader, and the paper's colour |end - start|
+ * normalised per tract.
+ */
+export interface FibreGeometry {
+  vertices: Uint8Array;
+  vertexCount: number;
+  /** LINE_STRIP indices, tracts separated by STRIP_RESTART_INDEX (WebGL2). */
+  stripIndices: Uint32Array;
+  /** RAS+ mm corner and size of the quantisation box. */
+  boxMin: [number, number, number];
+  boxSize: [number, number, number];
+  maxLengthMm: number;
+  /** Tracts drawn (those with at least two finite points) and their lengths in mm. */
+  tractCount: number;
+  lengthsMm: Float32Array;
+  /** Index of the source streamline of each drawn tract. */
+  sourceStreamline: Uint32Array;
+}
+
+/** Packs a tractogram; non-finite points are dropped and tracts left with fewer than two points are skipped. */
+export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
+  const { points, offsets } = tracts;
+  const streamlines = Math.max(0, offsets.length - 1);
+  const finite = (p: number) =>
+    Number.isFinite(points[3 * p]!) && Number.isFinite(points[3 * p + 1]!) && Number.isFinite(points[3 * p + 2]!);
+
+  // Pass 1: bounding box, counts and lengths.
+  const min = [Infinity, Infinity, Infinity];
+  const max = [-Infinity, -Infinity, -Infinity];
+  const lengths = new Float32Array(streamlines);
+  const finiteCount = new Uint32Array(streamlines);
+  let vertexCount = 0;
+  let tractCount = 0;
+  let maxLength = 0;
+  for (let s = 0; s < streamlines; s++) {
+    let previous = -1;
+    let length = 0;
+    let count = 0;
+    for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
+      if (!finite(p)) continue;
+      for (let a = 0; a < 3; a++) {
+        const v = points[3 * p + a]!;
+        if (v < min[a]!) min[a] = v;
+        if (v > max[a]!) max[a] = v;
+      }
+      if (previous >= 0) {
+        length += Math.hypot(
+          points[3 * p]! - points[3 * previous]!,
+          points[3 * p + 1]! - points[3 * previous + 1]!,
+          points[3 * p + 2]! - points[3 * previous + 2]!,
+        );
+      }
+      previous = p;
+      count++;
+    }
+    finiteCount[s] = count;
+    lengths[s] = length;
+    if (count >= 2) {
+      vertexCount += count;
+      tractCount++;
+      if (length > maxLength) maxLength = length;
+    }
+  }
+  if (tractCount === 0) {
+    min.fill(0);
+    max.fill(0);
+  }
+  const boxMin = min as [number, number, number];
+  const boxSize = [0, 1, 2].map((a) => Math.max(max[a]! - min[a]!, 1e-6)) as [number, number, number];
+  const maxLengthMm = Math.max(maxLength, 1e-6);
+
+  // Pass 2: interleaved vertices and strip indices.
+  const vertices = new Uint8Array(vertexCount * FIBRE_VERTEX_BYTES);
+  const words = new Uint16Array(vertices.buffer);
+  const stripIndices = new Uint32Array(vertexCount + Math.max(0, tractCount - 1));
+  const lengthsMm = new Float32Array(tractCount);
+  const sourceStreamline = new Uint32Array(tractCount);
+  let v = 0;
+  let index = 0;
+  let tract = 0;
+  for (let s = 0; s < streamlines; s++) {
+    if (finiteCount[s]! < 2) continue;
+    let first = -1;
+    let last = -1;
+    for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
+      if (!finite(p)) continue;
+      if (first < 0) first = p;
+      last = p;
+    }
+    const colour = tractColour(points, first, last);
+    const lengthWord = Math.round((lengths[s]! / maxLengthMm) * UINT16_MAX);
+    if (tract > 0) stripIndices[index++] = STRIP_RESTART_INDEX;
+    for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
+      if (!finite(p)) continue;
+      const w = v * (FIBRE_VERTEX_BYTES / 2);
+      for (let a = 0; a < 3; a++) {
+        words[w + a] = Math.round(((points[3 * p + a]! - boxMin[a]!) / boxSize[a]!) * UINT16_MAX);
+      }
+      words[w + 3] = lengthWord;
+      const b = v * FIBRE_VERTEX_BYTES + 8;
+      vertices[b] = colour[0];
+      vertices[b + 1] = colour[1];
+      vertices[b + 2] = colour[2];
+      vertices[b + 3] = 255;
+      stripIndices[index++] = v++;
+    }
+    lengthsMm[tract] = lengths[s]!;
+    sourceStreamline[tract++] = s;
+  }
+  return {
+    vertices,
+    vertexCount,
+    stripIndices,
+    boxMin,
+    boxSize,
+    maxLengthMm,
+    tractCount,
+    lengthsMm,
+    sourceStreamline,
+  };
+}
+
+/** The paper's tract colour: |end - start| / ‖end - start‖ as 8-bit RGB; grey for a closed loop. */
+export function tractColour(points: Float32Array, first: number, last: number): [number, number, number] {
+  const d = [0, 1, 2].map((a) => Math.abs(points[3 * last + a]! - points[3 * first + a]!));
+  const norm = Math.hypot(d[0]!, d[1]!, d[2]!);
+  if (!(norm > 0)) return [128, 128, 128];
+  return [Math.round((d[0]! / norm) * 255), Math.round((d[1]! / norm) * 255), Math.round((d[2]! / norm) * 255)];
+}
+
+/** LINES indices (two per segment) for WebGL1, which has no primitive restart. */
+export function lineIndicesFromStrips(strip: Uint32Array): Uint32Array {
+  let segments = 0;
+  for (let i = 1; i < strip.length; i++) {
+    if (strip[i] !== STRIP_RESTART_INDEX && strip[i - 1] !== STRIP_RESTART_INDEX) segments++;
+  }
+  const lines = new Uint32Array(segments * 2);
+  let o = 0;
+  for (let i = 1; i < strip.length; i++) {
+    if (strip[i] !== STRIP_RESTART_INDEX && strip[i - 1] !== STRIP_RESTART_INDEX) {
+      lines[o++] = strip[i - 1]!;
+      lines[o++] = strip[i]!;
+    }
+  }
+  return lines;
+}

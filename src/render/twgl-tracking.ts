@@ -1,0 +1,36 @@
+import * as twgl from 'twgl.js';
+import type { GpuResourceRegistry } from './gpu-resources.js';
+
+/** Compiles a program with twgl and registers it; a compile or link error throws with the log. */
+export function trackedProgram(
+  gl: WebGL2RenderingContext | WebGLRenderingContext,
+  registry: GpuResourceRegistry,
+  vertexSource: string,
+  fragmentSource: string,
+): twgl.ProgramInfo {
+  let log = '';
+  const info = twgl.createProgramInfo(gl, [vertexSource, fragmentSource], {
+    errorCallback: (message: string) => {
+      log += `${message}\n`;
+    },
+  });
+  if (!info) throw new Error(`shader program failed to build:\n${log}`);
+  registry.track('program', info.program);
+  return info;
+}
+
+/** Creates a twgl BufferInfo from typed arrays and registers each buffer with its byte size. */
+export function trackedBufferInfo(
+  gl: WebGL2RenderingContext | WebGLRenderingContext,
+  registry: GpuResourceRegistry,
+  arrays: Record<string, { numComponents: number; data: ArrayBufferView }>,
+): twgl.BufferInfo {
+  const info = twgl.createBufferInfoFromArrays(gl, arrays);
+  for (const [name, spec] of Object.entries(arrays)) {
+    if (name === 'indices') continue;
+    const buffer = info.attribs?.[name]?.buffer;
+    if (buffer) registry.track('buffer', buffer, spec.data.byteLength);
+  }
+  if (info.indices && arrays.indices) registry.track('buffer', info.indices, arrays.indices.data.byteLength);
+  return info;
+}

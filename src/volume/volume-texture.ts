@@ -1,0 +1,62 @@
+import type { Volume } from '../loaders/types.js';
+import { frameVoxelCount } from './intensity-window.js';
+
+/** Largest integer magnitude a half float stores exactly. */
+const HALF_FLOAT_EXACT_INTEGER = 2048;
+
+/** GPU storage chosen for a volume's first frame. */
+export type VolumeTextureFormat = 'r8' | 'r16f' | 'r32f';
+
+/** What is uploaded as a 3D texture, and how a texel maps back to the stored value. */
+export interface VolumeTextureData {
+  format: VolumeTextureFormat;
+  width: number;
+  height: number;
+  depth: number;
+  /** Uint8Array for r8 (raw bytes), Float32Array for the float formats. */
+  texels: Uint8Array | Float32Array;
+  /** stored raw value = texel * rawPerTexel (255 for r8, whose texels read back as 0..1). */
+  rawPerTexel: number;
+  /** True when the chosen format could not keep every stored value exactly. */
+  lossy: boolean;
+}
+
+/**
+ * Chooses the 3D texture format for a volume's first frame and builds its texels. uint8 stays 8 bits;
+ * everything else becomes float, R32F when the device filters 32-bit floats linearly, else R16F
+ * (exact for integers up to 2048). NaN and infinite voxels are replaced by the smallest finite
+ * value so they render as the lowest value instead of poisoning the trilinear filter.
+ */
+export function volumeTextureData(volume: Volume, floatLinear: boolean): VolumeTextureData {
+  const [width, height, depth] = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
+  const n = frameVoxelCount(volume);
+  if (volume.datatype === 'uint8') {
+    return { format: 'r8', width, height, depth, texels: volume.data.subarray(0, n) as Uint8Array, rawPerTexel: 255, lossy: false };
+  }
+  const texels = new Float32Array(n);
+  const source = volume.data;
+  // The stored value whose scaled value is lowest (a negative slope flips which end that is).
+  const sign = volume.slope < 0 ? -1 : 1;
+  let replacement = Infinity;
+  for (let i = 0; i < n; i++) {
+    const v = sign * source[i]!;
+    if (v < replacement && Number.isFinite(v)) replacement = v;
+  }
+  replacement = Number.isFinite(replacement) ? sign * replacement : 0;
+  let largest = 0;
+  let fractional = false;
+  for (let i = 0; i < n; i++) {
+    let v = source[i]!;
+    if (!Number.isFinite(v)) v = replacement;
+    texels[i] = v;
+    const magnitude = Math.abs(v);
+    if (magnitude > largest) largest = magnitude;
+    if (!fractional && v !== Math.trunc(v)) fractional = true;
+  }
+  const isInteger = !volume.datatype.startsWith('float');
+  const halfIsExact = isInteger && largest <= HALF_FLOAT_EXACT_INTEGER;
+  const format: VolumeTextureFormat = floatLinear && !halfIsExact ? 'r32f' : 'r16f';
+  const lossy =
+    format === 'r16f' ? !halfIsExact : volume.datatype === 'float64' || (isInteger && largest > 2 ** 24);
+  return { format, width, height, depth, texels, rawPerTexel: 1, lossy: lossy || (format === 'r16f' && fractional) };
+}
