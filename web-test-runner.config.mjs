@@ -5,6 +5,7 @@ import { dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromiumLaunchOptions } from './scripts/browsers.mjs';
 import { glslDevServer } from './scripts/glsl-plugin.mjs';
+import { saveRenderPlugin } from './scripts/save-render-plugin.mjs';
 import { sharedDataMiddleware } from './scripts/shared-data-middleware.mjs';
 import { summaryReporter } from './scripts/summary-reporter.mjs';
 import { defaultReporter } from '@web/test-runner';
@@ -23,6 +24,7 @@ export default {
   testFramework: { config: { timeout: 120000 } },
   plugins: [
     glslDevServer(rootDir),
+    saveRenderPlugin(),
     esbuildPlugin({ ts: true, target: 'es2022', tsconfig: `${rootDir}/tsconfig.json` }),
   ],
   middleware: [sharedDataMiddleware(rootDir)],
