@@ -1,0 +1,54 @@
+// npm run screenshots: regenerates the pictures in docs/images/ from the real element on the demo page.
+import { chromium } from 'playwright-core';
+import { mkdirSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { startDevServer } from '@web/dev-server';
+import { chromiumLaunchOptions } from './browsers.mjs';
+
+const root = join(dirname(fileURLToPath(import.meta.url)), '..');
+const out = join(root, 'docs', 'images');
+mkdirSync(out, { recursive: true });
+
+/** Each picture: a file name, what to set on the viewer, and whether to capture the whole page. */
+const SHOTS = [
+  { file: 'demo-page.png', attributes: { opacity: '4' }, page: true },
+  { file: 'demo-translucent.png', attributes: { opacity: '3' } },
+  { file: 'demo-opaque.png', attributes: { opacity: '40' } },
+  { file: 'demo-oblique.png', attributes: { opacity: '8', azimuth: '-50', elevation: '25' } },
+];
+
+const server = await startDevServer({
+  config: { rootDir: root, port: 0, hostname: '127.0.0.1' },
+  readCliArgs: false,
+  readFileConfig: false,
+  logStartMessage: false,
+});
+const base = `http://127.0.0.1:${server.server.address().port}`;
+const browser = await chromium.launch(chromiumLaunchOptions());
+try {
+  for (const shot of SHOTS) {
+    const page = await browser.newPage({ viewport: { width: 1100, height: 760 }, deviceScaleFactor: 1 });
+    await page.goto(`${base}/demo/`);
+    await page.evaluate(async (attributes) => {
+      await customElements.whenDefined('brain-volume-viewer');
+      const viewer = document.querySelector('brain-volume-viewer');
+      for (const [name, value] of Object.entries(attributes)) {
+        viewer.setAttribute(name, value);
+        const input = document.querySelector(`[data-attr="${name}"]`);
+        if (input) {
+          input.value = value;
+          input.dispatchEvent(new Event('input'));
+        }
+      }
+      await viewer.renderComplete;
+    }, shot.attributes);
+    const target = shot.page ? page : page.locator('brain-volume-viewer');
+    await target.screenshot({ path: join(out, shot.file) });
+    console.log(`docs/images/${shot.file}`);
+    await page.close();
+  }
+} finally {
+  await browser.close();
+  await server.stop();
+}
