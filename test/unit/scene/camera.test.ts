@@ -1,13 +1,13 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { vec4 } from 'gl-matrix';
+import { vec4, type mat4 } from 'gl-matrix';
 import { cameraMatrices, fromRowMajor } from '../../../src/scene/camera.js';
 import { volumeSpace } from '../../../src/scene/volume-space.js';
 
 const bounds = { center: [10, -20, 5] as [number, number, number], radius: 120, fitRadius: 90 };
 
-function toNdc(m: Float32Array | number[], p: [number, number, number]): [number, number, number] {
-  const c = vec4.transformMat4(vec4.create(), [p[0], p[1], p[2], 1], m as unknown as Float32Array);
+function toNdc(m: mat4, p: [number, number, number]): [number, number, number] {
+  const c = vec4.transformMat4(vec4.create(), [p[0], p[1], p[2], 1], m);
   return [c[0]! / c[3]!, c[1]! / c[3]!, c[2]! / c[3]!];
 }
 
