@@ -1,0 +1,157 @@
+import type { Volume } from '../loaders/types.js';
+import type { IntensityWindow } from './intensity-window.js';
+
+/** Largest mosaic side used when the device allows more (the paper's 4096 for desktops). */
+export const DEFAULT_MAX_MOSAIC_SIZE = 4096;
+/** Largest box-filter factor tried per axis when a volume does not fit. */
+const MAX_DOWNSAMPLE = 32;
+
+/**
+ * Where each slice sits in a mosaic and how a shader finds it. Slice k is the tile at row
+ * floor(k / columns), column k mod columns, counted from texel (0, 0); inside a tile, voxel (i, j)
+ * is texel (i, j). Tiles have no gutter: the shader clamps samples to half a texel inside the
+ * tile, which is exactly what CLAMP_TO_EDGE does for a 3D texture, so filtering never bleeds.
+ */
+export interface MosaicLayout {
+  columns: number;
+  rows: number;
+  /** Tile size in texels = the (downsampled) volume's nx, ny. */
+  tileWidth: number;
+  tileHeight: number;
+  /** Slices = the (downsampled) volume's nz. */
+  slices: number;
+  textureWidth: number;
+  textureHeight: number;
+  /** Texels between tiles (0: samples are clamped instead). */
+  padding: number;
+  /** Box-filter factors applied per axis (1 = none). */
+  downsample: [number, number, number];
+  /** Source volume dims (x, y, z). */
+  sourceDims: [number, number, number];
+  /**
+   * Texture coordinate p of the source cube (0..1) maps to p * scale of the downsampled grid: a
+   * partial last block makes the downsampled grid cover slightly more than the source.
+   */
+  scale: [number, number, number];
+}
+
+/** A mosaic: one 8-bit luminance texel per voxel, rows of `textureWidth`. */
+export interface Mosaic {
+  layout: MosaicLayout;
+  texels: Uint8Array;
+}
+
+/** Best grid for tiles of w x h and `slices` slices inside maxSize², or null if none fits. */
+export function mosaicGrid(w: number, h: number, slices: number, maxSize: number): { columns: number; rows: number } | null {
+  const maxColumns = Math.floor(maxSize / w);
+  const maxRows = Math.floor(maxSize / h);
+  if (maxColumns < 1 || maxRows < 1 || maxColumns * maxRows < slices) return null;
+  let best: { columns: number; rows: number; side: number; area: number } | null = null;
+  for (let columns = 1; columns <= Math.min(maxColumns, slices); columns++) {
+    const rows = Math.ceil(slices / columns);
+    if (rows > maxRows) continue;
+    const side = Math.max(columns * w, rows * h);
+    const area = columns * w * rows * h;
+    // The most compact texture: smallest longer side, then least area.
+    if (!best || side < best.side || (side === best.side && area < best.area)) best = { columns, rows, side, area };
+  }
+  return best ? { columns: best.columns, rows: best.rows } : null;
+}
+
+/**
+ * Chooses the layout for a volume of `dims` (and voxel size in mm) in a mosaic no larger than
+ * maxSize². When the volume does not fit, it picks the box-filter factors that keep the most voxels
+ * (ties: the smaller largest voxel edge in mm, then the smaller in-plane factor, then the smaller texture).
+ */
+export function planMosaic(dims: readonly number[], voxelSizeMm: readonly number[], maxSize: number): MosaicLayout {
+  const source: [number, number, number] = [dims[0] ?? 1, dims[1] ?? 1, dims[2] ?? 1];
+  const mm = [0, 1, 2].map((a) => Math.abs(voxelSizeMm[a] ?? 1) || 1);
+  let best: { layout: MosaicLayout; voxels: number; edge: number; area: number } | null = null;
+  for (let fz = 1; fz <= MAX_DOWNSAMPLE; fz++) {
+    for (let fy = 1; fy <= MAX_DOWNSAMPLE; fy++) {
+      for (let fx = 1; fx <= MAX_DOWNSAMPLE; fx++) {
+        const n = [Math.ceil(source[0] / fx), Math.ceil(source[1] / fy), Math.ceil(source[2] / fz)] as const;
+        const voxels = n[0] * n[1] * n[2];
+        if (best && voxels < best.voxels) continue;
+        const grid = mosaicGrid(n[0], n[1], n[2], maxSize);
+        if (!grid) continue;
+        const edge = Math.max(fx * mm[0]!, fy * mm[1]!, fz * mm[2]!);
+        const area = grid.columns * n[0] * grid.rows * n[1];
+        const inPlane = Math.max(fx, fy);
+        if (best && voxels === best.voxels) {
+          // Ties: the smaller largest voxel edge, then in-plane detail kept (filter across slices,
+          // as the paper's 128 x 128 x 64), then the smaller texture.
+          const bestInPlane = Math.max(...best.layout.downsample.slice(0, 2));
+          const worse =
+            edge > best.edge ||
+            (edge === best.edge && (inPlane > bestInPlane || (inPlane === bestInPlane && area >= best.area)));
+          if (worse) continue;
+        }
+        best = {
+          voxels,
+          edge,
+          area,
+          layout: {
+            columns: grid.columns,
+            rows: grid.rows,
+            tileWidth: n[0],
+            tileHeight: n[1],
+            slices: n[2],
+            textureWidth: grid.columns * n[0],
+            textureHeight: grid.rows * n[1],
+            padding: 0,
+            downsample: [fx, fy, fz],
+            sourceDims: source,
+            scale: [source[0] / (fx * n[0]), source[1] / (fy * n[1]), source[2] / (fz * n[2])],
+          },
+        };
+      }
+    }
+  }
+  if (!best) throw new RangeError(`a ${source.join('×')} volume cannot be packed into a ${maxSize}² mosaic even at 1/${MAX_DOWNSAMPLE} resolution`);
+  return best.layout;
+}
+
+/**
+ * Packs frame 0 of a volume into an 8-bit mosaic: each voxel scaled (raw·slope + inter), windowed
+ * to 0..255, box-filtered over its block when the layout downsamples. NaN/Inf voxels count as 0.
+ */
+export function buildMosaic(volume: Volume, window: IntensityWindow, maxSize: number): Mosaic {
+  const layout = planMosaic(volume.dims, volume.voxelSize, maxSize);
+  const [sx, sy, sz] = layout.sourceDims;
+  const [fx, fy, fz] = layout.downsample;
+  const { tileWidth: nx, tileHeight: ny, slices: nz, columns, textureWidth } = layout;
+  const texels = new Uint8Array(layout.textureWidth * layout.textureHeight);
+  const { data, slope, inter } = volume;
+  const a = slope / (window.max - window.min);
+  const b = (inter - window.min) / (window.max - window.min);
+  const windowed = (raw: number) => {
+    const v = raw * a + b;
+    return v > 0 ? (v < 1 ? v : 1) : 0; // NaN lands on 0
+  };
+  const plane = sx * sy;
+  for (let k = 0; k < nz; k++) {
+    const tileX = (k % columns) * nx;
+    const tileY = Math.floor(k / columns) * ny;
+    const z0 = k * fz;
+    const z1 = Math.min(sz, z0 + fz);
+    for (let j = 0; j < ny; j++) {
+      const y0 = j * fy;
+      const y1 = Math.min(sy, y0 + fy);
+      const rowStart = (tileY + j) * textureWidth + tileX;
+      for (let i = 0; i < nx; i++) {
+        const x0 = i * fx;
+        const x1 = Math.min(sx, x0 + fx);
+        let sum = 0;
+        for (let z = z0; z < z1; z++) {
+          for (let y = y0; y < y1; y++) {
+            const base = z * plane + y * sx;
+            for (let x = x0; x < x1; x++) sum += windowed(data[base + x]!);
+          }
+        }
+        texels[rowStart + i] = Math.round((sum / ((x1 - x0) * (y1 - y0) * (z1 - z0))) * 255);
+      }
+    }
+  }
+  return { layout, texels };
+}

@@ -1,0 +1,100 @@
+import assert from 'node:assert/strict';
+import { test } from 'node:test';
+import { buildMosaic, mosaicGrid, planMosaic } from '../../../src/volume/mosaic.js';
+import type { Volume } from '../../../src/loaders/types.js';
+
+function ramp(dims: [number, number, number], value: (i: number, j: number, k: number) => number): Volume {
+  const data = new Float32Array(dims[0] * dims[1] * dims[2]);
+  for (let k = 0; k < dims[2]; k++) for (let j = 0; j < dims[1]; j++) for (let i = 0; i < dims[0]; i++) data[i + dims[0] * (j + dims[1] * k)] = value(i, j, k);
+  return { dims, voxelSize: [1, 1, 1], datatype: 'float32', data, slope: 1, inter: 0, affine: [], header: {} };
+}
+
+test('256³ fits a 4096² mosaic whole, as 16 x 16 tiles (the paper)', () => {
+  const layout = planMosaic([256, 256, 256], [1, 1, 1], 4096);
+  assert.deepEqual([layout.columns, layout.rows, layout.tileWidth, layout.tileHeight, layout.slices], [16, 16, 256, 256, 256]);
+  assert.deepEqual(layout.downsample, [1, 1, 1]);
+  assert.deepEqual([layout.textureWidth, layout.textureHeight], [4096, 4096]);
+  assert.equal(layout.padding, 0);
+});
+
+test('256³ in a 1024² mosaic becomes 128 x 128 x 64 by a 2 x 2 x 4 box filter (the paper\'s mobile size)', () => {
+  const layout = planMosaic([256, 256, 256], [1, 1, 1], 1024);
+  assert.deepEqual([layout.tileWidth, layout.tileHeight, layout.slices], [128, 128, 64]);
+  assert.deepEqual(layout.downsample, [2, 2, 4]);
+  assert.deepEqual([layout.columns, layout.rows], [8, 8]);
+  assert.deepEqual(layout.scale, [1, 1, 1]);
+});
+
+test('the MNI grid (197 x 233 x 189) fits 4096² whole in a non-square grid', () => {
+  const layout = planMosaic([197, 233, 189], [1, 1, 1], 4096);
+  assert.deepEqual(layout.downsample, [1, 1, 1]);
+  assert.ok(layout.columns * layout.rows >= 189);
+  assert.ok(layout.textureWidth <= 4096 && layout.textureHeight <= 4096);
+  assert.notEqual(layout.columns, layout.rows);
+  // Compact: no smaller longer side exists.
+  const side = Math.max(layout.textureWidth, layout.textureHeight);
+  for (let c = 1; c <= 20; c++) assert.ok(Math.max(c * 197, Math.ceil(189 / c) * 233) >= side || Math.ceil(189 / c) * 233 > 4096);
+});
+
+test('a slice count that is not a square leaves the last row partly empty', () => {
+  const grid = mosaicGrid(10, 10, 7, 1000)!;
+  assert.ok(grid.columns * grid.rows >= 7 && grid.columns * (grid.rows - 1) < 7);
+  assert.deepEqual(mosaicGrid(10, 10, 7, 25), null, '7 slices of 10² do not fit in 25² (2 x 2 tiles)');
+});
+
+test('a volume that does not divide by the factors gets scale factors below 1 and box averages of partial blocks', () => {
+  const layout = planMosaic([197, 233, 189], [1, 1, 1], 1024);
+  assert.ok(layout.textureWidth <= 1024 && layout.textureHeight <= 1024);
+  for (let a = 0; a < 3; a++) {
+    const n = [layout.tileWidth, layout.tileHeight, layout.slices][a]!;
+    assert.equal(Math.ceil(layout.sourceDims[a]! / layout.downsample[a]!), n);
+    assert.ok(Math.abs(layout.scale[a]! - layout.sourceDims[a]! / (layout.downsample[a]! * n)) < 1e-12);
+    assert.ok(layout.scale[a]! <= 1);
+  }
+  const voxels = layout.tileWidth * layout.tileHeight * layout.slices;
+  assert.ok(voxels > 0.6 * 1024 * 1024, `keeps most of the texture: ${voxels} voxels`);
+});
+
+test('texels: windowed to 8 bits, slice k at row floor(k / columns), column k mod columns; voxel (i, j) at texel (i, j)', () => {
+  const volume = ramp([4, 3, 5], (i, j, k) => 10 * k + i + 100 * j);
+  const { layout, texels } = buildMosaic(volume, { min: 0, max: 255 }, 12);
+  // 2 x 3 tiles make an 8 x 9 texture, more compact than 3 x 2 (12 x 6).
+  assert.deepEqual([layout.columns, layout.rows, layout.textureWidth, layout.textureHeight], [2, 3, 8, 9]);
+  for (let k = 0; k < 5; k++) {
+    for (let j = 0; j < 3; j++) {
+      for (let i = 0; i < 4; i++) {
+        const x = (k % 2) * 4 + i;
+        const y = Math.floor(k / 2) * 3 + j;
+        assert.equal(texels[y * layout.textureWidth + x], Math.min(255, 10 * k + i + 100 * j), `voxel ${i},${j},${k}`);
+      }
+    }
+  }
+  // The unused sixth tile (row 2, column 1) stays empty.
+  assert.equal(texels[7 * layout.textureWidth + 4 + 1], 0);
+});
+
+test('the window clamps and scales: values below min are 0, above max 255; slope and inter apply first', () => {
+  const volume = { ...ramp([3, 1, 1], (i) => i), slope: 100, inter: -50 }; // -50, 50, 150
+  const { texels } = buildMosaic(volume, { min: 0, max: 100 }, 3);
+  assert.deepEqual(Array.from(texels), [0, 128, 255]);
+});
+
+test('downsampling is a box filter (the mean of each block), never dropping slices', () => {
+  // 4 x 2 x 4 volume into a 2 x 2 tile budget of 4 texels wide: must reduce.
+  const volume = ramp([4, 2, 4], (i, j, k) => (k % 2 === 0 ? 0 : 200) + i);
+  const { layout, texels } = buildMosaic(volume, { min: 0, max: 255 }, 4);
+  assert.ok(layout.downsample.some((f) => f > 1));
+  // Every texel mixes odd and even slices when z is filtered, so none is a dropped-slice value.
+  if (layout.downsample[2] > 1) for (const t of texels.subarray(0, layout.tileWidth)) assert.ok(t >= 100 && t <= 104);
+  const volume2 = ramp([4, 4, 1], (i, j) => 40 * i + j);
+  const small = buildMosaic(volume2, { min: 0, max: 255 }, 2);
+  assert.deepEqual(small.layout.downsample, [2, 2, 1]);
+  const means = [20.5, 100.5, 22.5, 102.5];
+  Array.from(small.texels).forEach((t, n) => assert.ok(Math.abs(t - means[n]!) <= 0.5, `texel ${n}: ${t} vs mean ${means[n]}`));
+});
+
+test('NaN voxels count as 0 and a volume too large for any factor is refused', () => {
+  const { texels } = buildMosaic(ramp([2, 1, 1], (i) => (i === 0 ? NaN : 255)), { min: 0, max: 255 }, 2);
+  assert.deepEqual(Array.from(texels), [0, 255]);
+  assert.throws(() => planMosaic([100000, 100000, 100000], [1, 1, 1], 64), RangeError);
+});
