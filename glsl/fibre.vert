@@ -1,19 +1,4 @@
 #version 300 es
-// Fibres: positions are 16-bit normalised inside the tracts' box; w carries the tract's length.
-in vec4 a_positionLength;
-in vec4 a_colour;
-uniform mat4 u_worldToClip;
-uniform vec3 u_boxMinMm;
-uniform vec3 u_boxSizeMm;
-uniform float u_maxLengthMm;
-uniform float u_minTractLengthMm;
-uniform vec3 u_tractOffsetMm;
-out vec4 v_colour;
-
-void main() {
-  float lengthMm = a_positionLength.w * u_maxLengthMm;
-  vec3 worldMm = u_boxMinMm + a_positionLength.xyz * u_boxSizeMm + u_tractOffsetMm;
-  v_colour = a_colour;
-  // Every vertex of a short tract lands outside the clip volume, so the whole tract is culled.
-  gl_Position = lengthMm < u_minTractLengthMm ? vec4(2.0, 2.0, 2.0, 1.0) : u_worldToClip * vec4(worldMm, 1.0);
-}
+#define ATTRIBUTE in
+#define VARYING out
+#include "fibre-main.glsl"

@@ -1,10 +1,13 @@
 import { LitElement, css, html, type PropertyValues } from 'lit';
 import { property, state } from 'lit/decorators.js';
 import { finiteOr, parseHexColour, parseVector3 } from './element/attributes.js';
+import { decodeImageGrey, isJpeg } from './element/decode-image.js';
 import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
 import { LayerLoader, type LayerSource } from './element/layer-loader.js';
 import type { BrainVolumeViewerEventMap, ErrorEventDetail, RenderEventDetail } from './events.js';
 import { parseTractogram, parseVolume } from './loaders/index.js';
+import { volumeFromMosaic } from './loaders/mosaic-image.js';
+import { decodePngGrey, isPng } from './loaders/png.js';
 import type { Tractogram, Volume } from './loaders/types.js';
 import type { FetchBytesHook } from './net/fetch-bytes.js';
 import type { RendererKind, RendererRequest } from './render/capabilities.js';
@@ -16,12 +19,14 @@ import { cameraMatrices, type SceneBounds } from './scene/camera.js';
 import { OrbitControls } from './scene/orbit-controls.js';
 import { boundsOfBox, volumeSpace, type VolumeSpace } from './scene/volume-space.js';
 import { intensityStats, parseWindow, type IntensityStats } from './volume/intensity-window.js';
+import type { MosaicLayout } from './volume/mosaic.js';
 
 export type * from './events.js';
 export type { RendererKind, RendererRequest } from './render/capabilities.js';
 export type { GpuResourceCounts } from './render/gpu-resources.js';
 export type { Tractogram, Volume } from './loaders/types.js';
 export type { FetchBytesHook } from './net/fetch-bytes.js';
+export type { MosaicLayout } from './volume/mosaic.js';
 
 /** The paper's original opacity factor Of. */
 export const DEFAULT_OPACITY = 6;
@@ -105,8 +110,14 @@ export class BrainVolumeViewer extends LitElement {
   @property({ type: Number }) zoom = 1;
   /** Intensity window "min max" in the volume's scaled units; empty = cal_min..cal_max or the 0.5 %..99.5 % range. */
   @property() window = '';
-  /** `auto`, `webgl2` or `webgl1`. */
+  /** `auto` (WebGL2, else the WebGL1 mosaic path), `webgl2` or `webgl1`. */
   @property() renderer: RendererRequest = 'auto';
+  /** Largest mosaic texture side on the WebGL1 path; 0 = the device limit capped at 4096. */
+  @property({ type: Number, attribute: 'max-mosaic-size' }) maxMosaicSize = 0;
+  /** Slices in a mosaic image given as `src` (PNG or JPEG, the paper's input format). */
+  @property({ type: Number, attribute: 'mosaic-slices' }) mosaicSlices = 0;
+  /** Tiles per row of a mosaic image given as `src`. */
+  @property({ type: Number, attribute: 'mosaic-columns' }) mosaicColumns = 0;
   /** Background colour, #rgb or #rrggbb. */
   @property() background = '#000000';
   /** Hides the volume (the fibres stay). */
@@ -135,7 +146,7 @@ export class BrainVolumeViewer extends LitElement {
   private readonly volumeLoader = new LayerLoader<Volume>(this, this.scheduler, {
     layer: 'volume',
     isParsed: isVolume,
-    parse: parseVolume,
+    parse: (bytes) => this.parseVolumeBytes(bytes),
     apply: (volume) => this.applyVolume(volume),
   });
   private readonly tractLoader = new LayerLoader<Tractogram>(this, this.scheduler, {
@@ -172,6 +183,14 @@ export class BrainVolumeViewer extends LitElement {
   /** The rendering path in use, or null when there is no live context. */
   get activeRenderer(): RendererKind | null {
     return this.gpu?.kind ?? null;
+  }
+
+  /**
+   * The mosaic the WebGL1 path packed the volume into: grid, tile size, slices, and the box-filter
+   * factors (`downsample`) it needed to fit `max-mosaic-size`. Null on WebGL2 or without a volume.
+   */
+  get mosaicLayout(): MosaicLayout | null {
+    return this.gpu?.mosaicLayout ?? null;
   }
 
   /** Resolves once every requested load has finished or failed and the current state is drawn and finished on the GPU. */
@@ -239,7 +258,8 @@ export class BrainVolumeViewer extends LitElement {
 
   protected override updated(changed: PropertyValues<this>): void {
     super.updated(changed);
-    if (changed.has('renderer') && changed.get('renderer') !== undefined) this.createRenderer();
+    const rendererChanged = (['renderer', 'maxMosaicSize'] as const).some((p) => changed.has(p) && changed.get(p) !== undefined);
+    if (rendererChanged) this.createRenderer();
     if (changed.has('src')) {
       if (this.src) void this.volumeLoader.load(this.src);
       else if (changed.get('src')) this.volumeLoader.abort();
@@ -249,6 +269,13 @@ export class BrainVolumeViewer extends LitElement {
       else if (changed.get('tracts')) this.tractLoader.abort();
     }
     this.scheduler.requestFrame();
+  }
+
+  /** NIfTI by content, or a mosaic image (PNG, JPEG) cut by mosaic-slices / mosaic-columns. */
+  private async parseVolumeBytes(bytes: Uint8Array): Promise<Volume> {
+    if (!isPng(bytes) && !isJpeg(bytes)) return parseVolume(bytes);
+    const image = isPng(bytes) ? decodePngGrey(bytes) : await decodeImageGrey(bytes, 'image/jpeg');
+    return volumeFromMosaic(image, { slices: this.mosaicSlices, columns: this.mosaicColumns });
   }
 
   private applyVolume(volume: Volume | null): void {
@@ -275,15 +302,20 @@ export class BrainVolumeViewer extends LitElement {
     this.gpu = null;
     if (!this.stage) return;
     try {
-      this.gpu = new ViewerRenderer(this.stage, this.renderer, {
-        onContextLost: () => {
-          this.notice = 'The graphics context was lost; it is being restored…';
+      this.gpu = new ViewerRenderer(
+        this.stage,
+        this.renderer,
+        {
+          onContextLost: () => {
+            this.notice = 'The graphics context was lost; it is being restored…';
+          },
+          onContextRestored: () => {
+            this.notice = '';
+            this.scheduler.requestFrame();
+          },
         },
-        onContextRestored: () => {
-          this.notice = '';
-          this.scheduler.requestFrame();
-        },
-      });
+        this.maxMosaicSize > 0 ? this.maxMosaicSize : null,
+      );
       this.gpu.setVolume(this.volumeData);
       this.gpu.setFibres(this.fibreGeometry);
       this.notice = '';
@@ -360,7 +392,8 @@ export class BrainVolumeViewer extends LitElement {
     const start = performance.now();
     const drawn = await gpu.draw(frame);
     if (!drawn) return 'deferred';
-    const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind ?? 'webgl2' };
+    if (!gpu.kind) return 'deferred';
+    const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind };
     this.dispatchEvent(new CustomEvent('render', { detail }));
     return 'drawn';
   }

@@ -24,7 +24,7 @@ export interface LayerSpec<T> {
   layer: LayerName;
   /** True for data that is already parsed (set through a property). */
   isParsed: (value: unknown) => value is T;
-  parse: (bytes: Uint8Array) => T;
+  parse: (bytes: Uint8Array) => T | Promise<T>;
   /** Puts the data on screen; throwing keeps the previous data and reports the error. */
   apply: (value: T) => void;
 }
@@ -72,7 +72,7 @@ export class LayerLoader<T> {
               })
             : await toBytes(source as ArrayBuffer | ArrayBufferView | Blob);
         if (controller.signal.aborted) return;
-        value = this.spec.parse(bytes);
+        value = await this.spec.parse(bytes);
       }
       if (controller.signal.aborted) return;
       this.spec.apply(value);

@@ -3,6 +3,9 @@ export type RendererKind = 'webgl2' | 'webgl1';
 /** What the `renderer` attribute asks for. */
 export type RendererRequest = 'auto' | RendererKind;
 
+/** Either WebGL context. */
+export type GL = WebGLRenderingContext | WebGL2RenderingContext;
+
 /** Context attributes of every viewer: opaque, no MSAA (the passes resolve their own targets). */
 export const CONTEXT_ATTRIBUTES: WebGLContextAttributes = {
   alpha: false,
@@ -13,6 +16,9 @@ export const CONTEXT_ATTRIBUTES: WebGLContextAttributes = {
   preserveDrawingBuffer: false,
   powerPreference: 'high-performance',
 };
+
+/** Largest mosaic side a fragment shader without highp can address to about half a texel. */
+export const MEDIUMP_MAX_MOSAIC_SIZE = 1024;
 
 /** What the WebGL2 path needs to know about the device. */
 export interface Webgl2Capabilities {
@@ -25,11 +31,43 @@ export interface Webgl2Capabilities {
   exitFormat: 'rgba32f' | 'rgba16f';
 }
 
+/** What the WebGL1 (mosaic) path needs to know about the device. */
+export interface Webgl1Capabilities {
+  kind: 'webgl1';
+  maxTextureSize: number;
+  /** The fragment shader has highp floats; without them the mosaic is capped at MEDIUMP_MAX_MOSAIC_SIZE. */
+  highp: boolean;
+  /** WEBGL_depth_texture: the fibres' depth is a texture; else it is packed into an RGBA8 target. */
+  depthTexture: boolean;
+  /** OES_element_index_uint: one 32-bit index buffer; else 16-bit indices drawn in chunks. */
+  uintIndices: boolean;
+  /** Float target for the colour cube's exit points, or null: the exit is then computed analytically. */
+  exitFormat: 'float' | 'half-float' | null;
+}
+
+export type Capabilities = Webgl2Capabilities | Webgl1Capabilities;
+
+/**
+ * Extensions treated as missing, so tests can exercise the fallbacks of devices that lack them on
+ * a machine that has them. Not part of the public API.
+ */
+let disabledExtensions = new Set<string>();
+
+/** Makes the next contexts behave as if these extensions did not exist (tests only). */
+export function setDisabledExtensionsForTesting(names: readonly string[]): void {
+  disabledExtensions = new Set(names);
+}
+
+/** gl.getExtension, honouring setDisabledExtensionsForTesting. */
+export function extension<T = unknown>(gl: GL, name: string): T | null {
+  return disabledExtensions.has(name) ? null : (gl.getExtension(name) as T | null);
+}
+
 /** Reads the limits and turns on the extensions the WebGL2 path uses; null if a needed one is missing. */
 export function webgl2Capabilities(gl: WebGL2RenderingContext): Webgl2Capabilities | null {
-  const floatLinear = gl.getExtension('OES_texture_float_linear') !== null;
-  const colorFloat = gl.getExtension('EXT_color_buffer_float') !== null;
-  const colorHalf = colorFloat || gl.getExtension('EXT_color_buffer_half_float') !== null;
+  const floatLinear = extension(gl, 'OES_texture_float_linear') !== null;
+  const colorFloat = extension(gl, 'EXT_color_buffer_float') !== null;
+  const colorHalf = colorFloat || extension(gl, 'EXT_color_buffer_half_float') !== null;
   if (!colorHalf) return null;
   return {
     kind: 'webgl2',
@@ -37,5 +75,22 @@ export function webgl2Capabilities(gl: WebGL2RenderingContext): Webgl2Capabiliti
     maxTextureSize: gl.getParameter(gl.MAX_TEXTURE_SIZE) as number,
     floatLinear,
     exitFormat: colorFloat ? 'rgba32f' : 'rgba16f',
+  };
+}
+
+/** Reads the limits and turns on the optional extensions of the WebGL1 path (it needs none). */
+export function webgl1Capabilities(gl: WebGLRenderingContext): Webgl1Capabilities {
+  const high = gl.getShaderPrecisionFormat(gl.FRAGMENT_SHADER, gl.HIGH_FLOAT);
+  const forcedMediump = disabledExtensions.has('highp');
+  let exitFormat: Webgl1Capabilities['exitFormat'] = null;
+  if (extension(gl, 'OES_texture_float') && extension(gl, 'WEBGL_color_buffer_float')) exitFormat = 'float';
+  else if (extension(gl, 'OES_texture_half_float') && extension(gl, 'EXT_color_buffer_half_float')) exitFormat = 'half-float';
+  return {
+    kind: 'webgl1',
+    maxTextureSize: gl.getParameter(gl.MAX_TEXTURE_SIZE) as number,
+    highp: !forcedMediump && (high?.precision ?? 0) > 0,
+    depthTexture: extension(gl, 'WEBGL_depth_texture') !== null,
+    uintIndices: extension(gl, 'OES_element_index_uint') !== null,
+    exitFormat,
   };
 }

@@ -1,10 +1,9 @@
 import * as twgl from 'twgl.js';
 import { mat4 } from 'gl-matrix';
-import cubeVert from '../../glsl/cube.vert';
-import cubeFrag from '../../glsl/cube.frag';
+import type { GL } from './capabilities.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { RenderTarget } from './render-targets.js';
-import { trackedBufferInfo, trackedProgram } from './twgl-tracking.js';
+import { trackedBufferInfo, trackedProgram, type ShaderPair } from './twgl-tracking.js';
 
 /** The unit cube's 8 corners and 12 triangles, wound counter-clockwise seen from outside. */
 const CUBE_CORNERS = [0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1];
@@ -23,8 +22,12 @@ export class CubePass {
   private readonly cube: twgl.BufferInfo;
   private readonly textureToClip = mat4.create();
 
-  constructor(private readonly gl: WebGL2RenderingContext, registry: GpuResourceRegistry) {
-    this.program = trackedProgram(gl, registry, cubeVert, cubeFrag);
+  constructor(
+    private readonly gl: GL,
+    registry: GpuResourceRegistry,
+    shaders: ShaderPair,
+  ) {
+    this.program = trackedProgram(gl, registry, shaders.vertex, shaders.fragment);
     this.cube = trackedBufferInfo(gl, registry, {
       a_texCoord: { numComponents: 3, data: new Float32Array(CUBE_CORNERS) },
       indices: { numComponents: 3, data: new Uint16Array(CUBE_TRIANGLES) },

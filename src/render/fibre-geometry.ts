@@ -156,3 +156,33 @@ export function lineIndicesFromStrips(strip: Uint32Array): Uint32Array {
   }
   return lines;
 }
+
+/** A run of 16-bit line indices relative to `baseVertex`. */
+export interface IndexChunk {
+  baseVertex: number;
+  /** First index of the chunk in the shared index array. */
+  firstIndex: number;
+  count: number;
+}
+
+/**
+ * LINES indices as 16-bit values in chunks of at most 65536 vertices each, for WebGL1 devices
+ * without OES_element_index_uint: each chunk is drawn with the attributes offset to its base vertex.
+ */
+export function lineChunks16(lines: Uint32Array): { indices: Uint16Array; chunks: IndexChunk[] } {
+  const indices = new Uint16Array(lines.length);
+  const chunks: IndexChunk[] = [];
+  let current: IndexChunk | null = null;
+  for (let i = 0; i < lines.length; i += 2) {
+    const a = lines[i]!;
+    const b = lines[i + 1]!;
+    if (!current || Math.max(a, b) - current.baseVertex > 0xffff) {
+      current = { baseVertex: Math.min(a, b), firstIndex: i, count: 0 };
+      chunks.push(current);
+    }
+    indices[i] = a - current.baseVertex;
+    indices[i + 1] = b - current.baseVertex;
+    current.count += 2;
+  }
+  return { indices, chunks };
+}

@@ -1,99 +1,117 @@
 import * as twgl from 'twgl.js';
 import { mat4 } from 'gl-matrix';
-import fibreVert from '../../glsl/fibre.vert';
-import fibreFrag from '../../glsl/fibre.frag';
-import { FIBRE_VERTEX_BYTES, type FibreGeometry } from './fibre-geometry.js';
+import fibreVert2 from '../../glsl/fibre.vert';
+import fibreFrag2 from '../../glsl/fibre.frag';
+import fibreVert1 from '../../glsl/webgl1/fibre.vert';
+import fibreFrag1 from '../../glsl/webgl1/fibre.frag';
+import fibreDepthFrag1 from '../../glsl/webgl1/fibre-depth.frag';
+import type { GL } from './capabilities.js';
+import { FIBRE_VERTEX_BYTES, lineChunks16, lineIndicesFromStrips, type FibreGeometry, type IndexChunk } from './fibre-geometry.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { RenderTarget } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
-import { trackedProgram } from './twgl-tracking.js';
+import { trackedBuffer, trackedProgram } from './twgl-tracking.js';
+
+/**
+ * How the index buffer is drawn: WebGL2 line strips with primitive restart; WebGL1 LINES with 32-bit
+ * indices (OES_element_index_uint) or 16-bit indices in chunks of 65536 vertices.
+ */
+export type FibreIndexMode = 'strip' | 'lines32' | 'lines16';
 
 /** Fibres on the GPU: one vertex buffer and one index buffer. */
 interface FibreBuffers {
-  info: twgl.BufferInfo;
+  vertices: WebGLBuffer;
+  indices: WebGLBuffer;
+  indexCount: number;
+  chunks: IndexChunk[] | null;
   geometry: Pick<FibreGeometry, 'boxMin' | 'boxSize' | 'maxLengthMm'>;
 }
 
 /**
- * Pass (b): every tract in one draw call, as line strips separated by primitive restart, into the
- * geometry target's colour and depth. The minimum length and the offset are uniforms, so moving
- * those sliders uploads nothing.
+ * Pass (b): every tract from one vertex buffer and one index buffer (one draw call, or one per
+ * 65536-vertex chunk on WebGL1 without 32-bit indices) into the geometry target's colour and depth.
+ * The minimum length and the offset are uniforms, so moving those sliders uploads nothing.
  */
 export class FibrePass {
   private readonly program: twgl.ProgramInfo;
+  /** WebGL1 without depth textures: writes the packed window depth in a second draw. */
+  private readonly depthProgram: twgl.ProgramInfo | null;
   private buffers: FibreBuffers | null = null;
   private readonly worldToClip = mat4.create();
 
   constructor(
-    private readonly gl: WebGL2RenderingContext,
+    private readonly gl: GL,
     private readonly registry: GpuResourceRegistry,
+    private readonly mode: FibreIndexMode,
+    packedDepth = false,
   ) {
-    this.program = trackedProgram(gl, registry, fibreVert, fibreFrag);
-  }
-
-  get hasFibres(): boolean {
-    return this.buffers !== null;
+    const webgl2 = mode === 'strip';
+    this.program = trackedProgram(gl, registry, webgl2 ? fibreVert2 : fibreVert1, webgl2 ? fibreFrag2 : fibreFrag1);
+    this.depthProgram = packedDepth ? trackedProgram(gl, registry, fibreVert1, fibreDepthFrag1) : null;
   }
 
   /** Uploads new tracts (replacing the old ones), or removes them with null. */
   setGeometry(geometry: FibreGeometry | null): void {
     const gl = this.gl;
     if (this.buffers) {
-      this.registry.release(this.buffers.info.attribs!.a_positionLength!.buffer);
-      this.registry.release(this.buffers.info.indices);
+      this.registry.release(this.buffers.vertices);
+      this.registry.release(this.buffers.indices);
       this.buffers = null;
     }
     if (!geometry || geometry.tractCount === 0) return;
-    const vertexBuffer = this.registry.track('buffer', gl.createBuffer()!, geometry.vertices.byteLength);
-    gl.bindBuffer(gl.ARRAY_BUFFER, vertexBuffer);
-    gl.bufferData(gl.ARRAY_BUFFER, geometry.vertices, gl.STATIC_DRAW);
-    const indexBuffer = this.registry.track('buffer', gl.createBuffer()!, geometry.stripIndices.byteLength);
-    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indexBuffer);
-    gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, geometry.stripIndices, gl.STATIC_DRAW);
-    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, null);
-    const info: twgl.BufferInfo = {
-      numElements: geometry.stripIndices.length,
-      elementType: gl.UNSIGNED_INT,
-      indices: indexBuffer,
-      attribs: {
-        a_positionLength: {
-          buffer: vertexBuffer,
-          numComponents: 4,
-          type: gl.UNSIGNED_SHORT,
-          normalize: true,
-          stride: FIBRE_VERTEX_BYTES,
-          offset: 0,
-        },
-        a_colour: {
-          buffer: vertexBuffer,
-          numComponents: 4,
-          type: gl.UNSIGNED_BYTE,
-          normalize: true,
-          stride: FIBRE_VERTEX_BYTES,
-          offset: 8,
-        },
-      },
+    let indexData: Uint32Array | Uint16Array = geometry.stripIndices;
+    let chunks: IndexChunk[] | null = null;
+    if (this.mode !== 'strip') {
+      const lines = lineIndicesFromStrips(geometry.stripIndices);
+      if (this.mode === 'lines32') indexData = lines;
+      else ({ indices: indexData, chunks } = lineChunks16(lines));
+    }
+    this.buffers = {
+      vertices: trackedBuffer(gl, this.registry, gl.ARRAY_BUFFER, geometry.vertices),
+      indices: trackedBuffer(gl, this.registry, gl.ELEMENT_ARRAY_BUFFER, indexData),
+      indexCount: indexData.length,
+      chunks,
+      geometry: { boxMin: geometry.boxMin, boxSize: geometry.boxSize, maxLengthMm: geometry.maxLengthMm },
     };
-    this.buffers = { info, geometry: { boxMin: geometry.boxMin, boxSize: geometry.boxSize, maxLengthMm: geometry.maxLengthMm } };
   }
 
-  /** Clears the target to "nothing here" (alpha 0, depth 1) and draws the tracts when there are any. */
-  draw(target: RenderTarget, worldToClip: mat4, tracts: TractFrameState | null): void {
+  /**
+   * Clears the target(s) to "nothing here" (alpha 0, depth 1) and draws the tracts when there are
+   * any; `depthTarget` receives the packed depth when there is no depth texture.
+   */
+  draw(target: RenderTarget, worldToClip: mat4, tracts: TractFrameState | null, depthTarget?: RenderTarget): void {
     const gl = this.gl;
-    target.bind();
     gl.clearColor(0, 0, 0, 0);
     gl.clearDepth(1);
     gl.depthMask(true);
+    if (depthTarget) {
+      depthTarget.bind();
+      gl.clear(gl.COLOR_BUFFER_BIT);
+    }
+    target.bind();
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     if (!this.buffers || !tracts) return;
-    const { info, geometry } = this.buffers;
     if (tracts.transform) mat4.multiply(this.worldToClip, worldToClip, tracts.transform);
     else mat4.copy(this.worldToClip, worldToClip);
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
-    gl.useProgram(this.program.program);
-    twgl.setBuffersAndAttributes(gl, this.program, info);
-    twgl.setUniforms(this.program, {
+    this.drawWith(this.program, tracts);
+    if (depthTarget && this.depthProgram) {
+      // Same geometry, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
+      depthTarget.bind();
+      gl.depthFunc(gl.LEQUAL);
+      gl.depthMask(false);
+      this.drawWith(this.depthProgram, tracts);
+      gl.depthMask(true);
+    }
+    gl.disable(gl.DEPTH_TEST);
+  }
+
+  private drawWith(program: twgl.ProgramInfo, tracts: TractFrameState): void {
+    const gl = this.gl;
+    const { vertices, indices, indexCount, chunks, geometry } = this.buffers!;
+    gl.useProgram(program.program);
+    twgl.setUniforms(program, {
       u_worldToClip: this.worldToClip,
       u_boxMinMm: geometry.boxMin,
       u_boxSizeMm: geometry.boxSize,
@@ -101,7 +119,28 @@ export class FibrePass {
       u_minTractLengthMm: tracts.minLengthMm,
       u_tractOffsetMm: tracts.offsetMm,
     });
-    twgl.drawBufferInfo(gl, info, gl.LINE_STRIP);
-    gl.disable(gl.DEPTH_TEST);
+    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);
+    if (!chunks) {
+      this.bindVertices(program, vertices, 0);
+      gl.drawElements(this.mode === 'strip' ? gl.LINE_STRIP : gl.LINES, indexCount, gl.UNSIGNED_INT, 0);
+      return;
+    }
+    for (const chunk of chunks) {
+      this.bindVertices(program, vertices, chunk.baseVertex);
+      gl.drawElements(gl.LINES, chunk.count, gl.UNSIGNED_SHORT, chunk.firstIndex * 2);
+    }
+  }
+
+  /** Points the two interleaved attributes at the vertex buffer, starting at `baseVertex`. */
+  private bindVertices(program: twgl.ProgramInfo, buffer: WebGLBuffer, baseVertex: number): void {
+    const base = baseVertex * FIBRE_VERTEX_BYTES;
+    // No `indices` here: twgl leaves the element buffer binding alone.
+    twgl.setBuffersAndAttributes(this.gl, program, {
+      numElements: 0,
+      attribs: {
+        a_positionLength: { buffer, numComponents: 4, type: this.gl.UNSIGNED_SHORT, normalize: true, stride: FIBRE_VERTEX_BYTES, offset: base },
+        a_colour: { buffer, numComponents: 4, type: this.gl.UNSIGNED_BYTE, normalize: true, stride: FIBRE_VERTEX_BYTES, offset: base + 8 },
+      },
+    });
   }
 }

@@ -1,24 +1,31 @@
 import * as twgl from 'twgl.js';
+import type { GL } from './capabilities.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
+
+/** An attachment and the bytes per pixel it holds (for the resource counter). */
+export type TargetAttachment = twgl.AttachmentOptions & { bytesPerPixel: number };
+
+/** GL constants of extensions, which WebGL1 contexts do not carry as properties. */
+const HALF_FLOAT_OES = 0x8d61;
 
 /** One off-screen target of a pass, created at the canvas size and resized with it. */
 export class RenderTarget {
   info: twgl.FramebufferInfo;
 
   constructor(
-    private readonly gl: WebGL2RenderingContext,
+    private readonly gl: GL,
     private readonly registry: GpuResourceRegistry,
-    private readonly attachments: (twgl.AttachmentOptions & { bytesPerPixel: number })[],
+    private readonly attachments: TargetAttachment[],
     width: number,
     height: number,
   ) {
     this.info = twgl.createFramebufferInfo(gl, attachments, width, height);
-    this.check();
     registry.track('framebuffer', this.info.framebuffer);
     this.trackAttachments();
+    this.check();
   }
 
-  /** Texture of attachment `index` (textures only, in the order given). */
+  /** Texture of attachment `index`, in the order given. */
   texture(index: number): WebGLTexture {
     return this.info.attachments[index] as WebGLTexture;
   }
@@ -39,7 +46,11 @@ export class RenderTarget {
   private trackAttachments(): void {
     const pixels = this.info.width * this.info.height;
     this.info.attachments.forEach((attachment, i) => {
-      this.registry.track('texture', attachment as WebGLTexture, pixels * this.attachments[i]!.bytesPerPixel);
+      const spec = this.attachments[i]!;
+      // A shared attachment (passed in as `attachment`) belongs to the target that made it.
+      if (spec.attachment) return;
+      const kind = attachment instanceof WebGLRenderbuffer ? 'renderbuffer' : 'texture';
+      this.registry.track(kind, attachment as WebGLTexture | WebGLRenderbuffer, pixels * spec.bytesPerPixel);
     });
   }
 
@@ -48,51 +59,77 @@ export class RenderTarget {
     const status = gl.checkFramebufferStatus(gl.FRAMEBUFFER);
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     if (status !== gl.FRAMEBUFFER_COMPLETE) {
+      // Leave nothing behind: the caller falls back or reports the error.
+      for (const attachment of this.info.attachments) this.registry.release(attachment as WebGLTexture);
+      this.registry.release(this.info.framebuffer);
       throw new Error(`render target incomplete (status 0x${status.toString(16)})`);
     }
   }
 }
 
-/** Exit-point target of the colour cube pass: float RGBA so texture coordinates keep their precision. */
-export function exitTarget(
-  gl: WebGL2RenderingContext,
-  registry: GpuResourceRegistry,
-  format: 'rgba32f' | 'rgba16f',
-  width: number,
-  height: number,
-): RenderTarget {
+/** Exit-point target of the colour cube pass (WebGL2): float RGBA so texture coordinates keep their precision. */
+export function exitTarget(gl: WebGL2RenderingContext, registry: GpuResourceRegistry, format: 'rgba32f' | 'rgba16f'): RenderTarget {
   const internalFormat = format === 'rgba32f' ? gl.RGBA32F : gl.RGBA16F;
   return new RenderTarget(
     gl,
     registry,
     [{ internalFormat, format: gl.RGBA, type: gl.FLOAT, minMag: gl.NEAREST, bytesPerPixel: format === 'rgba32f' ? 16 : 8 }],
-    width,
-    height,
+    1,
+    1,
   );
 }
 
-/** Colour + depth target of the geometry (fibre) pass. Both are textures: the raymarch reads them. */
-export function geometryTarget(
-  gl: WebGL2RenderingContext,
-  registry: GpuResourceRegistry,
-  width: number,
-  height: number,
-): RenderTarget {
+/** Exit-point target of the colour cube pass (WebGL1): RGBA float or half float (OES_texture_float / _half_float). */
+export function webgl1ExitTarget(gl: WebGLRenderingContext, registry: GpuResourceRegistry, format: 'float' | 'half-float'): RenderTarget {
+  const type = format === 'float' ? gl.FLOAT : HALF_FLOAT_OES;
   return new RenderTarget(
     gl,
     registry,
-    [
-      { internalFormat: gl.RGBA8, format: gl.RGBA, type: gl.UNSIGNED_BYTE, minMag: gl.NEAREST, bytesPerPixel: 4 },
-      {
-        internalFormat: gl.DEPTH_COMPONENT24,
-        format: gl.DEPTH_COMPONENT,
-        type: gl.UNSIGNED_INT,
-        attachmentPoint: gl.DEPTH_ATTACHMENT,
-        minMag: gl.NEAREST,
-        bytesPerPixel: 4,
-      },
-    ],
-    width,
-    height,
+    [{ internalFormat: gl.RGBA, format: gl.RGBA, type, minMag: gl.NEAREST, bytesPerPixel: format === 'float' ? 16 : 8 }],
+    1,
+    1,
   );
+}
+
+/** Colour + depth target of the geometry (fibre) pass, both textures: the raymarch reads them. */
+export function geometryTarget(gl: GL, registry: GpuResourceRegistry): RenderTarget {
+  const webgl2 = 'texImage3D' in gl;
+  const colour: TargetAttachment = webgl2
+    ? { internalFormat: (gl as WebGL2RenderingContext).RGBA8, format: gl.RGBA, type: gl.UNSIGNED_BYTE, minMag: gl.NEAREST, bytesPerPixel: 4 }
+    : { internalFormat: gl.RGBA, format: gl.RGBA, type: gl.UNSIGNED_BYTE, minMag: gl.NEAREST, bytesPerPixel: 4 };
+  const depth: TargetAttachment = {
+    internalFormat: webgl2 ? (gl as WebGL2RenderingContext).DEPTH_COMPONENT24 : gl.DEPTH_COMPONENT,
+    format: gl.DEPTH_COMPONENT,
+    type: gl.UNSIGNED_INT,
+    attachmentPoint: gl.DEPTH_ATTACHMENT,
+    minMag: gl.NEAREST,
+    bytesPerPixel: 4,
+  };
+  return new RenderTarget(gl, registry, [colour, depth], 1, 1);
+}
+
+/**
+ * For WebGL1 without WEBGL_depth_texture: a colour target with a 16-bit depth renderbuffer for the
+ * depth test, and a second RGBA8 target sharing that renderbuffer, into which a second draw writes
+ * the window depth packed into 24 bits.
+ */
+export function packedDepthTargets(gl: WebGLRenderingContext, registry: GpuResourceRegistry): { colour: RenderTarget; depth: RenderTarget } {
+  const rgba = { internalFormat: gl.RGBA, format: gl.RGBA, type: gl.UNSIGNED_BYTE, minMag: gl.NEAREST, bytesPerPixel: 4 };
+  const colour = new RenderTarget(
+    gl,
+    registry,
+    [rgba, { format: gl.DEPTH_COMPONENT16, attachmentPoint: gl.DEPTH_ATTACHMENT, bytesPerPixel: 2 }],
+    1,
+    1,
+  );
+  const sharedDepth = colour.info.attachments[1] as WebGLRenderbuffer;
+  // Both targets resize the shared renderbuffer (same format), whichever resizes last wins: same size.
+  const depth = new RenderTarget(
+    gl,
+    registry,
+    [rgba, { attachment: sharedDepth, format: gl.DEPTH_COMPONENT16, attachmentPoint: gl.DEPTH_ATTACHMENT, bytesPerPixel: 0 }],
+    1,
+    1,
+  );
+  return { colour, depth };
 }

@@ -1,13 +1,15 @@
 import * as twgl from 'twgl.js';
+import type { GL } from './capabilities.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 
+/** A program's two shader sources. */
+export interface ShaderPair {
+  vertex: string;
+  fragment: string;
+}
+
 /** Compiles a program with twgl and registers it; a compile or link error throws with the log. */
-export function trackedProgram(
-  gl: WebGL2RenderingContext | WebGLRenderingContext,
-  registry: GpuResourceRegistry,
-  vertexSource: string,
-  fragmentSource: string,
-): twgl.ProgramInfo {
+export function trackedProgram(gl: GL, registry: GpuResourceRegistry, vertexSource: string, fragmentSource: string): twgl.ProgramInfo {
   let log = '';
   const info = twgl.createProgramInfo(gl, [vertexSource, fragmentSource], {
     errorCallback: (message: string) => {
@@ -21,7 +23,7 @@ export function trackedProgram(
 
 /** Creates a twgl BufferInfo from typed arrays and registers each buffer with its byte size. */
 export function trackedBufferInfo(
-  gl: WebGL2RenderingContext | WebGLRenderingContext,
+  gl: GL,
   registry: GpuResourceRegistry,
   arrays: Record<string, { numComponents: number; data: ArrayBufferView }>,
 ): twgl.BufferInfo {
@@ -33,4 +35,13 @@ export function trackedBufferInfo(
   }
   if (info.indices && arrays.indices) registry.track('buffer', info.indices, arrays.indices.data.byteLength);
   return info;
+}
+
+/** Uploads `data` into a new registered buffer. */
+export function trackedBuffer(gl: GL, registry: GpuResourceRegistry, target: number, data: ArrayBufferView): WebGLBuffer {
+  const buffer = registry.track('buffer', gl.createBuffer()!, data.byteLength);
+  gl.bindBuffer(target, buffer);
+  gl.bufferData(target, data, gl.STATIC_DRAW);
+  gl.bindBuffer(target, null);
+  return buffer;
 }

@@ -1,13 +1,22 @@
 import type { Volume } from '../loaders/types.js';
-import { volumeTextureData } from '../volume/volume-texture.js';
-import { CONTEXT_ATTRIBUTES, webgl2Capabilities, type RendererKind, type RendererRequest } from './capabilities.js';
+import type { MosaicLayout } from '../volume/mosaic.js';
+import {
+  CONTEXT_ATTRIBUTES,
+  webgl1Capabilities,
+  webgl2Capabilities,
+  type GL,
+  type RendererKind,
+  type RendererRequest,
+} from './capabilities.js';
 import type { FibreGeometry } from './fibre-geometry.js';
 import type { FrameState } from './frame-state.js';
 import type { GpuResourceCounts } from './gpu-resources.js';
-import { Webgl2Pipeline } from './pipeline.js';
+import { Webgl1Pipeline, Webgl2Pipeline, type Pipeline } from './pipeline.js';
 
 /** How often a fence is polled while the GPU finishes a frame. */
 const FENCE_POLL_MS = 1;
+/** Target of the one-pixel readback that makes WebGL1 wait for the GPU. */
+const ONE_PIXEL = new Uint8Array(4);
 
 /** What the element hears from its renderer. */
 export interface RendererEvents {
@@ -30,40 +39,69 @@ export class RendererUnavailableError extends Error {
  * given so that a lost context is rebuilt from them without reloading anything.
  */
 export class ViewerRenderer {
-  readonly canvas: HTMLCanvasElement;
-  private gl: WebGL2RenderingContext | null = null;
-  private pipeline: Webgl2Pipeline | null = null;
+  canvas: HTMLCanvasElement;
+  private gl: GL | null = null;
+  private pipeline: Pipeline | null = null;
   private volume: Volume | null = null;
   private fibres: FibreGeometry | null = null;
   private lost = false;
   private disposed = false;
 
   constructor(
-    container: HTMLElement,
-    private readonly request: RendererRequest,
+    private readonly container: HTMLElement,
+    request: RendererRequest,
     private readonly events: RendererEvents,
+    /** Largest mosaic side for the WebGL1 path (`max-mosaic-size`), null for the device limit. */
+    private readonly maxMosaicSize: number | null = null,
   ) {
-    this.canvas = document.createElement('canvas');
-    this.canvas.setAttribute('part', 'canvas');
-    container.append(this.canvas);
-    this.canvas.addEventListener('webglcontextlost', this.handleLost);
-    this.canvas.addEventListener('webglcontextrestored', this.handleRestored);
-    this.createContext();
-    this.buildPipeline();
+    this.canvas = this.newCanvas();
+    if (request !== 'webgl1') {
+      const gl = this.canvas.getContext('webgl2', CONTEXT_ATTRIBUTES);
+      const capabilities = gl && webgl2Capabilities(gl);
+      if (gl && capabilities) {
+        this.gl = gl;
+        this.pipeline = new Webgl2Pipeline(gl, capabilities);
+        return;
+      }
+      if (request === 'webgl2') {
+        this.dispose();
+        throw new RendererUnavailableError(
+          gl ? 'WebGL2 is there but cannot render to float textures (EXT_color_buffer_float)' : 'this browser could not create a WebGL2 context',
+        );
+      }
+      // NOTE: a canvas that handed out a WebGL2 context never gives a WebGL1 one: start afresh.
+      if (gl) {
+        gl.getExtension('WEBGL_lose_context')?.loseContext();
+        this.canvas.remove();
+        this.canvas = this.newCanvas();
+      }
+    }
+    const gl = this.canvas.getContext('webgl', CONTEXT_ATTRIBUTES);
+    if (!gl) {
+      this.dispose();
+      throw new RendererUnavailableError('this browser could not create a WebGL context');
+    }
+    this.gl = gl;
+    this.pipeline = new Webgl1Pipeline(gl, webgl1Capabilities(gl), this.maxMosaicSize);
   }
 
   /** 'webgl2' or 'webgl1' while a context is live, else null. */
   get kind(): RendererKind | null {
-    return this.pipeline && !this.lost ? 'webgl2' : null;
+    return this.pipeline && !this.lost ? this.pipeline.kind : null;
+  }
+
+  /** The mosaic the WebGL1 path packed the volume into (null on WebGL2). */
+  get mosaicLayout(): MosaicLayout | null {
+    return this.pipeline?.mosaicLayout ?? null;
   }
 
   get contextLost(): boolean {
     return this.lost;
   }
 
-  /** Uploads a volume's first frame as a 3D texture; throws RangeError if the device cannot hold it. */
+  /** Uploads a volume's first frame (3D texture or mosaic); throws RangeError if the device cannot hold it. */
   setVolume(volume: Volume | null): void {
-    this.pipeline?.setVolume(volume ? volumeTextureData(volume, this.pipeline.capabilities.floatLinear) : null, volume?.slope, volume?.inter);
+    this.pipeline?.setVolume(volume);
     this.volume = volume;
   }
 
@@ -78,12 +116,17 @@ export class ViewerRenderer {
     if (this.canvas.height !== heightPx) this.canvas.height = heightPx;
   }
 
-  /** Draws a frame and resolves when the GPU has finished it (a fence sync). False if nothing could be drawn. */
+  /**
+   * Draws a frame and resolves when the GPU has finished it: a fence sync on WebGL2, a one-pixel
+   * readback on WebGL1. False if nothing could be drawn.
+   */
   draw(frame: FrameState): Promise<boolean> {
     const gl = this.gl;
     if (!gl || !this.pipeline || this.lost || gl.isContextLost()) return Promise.resolve(false);
     this.pipeline.draw(frame);
-    return finished(gl);
+    if ('fenceSync' in gl) return finished(gl);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, ONE_PIXEL);
+    return Promise.resolve(!gl.isContextLost());
   }
 
   /** Draws a frame and reads it back synchronously (RGBA, bottom row first). */
@@ -117,22 +160,25 @@ export class ViewerRenderer {
     this.fibres = null;
   }
 
-  private createContext(): void {
-    if (this.request === 'webgl1') {
-      throw new RendererUnavailableError('the WebGL1 renderer is not available in this version');
-    }
-    const gl = this.canvas.getContext('webgl2', CONTEXT_ATTRIBUTES);
-    if (!gl) throw new RendererUnavailableError('this browser could not create a WebGL2 context');
-    this.gl = gl;
+  private newCanvas(): HTMLCanvasElement {
+    const canvas = document.createElement('canvas');
+    canvas.setAttribute('part', 'canvas');
+    this.container.append(canvas);
+    canvas.addEventListener('webglcontextlost', this.handleLost);
+    canvas.addEventListener('webglcontextrestored', this.handleRestored);
+    return canvas;
   }
 
-  private buildPipeline(): void {
+  /** Rebuilds the pipeline of the same kind on a restored context, from the data kept. */
+  private rebuildPipeline(): void {
     const gl = this.gl!;
-    const capabilities = webgl2Capabilities(gl);
-    if (!capabilities) {
-      throw new RendererUnavailableError('WebGL2 is there but cannot render to float textures (EXT_color_buffer_float)');
+    if ('texImage3D' in gl) {
+      const capabilities = webgl2Capabilities(gl);
+      if (!capabilities) throw new RendererUnavailableError('the restored WebGL2 context cannot render to float textures');
+      this.pipeline = new Webgl2Pipeline(gl, capabilities);
+    } else {
+      this.pipeline = new Webgl1Pipeline(gl, webgl1Capabilities(gl), this.maxMosaicSize);
     }
-    this.pipeline = new Webgl2Pipeline(gl, capabilities);
     if (this.volume) this.setVolume(this.volume);
     if (this.fibres) this.setFibres(this.fibres);
   }
@@ -149,7 +195,7 @@ export class ViewerRenderer {
   private readonly handleRestored = () => {
     if (this.disposed) return;
     this.lost = false;
-    this.buildPipeline();
+    this.rebuildPipeline();
     this.events.onContextRestored();
   };
 }

@@ -5,6 +5,8 @@ import type { IntensityWindow } from './intensity-window.js';
 export const DEFAULT_MAX_MOSAIC_SIZE = 4096;
 /** Largest box-filter factor tried per axis when a volume does not fit. */
 const MAX_DOWNSAMPLE = 32;
+/** Largest ratio between the box-filter factors of two axes that still counts as balanced. */
+const MAX_FACTOR_RATIO = 2;
 
 /**
  * Where each slice sits in a mosaic and how a shader finds it. Slice k is the tile at row
@@ -59,38 +61,28 @@ export function mosaicGrid(w: number, h: number, slices: number, maxSize: number
 }
 
 /**
- * Chooses the layout for a volume of `dims` (and voxel size in mm) in a mosaic no larger than
- * maxSize². When the volume does not fit, it picks the box-filter factors that keep the most voxels
- * (ties: the smaller largest voxel edge in mm, then the smaller in-plane factor, then the smaller texture).
+ * Chooses the layout for a volume of `dims` in a mosaic no larger than maxSize². When the volume
+ * does not fit, it picks box-filter factors per axis: among those whose largest factor is at most
+ * MAX_FACTOR_RATIO times the smallest (so slices do not turn into slabs), the ones that keep the
+ * most voxels; ties go to the smaller in-plane factor (filter across slices first, as the paper's
+ * 128 x 128 x 64), then to the smaller texture.
  */
-export function planMosaic(dims: readonly number[], voxelSizeMm: readonly number[], maxSize: number): MosaicLayout {
+export function planMosaic(dims: readonly number[], maxSize: number): MosaicLayout {
   const source: [number, number, number] = [dims[0] ?? 1, dims[1] ?? 1, dims[2] ?? 1];
-  const mm = [0, 1, 2].map((a) => Math.abs(voxelSizeMm[a] ?? 1) || 1);
-  let best: { layout: MosaicLayout; voxels: number; edge: number; area: number } | null = null;
+  let best: { layout: MosaicLayout; key: number[] } | null = null;
   for (let fz = 1; fz <= MAX_DOWNSAMPLE; fz++) {
     for (let fy = 1; fy <= MAX_DOWNSAMPLE; fy++) {
       for (let fx = 1; fx <= MAX_DOWNSAMPLE; fx++) {
         const n = [Math.ceil(source[0] / fx), Math.ceil(source[1] / fy), Math.ceil(source[2] / fz)] as const;
-        const voxels = n[0] * n[1] * n[2];
-        if (best && voxels < best.voxels) continue;
         const grid = mosaicGrid(n[0], n[1], n[2], maxSize);
         if (!grid) continue;
-        const edge = Math.max(fx * mm[0]!, fy * mm[1]!, fz * mm[2]!);
-        const area = grid.columns * n[0] * grid.rows * n[1];
-        const inPlane = Math.max(fx, fy);
-        if (best && voxels === best.voxels) {
-          // Ties: the smaller largest voxel edge, then in-plane detail kept (filter across slices,
-          // as the paper's 128 x 128 x 64), then the smaller texture.
-          const bestInPlane = Math.max(...best.layout.downsample.slice(0, 2));
-          const worse =
-            edge > best.edge ||
-            (edge === best.edge && (inPlane > bestInPlane || (inPlane === bestInPlane && area >= best.area)));
-          if (worse) continue;
-        }
+        const ratio = Math.max(fx, fy, fz) / Math.min(fx, fy, fz);
+        const balanced = ratio <= MAX_FACTOR_RATIO;
+        // Lexicographic: balanced first (else least unbalanced), most voxels, in-plane detail, compact.
+        const key = [balanced ? 0 : 1, balanced ? 0 : ratio, -(n[0] * n[1] * n[2]), Math.max(fx, fy), grid.columns * n[0] * grid.rows * n[1]];
+        if (best && !lexicallyLess(key, best.key)) continue;
         best = {
-          voxels,
-          edge,
-          area,
+          key,
           layout: {
             columns: grid.columns,
             rows: grid.rows,
@@ -112,19 +104,25 @@ export function planMosaic(dims: readonly number[], voxelSizeMm: readonly number
   return best.layout;
 }
 
+function lexicallyLess(a: number[], b: number[]): boolean {
+  for (let i = 0; i < a.length; i++) if (a[i] !== b[i]) return a[i]! < b[i]!;
+  return false;
+}
+
 /**
- * Packs frame 0 of a volume into an 8-bit mosaic: each voxel scaled (raw·slope + inter), windowed
- * to 0..255, box-filtered over its block when the layout downsamples. NaN/Inf voxels count as 0.
+ * Packs frame 0 of a volume into an 8-bit mosaic: each voxel scaled (raw·slope + inter), mapped from
+ * `range` to 0..255 (clamped), box-filtered over its block when the layout downsamples. NaN/Inf
+ * voxels count as the bottom of the range.
  */
-export function buildMosaic(volume: Volume, window: IntensityWindow, maxSize: number): Mosaic {
-  const layout = planMosaic(volume.dims, volume.voxelSize, maxSize);
+export function buildMosaic(volume: Volume, range: IntensityWindow, maxSize: number): Mosaic {
+  const layout = planMosaic(volume.dims, maxSize);
   const [sx, sy, sz] = layout.sourceDims;
   const [fx, fy, fz] = layout.downsample;
   const { tileWidth: nx, tileHeight: ny, slices: nz, columns, textureWidth } = layout;
   const texels = new Uint8Array(layout.textureWidth * layout.textureHeight);
   const { data, slope, inter } = volume;
-  const a = slope / (window.max - window.min);
-  const b = (inter - window.min) / (window.max - window.min);
+  const a = slope / (range.max - range.min);
+  const b = (inter - range.min) / (range.max - range.min);
   const windowed = (raw: number) => {
     const v = raw * a + b;
     return v > 0 ? (v < 1 ? v : 1) : 0; // NaN lands on 0

@@ -4,6 +4,7 @@
 import { cameraMatrices, type CameraPose, type SceneBounds } from '../../../src/scene/camera.js';
 import { boundsOfBox, volumeSpace } from '../../../src/scene/volume-space.js';
 import type { Tractogram, Volume } from '../../../src/loaders/types.js';
+import { planMosaic } from '../../../src/volume/mosaic.js';
 
 /** Deliberate mistakes, to show that the image tolerance catches each kind of defect. */
 export interface ReferenceDefects {
@@ -13,8 +14,10 @@ export interface ReferenceDefects {
   reversedSlices?: boolean;
   /** Ignore the fibres' depth: rays run through them to the exit. */
   ignoreGeometryDepth?: boolean;
-  /** Read slice k from slice k+1 (what a mosaic tile bleed or an off-by-one tile does). */
+  /** Read slice k from slice k+1 (an off-by-one tile in a mosaic). */
   sliceOffByOne?: boolean;
+  /** Sample a mosaic of the volume without clamping inside the tile: filtering bleeds across tiles. */
+  tileBleed?: boolean;
 }
 
 export interface ReferenceScene {
@@ -188,6 +191,7 @@ function sampler(volume: Volume, defects: ReferenceDefects) {
     return Number.isFinite(v) ? v * texelScale : 0;
   };
   const shift = defects.halfTexelShift ? 0.5 : 0;
+  if (defects.tileBleed) return bleedingMosaicSampler(volume, at);
   return (x: number, y: number, z: number) => {
     const u = x * nx - 0.5 + shift;
     const v = y * ny - 0.5 + shift;
@@ -204,6 +208,41 @@ function sampler(volume: Volume, defects: ReferenceDefects) {
     const c01 = lerp(at(i, j, k + 1), at(i + 1, j, k + 1), fu);
     const c11 = lerp(at(i, j + 1, k + 1), at(i + 1, j + 1, k + 1), fu);
     return lerp(lerp(c00, c10, fv), lerp(c01, c11, fv), fw);
+  };
+}
+
+/**
+ * A deliberately wrong mosaic sampler: bilinear over the whole mosaic image, clamped only at the
+ * texture's edge, so samples near a tile's border mix in the neighbouring tile.
+ */
+function bleedingMosaicSampler(volume: Volume, voxel: (i: number, j: number, k: number) => number) {
+  const layout = planMosaic(volume.dims, 4096);
+  const { tileWidth: nx, tileHeight: ny, slices: nz, columns, textureWidth, textureHeight } = layout;
+  const texel = (x: number, y: number) => {
+    x = Math.min(textureWidth - 1, Math.max(0, x));
+    y = Math.min(textureHeight - 1, Math.max(0, y));
+    const column = Math.floor(x / nx);
+    const row = Math.floor(y / ny);
+    const k = row * columns + column;
+    return k < nz ? voxel(x - column * nx, y - row * ny, k) : 0;
+  };
+  const slice = (u: number, v: number, k: number) => {
+    const x = (k % columns) * nx + u - 0.5;
+    const y = Math.floor(k / columns) * ny + v - 0.5;
+    const x0 = Math.floor(x);
+    const y0 = Math.floor(y);
+    const fx = x - x0;
+    const fy = y - y0;
+    const top = texel(x0, y0) * (1 - fx) + texel(x0 + 1, y0) * fx;
+    const bottom = texel(x0, y0 + 1) * (1 - fx) + texel(x0 + 1, y0 + 1) * fx;
+    return top * (1 - fy) + bottom * fy;
+  };
+  return (x: number, y: number, z: number) => {
+    const w = Math.min(nz - 1, Math.max(0, z * nz - 0.5));
+    const k0 = Math.floor(w);
+    const k1 = Math.min(k0 + 1, nz - 1);
+    const f = w - k0;
+    return slice(x * nx, y * ny, k0) * (1 - f) + slice(x * nx, y * ny, k1) * f;
   };
 }
 

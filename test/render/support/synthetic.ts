@@ -1,6 +1,7 @@
 // Small synthetic volumes and tracts for the render tests: asymmetric along every axis, so that a
 // flipped axis, a shifted sample or a slice read out of order changes the picture.
 import type { Tractogram, Volume, VoxelType } from '../../../src/loaders/types.js';
+import { buildMosaic } from '../../../src/volume/mosaic.js';
 
 /** Row-major 4x4 affine: voxel size `mm` along i, j, k, rotated `rotateDeg` around z, centred at the origin. */
 export function affineFor(dims: number[], mm: [number, number, number], rotateDeg = 0, mirrorX = false): number[] {
@@ -100,4 +101,52 @@ export function straight(a: [number, number, number], b: [number, number, number
     const t = i / segments;
     return [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t] as [number, number, number];
   });
+}
+
+/**
+ * A volume whose values reach the edges of every slice and differ from slice to slice, so that a
+ * sample reading across a mosaic tile's edge (a tile bleed) picks up a visibly different value.
+ */
+export function edgeVolume(dims: [number, number, number] = [24, 20, 16], mm: [number, number, number] = [3, 3, 3]): Volume {
+  const [nx, ny, nz] = dims;
+  const data = new Uint8Array(nx * ny * nz);
+  for (let k = 0; k < nz; k++) {
+    for (let j = 0; j < ny; j++) {
+      for (let i = 0; i < nx; i++) {
+        const edge = i === 0 || j === 0 || i === nx - 1 || j === ny - 1;
+        data[i + nx * (j + ny * k)] = edge ? (k % 2 === 0 ? 250 : 20) : 60 + 4 * k;
+      }
+    }
+  }
+  return { dims: [...dims], voxelSize: [...mm], datatype: 'uint8', data, slope: 1, inter: 0, affine: affineFor(dims, mm), header: { format: 'synthetic' } };
+}
+
+/**
+ * The volume the WebGL1 path draws with a mosaic of at most maxSize²: the builder's box-filtered
+ * 8-bit texels (window 0..255) turned back into a uint8 volume covering the same world box.
+ * Only for dims divisible by the factors (then the filtered grid covers exactly the source box).
+ */
+export function boxFiltered(volume: Volume, maxSize: number): Volume {
+  const { layout, texels } = buildMosaic(volume, { min: 0, max: 255 }, maxSize);
+  const { tileWidth: nx, tileHeight: ny, slices: nz, columns, textureWidth } = layout;
+  const data = new Uint8Array(nx * ny * nz);
+  for (let k = 0; k < nz; k++) {
+    for (let j = 0; j < ny; j++) {
+      const from = (Math.floor(k / columns) * ny + j) * textureWidth + (k % columns) * nx;
+      data.set(texels.subarray(from, from + nx), (k * ny + j) * nx);
+    }
+  }
+  const f = layout.downsample;
+  const a = volume.affine;
+  // New voxel i' is the block of source voxels i'f .. i'f + f - 1: centre at i'f + (f - 1) / 2.
+  const affine = [...a];
+  for (let row = 0; row < 3; row++) {
+    let shift = 0;
+    for (let c = 0; c < 3; c++) {
+      affine[row * 4 + c] = a[row * 4 + c]! * f[c]!;
+      shift += a[row * 4 + c]! * ((f[c]! - 1) / 2);
+    }
+    affine[row * 4 + 3] = a[row * 4 + 3]! + shift;
+  }
+  return { ...volume, dims: [nx, ny, nz], data, datatype: 'uint8', slope: 1, inter: 0, affine };
 }

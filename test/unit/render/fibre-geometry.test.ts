@@ -1,6 +1,6 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { FIBRE_VERTEX_BYTES, STRIP_RESTART_INDEX, buildFibreGeometry, lineIndicesFromStrips } from '../../../src/render/fibre-geometry.js';
+import { FIBRE_VERTEX_BYTES, STRIP_RESTART_INDEX, buildFibreGeometry, lineChunks16, lineIndicesFromStrips } from '../../../src/render/fibre-geometry.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import type { Tractogram } from '../../../src/loaders/types.js';
 import { readShared } from '../../helpers/shared-data.js';
@@ -59,4 +59,26 @@ test('the 10k synthetic tractogram packs within 16 bytes a vertex (vertex + inde
   assert.ok((g.vertices.byteLength + g.stripIndices.byteLength) / g.vertexCount <= 16.1);
   const step = Math.max(...g.boxSize) / 65535;
   assert.ok(step < 0.005, `quantisation step ${step} mm`);
+});
+
+test('16-bit line chunks: every chunk spans at most 65536 vertices and rebased indices address the same vertices', () => {
+  // Three long tracts of 40 000 points each: 120 000 vertices need at least two chunks.
+  const strip = new Uint32Array(120000 + 2);
+  let at = 0;
+  for (let t = 0; t < 3; t++) {
+    if (t > 0) strip[at++] = STRIP_RESTART_INDEX;
+    for (let v = 0; v < 40000; v++) strip[at++] = t * 40000 + v;
+  }
+  const lines = lineIndicesFromStrips(strip);
+  const { indices, chunks } = lineChunks16(lines);
+  assert.ok(chunks.length >= 2);
+  let covered = 0;
+  for (const chunk of chunks) {
+    for (let i = chunk.firstIndex; i < chunk.firstIndex + chunk.count; i++) {
+      assert.equal(indices[i]! + chunk.baseVertex, lines[i]);
+      assert.ok(indices[i]! <= 0xffff);
+    }
+    covered += chunk.count;
+  }
+  assert.equal(covered, lines.length);
 });

@@ -10,7 +10,7 @@ function ramp(dims: [number, number, number], value: (i: number, j: number, k: n
 }
 
 test('256³ fits a 4096² mosaic whole, as 16 x 16 tiles (the paper)', () => {
-  const layout = planMosaic([256, 256, 256], [1, 1, 1], 4096);
+  const layout = planMosaic([256, 256, 256], 4096);
   assert.deepEqual([layout.columns, layout.rows, layout.tileWidth, layout.tileHeight, layout.slices], [16, 16, 256, 256, 256]);
   assert.deepEqual(layout.downsample, [1, 1, 1]);
   assert.deepEqual([layout.textureWidth, layout.textureHeight], [4096, 4096]);
@@ -18,7 +18,7 @@ test('256³ fits a 4096² mosaic whole, as 16 x 16 tiles (the paper)', () => {
 });
 
 test('256³ in a 1024² mosaic becomes 128 x 128 x 64 by a 2 x 2 x 4 box filter (the paper\'s mobile size)', () => {
-  const layout = planMosaic([256, 256, 256], [1, 1, 1], 1024);
+  const layout = planMosaic([256, 256, 256], 1024);
   assert.deepEqual([layout.tileWidth, layout.tileHeight, layout.slices], [128, 128, 64]);
   assert.deepEqual(layout.downsample, [2, 2, 4]);
   assert.deepEqual([layout.columns, layout.rows], [8, 8]);
@@ -26,7 +26,7 @@ test('256³ in a 1024² mosaic becomes 128 x 128 x 64 by a 2 x 2 x 4 box filter 
 });
 
 test('the MNI grid (197 x 233 x 189) fits 4096² whole in a non-square grid', () => {
-  const layout = planMosaic([197, 233, 189], [1, 1, 1], 4096);
+  const layout = planMosaic([197, 233, 189], 4096);
   assert.deepEqual(layout.downsample, [1, 1, 1]);
   assert.ok(layout.columns * layout.rows >= 189);
   assert.ok(layout.textureWidth <= 4096 && layout.textureHeight <= 4096);
@@ -43,7 +43,7 @@ test('a slice count that is not a square leaves the last row partly empty', () =
 });
 
 test('a volume that does not divide by the factors gets scale factors below 1 and box averages of partial blocks', () => {
-  const layout = planMosaic([197, 233, 189], [1, 1, 1], 1024);
+  const layout = planMosaic([197, 233, 189], 1024);
   assert.ok(layout.textureWidth <= 1024 && layout.textureHeight <= 1024);
   for (let a = 0; a < 3; a++) {
     const n = [layout.tileWidth, layout.tileHeight, layout.slices][a]!;
@@ -51,8 +51,24 @@ test('a volume that does not divide by the factors gets scale factors below 1 an
     assert.ok(Math.abs(layout.scale[a]! - layout.sourceDims[a]! / (layout.downsample[a]! * n)) < 1e-12);
     assert.ok(layout.scale[a]! <= 1);
   }
-  const voxels = layout.tileWidth * layout.tileHeight * layout.slices;
-  assert.ok(voxels > 0.6 * 1024 * 1024, `keeps most of the texture: ${voxels} voxels`);
+  // 3 x 2 x 2 is the balanced choice that keeps the most voxels (3 x 3 x 1 keeps more as 3:1 slabs).
+  assert.deepEqual(layout.downsample, [3, 2, 2]);
+  assert.deepEqual([layout.tileWidth, layout.tileHeight, layout.slices], [66, 117, 95]);
+  for (let fz = 1; fz <= 4; fz++) {
+    for (let fy = 1; fy <= 4; fy++) {
+      for (let fx = 1; fx <= 4; fx++) {
+        if (Math.max(fx, fy, fz) / Math.min(fx, fy, fz) > 2) continue;
+        const n = [Math.ceil(197 / fx), Math.ceil(233 / fy), Math.ceil(189 / fz)];
+        const fits = mosaicGrid(n[0]!, n[1]!, n[2]!, 1024) !== null;
+        if (fits) assert.ok(n[0]! * n[1]! * n[2]! <= 66 * 117 * 95, `${fx},${fy},${fz} would keep more`);
+      }
+    }
+  }
+});
+
+test('factors stay balanced: a thin-sliced small budget is not turned into slabs', () => {
+  const layout = planMosaic([48, 40, 32], 128);
+  assert.deepEqual(layout.downsample, [2, 2, 2], '1 x 1 x 6 would keep more voxels as 6:1 slabs');
 });
 
 test('texels: windowed to 8 bits, slice k at row floor(k / columns), column k mod columns; voxel (i, j) at texel (i, j)', () => {
@@ -80,12 +96,12 @@ test('the window clamps and scales: values below min are 0, above max 255; slope
 });
 
 test('downsampling is a box filter (the mean of each block), never dropping slices', () => {
-  // 4 x 2 x 4 volume into a 2 x 2 tile budget of 4 texels wide: must reduce.
-  const volume = ramp([4, 2, 4], (i, j, k) => (k % 2 === 0 ? 0 : 200) + i);
+  // 4 x 2 x 4 voxels do not fit 4²; halving z (keeping in-plane detail) does: 2 slices of 4 x 2.
+  const volume = ramp([4, 2, 4], (_i, _j, k) => (k % 2 === 0 ? 0 : 200) + _i);
   const { layout, texels } = buildMosaic(volume, { min: 0, max: 255 }, 4);
-  assert.ok(layout.downsample.some((f) => f > 1));
-  // Every texel mixes odd and even slices when z is filtered, so none is a dropped-slice value.
-  if (layout.downsample[2] > 1) for (const t of texels.subarray(0, layout.tileWidth)) assert.ok(t >= 100 && t <= 104);
+  assert.deepEqual(layout.downsample, [1, 1, 2]);
+  // Each texel is the mean of an even (0 + i) and an odd (200 + i) slice: no slice was dropped.
+  assert.deepEqual(Array.from(texels), [100, 101, 102, 103, 100, 101, 102, 103, 100, 101, 102, 103, 100, 101, 102, 103]);
   const volume2 = ramp([4, 4, 1], (i, j) => 40 * i + j);
   const small = buildMosaic(volume2, { min: 0, max: 255 }, 2);
   assert.deepEqual(small.layout.downsample, [2, 2, 1]);
@@ -96,5 +112,5 @@ test('downsampling is a box filter (the mean of each block), never dropping slic
 test('NaN voxels count as 0 and a volume too large for any factor is refused', () => {
   const { texels } = buildMosaic(ramp([2, 1, 1], (i) => (i === 0 ? NaN : 255)), { min: 0, max: 255 }, 2);
   assert.deepEqual(Array.from(texels), [0, 255]);
-  assert.throws(() => planMosaic([100000, 100000, 100000], [1, 1, 1], 64), RangeError);
+  assert.throws(() => planMosaic([100000, 100000, 100000], 64), RangeError);
 });

@@ -1,0 +1,165 @@
+import * as twgl from 'twgl.js';
+import type { Volume } from '../loaders/types.js';
+import { intensityStats, type IntensityWindow } from '../volume/intensity-window.js';
+import { buildMosaic, planMosaic, type MosaicLayout } from '../volume/mosaic.js';
+import { volumeTextureData, type VolumeTextureFormat } from '../volume/volume-texture.js';
+import type { GpuResourceRegistry } from './gpu-resources.js';
+
+/** A volume on the GPU as the ray caster samples it. */
+export interface VolumeSampler {
+  /** Uniforms that bind the volume and map its texels to windowed intensity for this window. */
+  uniforms(window: IntensityWindow): Record<string, unknown>;
+  dispose(): void;
+}
+
+/** Bytes per texel of each 3D texture format. */
+const TEXEL_BYTES: Record<VolumeTextureFormat, number> = { r8: 1, r16f: 2, r32f: 4 };
+
+/**
+ * WebGL2: frame 0 in a 3D texture with trilinear filtering and clamp-to-edge; the window and
+ * scl_slope/inter are one multiply-add in the shader, so changing the window uploads nothing.
+ */
+export class Texture3dSampler implements VolumeSampler {
+  private readonly texture: WebGLTexture;
+  private readonly rawPerTexel: number;
+
+  constructor(
+    gl: WebGL2RenderingContext,
+    private readonly registry: GpuResourceRegistry,
+    private readonly volume: Volume,
+    floatLinear: boolean,
+    max3dTextureSize: number,
+  ) {
+    const data = volumeTextureData(volume, floatLinear);
+    if (Math.max(data.width, data.height, data.depth) > max3dTextureSize) {
+      throw new RangeError(
+        `a volume of ${data.width}×${data.height}×${data.depth} voxels exceeds this device's 3D texture limit of ${max3dTextureSize}`,
+      );
+    }
+    const formats = {
+      r8: { internalFormat: gl.R8, type: gl.UNSIGNED_BYTE },
+      r16f: { internalFormat: gl.R16F, type: gl.FLOAT },
+      r32f: { internalFormat: gl.R32F, type: gl.FLOAT },
+    } as const;
+    const { internalFormat, type } = formats[data.format];
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+    // auto: false with explicit filtering: twgl would otherwise build mipmaps (or pick NEAREST for floats).
+    this.texture = twgl.createTexture(gl, {
+      target: gl.TEXTURE_3D,
+      width: data.width,
+      height: data.height,
+      depth: data.depth,
+      internalFormat,
+      format: gl.RED,
+      type,
+      src: data.texels,
+      auto: false,
+      minMag: gl.LINEAR,
+      wrap: gl.CLAMP_TO_EDGE,
+    });
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+    registry.track('texture', this.texture, data.width * data.height * data.depth * TEXEL_BYTES[data.format]);
+    this.rawPerTexel = data.rawPerTexel;
+  }
+
+  uniforms(window: IntensityWindow): Record<string, unknown> {
+    const width = window.max - window.min;
+    return {
+      u_volume: this.texture,
+      u_texelToIntensity: [(this.rawPerTexel * this.volume.slope) / width, (this.volume.inter - window.min) / width],
+    };
+  }
+
+  dispose(): void {
+    this.registry.release(this.texture);
+  }
+}
+
+/** Margin around the window that the 8-bit mosaic also covers, as a fraction of the window's width. */
+const MOSAIC_RANGE_MARGIN = 0.5;
+/** A window narrower than this fraction of the stored range rebuilds the mosaic, to keep its precision. */
+const MOSAIC_MIN_WINDOW_FRACTION = 0.25;
+
+/**
+ * WebGL1: frame 0 as 8 bits in a 2D mosaic (downsampled by a box filter when it does not fit
+ * `maxSize`). The 8 bits cover the window widened by half its width on each side (within the
+ * data's range), and the shader applies the window after interpolation as on WebGL2, so edges
+ * where the data crosses the window look the same on both paths. A window outside that range, or
+ * much narrower than it, rebuilds the mosaic; other window changes upload nothing.
+ */
+export class MosaicSampler implements VolumeSampler {
+  readonly layout: MosaicLayout;
+  private readonly texture: WebGLTexture;
+  private readonly dataRange: IntensityWindow;
+  private stored: IntensityWindow | null = null;
+
+  constructor(
+    private readonly gl: WebGLRenderingContext,
+    private readonly registry: GpuResourceRegistry,
+    private readonly volume: Volume,
+    private readonly maxSize: number,
+  ) {
+    this.layout = planMosaic(volume.dims, maxSize);
+    const stats = intensityStats(volume);
+    this.dataRange = { min: stats.min, max: stats.max };
+    this.texture = twgl.createTexture(gl, {
+      width: this.layout.textureWidth,
+      height: this.layout.textureHeight,
+      internalFormat: gl.LUMINANCE,
+      format: gl.LUMINANCE,
+      type: gl.UNSIGNED_BYTE,
+      auto: false,
+      minMag: gl.LINEAR,
+      wrap: gl.CLAMP_TO_EDGE,
+    });
+    registry.track('texture', this.texture, this.layout.textureWidth * this.layout.textureHeight);
+  }
+
+  uniforms(window: IntensityWindow): Record<string, unknown> {
+    const wanted = this.rangeFor(window);
+    const stored = this.stored;
+    const widthWanted = window.max - window.min;
+    if (!stored || wanted.min < stored.min || wanted.max > stored.max || widthWanted < (stored.max - stored.min) * MOSAIC_MIN_WINDOW_FRACTION) {
+      this.upload(wanted);
+    }
+    const range = this.stored!;
+    const { tileWidth, tileHeight, slices, columns, textureWidth, textureHeight, scale } = this.layout;
+    return {
+      u_mosaic: this.texture,
+      u_volumeTexels: [tileWidth, tileHeight, slices],
+      u_mosaicColumns: columns,
+      u_mosaicTexels: [textureWidth, textureHeight],
+      u_mosaicScale: scale,
+      // texel t holds range.min + t * (range.max - range.min); the window maps that to 0..1.
+      u_texelToIntensity: [(range.max - range.min) / widthWanted, (range.min - window.min) / widthWanted],
+    };
+  }
+
+  dispose(): void {
+    this.registry.release(this.texture);
+  }
+
+  /** The window widened by the margin, kept inside the data's range (which the window may exceed). */
+  private rangeFor(window: IntensityWindow): IntensityWindow {
+    const margin = (window.max - window.min) * MOSAIC_RANGE_MARGIN;
+    const min = Math.max(this.dataRange.min, window.min - margin);
+    const max = Math.min(this.dataRange.max, window.max + margin);
+    return max > min ? { min, max } : { ...window };
+  }
+
+  private upload(range: IntensityWindow): void {
+    const gl = this.gl;
+    const { texels, layout } = buildMosaic(this.volume, range, this.maxSize);
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+    twgl.setTextureFromArray(gl, this.texture, texels, {
+      width: layout.textureWidth,
+      height: layout.textureHeight,
+      internalFormat: gl.LUMINANCE,
+      format: gl.LUMINANCE,
+      type: gl.UNSIGNED_BYTE,
+      auto: false,
+    });
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+    this.stored = range;
+  }
+}
