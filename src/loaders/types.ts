@@ -40,3 +40,87 @@ export interface Tractogram {
   /** Per-streamline values by name, `components` floats per streamline. */
   dataPerStreamline?: Record<string, { components: number; values: Float32Array }>;
 }
+
+/** The optional volume-info footer of a FreeSurfer surface, as nibabel's read_geometry(read_metadata=True) returns it. */
+export interface FreeSurferVolumeInfo {
+  /** The footer code: [20] or [2, 0, 20]. */
+  head: number[];
+  /** The text after "valid =", e.g. "1  # volume info valid". */
+  valid: string;
+  filename: string;
+  /** Volume size in voxels. */
+  volume: number[];
+  /** Voxel size in mm. */
+  voxelsize: number[];
+  xras: number[];
+  yras: number[];
+  zras: number[];
+  /** Centre of the volume in scanner RAS, mm (the surface is in tkr RAS, centred on it). */
+  cras: number[];
+}
+
+/** Header of a FreeSurfer surface. */
+export interface SurfaceHeader {
+  /** The create-stamp line, e.g. "created by user on date". */
+  createStamp: string;
+  /** The volume-info footer, or null when the file has none (or one that cannot be parsed). */
+  volumeInfo: FreeSurferVolumeInfo | null;
+  /** Why bytes after the faces were not read as volume info, when there were any. */
+  volumeInfoWarning?: string;
+}
+
+/** A triangle mesh: `positions` x,y,z per vertex (mm, as stored), `indices` three vertex indices per triangle. */
+export interface Surface {
+  positions: Float32Array;
+  indices: Uint32Array;
+  header: SurfaceHeader;
+}
+
+/** One named TRX array (dps, dpv or dpg): `components` values per row, widened or rounded to float32. */
+export interface TrxArray {
+  components: number;
+  values: Float32Array;
+  /** The dtype stored in the file (its member name's extension; "bit" is reported as "bool"). */
+  dtype: string;
+}
+
+/** A TRX tractogram: the streamlines plus its named per-streamline, per-vertex and per-group arrays and its groups. */
+export interface TrxTractogram extends Tractogram {
+  /** data_per_streamline (also in dataPerStreamline). */
+  dps: Record<string, TrxArray>;
+  /** data_per_vertex (also in dataPerPoint). */
+  dpv: Record<string, TrxArray>;
+  /** Streamline indices of each group. */
+  groups: Record<string, Uint32Array>;
+  /** data_per_group: group name -> array name -> values. */
+  dpg: Record<string, Record<string, TrxArray>>;
+}
+
+/** A node of a connectome network. */
+export interface NetworkNode {
+  /** Display text only: never interpreted as markup. */
+  name: string;
+  /** Centre in mm (RAS+ / MNI for the formats read here). */
+  position: [number, number, number];
+  /** Size value (NiiVue's sizeValue), when the file has one. */
+  value?: number;
+  /** Colour value for a colour map (NiiVue's colorValue), when the file has one. */
+  colour?: number;
+  /** Group, e.g. hemisphere or functional network, when the file has one. */
+  group?: string;
+}
+
+/** An undirected weighted edge between two nodes (0-based indices into Network.nodes). */
+export interface NetworkEdge {
+  source: number;
+  target: number;
+  weight: number;
+}
+
+/** A connectome network in one shape whatever file it came from. */
+export interface Network {
+  nodes: NetworkNode[];
+  edges: NetworkEdge[];
+  /** The file's own extra fields plus `format` (which layout was read). */
+  meta?: Record<string, unknown>;
+}
