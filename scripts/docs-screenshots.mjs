@@ -16,6 +16,8 @@ const SHOTS = [
   { file: 'demo-translucent.png', attributes: { opacity: '3' } },
   { file: 'demo-opaque.png', attributes: { opacity: '40' } },
   { file: 'demo-oblique.png', attributes: { opacity: '8', azimuth: '-50', elevation: '25' } },
+  { file: 'webgl1-mosaic-4096.png', attributes: { renderer: 'webgl1', 'max-mosaic-size': '4096', opacity: '40' } },
+  { file: 'webgl1-mosaic-1024.png', attributes: { renderer: 'webgl1', 'max-mosaic-size': '1024', opacity: '40' } },
 ];
 
 const server = await startDevServer({
@@ -42,7 +44,8 @@ try {
         }
       }
       await viewer.renderComplete;
-    }, shot.attributes);
+      return { renderer: viewer.activeRenderer, layout: viewer.mosaicLayout };
+    }, shot.attributes).then((info) => info.layout && console.log(`  ${info.renderer}: mosaic ${JSON.stringify(info.layout)}`));
     const target = shot.page ? page : page.locator('brain-volume-viewer');
     await target.screenshot({ path: join(out, shot.file) });
     console.log(`docs/images/${shot.file}`);

@@ -17,6 +17,8 @@ export { parseTrk } from './trk.js';
 export { parseTrx, float16ToFloat32 } from './trx.js';
 export { parseFreeSurferSurface, parseFreeSurferCurv } from './freesurfer.js';
 export { parseNetworkJson, parsePaperNetwork, MAX_NETWORK_NODES, MAX_NETWORK_EDGES } from './network.js';
+export { parseMosaicPng, volumeFromMosaic, type MosaicImageOptions } from './mosaic-image.js';
+export { decodePngGrey, isPng, type GreyImage } from './png.js';
 export type {
   FreeSurferVolumeInfo,
   Network,
