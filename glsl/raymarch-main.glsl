@@ -9,7 +9,7 @@
 uniform sampler2D u_exitTexture;     // back faces: exit point (texture space), alpha = covered
 uniform sampler2D u_geometryColour;  // fibres' colour, alpha = covered
 uniform sampler2D u_geometryDepth;   // fibres' window depth: a depth texture, or packed RGBA8
-uniform vec2 u_viewportPx;
+uniform vec2 u_targetPx;          // size of the exit and geometry targets (they grow to the largest viewer)
 uniform vec3 u_background;
 uniform bool u_hasVolume;
 uniform bool u_exitFromTexture;      // false: the exit point comes from the slab test (no float targets)
@@ -26,7 +26,7 @@ uniform vec2 u_texelToIntensity;     // windowed intensity = texel * x + y, then
 #include "depth-packing.glsl"
 
 void main() {
-  vec2 uv = gl_FragCoord.xy / u_viewportPx;
+  vec2 uv = gl_FragCoord.xy / u_targetPx;
   vec4 geometry = TEXTURE2D(u_geometryColour, uv);
   vec3 behind = geometry.rgb + (1.0 - geometry.a) * u_background;
   FRAG_COLOUR = vec4(behind, 1.0);

@@ -14,7 +14,8 @@ import type { RendererKind, RendererRequest } from './render/capabilities.js';
 import { buildFibreGeometry, type FibreGeometry } from './render/fibre-geometry.js';
 import type { FrameState } from './render/frame-state.js';
 import { pageGpuResources, type GpuResourceCounts } from './render/gpu-resources.js';
-import { RendererUnavailableError, ViewerRenderer } from './render/viewer-renderer.js';
+import { RendererUnavailableError } from './render/gpu-context.js';
+import { ViewerSlot } from './render/viewer-slot.js';
 import { cameraMatrices, type SceneBounds } from './scene/camera.js';
 import { OrbitControls } from './scene/orbit-controls.js';
 import { boundsOfBox, volumeSpace, type VolumeSpace } from './scene/volume-space.js';
@@ -138,7 +139,7 @@ export class BrainVolumeViewer extends LitElement {
   private volumePlacement: VolumeSpace | null = null;
   private tractData: Tractogram | null = null;
   private fibreGeometry: FibreGeometry | null = null;
-  private gpu: ViewerRenderer | null = null;
+  private gpu: ViewerSlot | null = null;
   private stage: HTMLElement | null = null;
   private sizePx: [number, number] = [0, 0];
   private resizeObserver: ResizeObserver | null = null;
@@ -198,11 +199,12 @@ export class BrainVolumeViewer extends LitElement {
     return this.updateComplete.then(() => this.scheduler.whenComplete());
   }
 
-  /** Live GPU objects of this viewer (zero once it left the page). */
+  /**
+   * Live GPU objects holding this viewer's data (zero once it left the page). The programs and
+   * targets of the context all viewers share are counted in `pageGpuResources` only.
+   */
   get gpuResources(): GpuResourceCounts {
-    return (
-      this.gpu?.resources() ?? { textures: 0, buffers: 0, framebuffers: 0, renderbuffers: 0, programs: 0, vertexArrays: 0, bytes: 0 }
-    );
+    return this.gpu?.counts() ?? { textures: 0, buffers: 0, framebuffers: 0, renderbuffers: 0, programs: 0, vertexArrays: 0, bytes: 0 };
   }
 
   /** Live GPU objects of every viewer on the page. */
@@ -210,13 +212,16 @@ export class BrainVolumeViewer extends LitElement {
     return pageGpuResources();
   }
 
-  /** A PNG of the current view at the drawing buffer's size. */
+  /** A PNG of the current view at the drawing buffer's size (device pixels), once renderComplete resolved. */
   async snapshot(): Promise<Blob> {
     await this.renderComplete;
-    const frame = this.frameState();
-    const pixels = frame && this.gpu?.drawAndRead(frame);
-    if (!frame || !pixels) throw new Error('snapshot: nothing is drawn (no WebGL context, or the element has no size)');
-    return pngFromPixels(pixels, frame.widthPx, frame.heightPx);
+    const canvas = this.gpu?.canvas;
+    if (!canvas || !this.gpu?.kind || canvas.width === 0 || canvas.height === 0) {
+      throw new Error('snapshot: nothing is drawn (no WebGL context, or the element has no size)');
+    }
+    return new Promise((resolve, reject) =>
+      canvas.toBlob((blob) => (blob ? resolve(blob) : reject(new Error('snapshot: PNG encoding failed'))), 'image/png'),
+    );
   }
 
   override addEventListener<K extends keyof BrainVolumeViewerEventMap>(
@@ -302,7 +307,7 @@ export class BrainVolumeViewer extends LitElement {
     this.gpu = null;
     if (!this.stage) return;
     try {
-      this.gpu = new ViewerRenderer(
+      this.gpu = new ViewerSlot(
         this.stage,
         this.renderer,
         {
@@ -405,23 +410,6 @@ function isVolume(value: unknown): value is Volume {
 
 function isTractogram(value: unknown): value is Tractogram {
   return typeof value === 'object' && value !== null && 'points' in value && 'offsets' in value;
-}
-
-/** Encodes bottom-up RGBA rows (as readPixels gives them) as a PNG. */
-function pngFromPixels(pixels: Uint8Array, width: number, height: number): Promise<Blob> {
-  const canvas = document.createElement('canvas');
-  canvas.width = width;
-  canvas.height = height;
-  const context = canvas.getContext('2d')!;
-  const image = context.createImageData(width, height);
-  const row = width * 4;
-  for (let y = 0; y < height; y++) {
-    image.data.set(pixels.subarray((height - 1 - y) * row, (height - y) * row), y * row);
-  }
-  context.putImageData(image, 0, 0);
-  return new Promise((resolve, reject) =>
-    canvas.toBlob((blob) => (blob ? resolve(blob) : reject(new Error('snapshot: PNG encoding failed'))), 'image/png'),
-  );
 }
 
 /** The tag name. */

@@ -34,10 +34,10 @@ export class CubePass {
     });
   }
 
-  /** Draws into `target`; pixels the cube does not cover stay at alpha 0. */
-  draw(target: RenderTarget, worldToClip: mat4, textureToWorld: mat4 | null): void {
+  /** Draws into the width x height corner of `target`; pixels the cube does not cover stay at alpha 0. */
+  draw(target: RenderTarget, width: number, height: number, worldToClip: mat4, textureToWorld: mat4 | null): void {
     const gl = this.gl;
-    target.bind();
+    target.bind(width, height);
     gl.clearColor(0, 0, 0, 0);
     gl.clear(gl.COLOR_BUFFER_BIT);
     if (!textureToWorld) return;

@@ -18,31 +18,56 @@ import { trackedBuffer, trackedProgram } from './twgl-tracking.js';
  */
 export type FibreIndexMode = 'strip' | 'lines32' | 'lines16';
 
-/** Fibres on the GPU: one vertex buffer and one index buffer. */
-interface FibreBuffers {
-  vertices: WebGLBuffer;
-  indices: WebGLBuffer;
-  indexCount: number;
-  chunks: IndexChunk[] | null;
-  geometry: Pick<FibreGeometry, 'boxMin' | 'boxSize' | 'maxLengthMm'>;
+/** One viewer's tracts on the GPU: one vertex buffer and one index buffer, in that viewer's registry. */
+export class FibreBuffers {
+  readonly vertices: WebGLBuffer;
+  readonly indices: WebGLBuffer;
+  readonly indexCount: number;
+  /** 16-bit chunks (WebGL1 without 32-bit indices), else null. */
+  readonly chunks: IndexChunk[] | null;
+  readonly geometry: Pick<FibreGeometry, 'boxMin' | 'boxSize' | 'maxLengthMm'>;
+
+  constructor(
+    gl: GL,
+    private readonly registry: GpuResourceRegistry,
+    geometry: FibreGeometry,
+    mode: FibreIndexMode,
+  ) {
+    let indexData: Uint32Array | Uint16Array = geometry.stripIndices;
+    let chunks: IndexChunk[] | null = null;
+    if (mode !== 'strip') {
+      const lines = lineIndicesFromStrips(geometry.stripIndices);
+      if (mode === 'lines32') indexData = lines;
+      else ({ indices: indexData, chunks } = lineChunks16(lines));
+    }
+    this.vertices = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.vertices);
+    this.indices = trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, indexData);
+    this.indexCount = indexData.length;
+    this.chunks = chunks;
+    this.geometry = { boxMin: geometry.boxMin, boxSize: geometry.boxSize, maxLengthMm: geometry.maxLengthMm };
+  }
+
+  dispose(): void {
+    this.registry.release(this.vertices);
+    this.registry.release(this.indices);
+  }
 }
 
 /**
- * Pass (b): every tract from one vertex buffer and one index buffer (one draw call, or one per
- * 65536-vertex chunk on WebGL1 without 32-bit indices) into the geometry target's colour and depth.
- * The minimum length and the offset are uniforms, so moving those sliders uploads nothing.
+ * Pass (b): every tract of a viewer from one vertex buffer and one index buffer (one draw call, or
+ * one per 65536-vertex chunk on WebGL1 without 32-bit indices) into the geometry target's colour and
+ * depth. The minimum length and the offset are uniforms, so moving those sliders uploads nothing.
  */
 export class FibrePass {
   private readonly program: twgl.ProgramInfo;
   /** WebGL1 without depth textures: writes the packed window depth in a second draw. */
   private readonly depthProgram: twgl.ProgramInfo | null;
-  private buffers: FibreBuffers | null = null;
   private readonly worldToClip = mat4.create();
 
   constructor(
     private readonly gl: GL,
-    private readonly registry: GpuResourceRegistry,
-    private readonly mode: FibreIndexMode,
+    registry: GpuResourceRegistry,
+    readonly mode: FibreIndexMode,
     packedDepth = false,
   ) {
     const webgl2 = mode === 'strip';
@@ -50,66 +75,49 @@ export class FibrePass {
     this.depthProgram = packedDepth ? trackedProgram(gl, registry, fibreVert1, fibreDepthFrag1) : null;
   }
 
-  /** Uploads new tracts (replacing the old ones), or removes them with null. */
-  setGeometry(geometry: FibreGeometry | null): void {
-    const gl = this.gl;
-    if (this.buffers) {
-      this.registry.release(this.buffers.vertices);
-      this.registry.release(this.buffers.indices);
-      this.buffers = null;
-    }
-    if (!geometry || geometry.tractCount === 0) return;
-    let indexData: Uint32Array | Uint16Array = geometry.stripIndices;
-    let chunks: IndexChunk[] | null = null;
-    if (this.mode !== 'strip') {
-      const lines = lineIndicesFromStrips(geometry.stripIndices);
-      if (this.mode === 'lines32') indexData = lines;
-      else ({ indices: indexData, chunks } = lineChunks16(lines));
-    }
-    this.buffers = {
-      vertices: trackedBuffer(gl, this.registry, gl.ARRAY_BUFFER, geometry.vertices),
-      indices: trackedBuffer(gl, this.registry, gl.ELEMENT_ARRAY_BUFFER, indexData),
-      indexCount: indexData.length,
-      chunks,
-      geometry: { boxMin: geometry.boxMin, boxSize: geometry.boxSize, maxLengthMm: geometry.maxLengthMm },
-    };
-  }
-
   /**
-   * Clears the target(s) to "nothing here" (alpha 0, depth 1) and draws the tracts when there are
-   * any; `depthTarget` receives the packed depth when there is no depth texture.
+   * Clears the width x height corner of the target(s) to "nothing here" (alpha 0, depth 1) and draws
+   * the tracts when there are any; `depthTarget` receives the packed depth when there is no depth texture.
    */
-  draw(target: RenderTarget, worldToClip: mat4, tracts: TractFrameState | null, depthTarget?: RenderTarget): void {
+  draw(
+    target: RenderTarget,
+    width: number,
+    height: number,
+    buffers: FibreBuffers | null,
+    worldToClip: mat4,
+    tracts: TractFrameState | null,
+    depthTarget?: RenderTarget,
+  ): void {
     const gl = this.gl;
     gl.clearColor(0, 0, 0, 0);
     gl.clearDepth(1);
     gl.depthMask(true);
     if (depthTarget) {
-      depthTarget.bind();
+      depthTarget.bind(width, height);
       gl.clear(gl.COLOR_BUFFER_BIT);
     }
-    target.bind();
+    target.bind(width, height);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
-    if (!this.buffers || !tracts) return;
+    if (!buffers || !tracts) return;
     if (tracts.transform) mat4.multiply(this.worldToClip, worldToClip, tracts.transform);
     else mat4.copy(this.worldToClip, worldToClip);
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
-    this.drawWith(this.program, tracts);
+    this.drawWith(this.program, buffers, tracts);
     if (depthTarget && this.depthProgram) {
       // Same geometry, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
-      depthTarget.bind();
+      depthTarget.bind(width, height);
       gl.depthFunc(gl.LEQUAL);
       gl.depthMask(false);
-      this.drawWith(this.depthProgram, tracts);
+      this.drawWith(this.depthProgram, buffers, tracts);
       gl.depthMask(true);
     }
     gl.disable(gl.DEPTH_TEST);
   }
 
-  private drawWith(program: twgl.ProgramInfo, tracts: TractFrameState): void {
+  private drawWith(program: twgl.ProgramInfo, buffers: FibreBuffers, tracts: TractFrameState): void {
     const gl = this.gl;
-    const { vertices, indices, indexCount, chunks, geometry } = this.buffers!;
+    const { vertices, indices, indexCount, chunks, geometry } = buffers;
     gl.useProgram(program.program);
     twgl.setUniforms(program, {
       u_worldToClip: this.worldToClip,

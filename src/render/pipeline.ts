@@ -8,13 +8,13 @@ import cubeFrag1 from '../../glsl/webgl1/cube.frag';
 import raymarchVert1 from '../../glsl/webgl1/raymarch.vert';
 import raymarchFrag1 from '../../glsl/webgl1/raymarch.frag';
 import type { Volume } from '../loaders/types.js';
-import { DEFAULT_MAX_MOSAIC_SIZE, type MosaicLayout } from '../volume/mosaic.js';
-import { MEDIUMP_MAX_MOSAIC_SIZE, type RendererKind, type Webgl1Capabilities, type Webgl2Capabilities } from './capabilities.js';
+import { DEFAULT_MAX_MOSAIC_SIZE } from '../volume/mosaic.js';
+import { MEDIUMP_MAX_MOSAIC_SIZE, type GL, type RendererKind, type Webgl1Capabilities, type Webgl2Capabilities } from './capabilities.js';
 import { CubePass } from './cube-pass.js';
 import type { FibreGeometry } from './fibre-geometry.js';
-import { FibrePass } from './fibre-pass.js';
+import { FibreBuffers, FibrePass } from './fibre-pass.js';
 import type { FrameState } from './frame-state.js';
-import { GpuResourceRegistry, type GpuResourceCounts } from './gpu-resources.js';
+import { GpuResourceRegistry } from './gpu-resources.js';
 import { RaymarchPass } from './raymarch-pass.js';
 import { exitTarget, geometryTarget, packedDepthTargets, webgl1ExitTarget, type RenderTarget } from './render-targets.js';
 import { MosaicSampler, Texture3dSampler, type VolumeSampler } from './volume-samplers.js';
@@ -24,62 +24,51 @@ export const WEBGL1_MAX_STEPS = 1024;
 /** Most samples per longest edge on WebGL2. */
 export const WEBGL2_MAX_STEPS = 2048;
 
-/** What a rendering path offers the element; both paths draw the same passes. */
-export interface Pipeline {
-  readonly kind: RendererKind;
-  readonly registry: GpuResourceRegistry;
-  /** Uploads a volume (replacing the old one); throws RangeError if the device cannot hold it. */
-  setVolume(volume: Volume | null): void;
-  setFibres(geometry: FibreGeometry | null): void;
-  /** Draws one frame onto the canvas. */
-  draw(frame: FrameState): void;
-  /** The mosaic in use (WebGL1), for reporting the downsampling it did. */
-  readonly mosaicLayout: MosaicLayout | null;
-  resources(): GpuResourceCounts;
-  dispose(): void;
+/** One viewer's data on the GPU (in that viewer's registry), drawn by a shared pipeline. */
+export interface ViewerResources {
+  volume: VolumeSampler | null;
+  fibres: FibreBuffers | null;
 }
 
-/** Shared shape of both paths: the three passes in order, then the raymarch onto the canvas. */
-abstract class BasePipeline implements Pipeline {
+/**
+ * The paper's passes on one context, shared by every viewer that draws with it: the programs, the
+ * unit cube and the intermediate targets live here once; each viewer brings its own volume and
+ * fibres. Draws a viewer into the width x height corner of the canvas.
+ */
+export abstract class Pipeline {
   abstract readonly kind: RendererKind;
+  /** Shared objects: programs, the cube, targets. */
   readonly registry: GpuResourceRegistry;
-  protected sampler: VolumeSampler | null = null;
   protected abstract readonly cube: CubePass | null;
   protected abstract readonly fibres: FibrePass;
   protected abstract readonly raymarch: RaymarchPass;
   protected abstract readonly exit: RenderTarget | null;
   protected abstract readonly geometry: RenderTarget;
   /** Packed-depth target (WebGL1 without depth textures). */
-  protected readonly packedDepth: RenderTarget | null = null;
+  protected packedDepth: RenderTarget | null = null;
 
-  constructor(protected readonly gl: WebGLRenderingContext | WebGL2RenderingContext) {
+  constructor(protected readonly gl: GL) {
     this.registry = new GpuResourceRegistry(gl);
   }
 
-  get mosaicLayout(): MosaicLayout | null {
-    return this.sampler instanceof MosaicSampler ? this.sampler.layout : null;
+  /** Uploads a viewer's volume into `registry`; throws RangeError if the device cannot hold it. */
+  abstract createVolume(volume: Volume, registry: GpuResourceRegistry, maxMosaicSize: number | null): VolumeSampler;
+
+  /** Uploads a viewer's tracts into `registry`. */
+  createFibres(geometry: FibreGeometry, registry: GpuResourceRegistry): FibreBuffers {
+    return new FibreBuffers(this.gl, registry, geometry, this.fibres.mode);
   }
 
-  protected abstract createSampler(volume: Volume): VolumeSampler;
-
-  setVolume(volume: Volume | null): void {
-    const next = volume ? this.createSampler(volume) : null;
-    this.sampler?.dispose();
-    this.sampler = next;
-  }
-
-  setFibres(geometry: FibreGeometry | null): void {
-    this.fibres.setGeometry(geometry);
-  }
-
-  draw(frame: FrameState): void {
-    const { widthPx, heightPx } = frame;
-    for (const target of [this.exit, this.geometry, this.packedDepth]) target?.resize(widthPx, heightPx);
-    this.gl.viewport(0, 0, widthPx, heightPx);
-    this.fibres.draw(this.geometry, frame.camera.worldToClip, frame.tracts, this.packedDepth ?? undefined);
-    const volume = this.sampler && frame.volume ? this.sampler : null;
-    if (this.cube && this.exit) this.cube.draw(this.exit, frame.camera.worldToClip, volume ? frame.volume!.space.textureToWorld : null);
+  /** Draws one viewer's frame into the corner of the canvas. */
+  draw(resources: ViewerResources, frame: FrameState): void {
+    const { widthPx: w, heightPx: h } = frame;
+    for (const target of [this.exit, this.geometry, this.packedDepth]) target?.ensureSize(w, h);
+    const worldToClip = frame.camera.worldToClip;
+    this.fibres.draw(this.geometry, w, h, frame.tracts ? resources.fibres : null, worldToClip, frame.tracts, this.packedDepth ?? undefined);
+    const volume = resources.volume && frame.volume ? resources.volume : null;
+    if (this.cube && this.exit) this.cube.draw(this.exit, w, h, worldToClip, volume ? frame.volume!.space.textureToWorld : null);
     this.raymarch.draw(frame, volume, {
+      targetSize: this.geometry.size,
       exit: this.exit,
       geometryColour: this.geometry.texture(0),
       geometryDepth: this.packedDepth ? this.packedDepth.texture(0) : this.geometry.texture(1),
@@ -87,21 +76,13 @@ abstract class BasePipeline implements Pipeline {
     });
   }
 
-  resources(): GpuResourceCounts {
-    return this.registry.snapshot();
-  }
-
   dispose(): void {
-    this.sampler = null;
     this.registry.releaseAll();
   }
 }
 
-/**
- * The paper's multi-pass renderer on WebGL2: fibres into colour + depth, the colour cube's exit
- * points, then the depth-limited raymarch over a 3D texture onto the canvas.
- */
-export class Webgl2Pipeline extends BasePipeline {
+/** WebGL2: a 3D texture per volume, float exit points, a depth texture, line strips with primitive restart. */
+export class Webgl2Pipeline extends Pipeline {
   readonly kind = 'webgl2';
   protected readonly cube: CubePass;
   protected readonly fibres: FibrePass;
@@ -128,10 +109,11 @@ export class Webgl2Pipeline extends BasePipeline {
     }
   }
 
-  protected createSampler(volume: Volume): VolumeSampler {
-    return new Texture3dSampler(this.gl, this.registry, volume, this.capabilities.floatLinear, this.capabilities.max3dTextureSize);
+  createVolume(volume: Volume, registry: GpuResourceRegistry): VolumeSampler {
+    return new Texture3dSampler(this.gl, registry, volume, this.capabilities.floatLinear, this.capabilities.max3dTextureSize);
   }
 
+  /** Bound to u_volume when a viewer has no volume: a sampler3D must never share a unit with a 2D texture. */
   private emptyVolumeTexture(): WebGLTexture {
     const gl = this.gl;
     const texture = twgl.createTexture(gl, {
@@ -155,25 +137,22 @@ export class Webgl2Pipeline extends BasePipeline {
  * interpolation, exit points in a float target when the device renders to float (else by the slab
  * test), the fibres' depth in a depth texture or packed into RGBA8, 32-bit or chunked 16-bit indices.
  */
-export class Webgl1Pipeline extends BasePipeline {
+export class Webgl1Pipeline extends Pipeline {
   readonly kind = 'webgl1';
   protected readonly cube: CubePass | null;
   protected readonly fibres: FibrePass;
   protected readonly raymarch: RaymarchPass;
   protected readonly exit: RenderTarget | null;
   protected readonly geometry: RenderTarget;
-  protected override readonly packedDepth: RenderTarget | null;
-  /** Largest mosaic side this device and the `max-mosaic-size` attribute allow. */
-  readonly maxMosaicSize: number;
+  /** Largest mosaic side the device allows (texture limit; 1024 without highp). */
+  readonly deviceMaxMosaicSize: number;
 
   constructor(
     protected override readonly gl: WebGLRenderingContext,
     readonly capabilities: Webgl1Capabilities,
-    maxMosaicSize: number | null,
   ) {
     super(gl);
-    const deviceLimit = Math.min(capabilities.maxTextureSize, capabilities.highp ? Infinity : MEDIUMP_MAX_MOSAIC_SIZE);
-    this.maxMosaicSize = Math.min(deviceLimit, maxMosaicSize && maxMosaicSize > 0 ? maxMosaicSize : DEFAULT_MAX_MOSAIC_SIZE);
+    this.deviceMaxMosaicSize = Math.min(capabilities.maxTextureSize, capabilities.highp ? Infinity : MEDIUMP_MAX_MOSAIC_SIZE);
     try {
       let exit: RenderTarget | null = null;
       if (capabilities.exitFormat) {
@@ -194,7 +173,6 @@ export class Webgl1Pipeline extends BasePipeline {
         this.packedDepth = targets.depth;
       } else {
         this.geometry = geometryTarget(gl, this.registry);
-        this.packedDepth = null;
       }
       this.raymarch = new RaymarchPass(gl, this.registry, { vertex: raymarchVert1, fragment: raymarchFrag1 }, WEBGL1_MAX_STEPS, {
         BVV_FORCE_MEDIUMP: !capabilities.highp,
@@ -205,7 +183,9 @@ export class Webgl1Pipeline extends BasePipeline {
     }
   }
 
-  protected createSampler(volume: Volume): VolumeSampler {
-    return new MosaicSampler(this.gl, this.registry, volume, this.maxMosaicSize);
+  /** The mosaic is no larger than `max-mosaic-size`, the device limit, and 4096 by default. */
+  createVolume(volume: Volume, registry: GpuResourceRegistry, maxMosaicSize: number | null): VolumeSampler {
+    const requested = maxMosaicSize && maxMosaicSize > 0 ? maxMosaicSize : DEFAULT_MAX_MOSAIC_SIZE;
+    return new MosaicSampler(this.gl, registry, volume, Math.min(this.deviceMaxMosaicSize, requested));
   }
 }

@@ -16,8 +16,9 @@ export function maxSamplesFor(steps: number): number {
   return Math.ceil(steps * DIAGONAL_FACTOR) + 1;
 }
 
-/** The targets the raymarch reads. */
+/** The targets the raymarch reads (all of the same size, drawn in their width x height corner). */
 export interface RaymarchInputs {
+  targetSize: [number, number];
   /** Exit points of the colour cube, or null to compute them by the slab test. */
   exit: RenderTarget | null;
   geometryColour: WebGLTexture;
@@ -54,7 +55,7 @@ export class RaymarchPass {
     });
   }
 
-  /** Draws the final image into the canvas. `volume` null: fibres over the background only. */
+  /** Draws the final image into the canvas's corner. `volume` null: fibres over the background only. */
   draw(frame: FrameState, volume: VolumeSampler | null, inputs: RaymarchInputs): void {
     const gl = this.gl;
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
@@ -67,7 +68,7 @@ export class RaymarchPass {
       u_geometryDepth: inputs.geometryDepth,
       u_packedDepth: inputs.packedDepth,
       u_exitFromTexture: inputs.exit !== null,
-      u_viewportPx: [frame.widthPx, frame.heightPx],
+      u_targetPx: inputs.targetSize,
       u_background: frame.background,
       u_hasVolume: false,
       u_clipToTexture: this.clipToTexture,

@@ -30,17 +30,29 @@ export class RenderTarget {
     return this.info.attachments[index] as WebGLTexture;
   }
 
-  /** Matches the target to the drawing buffer; cheap when the size did not change. */
-  resize(width: number, height: number): void {
-    if (this.info.width === width && this.info.height === height) return;
-    twgl.resizeFramebufferInfo(this.gl, this.info, this.attachments, width, height);
-    this.info.width = width;
-    this.info.height = height;
+  /** Width and height in pixels. */
+  get size(): [number, number] {
+    return [this.info.width, this.info.height];
+  }
+
+  /**
+   * Grows the target to hold at least width x height (it never shrinks): one context draws viewers
+   * of different sizes in turn, each into the corner (0, 0) of the shared targets.
+   */
+  ensureSize(width: number, height: number): void {
+    const w = Math.max(this.info.width, width);
+    const h = Math.max(this.info.height, height);
+    if (this.info.width === w && this.info.height === h) return;
+    twgl.resizeFramebufferInfo(this.gl, this.info, this.attachments, w, h);
+    this.info.width = w;
+    this.info.height = h;
     this.trackAttachments();
   }
 
-  bind(): void {
-    twgl.bindFramebufferInfo(this.gl, this.info);
+  /** Binds the target with a viewport of width x height at its corner. */
+  bind(width: number, height: number): void {
+    this.gl.bindFramebuffer(this.gl.FRAMEBUFFER, this.info.framebuffer);
+    this.gl.viewport(0, 0, width, height);
   }
 
   private trackAttachments(): void {
@@ -123,7 +135,7 @@ export function packedDepthTargets(gl: WebGLRenderingContext, registry: GpuResou
     1,
   );
   const sharedDepth = colour.info.attachments[1] as WebGLRenderbuffer;
-  // Both targets resize the shared renderbuffer (same format), whichever resizes last wins: same size.
+  // Both targets resize the shared renderbuffer (same format) and grow together: same size.
   const depth = new RenderTarget(
     gl,
     registry,

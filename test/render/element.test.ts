@@ -2,6 +2,7 @@
 // upload nothing, teardown that frees the GPU, and input handling.
 import { expect } from '@esm-bundle/chai';
 import { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
+import { GpuContext } from '../../src/render/gpu-context.js';
 import type { ErrorEventDetail } from '../../src/events.js';
 import { difference, expectMatch, expectMismatch, expectNotBlank, mountViewer, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { referenceRender, type ReferenceScene } from './support/reference-raycaster.js';
@@ -94,7 +95,7 @@ describe('<brain-volume-viewer> element', function () {
       viewer.tractogram = tracts;
       expectMatch(await viewerPixels(viewer), referenceRender(scene(0, [0, 0, 0])), 'all tracts');
 
-      const gl = viewer.shadowRoot!.querySelector('canvas')!.getContext('webgl2')!;
+      const gl = GpuContext.live().find((c) => c.kind === 'webgl2')!.gl;
       let uploads = 0;
       for (const name of ['bufferData', 'bufferSubData', 'texImage2D', 'texImage3D', 'texSubImage3D'] as const) {
         const original = (gl[name] as (...args: unknown[]) => void).bind(gl);

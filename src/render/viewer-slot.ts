@@ -1,0 +1,127 @@
+import type { Volume } from '../loaders/types.js';
+import type { MosaicLayout } from '../volume/mosaic.js';
+import type { RendererKind, RendererRequest } from './capabilities.js';
+import type { FibreGeometry } from './fibre-geometry.js';
+import type { FrameState } from './frame-state.js';
+import { GpuContext, type ContextClient } from './gpu-context.js';
+import { GpuResourceRegistry, type GpuResourceCounts } from './gpu-resources.js';
+import type { ViewerResources } from './pipeline.js';
+import { MosaicSampler } from './volume-samplers.js';
+
+/** What the element hears from its slot. */
+export interface SlotEvents {
+  /** The context was lost: stop drawing, show a notice. */
+  onContextLost(): void;
+  /** The context is back and this viewer's data is on the GPU again: draw. */
+  onContextRestored(): void;
+}
+
+/**
+ * One viewer's place on a shared GPU context: its own 2D canvas on the page, its data on the GPU (in
+ * its own registry), and the CPU data it keeps so that a lost context is rebuilt without reloading.
+ */
+export class ViewerSlot implements ContextClient {
+  readonly canvas: HTMLCanvasElement;
+  private readonly output: CanvasRenderingContext2D;
+  private readonly context: GpuContext;
+  private readonly registry: GpuResourceRegistry;
+  private readonly resources: ViewerResources = { volume: null, fibres: null };
+  private volume: Volume | null = null;
+  private fibres: FibreGeometry | null = null;
+  private released = false;
+
+  constructor(
+    container: HTMLElement,
+    request: RendererRequest,
+    private readonly events: SlotEvents,
+    /** Largest mosaic side for the WebGL1 path (`max-mosaic-size`), null for the device limit. */
+    private readonly maxMosaicSize: number | null = null,
+  ) {
+    this.context = GpuContext.acquire(request, this);
+    this.registry = new GpuResourceRegistry(this.context.gl);
+    this.canvas = document.createElement('canvas');
+    this.canvas.setAttribute('part', 'canvas');
+    this.output = this.canvas.getContext('2d', { alpha: false })!;
+    container.append(this.canvas);
+  }
+
+  /** 'webgl2' or 'webgl1' while the context is live, else null. */
+  get kind(): RendererKind | null {
+    return this.released || this.context.isLost ? null : this.context.kind;
+  }
+
+  get contextLost(): boolean {
+    return this.context.isLost;
+  }
+
+  /** The mosaic the WebGL1 path packed the volume into (null on WebGL2). */
+  get mosaicLayout(): MosaicLayout | null {
+    return this.resources.volume instanceof MosaicSampler ? this.resources.volume.layout : null;
+  }
+
+  /** Uploads a volume's first frame (3D texture or mosaic); throws RangeError if the device cannot hold it. */
+  setVolume(volume: Volume | null): void {
+    const pipeline = this.context.pipeline;
+    const next = volume && pipeline ? pipeline.createVolume(volume, this.registry, this.maxMosaicSize) : null;
+    this.resources.volume?.dispose();
+    this.resources.volume = next;
+    this.volume = volume;
+  }
+
+  setFibres(geometry: FibreGeometry | null): void {
+    const pipeline = this.context.pipeline;
+    this.resources.fibres?.dispose();
+    this.resources.fibres = geometry && geometry.tractCount > 0 && pipeline ? pipeline.createFibres(geometry, this.registry) : null;
+    this.fibres = geometry;
+  }
+
+  /** Sizes this viewer's canvas (device pixels). */
+  resize(widthPx: number, heightPx: number): void {
+    if (this.canvas.width !== widthPx) this.canvas.width = widthPx;
+    if (this.canvas.height !== heightPx) this.canvas.height = heightPx;
+  }
+
+  /** Draws a frame, copies it into this viewer's canvas, and resolves once the GPU finished it. False if nothing was drawn. */
+  draw(frame: FrameState): Promise<boolean> {
+    const { context } = this;
+    const pipeline = context.pipeline;
+    if (this.released || !pipeline || context.isLost) return Promise.resolve(false);
+    context.ensureCanvasSize(frame.widthPx, frame.heightPx);
+    pipeline.draw(this.resources, frame);
+    // Copy at once: the next viewer sharing the context draws over the same corner.
+    context.present(this.output, frame.widthPx, frame.heightPx);
+    return context.finished();
+  }
+
+  /** This viewer's GPU objects (its data; the shared programs and targets are the context's). */
+  counts(): GpuResourceCounts {
+    return this.registry.snapshot();
+  }
+
+  /** Frees this viewer's GPU data and leaves the shared context. */
+  dispose(): void {
+    if (this.released) return;
+    this.released = true;
+    this.registry.releaseAll();
+    this.resources.volume = null;
+    this.resources.fibres = null;
+    this.context.release(this);
+    this.canvas.remove();
+    this.volume = null;
+    this.fibres = null;
+  }
+
+  onContextLost(): void {
+    this.registry.forgetAll();
+    this.resources.volume = null;
+    this.resources.fibres = null;
+    this.events.onContextLost();
+  }
+
+  onContextRestored(): void {
+    if (this.released) return;
+    this.setVolume(this.volume);
+    this.setFibres(this.fibres);
+    this.events.onContextRestored();
+  }
+}
