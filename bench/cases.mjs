@@ -1,0 +1,55 @@
+// What `npm run bench` measures: every case is run once per engine configuration, so adding a row of
+// the table is adding an entry to one of these arrays (a 100k-tract case, a WebGL1 renderer, ...).
+// Paths are relative to the shared data folder, served read-only under /shared-data/.
+
+/**
+ * @typedef {object} BenchCase
+ * @property {string} id            short name, used for screenshot files and --only
+ * @property {string} label         what the table shows
+ * @property {string} volume        NIfTI path under the data folder
+ * @property {string} [tracts]      TrackVis/TCK path under the data folder (NiiVue loads it as a mesh)
+ * @property {number} longestDimVoxels  largest of the volume's dims; the "one sample per voxel" step count
+ */
+
+/** @type {BenchCase[]} */
+export const CASES = [
+  {
+    id: 'mni-t1',
+    label: 'MNI152 T1 1 mm (197×233×189 uint8)',
+    volume: 'volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz',
+    longestDimVoxels: 233,
+  },
+  {
+    id: 'paper-t1-256',
+    label: "paper's T1 256³ uint8",
+    volume: 'paper/orig_T1_256.nii.gz',
+    longestDimVoxels: 256,
+  },
+  {
+    id: 'mni-t1-10k',
+    label: 'MNI152 T1 + 10k tracts (715k points, .trk)',
+    volume: 'volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz',
+    tracts: 'tracts/synthetic_10k.trk',
+    longestDimVoxels: 233,
+  },
+];
+
+/**
+ * @typedef {object} EngineConfig
+ * @property {string} id           short name, used for screenshot files and --engines
+ * @property {'niivue'|'ours'} engine  which page runs it (bench/niivue.html or bench/ours.html)
+ * @property {boolean} [reference] the row the ratios of a case are taken against
+ * @property {number|'longest'} [steps]  our `steps` ('longest' = the case's longestDimVoxels)
+ * @property {number} [opacity]    our `opacity`
+ * @property {string} [renderer]   our `renderer` attribute (auto / webgl2 / webgl1)
+ */
+
+/** @type {EngineConfig[]} */
+export const ENGINES = [
+  { id: 'niivue', engine: 'niivue', reference: true },
+  // The paper's settings: what the element does out of the box.
+  { id: 'ours-s50', engine: 'ours', steps: 50, opacity: 6, renderer: 'auto' },
+  // About one sample per voxel along the longest edge, which is what NiiVue's ray caster takes:
+  // the row to compare when equal image quality matters.
+  { id: 'ours-s1vox', engine: 'ours', steps: 'longest', opacity: 6, renderer: 'auto' },
+];

@@ -1,0 +1,95 @@
+// Benchmark page for <brain-volume-viewer> (the built bundle, as a user would load it).
+// run.mjs calls window.benchmark(params) once per fresh page and reads back the numbers.
+import '/dist/brain-volume-viewer.js';
+import { animationFrames, azimuthForFrame, glRendererName, jsHeapBytes, median, sleep } from './page-util.js';
+
+window.benchmark = async (p) => {
+  await customElements.whenDefined('brain-volume-viewer');
+  const v = document.createElement('brain-volume-viewer');
+  v.id = 'subject';
+  v.style.width = `${p.widthCss}px`;
+  v.style.height = `${p.heightCss}px`;
+  v.steps = p.steps;
+  v.opacity = p.opacity;
+  v.renderer = p.renderer;
+  v.azimuth = p.azimuthDeg;
+  v.elevation = p.elevationDeg;
+  const errors = [];
+  v.addEventListener('error', (e) => errors.push(`${e.detail.layer}: ${e.detail.code} ${e.detail.message}`));
+  const renders = [];
+  v.addEventListener('render', (e) => renders.push(e.detail));
+  document.body.append(v);
+
+  // The empty scene first, so that context and shader creation happen before t0, as they do in
+  // NiiVue's attachToCanvas(), which also runs before its t0.
+  await v.renderComplete;
+  await animationFrames(2);
+
+  // When the last layer was parsed and handed to the GPU: the rest of load→first frame is the frame.
+  let loadedAt = NaN;
+  v.addEventListener('load', () => (loadedAt = performance.now()));
+  renders.length = 0;
+  const t0 = performance.now();
+  v.src = p.volumeUrl;
+  if (p.tractsUrl) v.tracts = p.tractsUrl;
+  await v.renderComplete;
+  const loadToFirstFrameMs = performance.now() - t0;
+  const drawsDuringLoad = renders.length;
+  const heapSamples = [jsHeapBytes()];
+
+  if (errors.length) return { ok: false, error: errors.join('; ') };
+  if (!v.volume) return { ok: false, error: 'no volume after renderComplete' };
+  if (p.tractsUrl && !v.tractogram) return { ok: false, error: 'no tractogram after renderComplete' };
+  const dims = Array.from(v.volume.dims).slice(0, 3);
+
+  // Each frame: one camera change, wall time from the property change until renderComplete (the
+  // frame is finished on the GPU: the element waits on a fence), and the element's own `render`
+  // event ms (draw calls to fence, without the wait for the animation frame it is scheduled in).
+  const wallMs = [];
+  const renderMs = [];
+  let extraRenders = 0;
+  for (let i = 0; i < p.warmupFrames + p.frames; i++) {
+    renders.length = 0;
+    const t = performance.now();
+    v.azimuth = azimuthForFrame(p.azimuthDeg, i);
+    await v.renderComplete;
+    const wall = performance.now() - t;
+    if (renders.length !== 1) extraRenders += renders.length - 1;
+    if (i < p.warmupFrames) continue;
+    wallMs.push(wall);
+    renderMs.push(renders.length ? renders[renders.length - 1].ms : NaN);
+  }
+  heapSamples.push(jsHeapBytes());
+
+  // The element renders on demand: nothing should be drawn while nothing changes.
+  renders.length = 0;
+  await sleep(p.idleCheckMs);
+  const idleRenders = renders.length;
+
+  const canvas = v.shadowRoot.querySelector('canvas');
+  const gl = canvas && canvas.getContext('webgl2');
+  return {
+    ok: errors.length === 0,
+    error: errors.join('; ') || undefined,
+    loadToFirstFrameMs,
+    loadedMs: loadedAt - t0,
+    drawsDuringLoad,
+    streamlines: v.tractogram ? v.tractogram.offsets.length - 1 : null,
+    points: v.tractogram ? v.tractogram.points.length / 3 : null,
+    frameWallMs: wallMs,
+    frameGpuMs: renderMs,
+    medianFrameMs: median(wallMs),
+    medianRenderEventMs: median(renderMs),
+    extraDraws: extraRenders,
+    idleDraws: idleRenders,
+    jsHeapBytes: heapSamples.every((h) => h === null) ? null : Math.max(...heapSamples),
+    gpuBytes: v.gpuResources.bytes,
+    activeRenderer: v.activeRenderer,
+    drawingBuffer: canvas ? [canvas.width, canvas.height] : null,
+    glRenderer: gl ? glRendererName(gl) : null,
+    dims,
+    hardwareConcurrency: navigator.hardwareConcurrency,
+    devicePixelRatio: window.devicePixelRatio,
+  };
+};
+window.benchmarkReady = true;

@@ -1,0 +1,55 @@
+// Helpers shared by the two benchmark pages (runs in the browser).
+
+export function median(values) {
+  const sorted = [...values].sort((a, b) => a - b);
+  const mid = sorted.length >> 1;
+  return sorted.length % 2 ? sorted[mid] : (sorted[mid - 1] + sorted[mid]) / 2;
+}
+
+export function sleep(ms) {
+  return new Promise((resolve) => setTimeout(resolve, ms));
+}
+
+/** Resolves after `n` animation frames: lets pending ResizeObserver/rAF work of an engine run. */
+export async function animationFrames(n) {
+  for (let i = 0; i < n; i++) await new Promise((resolve) => requestAnimationFrame(resolve));
+}
+
+/** Used JS heap in bytes (Chromium only; precise with --enable-precise-memory-info), or null. */
+export function jsHeapBytes() {
+  return performance.memory ? performance.memory.usedJSHeapSize : null;
+}
+
+/** The GPU (renderer string) behind a WebGL context, e.g. "ANGLE (Google, Vulkan ... SwiftShader ...)". */
+export function glRendererName(gl) {
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  return String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+}
+
+/**
+ * Degrees of azimuth for frame `i` of a run: alternate +1°/-1° around the start so every frame moves
+ * the camera (nothing can be served from a cache) and an even number of frames ends on the start view,
+ * which is then the one in the screenshot.
+ */
+export function azimuthForFrame(startDeg, i) {
+  return startDeg + (i % 2 === 0 ? 1 : 0);
+}
+
+/**
+ * Fraction of pixels of a PNG (a data: URL) brighter than `threshold` in any channel: tells a blank
+ * canvas from a drawn brain, and shows whether both engines cover about the same screen area (the
+ * ray-casting cost grows with it).
+ */
+export async function litFraction(pngDataUrl, threshold = 8) {
+  const blob = await (await fetch(pngDataUrl)).blob();
+  const bitmap = await createImageBitmap(blob);
+  const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+  const context = canvas.getContext('2d');
+  context.drawImage(bitmap, 0, 0);
+  const { data } = context.getImageData(0, 0, bitmap.width, bitmap.height);
+  let lit = 0;
+  for (let p = 0; p < data.length; p += 4) {
+    if (data[p] > threshold || data[p + 1] > threshold || data[p + 2] > threshold) lit++;
+  }
+  return lit / (data.length / 4);
+}
