@@ -1,6 +1,7 @@
-// npm run build: bundles with rollup, writes .d.ts types with tsc and custom-elements.json with the CEM analyzer.
+// npm run build: bundles with rollup, writes .d.ts types with tsc and custom-elements.json with the CEM analyzer,
+// then builds the framework examples under docs/examples/ (scripts/build-examples.mjs).
 import { execFileSync } from 'node:child_process';
-import { rmSync } from 'node:fs';
+import { readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -12,3 +13,34 @@ rmSync(join(root, 'dist'), { recursive: true, force: true });
 run(bin('tsc'), ['-p', 'tsconfig.json', '--emitDeclarationOnly']);
 run(bin('rollup'), ['-c', 'rollup.config.js', '--silent']);
 run(bin('cem'), ['analyze', '--litelement', '--globs', 'src/brain-volume-viewer.ts', '--outdir', '.', '--quiet']);
+resolveTagNames(join(root, 'custom-elements.json'));
+// The framework examples (docs/examples/<name>/dist/), bundled against the dist/ just written.
+run(process.execPath, [join(root, 'scripts', 'build-examples.mjs')]);
+
+/**
+ * `customElements.define(TAG_NAME, BrainVolumeViewer)` names the tag through a constant, which the CEM
+ * analyzer (0.11) leaves unresolved: the definition is called "TAG_NAME" and the class gets no (or that)
+ * tagName. Replace such names by the string the module's constant holds, so that editors, Storybook and
+ * the docs site see `brain-volume-viewer`.
+ */
+function resolveTagNames(file) {
+  const manifest = JSON.parse(readFileSync(file, 'utf8'));
+  for (const mod of manifest.modules ?? []) {
+    const constants = new Map();
+    for (const d of mod.declarations ?? []) {
+      const literal = d.kind === 'variable' && /^(['"`])([a-z][\w.-]*-[\w.-]*)\1$/.exec(d.default ?? '');
+      if (literal) constants.set(d.name, literal[2]);
+    }
+    for (const e of mod.exports ?? []) {
+      if (e.kind !== 'custom-element-definition') continue;
+      const tag = constants.get(e.name) ?? e.name;
+      e.name = tag;
+      const declaration = (mod.declarations ?? []).find((d) => d.name === e.declaration?.name && d.kind === 'class');
+      if (declaration && (!declaration.tagName || constants.has(declaration.tagName))) {
+        declaration.tagName = tag;
+        declaration.customElement = true;
+      }
+    }
+  }
+  writeFileSync(file, `${JSON.stringify(manifest, null, 2)}\n`);
+}

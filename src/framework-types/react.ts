@@ -9,6 +9,8 @@ import type { DetailedHTMLProps, HTMLAttributes } from 'react';
 import type { BrainVolumeViewer } from '../brain-volume-viewer.js';
 import type { BrainVolumeViewerEventHandlers, BrainVolumeViewerProps } from './attributes.js';
 
+export type * from './attributes.js';
+
 /** The props of `<brain-volume-viewer>` in React JSX (`ref` gives the element). */
 export type BrainVolumeViewerJsxProps = DetailedHTMLProps<HTMLAttributes<BrainVolumeViewer>, BrainVolumeViewer> &
   BrainVolumeViewerProps &

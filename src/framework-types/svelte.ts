@@ -8,6 +8,8 @@ import type { BrainVolumeViewer } from '../brain-volume-viewer.js';
 import type { BrainVolumeViewerEventMap } from '../events.js';
 import type { BrainVolumeViewerEventHandlers, BrainVolumeViewerProps } from './attributes.js';
 
+export type * from './attributes.js';
+
 /** Svelte 4 style `on:load` etc. (still accepted by Svelte 5 outside runes mode). */
 type LegacyEventDirectives = {
   [K in keyof BrainVolumeViewerEventMap as `on:${K}`]?: (event: BrainVolumeViewerEventMap[K]) => void;

@@ -4,6 +4,8 @@
 // also be told the tag is a custom element: compilerOptions.isCustomElement (docs/embedding.md).
 import type { DefineComponent } from 'vue';
 import type { BrainVolumeViewerProps } from './attributes.js';
+
+export type * from './attributes.js';
 import type { LoadEventDetail, ErrorEventDetail, ProgressEventDetail, RenderEventDetail } from '../events.js';
 
 /** `@load`, `@error`, `@progress`, `@render` listeners in Vue templates. */

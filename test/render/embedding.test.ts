@@ -1,0 +1,126 @@
+// Embedding: the published bundles on pages of their own, as a site would use them. Each page runs in
+// an iframe (its own window, its own custom element registry): the CDN bundle on a bare HTML page,
+// the framework examples of docs/examples/ as `npm run build` built them, and a page that loads the
+// bundle twice. The built files (dist/, docs/examples/*/dist/) must exist: `npm run build` first.
+import { expect } from '@esm-bundle/chai';
+import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
+import { decodePng, difference, expectNotBlank } from './support/images.js';
+
+/** Small files, so that each page loads in well under a second. */
+const FIXTURE_DATA = '?src=/test/fixtures/mni152_brain_mask_2mm.nii.gz&tracts=/test/fixtures/tracks300.trk';
+
+interface Frame {
+  frame: HTMLIFrameElement;
+  win: Window & typeof globalThis & { bvvErrors?: string[]; bvvScripts?: string[] };
+  doc: Document;
+}
+
+const frames: HTMLIFrameElement[] = [];
+
+/** Opens `url` in an iframe at the top left of the page (in view: the element draws only when visible). */
+async function openFrame(url: string): Promise<Frame> {
+  const frame = document.createElement('iframe');
+  frame.style.cssText = 'position: fixed; left: 0; top: 0; width: 320px; height: 440px; border: 0; background: white';
+  const loaded = new Promise((resolve) => frame.addEventListener('load', resolve, { once: true }));
+  frame.src = url;
+  document.body.append(frame);
+  frames.push(frame);
+  await loaded;
+  return { frame, win: frame.contentWindow as Frame['win'], doc: frame.contentDocument! };
+}
+
+/** Polls until `probe` returns something truthy (or throws with `what`). */
+async function waitFor<T>(what: string, probe: () => T | null | undefined | false | '', timeoutMs = 20000): Promise<T> {
+  const deadline = performance.now() + timeoutMs;
+  for (;;) {
+    const value = probe();
+    if (value) return value;
+    if (performance.now() > deadline) throw new Error(`timed out waiting for ${what}`);
+    await new Promise((resolve) => setTimeout(resolve, 20));
+  }
+}
+
+/** The page's viewer once it is defined and upgraded in the page's own registry. */
+async function viewerIn({ win, doc }: Frame): Promise<BrainVolumeViewer> {
+  await waitFor('the element to be defined', () => win.customElements.get('brain-volume-viewer'));
+  return waitFor('the element on the page', () => doc.querySelector('brain-volume-viewer'));
+}
+
+/** RGBA pixels of the viewer's current picture (snapshot() after renderComplete). */
+async function pixelsOf(viewer: BrainVolumeViewer): Promise<Uint8ClampedArray> {
+  await viewer.renderComplete;
+  return (await decodePng(await viewer.snapshot())).pixels;
+}
+
+/** Waits for the example page's own `load` listener to have seen both layers (it writes data-loaded). */
+async function bothLayersLoaded({ doc }: Frame): Promise<void> {
+  await waitFor('load events for both layers', () => {
+    const { loaded, error } = doc.documentElement.dataset;
+    if (error) throw new Error(`the page's error listener got ${error}: ${doc.getElementById('status')?.textContent}`);
+    return loaded === 'tracts volume';
+  });
+}
+
+/** Moves the page's opacity slider as a person would: a new value, then an `input` event. */
+function moveSlider({ win, doc }: Frame, value: string): void {
+  const input = doc.getElementById('opacity') as HTMLInputElement;
+  // The native setter, so that frameworks tracking the value (React) see a change.
+  Object.getOwnPropertyDescriptor(win.HTMLInputElement.prototype, 'value')!.set!.call(input, value);
+  input.dispatchEvent(new win.Event('input', { bubbles: true }));
+}
+
+/** What `npm run build` writes and these pages load. */
+const BUILT = ['/dist/brain-volume-viewer.min.js', '/dist/brain-volume-viewer.js', ...['react', 'vue', 'svelte'].map((n) => `/docs/examples/${n}/dist/app.js`)];
+
+describe('embedding: the published bundles on their own pages', function () {
+  before(async () => {
+    const missing: string[] = [];
+    for (const url of BUILT) if (!(await fetch(url, { method: 'HEAD' })).ok) missing.push(url);
+    if (missing.length) throw new Error(`${missing.join(', ')} missing: run \`npm run build\` before the tests`);
+  });
+
+  afterEach(() => {
+    for (const frame of frames.splice(0)) frame.remove();
+  });
+
+  it('the CDN bundle (dist/brain-volume-viewer.min.js) on a bare HTML page renders the tag', async () => {
+    const page = await openFrame('/test/fixtures/embed/bare.html');
+    const viewer = await viewerIn(page);
+    const pixels = await pixelsOf(viewer);
+    expect(viewer.volume?.dims, 'volume from the src attribute').to.deep.equal([99, 117, 95]);
+    expect(viewer.tractogram, 'tracts from the tracts attribute').to.not.equal(null);
+    expect(viewer.opacity).to.equal(4);
+    expectNotBlank(pixels, 'bare page');
+  });
+
+  it('loading the bundle twice (minified and plain) throws nothing and the element works', async () => {
+    const page = await openFrame('/test/fixtures/embed/twice.html');
+    const viewer = await viewerIn(page);
+    await waitFor('both scripts to run', () => page.win.bvvScripts?.length === 2 || page.win.bvvErrors?.length);
+    expect(page.win.bvvErrors, 'errors on the page').to.deep.equal([]);
+    expect(page.win.bvvScripts).to.have.members(['min', 'plain']);
+    const pixels = await pixelsOf(viewer);
+    expect(viewer.volume?.dims).to.deep.equal([99, 117, 95]);
+    expectNotBlank(pixels, 'bundle loaded twice');
+    expect(page.win.bvvErrors, 'errors on the page after rendering').to.deep.equal([]);
+  });
+
+  for (const name of ['plain-html', 'react', 'vue', 'svelte']) {
+    it(`docs/examples/${name} renders, hears load, and its opacity slider reaches the element`, async () => {
+      const page = await openFrame(`/docs/examples/${name}/index.html${FIXTURE_DATA}`);
+      const viewer = await viewerIn(page);
+      await bothLayersLoaded(page);
+      expect(viewer.volume?.dims, 'the volume given by the page').to.deep.equal([99, 117, 95]);
+      expect(viewer.opacity, 'opacity from the page state').to.equal(4);
+      const before = await pixelsOf(viewer);
+      expectNotBlank(before, `${name} example`);
+
+      moveSlider(page, '20');
+      await waitFor('opacity 20 on the element', () => viewer.opacity === 20);
+      const after = await pixelsOf(viewer);
+      expectNotBlank(after, `${name} example at opacity 20`);
+      expect(difference(before, after).maxAbs, 'the picture changes with the opacity').to.be.greaterThan(0);
+      expect(page.doc.getElementById('status')?.textContent).to.match(/^Loaded (volume and tracts|tracts and volume)\./);
+    });
+  }
+});
