@@ -10,3 +10,10 @@ float unpackDepth(vec4 encoded) {
   vec3 bytes = floor(encoded.rgb * 255.0 + 0.5);
   return dot(bytes, vec3(1.0 / 256.0, 1.0 / 65536.0, 1.0 / 16777216.0));
 }
+
+// Window depth from a texel of a depth target: a depth texture's red channel, or a packed RGBA8
+// texel (alpha 0 = nothing drawn there: far).
+float depthFromTexel(vec4 texel, bool isPacked) {
+  if (!isPacked) return texel.r;
+  return texel.a > 0.5 ? unpackDepth(texel) : 1.0;
+}

@@ -24,28 +24,24 @@ uniform vec2 u_texelToIntensity;     // windowed intensity = texel * x + y, then
 
 #include "ray.glsl"
 #include "depth-packing.glsl"
+#include "raymarch-layers.glsl"
 
-void main() {
-  vec2 uv = gl_FragCoord.xy / u_targetPx;
-  vec4 geometry = TEXTURE2D(u_geometryColour, uv);
-  vec3 behind = geometry.rgb + (1.0 - geometry.a) * u_background;
-  FRAG_COLOUR = vec4(behind, 1.0);
-  if (!u_hasVolume) return;
-
+// The ray through the volume, composed with the translucent layers it crosses, in depth order.
+// Returns false where the cube does not cover the pixel.
+bool marchVolume(vec2 uv, inout vec4 accumulated) {
   vec3 nearPoint = v_nearH.xyz / v_nearH.w;
   vec3 farPoint = v_farH.xyz / v_farH.w;
   Ray ray;
   if (u_exitFromTexture) {
     vec4 exitPoint = TEXTURE2D(u_exitTexture, uv);
-    if (exitPoint.a < 0.5) return;
+    if (exitPoint.a < 0.5) return false;
     ray = rayBetween(nearPoint, exitPoint.xyz);
   } else {
     vec2 span = slabSpan(nearPoint, farPoint - nearPoint);
-    if (span.y <= span.x) return;
+    if (span.y <= span.x) return false;
     ray = rayBetween(nearPoint, nearPoint + span.y * (farPoint - nearPoint));
   }
-  vec4 depthSample = TEXTURE2D(u_geometryDepth, uv);
-  float windowDepth = u_packedDepth ? (depthSample.a > 0.5 ? unpackDepth(depthSample) : 1.0) : depthSample.r;
+  float windowDepth = depthFromTexel(TEXTURE2D(u_geometryDepth, uv), u_packedDepth);
   float sEnd = 1.0;
   if (windowDepth < 1.0) {
     // The homogeneous point is linear in window depth along the pixel ray.
@@ -55,17 +51,47 @@ void main() {
   float rayMm = length(u_textureToMm * ray.direction);
   float ds = u_stepMm / max(rayMm, 1e-6);
   float sampleAlpha = u_opacity / u_steps;
+  float maxSamples = float(u_maxSamples);
 
-  vec4 accumulated = vec4(0.0);
-  for (int k = 0; k < BVV_MAX_SAMPLES; k++) {
-    float s = ray.sEnter + float(k) * ds;
-    if (k >= u_maxSamples || s >= sEnd) break;
+  // Samples sit at sEnter + k ds whatever the layers. One loop, each step either composes the next
+  // layer (once the march has passed it, or has ended) or takes a sample: no nested loops, which
+  // some GLSL compilers unroll into very large shaders.
+  int layer = 0;
+  float nextS = u_layerCount > 0 ? layerParameter(ray, layerDepthAt(0)) : 3.0;
+  float k = 0.0;
+  for (int i = 0; i < BVV_MAX_SAMPLES + BVV_LAYERS; i++) {
+    if (accumulated.a >= 1.0) break;
+    float s = ray.sEnter + k * ds;
+    bool marchDone = s >= sEnd || k >= maxSamples;
+    if (layer < u_layerCount && (nextS <= s || marchDone)) {
+      composeLayer(accumulated, layerColourAt(layer));
+      layer++;
+      nextS = layer < u_layerCount ? layerParameter(ray, layerDepthAt(layer)) : 3.0;
+      continue;
+    }
+    if (marchDone) break;
     float v = clamp(sampleVolume(ray.origin + s * ray.direction) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
     float sa = v * sampleAlpha;                       // (1) Sa = Va * Of / s
     vec3 srgb = vec3(v) * sa * u_light;               // (2) Srgb = Vrgb * Sa * Lf
     accumulated.rgb += (1.0 - accumulated.a) * srgb;  // (3)
     accumulated.a += sa;                              // (4)
-    if (accumulated.a >= 1.0) break;
+    k += 1.0;
+  }
+  return true;
+}
+
+void main() {
+  vec2 uv = gl_FragCoord.xy / u_targetPx;
+  vec4 geometry = TEXTURE2D(u_geometryColour, uv);
+  vec3 behind = geometry.rgb + (1.0 - geometry.a) * u_background;
+  readLayers(uv);
+  vec4 accumulated = vec4(0.0);
+  if (!(u_hasVolume && marchVolume(uv, accumulated))) {
+    // No volume on this pixel: the translucent layers in depth order over the opaque geometry.
+    for (int layer = 0; layer < BVV_LAYERS; layer++) {
+      if (layer >= u_layerCount) break;
+      composeLayer(accumulated, layerColour[layer]);
+    }
   }
   float covered = min(accumulated.a, 1.0);
   FRAG_COLOUR = vec4(min(accumulated.rgb + (1.0 - covered) * behind, vec3(1.0)), 1.0);

@@ -1,14 +1,15 @@
 import { LitElement, css, html, type PropertyValues } from 'lit';
 import { property, state } from 'lit/decorators.js';
-import { finiteOr, parseHexColour, parseVector3 } from './element/attributes.js';
+import { finiteOr, parseHexColour, parsePair, parseVector3 } from './element/attributes.js';
 import { decodeImageGrey, isJpeg } from './element/decode-image.js';
 import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
-import { LayerLoader, type LayerSource } from './element/layer-loader.js';
+import { LayerLoader, parseEach, type LayerSource } from './element/layer-loader.js';
+import { MeshLayers, type MeshLayerSettings } from './element/mesh-layers.js';
 import type { BrainVolumeViewerEventMap, ErrorEventDetail, RenderEventDetail } from './events.js';
-import { parseTractogram, parseVolume } from './loaders/index.js';
+import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork, parseTractogram, parseVolume } from './loaders/index.js';
 import { volumeFromMosaic } from './loaders/mosaic-image.js';
 import { decodePngGrey, isPng } from './loaders/png.js';
-import type { Tractogram, Volume } from './loaders/types.js';
+import type { Network, Surface, Tractogram, Volume } from './loaders/types.js';
 import type { FetchBytesHook } from './net/fetch-bytes.js';
 import type { RendererKind, RendererRequest } from './render/capabilities.js';
 import { buildFibreGeometry, type FibreGeometry } from './render/fibre-geometry.js';
@@ -17,6 +18,9 @@ import { pageGpuResources, type GpuResourceCounts } from './render/gpu-resources
 import { RendererUnavailableError } from './render/gpu-context.js';
 import { ViewerSlot } from './render/viewer-slot.js';
 import { cameraMatrices, type SceneBounds } from './scene/camera.js';
+import type { mat4 } from 'gl-matrix';
+import type { Colormap } from './render/mesh-pass.js';
+import { composeAffine, parseTransform } from './scene/layer-transforms.js';
 import { OrbitControls } from './scene/orbit-controls.js';
 import { boundsOfBox, volumeSpace, type VolumeSpace } from './scene/volume-space.js';
 import { intensityStats, parseWindow, type IntensityStats } from './volume/intensity-window.js';
@@ -25,7 +29,7 @@ import type { MosaicLayout } from './volume/mosaic.js';
 export type * from './events.js';
 export type { RendererKind, RendererRequest } from './render/capabilities.js';
 export type { GpuResourceCounts } from './render/gpu-resources.js';
-export type { Tractogram, Volume } from './loaders/types.js';
+export type { Network, Surface, Tractogram, Volume } from './loaders/types.js';
 export type { FetchBytesHook } from './net/fetch-bytes.js';
 export type { MosaicLayout } from './volume/mosaic.js';
 
@@ -119,6 +123,32 @@ export class BrainVolumeViewer extends LitElement {
   @property({ type: Number, attribute: 'mosaic-slices' }) mosaicSlices = 0;
   /** Tiles per row of a mosaic image given as `src`. */
   @property({ type: Number, attribute: 'mosaic-columns' }) mosaicColumns = 0;
+  /** FreeSurfer surfaces (space-separated URLs), e.g. "lh.pial rh.pial". */
+  @property() surfaces = '';
+  /** Per-vertex values (curv "new" or old format), one URL per surface, in the same order. */
+  @property() overlays = '';
+  /** 1 = opaque surfaces; below 1 they are translucent and what is inside shows through. */
+  @property({ type: Number, attribute: 'surface-opacity' }) surfaceOpacity = 1;
+  /** Overlay value at the start and end of the colour map, "a b" (may be reversed); empty = ±98th percentile. */
+  @property({ attribute: 'overlay-range' }) overlayRange = '';
+  /** Overlay values with |v| below this keep the surface's base colour. */
+  @property({ type: Number, attribute: 'overlay-threshold' }) overlayThreshold = 0;
+  /** `grey`, `red-blue` or `hot`. */
+  @property({ attribute: 'overlay-colormap' }) overlayColormap: Colormap = 'grey';
+  /** Connectome network: one JSON URL, or the paper's nodes.json and edges.json (two URLs). */
+  @property() network = '';
+  /** Edges lighter than this weight are hidden (in the vertex shader). */
+  @property({ type: Number, attribute: 'network-min-weight' }) networkMinWeight = 0;
+  /** Shows node names (as text) next to the nodes. */
+  @property({ type: Boolean, attribute: 'network-labels' }) networkLabels = false;
+  /** 16 numbers, row-major, RAS+ mm: moves the volume into the scene's space. */
+  @property({ attribute: 'volume-transform' }) volumeTransform = '';
+  /** 16 numbers, row-major, RAS+ mm, applied to every tract point; tract-offset is added after it. */
+  @property({ attribute: 'tracts-transform' }) tractsTransform = '';
+  /** 16 numbers, row-major, RAS+ mm, applied to the surfaces after their tkr-RAS -> scanner RAS step. */
+  @property({ attribute: 'surfaces-transform' }) surfacesTransform = '';
+  /** 16 numbers, row-major, RAS+ mm, applied to the network's node positions. */
+  @property({ attribute: 'network-transform' }) networkTransform = '';
   /** Background colour, #rgb or #rrggbb. */
   @property() background = '#000000';
   /** Hides the volume (the fibres stay). */
@@ -139,6 +169,15 @@ export class BrainVolumeViewer extends LitElement {
   private volumePlacement: VolumeSpace | null = null;
   private tractData: Tractogram | null = null;
   private fibreGeometry: FibreGeometry | null = null;
+  private readonly meshLayers = new MeshLayers();
+  private surfaceMeshCount = 0;
+  /** Parsed layer transforms (valid ones only; a malformed attribute fires `error` and keeps the last). */
+  private transforms: Record<'volume' | 'tracts' | 'surfaces' | 'network', mat4 | null> = {
+    volume: null,
+    tracts: null,
+    surfaces: null,
+    network: null,
+  };
   private gpu: ViewerSlot | null = null;
   private stage: HTMLElement | null = null;
   private sizePx: [number, number] = [0, 0];
@@ -147,14 +186,35 @@ export class BrainVolumeViewer extends LitElement {
   private readonly volumeLoader = new LayerLoader<Volume>(this, this.scheduler, {
     layer: 'volume',
     isParsed: isVolume,
-    parse: (bytes) => this.parseVolumeBytes(bytes),
+    parse: ([bytes]) => this.parseVolumeBytes(bytes!),
     apply: (volume) => this.applyVolume(volume),
   });
   private readonly tractLoader = new LayerLoader<Tractogram>(this, this.scheduler, {
     layer: 'tracts',
     isParsed: isTractogram,
-    parse: parseTractogram,
+    parse: ([bytes]) => parseTractogram(bytes!),
     apply: (tracts) => this.applyTracts(tracts),
+  });
+  private readonly surfaceLoader = new LayerLoader<Surface[]>(this, this.scheduler, {
+    layer: 'surfaces',
+    isParsed: (v): v is Surface[] => Array.isArray(v) && v.every((s) => typeof s === 'object' && s !== null && 'positions' in s),
+    parse: (files, urls) => parseEach(files, urls, parseFreeSurferSurface),
+    apply: (surfaces) => this.applySurfaces(surfaces, this.meshLayers.overlays),
+  });
+  private readonly overlayLoader = new LayerLoader<Float32Array[]>(this, this.scheduler, {
+    layer: 'overlays',
+    isParsed: (v): v is Float32Array[] => Array.isArray(v) && v.every((o) => o instanceof Float32Array),
+    parse: (files, urls) => parseEach(files, urls, parseFreeSurferCurv),
+    apply: (overlays) => this.applySurfaces(this.meshLayers.surfaces, overlays),
+  });
+  private readonly networkLoader = new LayerLoader<Network>(this, this.scheduler, {
+    layer: 'network',
+    isParsed: (v): v is Network => typeof v === 'object' && v !== null && 'nodes' in v && 'edges' in v,
+    parse: (files) => {
+      const text = (bytes: Uint8Array) => new TextDecoder().decode(bytes);
+      return files.length === 2 ? parsePaperNetwork(text(files[0]!), text(files[1]!)) : parseNetworkJson(files[0]!);
+    },
+    apply: (network) => this.applyNetwork(network),
   });
 
   constructor() {
@@ -179,6 +239,31 @@ export class BrainVolumeViewer extends LitElement {
   set tractogram(source: LayerSource<Tractogram> | null) {
     if (source === null) this.applyTracts(null);
     else void this.tractLoader.load(source);
+  }
+
+  /** The surfaces on show; set them to parsed Surfaces (overlays keep their order). */
+  get surfaceData(): Surface[] {
+    return this.meshLayers.surfaces;
+  }
+  set surfaceData(surfaces: Surface[]) {
+    void this.surfaceLoader.load(surfaces);
+  }
+
+  /** The per-vertex overlays on show, one per surface. */
+  get overlayData(): Float32Array[] {
+    return this.meshLayers.overlays;
+  }
+  set overlayData(overlays: Float32Array[]) {
+    void this.overlayLoader.load(overlays);
+  }
+
+  /** The network on show; set it to a parsed Network (from `brain-volume-viewer/loaders`). */
+  get networkData(): Network | null {
+    return this.meshLayers.network;
+  }
+  set networkData(network: Network | null) {
+    if (network === null) this.applyNetwork(null);
+    else void this.networkLoader.load(network);
   }
 
   /** The rendering path in use, or null when there is no live context. */
@@ -273,7 +358,32 @@ export class BrainVolumeViewer extends LitElement {
       if (this.tracts) void this.tractLoader.load(this.tracts);
       else if (changed.get('tracts')) this.tractLoader.abort();
     }
+    for (const [property, loader] of [
+      ['surfaces', this.surfaceLoader],
+      ['overlays', this.overlayLoader],
+      ['network', this.networkLoader],
+    ] as const) {
+      if (!changed.has(property)) continue;
+      if (this[property]) void loader.load(this[property]);
+      else if (changed.get(property)) loader.abort();
+    }
+    this.updateTransforms(changed);
     this.scheduler.requestFrame();
+  }
+
+  /** Parses the `*-transform` attributes that changed; a malformed one fires `error` and keeps the last good one. */
+  private updateTransforms(changed: PropertyValues<this>): void {
+    const attributes = { volume: 'volumeTransform', tracts: 'tractsTransform', surfaces: 'surfacesTransform', network: 'networkTransform' } as const;
+    for (const [layer, property] of Object.entries(attributes) as [keyof typeof attributes, (typeof attributes)[keyof typeof attributes]][]) {
+      if (!changed.has(property)) continue;
+      try {
+        this.transforms[layer] = parseTransform(this[property]);
+      } catch (error) {
+        const detail: ErrorEventDetail = { layer, url: '', code: 'corrupt', message: (error as Error).message };
+        this.dispatchEvent(new CustomEvent('error', { detail }));
+      }
+      if (layer === 'volume') this.placeVolume();
+    }
   }
 
   /** NIfTI by content, or a mosaic image (PNG, JPEG) cut by mosaic-slices / mosaic-columns. */
@@ -285,13 +395,54 @@ export class BrainVolumeViewer extends LitElement {
 
   private applyVolume(volume: Volume | null): void {
     const stats = volume ? intensityStats(volume) : null;
-    const placement = volume ? volumeSpace(volume.dims, volume.affine) : null;
     // Upload first: if the GPU refuses it, the previous volume stays on screen.
     this.gpu?.setVolume(volume);
     this.volumeData = volume;
     this.volumeStats = stats;
-    this.volumePlacement = placement;
+    this.placeVolume();
     this.scheduler.requestFrame();
+  }
+
+  /** Where the volume's cube sits in the world: its affine after `volume-transform`. */
+  private placeVolume(): void {
+    const volume = this.volumeData;
+    this.volumePlacement = volume ? volumeSpace(volume.dims, composeAffine(this.transforms.volume, volume.affine)) : null;
+  }
+
+  private applySurfaces(surfaces: Surface[], overlays: Float32Array[]): void {
+    const layers = this.meshLayers;
+    const previous = { surfaces: layers.surfaces, overlays: layers.overlays };
+    layers.surfaces = surfaces;
+    layers.overlays = overlays;
+    try {
+      const meshes = layers.surfaceMeshes(this.surfaceMeshCount);
+      for (const [key, geometry] of meshes) this.gpu?.setMesh(key, geometry);
+      this.surfaceMeshCount = surfaces.length;
+    } catch (error) {
+      // An overlay that does not fit its surface: keep what was there.
+      layers.surfaces = previous.surfaces;
+      layers.overlays = previous.overlays;
+      throw error;
+    }
+    this.scheduler.requestFrame();
+  }
+
+  private applyNetwork(network: Network | null): void {
+    this.meshLayers.network = network;
+    this.gpu?.setMesh(MeshLayers.networkKey, this.meshLayers.networkMesh());
+    this.scheduler.requestFrame();
+  }
+
+  private meshSettings(): MeshLayerSettings {
+    return {
+      surfaceOpacity: finiteOr(this.surfaceOpacity, 1),
+      overlayRange: parsePair(this.overlayRange),
+      overlayThreshold: finiteOr(this.overlayThreshold, 0),
+      overlayColormap: (['grey', 'red-blue', 'hot'] as const).includes(this.overlayColormap) ? this.overlayColormap : 'grey',
+      surfacesTransform: this.transforms.surfaces,
+      networkTransform: this.transforms.network,
+      networkMinWeight: finiteOr(this.networkMinWeight, 0),
+    };
   }
 
   private applyTracts(tracts: Tractogram | null): void {
@@ -323,6 +474,8 @@ export class BrainVolumeViewer extends LitElement {
       );
       this.gpu.setVolume(this.volumeData);
       this.gpu.setFibres(this.fibreGeometry);
+      for (const [key, geometry] of this.meshLayers.surfaceMeshes(0)) this.gpu.setMesh(key, geometry);
+      this.gpu.setMesh(MeshLayers.networkKey, this.meshLayers.networkMesh());
       this.notice = '';
     } catch (error) {
       this.gpu?.dispose();
@@ -352,6 +505,7 @@ export class BrainVolumeViewer extends LitElement {
   private frameState(): FrameState | null {
     const [widthPx, heightPx] = this.sizePx;
     if (widthPx === 0 || heightPx === 0) return null;
+    const meshSettings = this.meshSettings();
     const bounds =
       this.volumePlacement?.bounds ??
       (this.fibreGeometry && this.fibreGeometry.tractCount > 0
@@ -359,7 +513,7 @@ export class BrainVolumeViewer extends LitElement {
             this.fibreGeometry.boxMin,
             this.fibreGeometry.boxMin.map((m, a) => m + this.fibreGeometry!.boxSize[a]!),
           )
-        : EMPTY_SCENE);
+        : (this.meshLayers.bounds(meshSettings) ?? EMPTY_SCENE));
     const camera = cameraMatrices(
       { azimuthDeg: finiteOr(this.azimuth, 0), elevationDeg: finiteOr(this.elevation, 0), zoom: finiteOr(this.zoom, 1) },
       bounds,
@@ -383,8 +537,13 @@ export class BrainVolumeViewer extends LitElement {
           : null,
       tracts:
         this.fibreGeometry && !this.hideTracts
-          ? { minLengthMm: finiteOr(this.minTractLength, 0), offsetMm: parseVector3(this.tractOffset, [0, 0, 0]) }
+          ? {
+              minLengthMm: finiteOr(this.minTractLength, 0),
+              offsetMm: parseVector3(this.tractOffset, [0, 0, 0]),
+              ...(this.transforms.tracts ? { transform: this.transforms.tracts } : {}),
+            }
           : null,
+      meshes: this.meshLayers.frameStates(meshSettings),
     };
   }
 
@@ -395,7 +554,12 @@ export class BrainVolumeViewer extends LitElement {
     if (!frame || gpu.contextLost) return 'deferred';
     gpu.resize(frame.widthPx, frame.heightPx);
     const start = performance.now();
-    const drawn = await gpu.draw(frame);
+    const labels = this.networkLabels && this.meshLayers.network;
+    const ratio = this.sizePx[0] / Math.max(1, this.clientWidth);
+    const drawn = await gpu.draw(
+      frame,
+      labels ? (output) => this.meshLayers.drawLabels(output, frame.camera.worldToClip, this.transforms.network, ratio) : undefined,
+    );
     if (!drawn) return 'deferred';
     if (!gpu.kind) return 'deferred';
     const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind };

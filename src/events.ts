@@ -1,7 +1,7 @@
 import type { RendererKind } from './render/capabilities.js';
 
 /** Layers that load data. */
-export type LayerName = 'volume' | 'tracts';
+export type LayerName = 'volume' | 'tracts' | 'surfaces' | 'overlays' | 'network';
 
 /** Why a layer failed: a loader code, an HTTP/network code, or a renderer problem. */
 export type ViewerErrorCode =

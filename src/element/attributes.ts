@@ -17,3 +17,10 @@ export function parseHexColour(text: string | null | undefined, fallback: [numbe
 export function finiteOr(value: number, fallback: number): number {
   return Number.isFinite(value) ? value : fallback;
 }
+
+/** Parses "a b" into two distinct finite numbers in the order given; null when malformed. */
+export function parsePair(text: string | null | undefined): [number, number] | null {
+  if (!text) return null;
+  const parts = text.trim().split(/[\s,]+/).map(Number);
+  return parts.length === 2 && parts.every(Number.isFinite) && parts[0] !== parts[1] ? (parts as [number, number]) : null;
+}

@@ -2,7 +2,10 @@ import { LoaderError } from '../loaders/errors.js';
 import { FetchError, fetchBytes, toBytes, type FetchBytesHook } from '../net/fetch-bytes.js';
 import type { ErrorEventDetail, LayerName, ViewerErrorCode } from '../events.js';
 
-/** Where a layer's data comes from: a URL, or bytes/parsed data handed over directly. */
+/**
+ * Where a layer's data comes from: a URL (or several, space separated, for layers made of several
+ * files), the bytes of a file, a File/Blob, or data already parsed.
+ */
 export type LayerSource<T> = string | ArrayBuffer | ArrayBufferView | Blob | T;
 
 /** What a loader reads from the element at the start of each load, and where it fires events. */
@@ -24,7 +27,8 @@ export interface LayerSpec<T> {
   layer: LayerName;
   /** True for data that is already parsed (set through a property). */
   isParsed: (value: unknown) => value is T;
-  parse: (bytes: Uint8Array) => T | Promise<T>;
+  /** Parses the bytes of every file of the layer (one for most layers), in the order given. */
+  parse: (files: Uint8Array[], urls: string[]) => T | Promise<T>;
   /** Puts the data on screen; throwing keeps the previous data and reports the error. */
   apply: (value: T) => void;
 }
@@ -34,6 +38,11 @@ export function errorCode(error: unknown): ViewerErrorCode {
   if (error instanceof LoaderError || error instanceof FetchError) return error.code as ViewerErrorCode;
   if (error instanceof RangeError) return 'too-large';
   return 'internal';
+}
+
+/** The URLs of an attribute value: space-separated, empty entries dropped. */
+export function splitUrls(value: string): string[] {
+  return value.split(/\s+/).filter((u) => u.length > 0);
 }
 
 /**
@@ -60,19 +69,11 @@ export class LayerLoader<T> {
       let value: T;
       if (this.spec.isParsed(source)) {
         value = source;
+      } else if (typeof source === 'string') {
+        const urls = splitUrls(source);
+        value = await this.spec.parse(await this.fetchAll(urls, controller.signal), urls);
       } else {
-        const bytes =
-          typeof source === 'string'
-            ? await fetchBytes(source, {
-                signal: controller.signal,
-                requestInit: this.host.requestInit,
-                crossOrigin: this.host.crossorigin,
-                fetchBytes: this.host.fetchBytes,
-                onProgress: (loaded, total) => this.emit('progress', { layer: this.spec.layer, loaded, total }),
-              })
-            : await toBytes(source as ArrayBuffer | ArrayBufferView | Blob);
-        if (controller.signal.aborted) return;
-        value = await this.spec.parse(bytes);
+        value = await this.spec.parse([await toBytes(source as ArrayBuffer | ArrayBufferView | Blob)], ['']);
       }
       if (controller.signal.aborted) return;
       this.spec.apply(value);
@@ -81,8 +82,8 @@ export class LayerLoader<T> {
       if (controller.signal.aborted || (error instanceof FetchError && error.code === 'aborted')) return;
       const detail: ErrorEventDetail = {
         layer: this.spec.layer,
-        url,
-        code: errorCode(error),
+        url: error instanceof UrlError ? error.url : url,
+        code: errorCode(error instanceof UrlError ? error.cause : error),
         message: error instanceof Error ? error.message : String(error),
       };
       this.emit('error', detail);
@@ -98,9 +99,58 @@ export class LayerLoader<T> {
     this.controller = null;
   }
 
+  /** Downloads every URL in parallel; progress adds the bytes of all of them. */
+  private async fetchAll(urls: string[], signal: AbortSignal): Promise<Uint8Array[]> {
+    const loaded = urls.map(() => 0);
+    const totals = urls.map(() => 0);
+    return Promise.all(
+      urls.map(async (u, i) => {
+        try {
+          return await fetchBytes(u, {
+            signal,
+            requestInit: this.host.requestInit,
+            crossOrigin: this.host.crossorigin,
+            fetchBytes: this.host.fetchBytes,
+            onProgress: (bytes, total) => {
+              loaded[i] = bytes;
+              totals[i] = total;
+              const sum = (a: number[]) => a.reduce((s, x) => s + x, 0);
+              this.emit('progress', { layer: this.spec.layer, loaded: sum(loaded), total: sum(totals) });
+            },
+          });
+        } catch (error) {
+          // Say which file of a several-file layer failed.
+          throw urls.length > 1 ? new UrlError(u, error) : error;
+        }
+      }),
+    );
+  }
+
   // NOTE: like <img> and <video>, these events do not bubble: a bubbling 'error' would reach window
   // and look like an uncaught script error to page-level error trackers.
   private emit(type: string, detail: object): void {
     this.host.dispatchEvent(new CustomEvent(type, { detail }));
+  }
+}
+
+/** Parses each file of a several-file layer; a failure names the file (its URL in the error event). */
+export function parseEach<R>(files: Uint8Array[], urls: string[], parse: (bytes: Uint8Array) => R): R[] {
+  return files.map((bytes, i) => {
+    try {
+      return parse(bytes);
+    } catch (error) {
+      throw files.length > 1 ? new UrlError(urls[i] ?? '', error) : error;
+    }
+  });
+}
+
+/** A failure of one file of a several-file layer, carrying its URL. */
+class UrlError extends Error {
+  constructor(
+    readonly url: string,
+    override readonly cause: unknown,
+  ) {
+    super(cause instanceof Error ? cause.message : String(cause));
+    this.name = 'UrlError';
   }
 }

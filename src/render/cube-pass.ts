@@ -3,7 +3,7 @@ import { mat4 } from 'gl-matrix';
 import type { GL } from './capabilities.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { RenderTarget } from './render-targets.js';
-import { trackedBufferInfo, trackedProgram, type ShaderPair } from './twgl-tracking.js';
+import { disableAttributes, trackedBufferInfo, trackedProgram, type ShaderPair } from './twgl-tracking.js';
 
 /** The unit cube's 8 corners and 12 triangles, wound counter-clockwise seen from outside. */
 const CUBE_CORNERS = [0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1];
@@ -52,6 +52,7 @@ export class CubePass {
     twgl.setBuffersAndAttributes(gl, this.program, this.cube);
     twgl.setUniforms(this.program, { u_textureToClip: this.textureToClip });
     twgl.drawBufferInfo(gl, this.cube);
+    disableAttributes(gl, this.program);
     gl.disable(gl.CULL_FACE);
   }
 }

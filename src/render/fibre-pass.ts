@@ -8,9 +8,9 @@ import fibreDepthFrag1 from '../../glsl/webgl1/fibre-depth.frag';
 import type { GL } from './capabilities.js';
 import { FIBRE_VERTEX_BYTES, lineChunks16, lineIndicesFromStrips, type FibreGeometry, type IndexChunk } from './fibre-geometry.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
-import type { RenderTarget } from './render-targets.js';
+import type { ColourDepthTargets } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
-import { trackedBuffer, trackedProgram } from './twgl-tracking.js';
+import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-tracking.js';
 
 /**
  * How the index buffer is drawn: WebGL2 line strips with primitive restart; WebGL1 LINES with 32-bit
@@ -62,7 +62,7 @@ export class FibrePass {
   private readonly program: twgl.ProgramInfo;
   /** WebGL1 without depth textures: writes the packed window depth in a second draw. */
   private readonly depthProgram: twgl.ProgramInfo | null;
-  private readonly worldToClip = mat4.create();
+  private readonly tractsToWorld = mat4.create();
 
   constructor(
     private readonly gl: GL,
@@ -76,19 +76,12 @@ export class FibrePass {
   }
 
   /**
-   * Clears the width x height corner of the target(s) to "nothing here" (alpha 0, depth 1) and draws
-   * the tracts when there are any; `depthTarget` receives the packed depth when there is no depth texture.
+   * Clears the width x height corner of the targets to "nothing here" (alpha 0, depth 1) and draws
+   * the tracts when there are any; without depth textures a second draw packs their depth.
    */
-  draw(
-    target: RenderTarget,
-    width: number,
-    height: number,
-    buffers: FibreBuffers | null,
-    worldToClip: mat4,
-    tracts: TractFrameState | null,
-    depthTarget?: RenderTarget,
-  ): void {
+  draw(targets: ColourDepthTargets, width: number, height: number, buffers: FibreBuffers | null, worldToClip: mat4, tracts: TractFrameState | null): void {
     const gl = this.gl;
+    const depthTarget = targets.packed;
     gl.clearColor(0, 0, 0, 0);
     gl.clearDepth(1);
     gl.depthMask(true);
@@ -96,31 +89,32 @@ export class FibrePass {
       depthTarget.bind(width, height);
       gl.clear(gl.COLOR_BUFFER_BIT);
     }
-    target.bind(width, height);
+    targets.colour.bind(width, height);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     if (!buffers || !tracts) return;
-    if (tracts.transform) mat4.multiply(this.worldToClip, worldToClip, tracts.transform);
-    else mat4.copy(this.worldToClip, worldToClip);
+    if (tracts.transform) mat4.copy(this.tractsToWorld, tracts.transform);
+    else mat4.identity(this.tractsToWorld);
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
-    this.drawWith(this.program, buffers, tracts);
+    this.drawWith(this.program, buffers, worldToClip, tracts);
     if (depthTarget && this.depthProgram) {
       // Same geometry, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
       depthTarget.bind(width, height);
       gl.depthFunc(gl.LEQUAL);
       gl.depthMask(false);
-      this.drawWith(this.depthProgram, buffers, tracts);
+      this.drawWith(this.depthProgram, buffers, worldToClip, tracts);
       gl.depthMask(true);
     }
     gl.disable(gl.DEPTH_TEST);
   }
 
-  private drawWith(program: twgl.ProgramInfo, buffers: FibreBuffers, tracts: TractFrameState): void {
+  private drawWith(program: twgl.ProgramInfo, buffers: FibreBuffers, worldToClip: mat4, tracts: TractFrameState): void {
     const gl = this.gl;
     const { vertices, indices, indexCount, chunks, geometry } = buffers;
     gl.useProgram(program.program);
     twgl.setUniforms(program, {
-      u_worldToClip: this.worldToClip,
+      u_worldToClip: worldToClip,
+      u_tractsToWorld: this.tractsToWorld,
       u_boxMinMm: geometry.boxMin,
       u_boxSizeMm: geometry.boxSize,
       u_maxLengthMm: geometry.maxLengthMm,
@@ -131,12 +125,13 @@ export class FibrePass {
     if (!chunks) {
       this.bindVertices(program, vertices, 0);
       gl.drawElements(this.mode === 'strip' ? gl.LINE_STRIP : gl.LINES, indexCount, gl.UNSIGNED_INT, 0);
-      return;
+    } else {
+      for (const chunk of chunks) {
+        this.bindVertices(program, vertices, chunk.baseVertex);
+        gl.drawElements(gl.LINES, chunk.count, gl.UNSIGNED_SHORT, chunk.firstIndex * 2);
+      }
     }
-    for (const chunk of chunks) {
-      this.bindVertices(program, vertices, chunk.baseVertex);
-      gl.drawElements(gl.LINES, chunk.count, gl.UNSIGNED_SHORT, chunk.firstIndex * 2);
-    }
+    disableAttributes(gl, program);
   }
 
   /** Points the two interleaved attributes at the vertex buffer, starting at `baseVertex`. */

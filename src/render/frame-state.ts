@@ -12,6 +12,21 @@ export interface FrameState {
   background: [number, number, number];
   volume: VolumeFrameState | null;
   tracts: TractFrameState | null;
+  /** Surfaces and the network, keyed to the viewer's mesh buffers by `key`. */
+  meshes: MeshFrameState[];
+}
+
+/** How one mesh layer (a surface, the network) is drawn this frame. */
+export interface MeshFrameState {
+  key: string;
+  /** 1 = opaque (drawn with the fibres); below 1 = translucent (depth-peeled). */
+  opacity: number;
+  /** Layer mm -> world RAS+ mm (e.g. FreeSurfer tkr-RAS -> scanner RAS); identity when absent. */
+  transform?: mat4;
+  /** Overlay colour map on the per-vertex scalar, or null for the base colour. */
+  overlay: { min: number; max: number; threshold: number; colormap: 'grey' | 'red-blue' | 'hot' } | null;
+  /** Vertices whose scalar is below this are hidden (minimum edge weight); -Infinity shows all. */
+  minScalar: number;
 }
 
 export interface VolumeFrameState {
@@ -26,6 +41,6 @@ export interface VolumeFrameState {
 export interface TractFrameState {
   minLengthMm: number;
   offsetMm: [number, number, number];
-  /** Extra transform applied before the camera (identity for tracts already in world space). */
+  /** `tracts-transform`: tract mm -> world RAS+ mm, before the offset is added (identity when absent). */
   transform?: mat4;
 }

@@ -15,19 +15,27 @@ import type { FibreGeometry } from './fibre-geometry.js';
 import { FibreBuffers, FibrePass } from './fibre-pass.js';
 import type { FrameState } from './frame-state.js';
 import { GpuResourceRegistry } from './gpu-resources.js';
+import { MeshBuffers, MeshPass, clearTargets, type MeshDraw } from './mesh-pass.js';
+import type { MeshGeometry } from './mesh-geometry.js';
 import { RaymarchPass } from './raymarch-pass.js';
-import { exitTarget, geometryTarget, packedDepthTargets, webgl1ExitTarget, type RenderTarget } from './render-targets.js';
+import { ColourDepthTargets, exitTarget, webgl1ExitTarget, type RenderTarget } from './render-targets.js';
 import { MosaicSampler, Texture3dSampler, type VolumeSampler } from './volume-samplers.js';
 
 /** Most samples per longest edge on WebGL1, whose loops need a constant bound. */
 export const WEBGL1_MAX_STEPS = 1024;
 /** Most samples per longest edge on WebGL2. */
 export const WEBGL2_MAX_STEPS = 2048;
+/** Translucent surface layers depth-peeled per frame: the front and back of both hemispheres. */
+export const MAX_PEELED_LAYERS = 4;
+/** Texture units the raymarch needs besides the layers: exit, fibre colour, fibre depth, volume. */
+const RAYMARCH_BASE_UNITS = 4;
 
 /** One viewer's data on the GPU (in that viewer's registry), drawn by a shared pipeline. */
 export interface ViewerResources {
   volume: VolumeSampler | null;
   fibres: FibreBuffers | null;
+  /** Surfaces and the network by key (matched to FrameState.meshes). */
+  meshes: Map<string, MeshBuffers>;
 }
 
 /**
@@ -43,12 +51,30 @@ export abstract class Pipeline {
   protected abstract readonly fibres: FibrePass;
   protected abstract readonly raymarch: RaymarchPass;
   protected abstract readonly exit: RenderTarget | null;
-  protected abstract readonly geometry: RenderTarget;
-  /** Packed-depth target (WebGL1 without depth textures). */
-  protected packedDepth: RenderTarget | null = null;
+  /** Fibres and opaque meshes: colour + depth (packed on WebGL1 without depth textures). */
+  protected abstract readonly geometry: ColourDepthTargets;
+  protected abstract readonly meshPass: MeshPass;
+  /** Colour + depth targets of the peeled translucent layers (empty where peeling is impossible). */
+  protected layers: ColourDepthTargets[] = [];
+  /** 1x1 transparent texture: "depth 0" before the first peel, and a stand-in for unused samplers. */
+  protected placeholder!: WebGLTexture;
 
   constructor(protected readonly gl: GL) {
     this.registry = new GpuResourceRegistry(gl);
+  }
+
+  protected createPlaceholder(): void {
+    const gl = this.gl;
+    this.placeholder = this.registry.track(
+      'texture',
+      twgl.createTexture(gl, { width: 1, height: 1, format: gl.RGBA, type: gl.UNSIGNED_BYTE, src: new Uint8Array(4), auto: false, minMag: gl.NEAREST }),
+      4,
+    );
+  }
+
+  /** Creates `count` layer targets for depth peeling (colour + packed depth, see MeshPass). */
+  protected createLayers(count: number): void {
+    for (let i = 0; i < count; i++) this.layers.push(ColourDepthTargets.create(this.gl, this.registry, true));
   }
 
   /** Uploads a viewer's volume into `registry`; throws RangeError if the device cannot hold it. */
@@ -59,20 +85,52 @@ export abstract class Pipeline {
     return new FibreBuffers(this.gl, registry, geometry, this.fibres.mode);
   }
 
-  /** Draws one viewer's frame into the corner of the canvas. */
+  /** Uploads a viewer's mesh (a surface, the network) into `registry`. */
+  createMesh(geometry: MeshGeometry, registry: GpuResourceRegistry): MeshBuffers {
+    return new MeshBuffers(this.gl, registry, geometry);
+  }
+
+  /**
+   * Draws one viewer's frame into the corner of the canvas: fibres and opaque meshes into colour +
+   * depth, translucent meshes peeled into layers, the cube's exit points, then the raymarch.
+   */
   draw(resources: ViewerResources, frame: FrameState): void {
     const { widthPx: w, heightPx: h } = frame;
-    for (const target of [this.exit, this.geometry, this.packedDepth]) target?.ensureSize(w, h);
+    const gl = this.gl;
+    const opaque: MeshDraw[] = [];
+    const translucent: MeshDraw[] = [];
+    for (const state of frame.meshes) {
+      const buffers = resources.meshes.get(state.key);
+      if (!buffers || state.opacity <= 0) continue;
+      // Without peel targets a translucent mesh is drawn opaque rather than not at all.
+      (state.opacity < 1 && this.layers.length > 0 ? translucent : opaque).push({ buffers, state });
+    }
+    const layerCount = translucent.length > 0 ? this.layers.length : 0;
+    const layers = this.layers.slice(0, layerCount);
+    for (const target of [this.exit, this.geometry, ...layers]) target?.ensureSize(w, h);
     const worldToClip = frame.camera.worldToClip;
-    this.fibres.draw(this.geometry, w, h, frame.tracts ? resources.fibres : null, worldToClip, frame.tracts, this.packedDepth ?? undefined);
+    const eye = frame.camera.eye;
+    this.fibres.draw(this.geometry, w, h, frame.tracts ? resources.fibres : null, worldToClip, frame.tracts);
+    this.meshPass.draw(this.geometry, w, h, opaque, worldToClip, eye, null, this.placeholder);
+    layers.forEach((layer, i) => {
+      clearTargets(gl, layer, w, h);
+      const peel = {
+        previousDepth: i === 0 ? null : layers[i - 1]!.depthTexture,
+        opaqueDepth: this.geometry.depthTexture,
+        opaquePacked: this.geometry.packed !== null,
+        targetSize: this.geometry.size,
+      };
+      this.meshPass.draw(layer, w, h, translucent, worldToClip, eye, peel, this.placeholder);
+    });
     const volume = resources.volume && frame.volume ? resources.volume : null;
     if (this.cube && this.exit) this.cube.draw(this.exit, w, h, worldToClip, volume ? frame.volume!.space.textureToWorld : null);
     this.raymarch.draw(frame, volume, {
       targetSize: this.geometry.size,
       exit: this.exit,
-      geometryColour: this.geometry.texture(0),
-      geometryDepth: this.packedDepth ? this.packedDepth.texture(0) : this.geometry.texture(1),
-      packedDepth: this.packedDepth !== null,
+      geometryColour: this.geometry.colourTexture,
+      geometryDepth: this.geometry.depthTexture,
+      packedDepth: this.geometry.packed !== null,
+      layers: layers.map((t) => ({ colour: t.colourTexture, depth: t.depthTexture })),
     });
   }
 
@@ -88,7 +146,8 @@ export class Webgl2Pipeline extends Pipeline {
   protected readonly fibres: FibrePass;
   protected readonly raymarch: RaymarchPass;
   protected readonly exit: RenderTarget;
-  protected readonly geometry: RenderTarget;
+  protected readonly geometry: ColourDepthTargets;
+  protected readonly meshPass: MeshPass;
 
   constructor(
     protected override readonly gl: WebGL2RenderingContext,
@@ -96,13 +155,23 @@ export class Webgl2Pipeline extends Pipeline {
   ) {
     super(gl);
     try {
+      this.createPlaceholder();
       this.cube = new CubePass(gl, this.registry, { vertex: cubeVert2, fragment: cubeFrag2 });
       this.fibres = new FibrePass(gl, this.registry, 'strip');
-      this.raymarch = new RaymarchPass(gl, this.registry, { vertex: raymarchVert2, fragment: raymarchFrag2 }, WEBGL2_MAX_STEPS, {}, {
-        u_volume: this.emptyVolumeTexture(),
-      });
+      this.meshPass = new MeshPass(gl, this.registry, true);
+      this.raymarch = new RaymarchPass(
+        gl,
+        this.registry,
+        { vertex: raymarchVert2, fragment: raymarchFrag2 },
+        WEBGL2_MAX_STEPS,
+        MAX_PEELED_LAYERS,
+        this.placeholder,
+        {},
+        { u_volume: this.emptyVolumeTexture() },
+      );
       this.exit = exitTarget(gl, this.registry, capabilities.exitFormat);
-      this.geometry = geometryTarget(gl, this.registry);
+      this.geometry = ColourDepthTargets.create(gl, this.registry, false);
+      this.createLayers(MAX_PEELED_LAYERS);
     } catch (error) {
       this.registry.releaseAll();
       throw error;
@@ -143,7 +212,8 @@ export class Webgl1Pipeline extends Pipeline {
   protected readonly fibres: FibrePass;
   protected readonly raymarch: RaymarchPass;
   protected readonly exit: RenderTarget | null;
-  protected readonly geometry: RenderTarget;
+  protected readonly geometry: ColourDepthTargets;
+  protected readonly meshPass: MeshPass;
   /** Largest mosaic side the device allows (texture limit; 1024 without highp). */
   readonly deviceMaxMosaicSize: number;
 
@@ -154,6 +224,7 @@ export class Webgl1Pipeline extends Pipeline {
     super(gl);
     this.deviceMaxMosaicSize = Math.min(capabilities.maxTextureSize, capabilities.highp ? Infinity : MEDIUMP_MAX_MOSAIC_SIZE);
     try {
+      this.createPlaceholder();
       let exit: RenderTarget | null = null;
       if (capabilities.exitFormat) {
         try {
@@ -167,14 +238,13 @@ export class Webgl1Pipeline extends Pipeline {
       this.cube = exit ? new CubePass(gl, this.registry, { vertex: cubeVert1, fragment: cubeFrag1 }) : null;
       const packed = !capabilities.depthTexture;
       this.fibres = new FibrePass(gl, this.registry, capabilities.uintIndices ? 'lines32' : 'lines16', packed);
-      if (packed) {
-        const targets = packedDepthTargets(gl, this.registry);
-        this.geometry = targets.colour;
-        this.packedDepth = targets.depth;
-      } else {
-        this.geometry = geometryTarget(gl, this.registry);
-      }
-      this.raymarch = new RaymarchPass(gl, this.registry, { vertex: raymarchVert1, fragment: raymarchFrag1 }, WEBGL1_MAX_STEPS, {
+      this.geometry = ColourDepthTargets.create(gl, this.registry, packed);
+      this.meshPass = new MeshPass(gl, this.registry, false);
+      // Each peeled layer takes two of the fragment shader's texture units.
+      const units = gl.getParameter(gl.MAX_TEXTURE_IMAGE_UNITS) as number;
+      const layers = Math.max(0, Math.min(MAX_PEELED_LAYERS, Math.floor((units - RAYMARCH_BASE_UNITS) / 2)));
+      this.createLayers(layers);
+      this.raymarch = new RaymarchPass(gl, this.registry, { vertex: raymarchVert1, fragment: raymarchFrag1 }, WEBGL1_MAX_STEPS, layers, this.placeholder, {
         BVV_FORCE_MEDIUMP: !capabilities.highp,
       });
     } catch (error) {

@@ -5,7 +5,7 @@ import type { FrameState } from './frame-state.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { RenderTarget } from './render-targets.js';
 import { withDefines } from './shader-source.js';
-import { trackedBufferInfo, trackedProgram, type ShaderPair } from './twgl-tracking.js';
+import { disableAttributes, trackedBufferInfo, trackedProgram, type ShaderPair } from './twgl-tracking.js';
 import type { VolumeSampler } from './volume-samplers.js';
 
 /** Rays are longest along the cube's diagonal: √3 times the longest edge, plus the sample at the entry. */
@@ -25,6 +25,8 @@ export interface RaymarchInputs {
   geometryDepth: WebGLTexture;
   /** True when geometryDepth holds packed RGBA8 depth rather than a depth texture. */
   packedDepth: boolean;
+  /** Peeled translucent layers, front to back: colour and depth textures. */
+  layers: { colour: WebGLTexture; depth: WebGLTexture }[];
 }
 
 /**
@@ -44,11 +46,15 @@ export class RaymarchPass {
     registry: GpuResourceRegistry,
     shaders: ShaderPair,
     readonly maxSteps: number,
+    /** Most translucent layers the shader composes (each takes two texture units). */
+    readonly maxLayers: number,
+    /** A 2D texture bound to the layer samplers that are unused this frame. */
+    private readonly placeholder2d: WebGLTexture,
     defines: Record<string, string | number | boolean> = {},
     /** Bound when there is no volume (a sampler3D must not fall back to a unit holding a 2D texture). */
     private readonly placeholder: Record<string, unknown> = {},
   ) {
-    const fragment = withDefines(shaders.fragment, { BVV_MAX_SAMPLES: maxSamplesFor(maxSteps), ...defines });
+    const fragment = withDefines(shaders.fragment, { BVV_MAX_SAMPLES: maxSamplesFor(maxSteps), BVV_LAYERS: maxLayers, ...defines });
     this.program = trackedProgram(gl, registry, shaders.vertex, fragment);
     this.triangle = trackedBufferInfo(gl, registry, {
       a_ndc: { numComponents: 2, data: new Float32Array([-1, -1, 3, -1, -1, 3]) },
@@ -72,8 +78,17 @@ export class RaymarchPass {
       u_background: frame.background,
       u_hasVolume: false,
       u_clipToTexture: this.clipToTexture,
+      u_layerCount: inputs.layers.length,
+      u_layersPacked: true,
       ...this.placeholder,
     };
+    // NOTE: every sampler gets a texture even when unused: an unset one stays on unit 0, and if a
+    // sampler of another type (the 3D volume) sits there too, Firefox refuses the draw call.
+    for (let i = 0; i < this.maxLayers; i++) {
+      const layer = inputs.layers[i];
+      uniforms[`u_layerColour${i}`] = layer?.colour ?? this.placeholder2d;
+      uniforms[`u_layerDepth${i}`] = layer?.depth ?? this.placeholder2d;
+    }
     // A sampler must never share a texture unit with one of another type: bind the 2D inputs to
     // the exit slot even when it is unused.
     uniforms.u_exitTexture = inputs.exit ? inputs.exit.texture(0) : inputs.geometryColour;
@@ -97,5 +112,6 @@ export class RaymarchPass {
     twgl.setBuffersAndAttributes(gl, this.program, this.triangle);
     twgl.setUniforms(this.program, uniforms);
     gl.drawArrays(gl.TRIANGLES, 0, 3);
+    disableAttributes(gl, this.program);
   }
 }

@@ -104,7 +104,7 @@ export function webgl1ExitTarget(gl: WebGLRenderingContext, registry: GpuResourc
 }
 
 /** Colour + depth target of the geometry (fibre) pass, both textures: the raymarch reads them. */
-export function geometryTarget(gl: GL, registry: GpuResourceRegistry): RenderTarget {
+function geometryTarget(gl: GL, registry: GpuResourceRegistry): RenderTarget {
   const webgl2 = 'texImage3D' in gl;
   const colour: TargetAttachment = webgl2
     ? { internalFormat: (gl as WebGL2RenderingContext).RGBA8, format: gl.RGBA, type: gl.UNSIGNED_BYTE, minMag: gl.NEAREST, bytesPerPixel: 4 }
@@ -125,7 +125,7 @@ export function geometryTarget(gl: GL, registry: GpuResourceRegistry): RenderTar
  * depth test, and a second RGBA8 target sharing that renderbuffer, into which a second draw writes
  * the window depth packed into 24 bits.
  */
-export function packedDepthTargets(gl: WebGLRenderingContext, registry: GpuResourceRegistry): { colour: RenderTarget; depth: RenderTarget } {
+function packedDepthTargets(gl: WebGLRenderingContext, registry: GpuResourceRegistry): { colour: RenderTarget; depth: RenderTarget } {
   const rgba = { internalFormat: gl.RGBA, format: gl.RGBA, type: gl.UNSIGNED_BYTE, minMag: gl.NEAREST, bytesPerPixel: 4 };
   const colour = new RenderTarget(
     gl,
@@ -144,4 +144,40 @@ export function packedDepthTargets(gl: WebGLRenderingContext, registry: GpuResou
     1,
   );
   return { colour, depth };
+}
+
+/**
+ * A colour target and where its depth can be sampled: its own depth texture, or (without depth
+ * textures) an RGBA8 target sharing its depth renderbuffer, into which a second draw packs the depth.
+ */
+export class ColourDepthTargets {
+  private constructor(
+    readonly colour: RenderTarget,
+    readonly packed: RenderTarget | null,
+  ) {}
+
+  /** Colour + depth textures, or the packed pair when `packed`. */
+  static create(gl: GL, registry: GpuResourceRegistry, packed: boolean): ColourDepthTargets {
+    if (!packed) return new ColourDepthTargets(geometryTarget(gl, registry), null);
+    const targets = packedDepthTargets(gl as WebGLRenderingContext, registry);
+    return new ColourDepthTargets(targets.colour, targets.depth);
+  }
+
+  get colourTexture(): WebGLTexture {
+    return this.colour.texture(0);
+  }
+
+  /** The depth texture, or the packed-depth colour texture. */
+  get depthTexture(): WebGLTexture {
+    return this.packed ? this.packed.texture(0) : this.colour.texture(1);
+  }
+
+  get size(): [number, number] {
+    return this.colour.size;
+  }
+
+  ensureSize(width: number, height: number): void {
+    this.colour.ensureSize(width, height);
+    this.packed?.ensureSize(width, height);
+  }
 }

@@ -45,3 +45,11 @@ export function trackedBuffer(gl: GL, registry: GpuResourceRegistry, target: num
   gl.bindBuffer(target, null);
   return buffer;
 }
+
+/**
+ * Turns off the vertex arrays a program's draw turned on. Without VAOs (WebGL1) they stay enabled
+ * for the next pass, pointing into this pass's buffers.
+ */
+export function disableAttributes(gl: GL, program: twgl.ProgramInfo): void {
+  for (const location of Object.values(program.attribLocations)) gl.disableVertexAttribArray(location);
+}

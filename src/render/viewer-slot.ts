@@ -6,6 +6,7 @@ import type { FrameState } from './frame-state.js';
 import { GpuContext, type ContextClient } from './gpu-context.js';
 import { GpuResourceRegistry, type GpuResourceCounts } from './gpu-resources.js';
 import type { ViewerResources } from './pipeline.js';
+import type { MeshGeometry } from './mesh-geometry.js';
 import { MosaicSampler } from './volume-samplers.js';
 
 /** What the element hears from its slot. */
@@ -25,9 +26,10 @@ export class ViewerSlot implements ContextClient {
   private readonly output: CanvasRenderingContext2D;
   private readonly context: GpuContext;
   private readonly registry: GpuResourceRegistry;
-  private readonly resources: ViewerResources = { volume: null, fibres: null };
+  private readonly resources: ViewerResources = { volume: null, fibres: null, meshes: new Map() };
   private volume: Volume | null = null;
   private fibres: FibreGeometry | null = null;
+  private readonly meshes = new Map<string, MeshGeometry>();
   private released = false;
 
   constructor(
@@ -75,6 +77,17 @@ export class ViewerSlot implements ContextClient {
     this.fibres = geometry;
   }
 
+  /** Uploads (or with null removes) the mesh drawn for FrameState.meshes entries of this key. */
+  setMesh(key: string, geometry: MeshGeometry | null): void {
+    const pipeline = this.context.pipeline;
+    this.resources.meshes.get(key)?.dispose();
+    this.resources.meshes.delete(key);
+    this.meshes.delete(key);
+    if (!geometry) return;
+    if (pipeline) this.resources.meshes.set(key, pipeline.createMesh(geometry, this.registry));
+    this.meshes.set(key, geometry);
+  }
+
   /** Sizes this viewer's canvas (device pixels). */
   resize(widthPx: number, heightPx: number): void {
     if (this.canvas.width !== widthPx) this.canvas.width = widthPx;
@@ -82,7 +95,7 @@ export class ViewerSlot implements ContextClient {
   }
 
   /** Draws a frame, copies it into this viewer's canvas, and resolves once the GPU finished it. False if nothing was drawn. */
-  draw(frame: FrameState): Promise<boolean> {
+  draw(frame: FrameState, decorate?: (output: CanvasRenderingContext2D) => void): Promise<boolean> {
     const { context } = this;
     const pipeline = context.pipeline;
     if (this.released || !pipeline || context.isLost) return Promise.resolve(false);
@@ -90,6 +103,7 @@ export class ViewerSlot implements ContextClient {
     pipeline.draw(this.resources, frame);
     // Copy at once: the next viewer sharing the context draws over the same corner.
     context.present(this.output, frame.widthPx, frame.heightPx);
+    decorate?.(this.output);
     return context.finished();
   }
 
@@ -105,16 +119,19 @@ export class ViewerSlot implements ContextClient {
     this.registry.releaseAll();
     this.resources.volume = null;
     this.resources.fibres = null;
+    this.resources.meshes.clear();
     this.context.release(this);
     this.canvas.remove();
     this.volume = null;
     this.fibres = null;
+    this.meshes.clear();
   }
 
   onContextLost(): void {
     this.registry.forgetAll();
     this.resources.volume = null;
     this.resources.fibres = null;
+    this.resources.meshes.clear();
     this.events.onContextLost();
   }
 
@@ -122,6 +139,7 @@ export class ViewerSlot implements ContextClient {
     if (this.released) return;
     this.setVolume(this.volume);
     this.setFibres(this.fibres);
+    for (const [key, geometry] of [...this.meshes]) this.setMesh(key, geometry);
     this.events.onContextRestored();
   }
 }

@@ -95,7 +95,7 @@ describe('<brain-volume-viewer> element', function () {
       viewer.tractogram = tracts;
       expectMatch(await viewerPixels(viewer), referenceRender(scene(0, [0, 0, 0])), 'all tracts');
 
-      const gl = GpuContext.live().find((c) => c.kind === 'webgl2')!.gl;
+      const gl = GpuContext.live().find((c) => c.kind === 'webgl2')!.gl as WebGL2RenderingContext;
       let uploads = 0;
       for (const name of ['bufferData', 'bufferSubData', 'texImage2D', 'texImage3D', 'texSubImage3D'] as const) {
         const original = (gl[name] as (...args: unknown[]) => void).bind(gl);

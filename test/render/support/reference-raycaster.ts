@@ -5,6 +5,7 @@ import { cameraMatrices, type CameraPose, type SceneBounds } from '../../../src/
 import { boundsOfBox, volumeSpace } from '../../../src/scene/volume-space.js';
 import type { Tractogram, Volume } from '../../../src/loaders/types.js';
 import { planMosaic } from '../../../src/volume/mosaic.js';
+import { SURFACE_BASE_COLOUR } from '../../../src/render/mesh-geometry.js';
 
 /** Deliberate mistakes, to show that the image tolerance catches each kind of defect. */
 export interface ReferenceDefects {
@@ -33,8 +34,15 @@ export interface ReferenceScene {
     steps: number;
   };
   tracts?: { data: Tractogram; minLengthMm: number; offsetMm: [number, number, number] };
+  /** Planar quads (a surface of two triangles 0-1-2, 0-2-3) with the surface base colour and headlight. */
+  quads?: { corners: [number, number, number][]; opacity: number }[];
   defects?: ReferenceDefects;
 }
+
+/** The mesh shader's headlight: ambient share (glsl/mesh-frag-main.glsl). */
+const MESH_AMBIENT = 0.3;
+/** Translucent layers the GPU peels. */
+const MAX_LAYERS = 4;
 
 type M4 = number[]; // column-major, float64
 
@@ -103,6 +111,53 @@ export function sceneBounds(scene: ReferenceScene): SceneBounds {
 /** World -> clip matrix the element uses for this scene (column-major, float64 copy). */
 export function sceneWorldToClip(scene: ReferenceScene): M4 {
   return toArray(cameraMatrices(scene.pose, sceneBounds(scene), scene.widthPx / scene.heightPx).worldToClip);
+}
+
+/** A quad seen on one pixel: window depth, lit premultiplied colour, opacity. */
+interface QuadHit {
+  depth: number;
+  colour: number[];
+  opacity: number;
+}
+
+/** Every quad the pixel ray hits, with the mesh shader's two-sided headlight. */
+function quadHits(scene: ReferenceScene, worldToClip: M4, clipToWorld: M4, eye: ArrayLike<number>, ndcX: number, ndcY: number): QuadHit[] {
+  const hits: QuadHit[] = [];
+  if (!scene.quads) return hits;
+  const a = unproject(clipToWorld, ndcX, ndcY, -1);
+  const b = unproject(clipToWorld, ndcX, ndcY, 1);
+  const dir = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+  const sub = (p: number[], q: number[]) => [p[0]! - q[0]!, p[1]! - q[1]!, p[2]! - q[2]!];
+  const cross = (p: number[], q: number[]) => [p[1]! * q[2]! - p[2]! * q[1]!, p[2]! * q[0]! - p[0]! * q[2]!, p[0]! * q[1]! - p[1]! * q[0]!];
+  const dot = (p: number[], q: number[]) => p[0]! * q[0]! + p[1]! * q[1]! + p[2]! * q[2]!;
+  const base = SURFACE_BASE_COLOUR.map((c) => Math.round(c * 255) / 255);
+  for (const quad of scene.quads) {
+    const [p0, p1, p2, p3] = quad.corners as number[][];
+    const normal = cross(sub(p1!, p0!), sub(p2!, p0!));
+    const denominator = dot(normal, dir);
+    if (Math.abs(denominator) < 1e-12) continue;
+    const t = dot(normal, sub(p0!, a)) / denominator;
+    if (t < 0 || t > 1) continue;
+    const hit = [a[0] + t * dir[0]!, a[1] + t * dir[1]!, a[2] + t * dir[2]!];
+    // Inside one of the two triangles (same-side tests against the normal).
+    const inside = (u: number[], v: number[], w: number[]) =>
+      dot(cross(sub(v, u), sub(hit, u)), normal) >= 0 && dot(cross(sub(w, v), sub(hit, v)), normal) >= 0 && dot(cross(sub(u, w), sub(hit, w)), normal) >= 0;
+    if (!inside(p0!, p1!, p2!) && !inside(p0!, p2!, p3!)) continue;
+    const clip = transform(worldToClip, hit[0]!, hit[1]!, hit[2]!);
+    const toEye = sub([eye[0]!, eye[1]!, eye[2]!], hit);
+    const facing = Math.abs(dot(normal, toEye)) / (Math.hypot(normal[0]!, normal[1]!, normal[2]!) * Math.hypot(toEye[0]!, toEye[1]!, toEye[2]!));
+    const light = MESH_AMBIENT + (1 - MESH_AMBIENT) * facing;
+    const opacity = Math.min(1, quad.opacity);
+    hits.push({ depth: (clip[2] / clip[3] + 1) / 2, colour: base.map((c) => c * light * opacity), opacity });
+  }
+  return hits.sort((x, y) => x.depth - y.depth);
+}
+
+/** Front-to-back "over" of a premultiplied layer (the shader's composeLayer). */
+function composeLayer(acc: number[], layer: QuadHit): void {
+  const alpha = Math.min(acc[3]!, 1);
+  for (let c = 0; c < 3; c++) acc[c]! += (1 - alpha) * layer.colour[c]!;
+  acc[3] = alpha + (1 - alpha) * layer.opacity;
 }
 
 interface GeometryBuffer {
@@ -250,7 +305,9 @@ function bleedingMosaicSampler(volume: Volume, voxel: (i: number, j: number, k: 
 export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
   const { widthPx: w, heightPx: h, background } = scene;
   const defects = scene.defects ?? {};
-  const worldToClip = sceneWorldToClip(scene);
+  const camera = cameraMatrices(scene.pose, sceneBounds(scene), scene.widthPx / scene.heightPx);
+  const worldToClip = toArray(camera.worldToClip);
+  const clipToWorld = invert(worldToClip);
   const geometry = rasteriseTracts(scene, worldToClip);
   const out = new Uint8ClampedArray(w * h * 4);
 
@@ -277,12 +334,23 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
   for (let py = 0; py < h; py++) {
     for (let px = 0; px < w; px++) {
       const gi = py * w + px;
+      const ndcX = ((px + 0.5) / w) * 2 - 1;
+      const ndcY = ((py + 0.5) / h) * 2 - 1;
+      // Opaque quads join the fibres' colour + depth; translucent ones in front of them are layers.
+      const hits = quadHits(scene, worldToClip, clipToWorld, camera.eye, ndcX, ndcY);
+      for (const hit of hits) {
+        if (hit.opacity >= 1 && hit.depth < geometry.depth[gi]!) {
+          geometry.depth[gi] = hit.depth;
+          geometry.colour.set(hit.colour, gi * 3);
+        }
+      }
+      const layers = hits.filter((hit) => hit.opacity < 1 && hit.depth < geometry.depth[gi]!).slice(0, MAX_LAYERS);
       const ga = geometry.depth[gi]! < 1 ? 1 : 0;
       const behind = [0, 1, 2].map((c) => geometry.colour[gi * 3 + c]! + (1 - ga) * background[c]!);
-      let rgb = behind;
+      const overLayers = [0, 0, 0, 0];
+      for (const layer of layers) composeLayer(overLayers, layer);
+      let rgb = [0, 1, 2].map((c) => Math.min(1, overLayers[c]! + (1 - Math.min(overLayers[3]!, 1)) * behind[c]!));
       if (vol && clipToTexture && sample) {
-        const ndcX = ((px + 0.5) / w) * 2 - 1;
-        const ndcY = ((py + 0.5) / h) * 2 - 1;
         const n = unproject(clipToTexture, ndcX, ndcY, -1);
         const f = unproject(clipToTexture, ndcX, ndcY, 1);
         const dir = [f[0] - n[0], f[1] - n[1], f[2] - n[2]];
@@ -319,17 +387,26 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
           const ds = stepMm / Math.max(mm, 1e-6);
           const sampleAlpha = vol.opacity / vol.steps;
           const acc = [0, 0, 0, 0];
+          const dd = d[0]! * d[0]! + d[1]! * d[1]! + d[2]! * d[2]!;
+          const layerS = layers.map((layer) => {
+            const hit = unproject(clipToTexture!, ndcX, ndcY, layer.depth * 2 - 1);
+            return Math.min(1, ((hit[0] - n[0]) * d[0]! + (hit[1] - n[1]) * d[1]! + (hit[2] - n[2]) * d[2]!) / dd);
+          });
+          let next = 0;
           for (let k = 0; k < maxSamples; k++) {
             const s = sEnter + k * ds;
-            if (s >= sEnd) break;
+            if (s >= sEnd || acc[3]! >= 1) break;
+            // Layers the march has passed are composed before the sample.
+            while (next < layers.length && layerS[next]! <= s && acc[3]! < 1) composeLayer(acc, layers[next++]!);
+            if (acc[3]! >= 1) break;
             const texel = sample(n[0] + s * d[0]!, n[1] + s * d[1]!, n[2] + s * d[2]!);
             const v = Math.min(1, Math.max(0, texel * texelToIntensity[0] + texelToIntensity[1]));
             const sa = v * sampleAlpha;
             const srgb = v * sa * vol.light;
             for (let c = 0; c < 3; c++) acc[c]! += (1 - acc[3]!) * srgb;
             acc[3]! += sa;
-            if (acc[3]! >= 1) break;
           }
+          while (next < layers.length && acc[3]! < 1) composeLayer(acc, layers[next++]!);
           const covered = Math.min(acc[3]!, 1);
           rgb = [0, 1, 2].map((c) => Math.min(1, acc[c]! + (1 - covered) * behind[c]!));
         }

@@ -1,0 +1,7 @@
+#version 300 es
+precision highp float;
+#define VARYING in
+#define TEXTURE2D texture
+#define FRAG_COLOUR o_colour
+out vec4 o_colour;
+#include "mesh-frag-main.glsl"

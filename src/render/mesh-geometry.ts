@@ -1,0 +1,237 @@
+import type { Network, Surface } from '../loaders/types.js';
+
+/** Bytes per mesh vertex: position float32 x3, normal snorm8 x4, colour unorm8 x4, scalar float32. */
+export const MESH_VERTEX_BYTES = 24;
+/** Scalar of vertices that no threshold hides (surfaces, nodes). */
+export const ALWAYS_SHOWN = 3.0e38;
+/** Light grey of a surface without an overlay. */
+export const SURFACE_BASE_COLOUR: [number, number, number] = [0.82, 0.8, 0.78];
+
+/**
+ * A triangle mesh packed for the GPU: one interleaved vertex buffer (position in mm, normal, colour,
+ * and a scalar: the overlay value of a surface vertex, the weight of an edge-tube vertex) and 32-bit
+ * triangle indices.
+ */
+export interface MeshGeometry {
+  vertices: Uint8Array;
+  vertexCount: number;
+  indices: Uint32Array;
+  boxMin: [number, number, number];
+  boxMax: [number, number, number];
+}
+
+/** Builds the interleaved buffer from plain arrays (normals are normalised here). */
+export function packMesh(
+  positions: Float32Array,
+  normals: Float32Array,
+  colours: Uint8Array,
+  scalars: Float32Array,
+  indices: Uint32Array,
+): MeshGeometry {
+  const n = positions.length / 3;
+  const vertices = new Uint8Array(n * MESH_VERTEX_BYTES);
+  const view = new DataView(vertices.buffer);
+  const min: [number, number, number] = [Infinity, Infinity, Infinity];
+  const max: [number, number, number] = [-Infinity, -Infinity, -Infinity];
+  for (let v = 0; v < n; v++) {
+    const o = v * MESH_VERTEX_BYTES;
+    for (let a = 0; a < 3; a++) {
+      const p = positions[3 * v + a]!;
+      view.setFloat32(o + 4 * a, p, true);
+      if (p < min[a]!) min[a] = p;
+      if (p > max[a]!) max[a] = p;
+    }
+    const nx = normals[3 * v]!;
+    const ny = normals[3 * v + 1]!;
+    const nz = normals[3 * v + 2]!;
+    const length = Math.hypot(nx, ny, nz) || 1;
+    view.setInt8(o + 12, Math.round((nx / length) * 127));
+    view.setInt8(o + 13, Math.round((ny / length) * 127));
+    view.setInt8(o + 14, Math.round((nz / length) * 127));
+    vertices.set(colours.subarray(4 * v, 4 * v + 4), o + 16);
+    view.setFloat32(o + 20, scalars[v]!, true);
+  }
+  if (n === 0) {
+    min.fill(0);
+    max.fill(0);
+  }
+  return { vertices, vertexCount: n, indices, boxMin: min, boxMax: max };
+}
+
+/** Area-weighted vertex normals of a triangle mesh. */
+export function vertexNormals(positions: Float32Array, indices: Uint32Array): Float32Array {
+  const normals = new Float32Array(positions.length);
+  for (let t = 0; t < indices.length; t += 3) {
+    const a = indices[t]! * 3;
+    const b = indices[t + 1]! * 3;
+    const c = indices[t + 2]! * 3;
+    const ux = positions[b]! - positions[a]!;
+    const uy = positions[b + 1]! - positions[a + 1]!;
+    const uz = positions[b + 2]! - positions[a + 2]!;
+    const vx = positions[c]! - positions[a]!;
+    const vy = positions[c + 1]! - positions[a + 1]!;
+    const vz = positions[c + 2]! - positions[a + 2]!;
+    // The cross product's length is twice the area: larger faces weigh more.
+    const nx = uy * vz - uz * vy;
+    const ny = uz * vx - ux * vz;
+    const nz = ux * vy - uy * vx;
+    for (const i of [a, b, c]) {
+      normals[i] += nx;
+      normals[i + 1] += ny;
+      normals[i + 2] += nz;
+    }
+  }
+  return normals;
+}
+
+/**
+ * A cortical surface with its overlay (per-vertex values, e.g. curvature) as the scalar; the
+ * colour map is applied in the shader, so the range and threshold are uniforms.
+ */
+export function buildSurfaceMesh(surface: Surface, overlay: Float32Array | null): MeshGeometry {
+  const n = surface.positions.length / 3;
+  if (overlay && overlay.length !== n) {
+    throw new RangeError(`the overlay has ${overlay.length} values but the surface has ${n} vertices`);
+  }
+  const colours = new Uint8Array(n * 4);
+  const base = SURFACE_BASE_COLOUR.map((c) => Math.round(c * 255));
+  for (let v = 0; v < n; v++) colours.set([base[0]!, base[1]!, base[2]!, 255], 4 * v);
+  const scalars = overlay ? Float32Array.from(overlay, (x) => (Number.isFinite(x) ? x : 0)) : new Float32Array(n);
+  return packMesh(surface.positions, vertexNormals(surface.positions, surface.indices), colours, scalars, surface.indices);
+}
+
+/** How a network is drawn. */
+export interface NetworkStyle {
+  /** Radius of a node sphere with the median value (mm). */
+  nodeRadiusMm: number;
+  /** Radius of the heaviest edge's tube (mm); lighter edges are thinner, down to a quarter of it. */
+  edgeRadiusMm: number;
+}
+
+export const DEFAULT_NETWORK_STYLE: NetworkStyle = { nodeRadiusMm: 3, edgeRadiusMm: 1.2 };
+
+/** Sphere tessellation: rings and segments. */
+const SPHERE_RINGS = 8;
+const SPHERE_SEGMENTS = 12;
+/** Sides of an edge tube. */
+const TUBE_SIDES = 8;
+
+/**
+ * Nodes as spheres (radius by value, colour by group) and edges as tubes (radius and colour by
+ * weight, the weight as the scalar so a minimum-weight threshold hides them in the vertex shader).
+ */
+export function buildNetworkMesh(network: Network, style: NetworkStyle = DEFAULT_NETWORK_STYLE): MeshGeometry {
+  const nodes = network.nodes;
+  const edges = network.edges.filter((e) => e.source !== e.target && Number.isFinite(e.weight));
+  const values = nodes.map((n) => n.value).filter((v): v is number => v !== undefined && Number.isFinite(v) && v > 0);
+  const medianValue = values.length > 0 ? [...values].sort((a, b) => a - b)[values.length >> 1]! : 1;
+  const maxWeight = Math.max(1e-9, ...edges.map((e) => Math.abs(e.weight)));
+  const groups = [...new Set(nodes.map((n) => n.group ?? ''))];
+
+  const sphereVertices = (SPHERE_RINGS + 1) * (SPHERE_SEGMENTS + 1);
+  const sphereTriangles = SPHERE_RINGS * SPHERE_SEGMENTS * 2;
+  const tubeVertices = 2 * TUBE_SIDES;
+  const tubeTriangles = 2 * TUBE_SIDES;
+  const vertexCount = nodes.length * sphereVertices + edges.length * tubeVertices;
+  const positions = new Float32Array(vertexCount * 3);
+  const normals = new Float32Array(vertexCount * 3);
+  const colours = new Uint8Array(vertexCount * 4);
+  const scalars = new Float32Array(vertexCount);
+  const indices = new Uint32Array((nodes.length * sphereTriangles + edges.length * tubeTriangles) * 3);
+  let v = 0;
+  let t = 0;
+  const put = (p: number[], nrm: number[], colour: number[], scalar: number) => {
+    positions.set(p, 3 * v);
+    normals.set(nrm, 3 * v);
+    colours.set(colour, 4 * v);
+    scalars[v] = scalar;
+    return v++;
+  };
+
+  for (const node of nodes) {
+    const scale = node.value !== undefined && node.value > 0 ? Math.cbrt(node.value / medianValue) : 1;
+    const r = style.nodeRadiusMm * Math.min(3, Math.max(0.4, scale));
+    const colour = groupColour(groups.indexOf(node.group ?? ''), groups.length);
+    const first = v;
+    for (let ring = 0; ring <= SPHERE_RINGS; ring++) {
+      const theta = (ring / SPHERE_RINGS) * Math.PI;
+      for (let seg = 0; seg <= SPHERE_SEGMENTS; seg++) {
+        const phi = (seg / SPHERE_SEGMENTS) * 2 * Math.PI;
+        const n = [Math.sin(theta) * Math.cos(phi), Math.sin(theta) * Math.sin(phi), Math.cos(theta)];
+        put(
+          [node.position[0] + r * n[0]!, node.position[1] + r * n[1]!, node.position[2] + r * n[2]!],
+          n,
+          colour,
+          ALWAYS_SHOWN,
+        );
+      }
+    }
+    for (let ring = 0; ring < SPHERE_RINGS; ring++) {
+      for (let seg = 0; seg < SPHERE_SEGMENTS; seg++) {
+        const a = first + ring * (SPHERE_SEGMENTS + 1) + seg;
+        const b = a + SPHERE_SEGMENTS + 1;
+        indices.set([a, b, a + 1, a + 1, b, b + 1], t);
+        t += 6;
+      }
+    }
+  }
+
+  for (const edge of edges) {
+    const p = nodes[edge.source]!.position;
+    const q = nodes[edge.target]!.position;
+    const weight = Math.abs(edge.weight) / maxWeight;
+    const r = style.edgeRadiusMm * (0.25 + 0.75 * Math.sqrt(weight));
+    const colour = weightColour(weight);
+    const axis = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+    const [u, w] = perpendicularBasis(axis);
+    const first = v;
+    for (let end = 0; end < 2; end++) {
+      const c = end === 0 ? p : q;
+      for (let side = 0; side < TUBE_SIDES; side++) {
+        const angle = (side / TUBE_SIDES) * 2 * Math.PI;
+        const n = [0, 1, 2].map((a) => Math.cos(angle) * u[a]! + Math.sin(angle) * w[a]!);
+        put([c[0] + r * n[0]!, c[1] + r * n[1]!, c[2] + r * n[2]!], n, colour, edge.weight);
+      }
+    }
+    for (let side = 0; side < TUBE_SIDES; side++) {
+      const a = first + side;
+      const b = first + ((side + 1) % TUBE_SIDES);
+      indices.set([a, b, a + TUBE_SIDES, b, b + TUBE_SIDES, a + TUBE_SIDES], t);
+      t += 6;
+    }
+  }
+  return packMesh(positions, normals, colours, scalars, indices);
+}
+
+/** Two unit vectors perpendicular to `axis` and to each other. */
+function perpendicularBasis(axis: number[]): [number[], number[]] {
+  const length = Math.hypot(axis[0]!, axis[1]!, axis[2]!) || 1;
+  const d = axis.map((x) => x / length);
+  const helper = Math.abs(d[0]!) < 0.9 ? [1, 0, 0] : [0, 1, 0];
+  const cross = (a: number[], b: number[]) => [a[1]! * b[2]! - a[2]! * b[1]!, a[2]! * b[0]! - a[0]! * b[2]!, a[0]! * b[1]! - a[1]! * b[0]!];
+  const u = cross(d, helper);
+  const ul = Math.hypot(u[0]!, u[1]!, u[2]!);
+  const un = u.map((x) => x / ul);
+  return [un, cross(d, un)];
+}
+
+/** Distinct hues for node groups (e.g. hemispheres or functional networks). */
+function groupColour(index: number, count: number): number[] {
+  if (count <= 1) return [250, 200, 60, 255];
+  const hue = (index / count) * 360;
+  return [...hslToRgb(hue, 0.7, 0.55), 255];
+}
+
+/** Edge colour from light yellow (weak) to deep red (strong). */
+function weightColour(weight: number): number[] {
+  const w = Math.min(1, Math.max(0, weight));
+  return [Math.round(255 - 40 * w), Math.round(230 - 200 * w), Math.round(120 - 100 * w), 255];
+}
+
+function hslToRgb(h: number, s: number, l: number): number[] {
+  const c = (1 - Math.abs(2 * l - 1)) * s;
+  const x = c * (1 - Math.abs(((h / 60) % 2) - 1));
+  const m = l - c / 2;
+  const [r, g, b] = h < 60 ? [c, x, 0] : h < 120 ? [x, c, 0] : h < 180 ? [0, c, x] : h < 240 ? [0, x, c] : h < 300 ? [x, 0, c] : [c, 0, x];
+  return [r, g, b].map((v) => Math.round((v + m) * 255));
+}
