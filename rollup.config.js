@@ -16,6 +16,13 @@ export default [
     plugins: plugins(),
   },
   {
+    // For Node and server-side rendering: lit's node build shims HTMLElement and customElements, so
+    // importing the package there defines nothing harmful and throws nothing.
+    input: 'src/brain-volume-viewer.ts',
+    output: { file: 'dist/brain-volume-viewer.node.js', format: 'es', sourcemap: false },
+    plugins: [glslRollup(), nodeResolve({ exportConditions: ['node'] }), esbuild({ target: 'es2022', tsconfig: 'tsconfig.json' })],
+  },
+  {
     input: 'src/loaders/index.ts',
     output: { file: 'dist/loaders.js', format: 'es', sourcemap: true },
     plugins: [glslRollup(), nodeResolve(), esbuild({ target: 'es2022', tsconfig: 'tsconfig.json' })],

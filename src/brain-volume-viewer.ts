@@ -158,9 +158,9 @@ export class BrainVolumeViewer extends LitElement {
   /** `anonymous` or `use-credentials`: the credentials mode of every fetch. */
   @property() crossorigin: 'anonymous' | 'use-credentials' | null = null;
   /** Merged into every fetch (headers such as an authorization token). */
-  requestInit: RequestInit | undefined;
+  @property({ attribute: false }) requestInit: RequestInit | undefined;
   /** A portal's own loader: when set, it is asked for the bytes of every URL instead of fetch(). */
-  fetchBytes: FetchBytesHook | undefined;
+  @property({ attribute: false }) fetchBytes: FetchBytesHook | undefined;
 
   @state() private notice = '';
 
@@ -319,8 +319,19 @@ export class BrainVolumeViewer extends LitElement {
     super.addEventListener(type, listener, options);
   }
 
+  override removeEventListener<K extends keyof BrainVolumeViewerEventMap>(
+    type: K,
+    listener: (this: BrainVolumeViewer, event: BrainVolumeViewerEventMap[K]) => unknown,
+    options?: boolean | EventListenerOptions,
+  ): void;
+  override removeEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | EventListenerOptions): void;
+  override removeEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | EventListenerOptions): void {
+    super.removeEventListener(type, listener, options);
+  }
+
   override connectedCallback(): void {
     super.connectedCallback();
+    this.upgradeDataProperties();
     if (!this.hasAttribute('tabindex')) this.tabIndex = 0;
     if (!this.hasAttribute('role')) this.setAttribute('role', 'img');
     this.resizeObserver = new ResizeObserver((entries) => this.onResize(entries));
@@ -334,6 +345,19 @@ export class BrainVolumeViewer extends LitElement {
     this.resizeObserver = null;
     this.gpu?.dispose();
     this.gpu = null;
+  }
+
+  /**
+   * Data set on the element before it was defined (a framework rendering ahead of the script) sits
+   * in own properties that shadow the class's accessors: move it through the accessors.
+   */
+  private upgradeDataProperties(): void {
+    for (const name of ['volume', 'tractogram', 'surfaceData', 'overlayData', 'networkData'] as const) {
+      if (!Object.prototype.hasOwnProperty.call(this, name)) continue;
+      const value = (this as Record<string, unknown>)[name];
+      delete (this as Record<string, unknown>)[name];
+      (this as Record<string, unknown>)[name] = value;
+    }
   }
 
   protected override render() {

@@ -1,4 +1,5 @@
 import { LoaderError } from '../loaders/errors.js';
+import { decompressIfGzip } from '../net/decompress.js';
 import { FetchError, fetchBytes, toBytes, type FetchBytesHook } from '../net/fetch-bytes.js';
 import type { ErrorEventDetail, LayerName, ViewerErrorCode } from '../events.js';
 
@@ -71,9 +72,10 @@ export class LayerLoader<T> {
         value = source;
       } else if (typeof source === 'string') {
         const urls = splitUrls(source);
-        value = await this.spec.parse(await this.fetchAll(urls, controller.signal), urls);
+        const files = await this.fetchAll(urls, controller.signal);
+        value = await this.spec.parse(await Promise.all(files.map((f) => decompressIfGzip(f))), urls);
       } else {
-        value = await this.spec.parse([await toBytes(source as ArrayBuffer | ArrayBufferView | Blob)], ['']);
+        value = await this.spec.parse([await decompressIfGzip(await toBytes(source as ArrayBuffer | ArrayBufferView | Blob))], ['']);
       }
       if (controller.signal.aborted) return;
       this.spec.apply(value);

@@ -229,7 +229,8 @@ export function parseFreeSurferCurv(input: ArrayBuffer | ArrayBufferView, option
   }
   const nVertices = magic;
   const dataBytes = nVertices * 2;
-  checkSize(dataBytes, options, `The ${nVertices} FreeSurfer curv values`);
+  // The cap is on what is returned: float32, twice the stored int16.
+  checkSize(nVertices * Float32Array.BYTES_PER_ELEMENT, options, `The ${nVertices} FreeSurfer curv values`);
   if (length - OLD_CURV_HEADER_BYTES < dataBytes) {
     fail(
       'truncated',

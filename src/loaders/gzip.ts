@@ -1,8 +1,11 @@
 import { Gunzip } from 'fflate';
-import { LoaderError, checkSize, type LoaderOptions } from './errors.js';
+import { DEFAULT_MAX_BYTES, LoaderError, checkSize, type LoaderOptions } from './errors.js';
 
-/** Bytes fed to the inflater per call, so a gzip bomb is stopped within one chunk of the cap. */
-const INFLATE_CHUNK_BYTES = 1 << 20;
+/** Deflate's largest expansion (a run of one byte): output bytes per input byte. */
+const DEFLATE_MAX_RATIO = 1032;
+/** Bounds of the compressed bytes fed to the inflater per call. */
+const MIN_INFLATE_CHUNK_BYTES = 256;
+const MAX_INFLATE_CHUNK_BYTES = 1 << 20;
 /** Smallest complete gzip member: 10-byte header, an empty deflate block, 8-byte trailer (CRC32, ISIZE). */
 const MIN_GZIP_BYTES = 20;
 const TRAILER_BYTES = 8;
@@ -28,6 +31,11 @@ export function gunzipIfNeeded(bytes: Uint8Array, options?: LoaderOptions, what 
   if (bytes.length < MIN_GZIP_BYTES) {
     throw new LoaderError('truncated', `${what} starts like gzip but has only ${bytes.length} bytes: the file is truncated.`);
   }
+  // NOTE: fflate inflates a whole push before reporting it, so the push size bounds how far past
+  // the cap a bomb gets: one push inflates to at most 1/64 of the cap (deflate expands at most
+  // 1032:1), and fflate's growing output buffer for it stays small.
+  const cap = options?.maxBytes ?? DEFAULT_MAX_BYTES;
+  const pushBytes = Math.min(MAX_INFLATE_CHUNK_BYTES, Math.max(MIN_INFLATE_CHUNK_BYTES, Math.floor(cap / DEFLATE_MAX_RATIO / 64)));
   const chunks: Uint8Array[] = [];
   let total = 0;
   let lastMemberStart = 0;
@@ -43,8 +51,8 @@ export function gunzipIfNeeded(bytes: Uint8Array, options?: LoaderOptions, what 
     lastMemberStart = total;
   };
   try {
-    for (let at = 0; at < bytes.length; at += INFLATE_CHUNK_BYTES) {
-      const end = Math.min(bytes.length, at + INFLATE_CHUNK_BYTES);
+    for (let at = 0; at < bytes.length; at += pushBytes) {
+      const end = Math.min(bytes.length, at + pushBytes);
       inflater.push(bytes.subarray(at, end), end === bytes.length);
     }
   } catch (error) {

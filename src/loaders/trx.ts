@@ -650,6 +650,9 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   } else if (nStreamlines > 0 && nVertices > 0) {
     fail('corrupt', `The TRX archive has no offsets.<dtype> member, but header.json declares ${nStreamlines} streamlines.`);
   }
+  if (nStreamlines === 0 && nVertices > 0) {
+    fail('corrupt', `header.json declares ${nVertices} vertices (NB_VERTICES) but no streamlines (NB_STREAMLINES 0): the vertices belong to none.`);
+  }
   offsets[nStreamlines] = nVertices;
 
   // dps, dpv, groups, dpg.

@@ -136,11 +136,8 @@ describe('<brain-volume-viewer> with hostile files', function () {
     });
   }
 
-  // KNOWN LOADER BUG (src/loaders/gzip.ts, reported to the lead; unskip once fixed): the element
-  // parses with the default 2^31-byte cap, and gunzipIfNeeded inflates 1 MiB of compressed input
-  // per step (~1 GiB of output for this bomb) before it looks at the cap, so the page is blocked for
-  // the whole inflation (~16 s in Node) and allocates ~1-2 GiB before 'too-large'.
-  it.skip(`the gzip bomb fires too-large within ${BOMB_BOUND_MS} ms and the page keeps running timers [KNOWN BUG: gzip.ts]`, async () => {
+  // The bomb's gzip trailer says 2112 MiB, over the cap: refused before anything is inflated.
+  it(`the gzip bomb fires too-large within ${BOMB_BOUND_MS} ms and the page keeps running timers`, async () => {
     const viewer = mountViewer({ src: GOOD.volume });
     const baseline = await firstPixels(viewer);
     let ticks = 0;

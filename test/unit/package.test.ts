@@ -31,6 +31,7 @@ const REQUIRED = [
   'custom-elements.json',
   'dist/brain-volume-viewer.js',
   'dist/brain-volume-viewer.min.js',
+  'dist/brain-volume-viewer.node.js',
   'dist/loaders.js',
   'dist/types/brain-volume-viewer.d.ts',
   'dist/types/events.d.ts',
@@ -45,6 +46,8 @@ const REQUIRED = [
 function allowed(path: string): boolean {
   if (['package.json', 'README.md', 'CHANGELOG.md', 'LICENSE', 'custom-elements.json'].includes(path)) return true;
   if (/^dist\/(brain-volume-viewer(\.min)?|loaders)\.js(\.map)?$/.test(path)) return true;
+  // The Node / SSR build ships without a source map.
+  if (path === 'dist/brain-volume-viewer.node.js') return true;
   return /^dist\/types\/[\w/-]+\.d\.ts$/.test(path);
 }
 
@@ -119,8 +122,8 @@ describe('package.json', () => {
     assert.equal(pkg.main, pkg.exports['.'].default);
   });
 
-  test('sideEffects names only the two element bundles (the loaders are pure)', () => {
-    assert.deepEqual([...pkg.sideEffects].sort(), ['./dist/brain-volume-viewer.js', './dist/brain-volume-viewer.min.js']);
+  test('sideEffects names only the element bundles (the loaders are pure)', () => {
+    assert.deepEqual([...pkg.sideEffects].sort(), ['./dist/brain-volume-viewer.js', './dist/brain-volume-viewer.min.js', './dist/brain-volume-viewer.node.js']);
     for (const file of pkg.sideEffects) assert.ok(existsSync(join(root, file)), file);
   });
 

@@ -898,17 +898,13 @@ describe('fuzz harness self-checks', () => {
   });
 });
 
-// ------------------------------------------------------------------ known loader bugs (skipped)
+// ------------------------------------------------------------------ loader bugs the fuzzer found (fixed)
 
-describe('known loader bugs found by fuzzing the allocation cap (unskip once fixed)', () => {
-  // BUG (src/loaders/gzip.ts): gunzipIfNeeded pushes 1 MiB of compressed input at a time and checks
-  // maxBytes only in fflate's ondata callback, which runs after the whole push has been inflated.
-  // Deflate reaches ~1032:1, so one push can inflate to ~1 GiB before the cap is looked at; the
-  // comment "a bomb never allocates past it" does not hold. Minimal input: gzip of 64 MiB of zeros
-  // (65 KB) with { maxBytes: 1 MiB }: 'too-large' comes only after a single 64 MiB+ buffer was
-  // allocated (and ~128 MiB in all). The corpus bomb (nii_gzip_bomb.nii.gz, 2.1 MB -> 2112 MiB)
-  // takes ~16 s and ~1 GiB with the default cap, ~21 s and ~4 GB with maxBytes 64 MiB.
-  test.skip('gunzipIfNeeded never allocates much past maxBytes for a gzip bomb [KNOWN BUG]', () => {
+describe('loader bugs found by fuzzing the allocation cap (fixed; kept as regressions)', () => {
+  // Fixed: gunzipIfNeeded refused bombs only after a 1 MiB input push had inflated (~1 GiB at
+  // deflate's 1032:1). It now sizes its pushes so that one push inflates to at most 1/64 of the
+  // cap.
+  test('gunzipIfNeeded never allocates much past maxBytes for a gzip bomb', () => {
     const bomb = gzipSync(new Uint8Array(64 * 2 ** 20), { level: 1, mtime: 0 });
     const cap = 2 ** 20;
     tracker.largest = 0;
@@ -928,12 +924,8 @@ describe('known loader bugs found by fuzzing the allocation cap (unskip once fix
     assert.ok(tracker.total <= 8 * cap, `allocated ${tracker.total} bytes in all with maxBytes ${cap}`);
   });
 
-  // BUG (src/loaders/trx.ts, parseTrx): header.json NB_STREAMLINES 0 with NB_VERTICES > 0 and a
-  // positions member but no offsets member (or an empty offsets.uint32) is accepted, and
-  // `offsets[nStreamlines] = nVertices` then overwrites offsets[0]: the result has offsets [2]
-  // (not starting at 0) for 0 streamlines and 2 vertices that belong to none. Expected: 'corrupt'
-  // (vertices without streamlines), or an empty tractogram with offsets [0].
-  test.skip('parseTrx: NB_STREAMLINES 0 with vertices and no offsets never returns offsets that do not start at 0 [KNOWN BUG]', () => {
+  // Fixed: NB_STREAMLINES 0 with vertices is refused as corrupt (offsets used to start at NB_VERTICES).
+  test('parseTrx: NB_STREAMLINES 0 with vertices and no offsets never returns offsets that do not start at 0', () => {
     const header = { DIMENSIONS: [1, 1, 1], NB_STREAMLINES: 0, NB_VERTICES: 2, VOXEL_TO_RASMM: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]] };
     const positions = new Uint8Array(new Float32Array([1, 2, 3, 4, 5, 6]).buffer);
     for (const offsets of [null, new Uint8Array(0)]) {
@@ -952,11 +944,8 @@ describe('known loader bugs found by fuzzing the allocation cap (unskip once fix
     }
   });
 
-  // BUG (src/loaders/freesurfer.ts, parseFreeSurferCurv, old format): the cap is checked against the
-  // stored size (vnum × 2 bytes of int16) but the result is a Float32Array of vnum × 4 bytes, so a
-  // valid old-format file returns twice maxBytes (vnum 400 with { maxBytes: 1000 }: a 1600-byte
-  // array). The new format and every other loader check the size they return.
-  test.skip('parseFreeSurferCurv (old format) never returns more than maxBytes [KNOWN BUG]', () => {
+  // Fixed: the old format's cap now counts the float32 values it returns, not the stored int16s.
+  test('parseFreeSurferCurv (old format) never returns more than maxBytes', () => {
     const old = new Uint8Array(6 + 800);
     old.set([0, 0x01, 0x90, 0, 0, 0]); // vnum 400, fnum 0, then 400 int16 zeros
     let values: Float32Array | null = null;
