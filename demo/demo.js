@@ -18,7 +18,28 @@ for (const input of document.querySelectorAll('#controls input')) {
       viewer.setAttribute('tract-offset', offset.join(' '));
     }
     if (input.dataset.hide) viewer.toggleAttribute(input.dataset.hide, !input.checked);
+    if (input.dataset.flag) viewer.toggleAttribute(input.dataset.flag, input.checked);
+    if (input.dataset.layer) setLayer(input.dataset.layer, input.checked);
   });
+}
+
+/** Optional layers: the attributes each one sets when switched on. */
+const LAYERS = {
+  surfaces: {
+    surfaces: './data/lh.pial ./data/rh.pial',
+    overlays: './data/lh.curv ./data/rh.curv',
+  },
+  network: { network: './data/synthetic_10k_dosenbach68.json' },
+};
+
+function setLayer(name, on) {
+  for (const [attribute, value] of Object.entries(LAYERS[name])) {
+    if (on) viewer.setAttribute(attribute, value);
+    else viewer.removeAttribute(attribute);
+  }
+  // Removing the attribute keeps what was loaded: clear the data too.
+  if (!on && name === 'surfaces') viewer.surfaceData = [];
+  if (!on && name === 'network') viewer.networkData = null;
 }
 
 const loaded = new Set();

@@ -10,14 +10,33 @@ const root = join(dirname(fileURLToPath(import.meta.url)), '..');
 const out = join(root, 'docs', 'images');
 mkdirSync(out, { recursive: true });
 
-/** Each picture: a file name, what to set on the viewer, and whether to capture the whole page. */
+/** Each picture: a file name, the demo page, what to set on the viewer, and whether to capture the whole page. */
 const SHOTS = [
-  { file: 'demo-page.png', attributes: { opacity: '4' }, page: true },
+  { file: 'demo-page.png', attributes: { opacity: '4' }, fullPage: true },
   { file: 'demo-translucent.png', attributes: { opacity: '3' } },
   { file: 'demo-opaque.png', attributes: { opacity: '40' } },
   { file: 'demo-oblique.png', attributes: { opacity: '8', azimuth: '-50', elevation: '25' } },
   { file: 'webgl1-mosaic-4096.png', attributes: { renderer: 'webgl1', 'max-mosaic-size': '4096', opacity: '40' } },
   { file: 'webgl1-mosaic-1024.png', attributes: { renderer: 'webgl1', 'max-mosaic-size': '1024', opacity: '40' } },
+  {
+    file: 'surfaces-network.png',
+    attributes: {
+      surfaces: './data/lh.pial ./data/rh.pial',
+      overlays: './data/lh.curv ./data/rh.curv',
+      'surface-opacity': '0.45',
+      network: './data/synthetic_10k_dosenbach68.json',
+      'network-min-weight': '3',
+      opacity: '1.5',
+      azimuth: '-60',
+      elevation: '20',
+    },
+  },
+  {
+    file: 'surfaces-opaque.png',
+    attributes: { surfaces: './data/lh.pial ./data/rh.pial', overlays: './data/lh.curv ./data/rh.curv', 'hide-tracts': '', azimuth: '-90' },
+  },
+  { file: 'paper-scene.png', page: 'paper.html', attributes: {} },
+  { file: 'paper-scene-labels.png', page: 'paper.html', attributes: { 'network-labels': '', 'hide-tracts': '', opacity: '1.5' } },
 ];
 
 const server = await startDevServer({
@@ -31,7 +50,7 @@ const browser = await chromium.launch(chromiumLaunchOptions());
 try {
   for (const shot of SHOTS) {
     const page = await browser.newPage({ viewport: { width: 1100, height: 760 }, deviceScaleFactor: 1 });
-    await page.goto(`${base}/demo/`);
+    await page.goto(`${base}/demo/${shot.page ?? ''}`);
     await page.evaluate(async (attributes) => {
       await customElements.whenDefined('brain-volume-viewer');
       const viewer = document.querySelector('brain-volume-viewer');
@@ -46,7 +65,7 @@ try {
       await viewer.renderComplete;
       return { renderer: viewer.activeRenderer, layout: viewer.mosaicLayout };
     }, shot.attributes).then((info) => info.layout && console.log(`  ${info.renderer}: mosaic ${JSON.stringify(info.layout)}`));
-    const target = shot.page ? page : page.locator('brain-volume-viewer');
+    const target = shot.fullPage ? page : page.locator('brain-volume-viewer');
     await target.screenshot({ path: join(out, shot.file) });
     console.log(`docs/images/${shot.file}`);
     await page.close();
