@@ -320,6 +320,11 @@ export function buildSite(out) {
   // What runs: the bundles, the demo with its data, the built examples, the manifest.
   copy(join(root, 'dist'), join(out, 'dist'));
   copy(join(root, 'demo'), join(out, 'demo'));
+  // The demo pages link to docs as Markdown (right in the repository); in the site they are HTML.
+  for (const name of readdirSync(join(out, 'demo')).filter((f) => f.endsWith('.html'))) {
+    const file = join(out, 'demo', name);
+    writeFileSync(file, readFileSync(file, 'utf8').replace(/href="(\.\.\/docs\/[\w-]+)\.md"/g, 'href="$1.html"'));
+  }
   copy(join(root, 'custom-elements.json'), join(out, 'custom-elements.json'));
   for (const { name } of EXAMPLES) {
     const dir = join(root, 'docs', 'examples', name);
