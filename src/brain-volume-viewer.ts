@@ -1,29 +1,25 @@
 import { LitElement, css, html, type PropertyValues } from 'lit';
 import { property, state } from 'lit/decorators.js';
-import { finiteOr, parseHexColour, parsePair, parseVector3 } from './element/attributes.js';
+import { controlsPanel, controlsStyles } from './element/controls-panel.js';
 import { decodeImageGrey, isJpeg } from './element/decode-image.js';
+import { DEFAULT_OPACITY, DEFAULT_STEPS, buildFrameState } from './element/frame-builder.js';
 import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
-import { LayerLoader, parseEach, type LayerSource } from './element/layer-loader.js';
-import { MeshLayers, type MeshLayerSettings } from './element/mesh-layers.js';
-import type { BrainVolumeViewerEventMap, ErrorEventDetail, RenderEventDetail } from './events.js';
-import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork, parseTractogram, parseVolume } from './loaders/index.js';
+import type { LayerSource } from './element/layer-loader.js';
+import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
+import { ViewerLayers, type TransformedLayer } from './element/viewer-layers.js';
+import type { BrainVolumeViewerEventMap, ErrorEventDetail, LayerName, RenderEventDetail } from './events.js';
+import { parseVolume } from './loaders/index.js';
 import { volumeFromMosaic } from './loaders/mosaic-image.js';
 import { decodePngGrey, isPng } from './loaders/png.js';
 import type { Network, Surface, Tractogram, Volume } from './loaders/types.js';
 import type { FetchBytesHook } from './net/fetch-bytes.js';
 import type { RendererKind, RendererRequest } from './render/capabilities.js';
-import { buildFibreGeometry, type FibreGeometry } from './render/fibre-geometry.js';
-import type { FrameState } from './render/frame-state.js';
-import { pageGpuResources, type GpuResourceCounts } from './render/gpu-resources.js';
 import { RendererUnavailableError } from './render/gpu-context.js';
-import { ViewerSlot } from './render/viewer-slot.js';
-import { cameraMatrices, type SceneBounds } from './scene/camera.js';
-import type { mat4 } from 'gl-matrix';
+import { pageGpuResources, type GpuResourceCounts } from './render/gpu-resources.js';
 import type { Colormap } from './render/mesh-pass.js';
-import { composeAffine, parseTransform } from './scene/layer-transforms.js';
+import { ViewerSlot } from './render/viewer-slot.js';
+import { AutoRotate } from './scene/auto-rotate.js';
 import { OrbitControls } from './scene/orbit-controls.js';
-import { boundsOfBox, volumeSpace, type VolumeSpace } from './scene/volume-space.js';
-import { intensityStats, parseWindow, type IntensityStats } from './volume/intensity-window.js';
 import type { MosaicLayout } from './volume/mosaic.js';
 
 export type * from './events.js';
@@ -32,33 +28,28 @@ export type { GpuResourceCounts } from './render/gpu-resources.js';
 export type { Network, Surface, Tractogram, Volume } from './loaders/types.js';
 export type { FetchBytesHook } from './net/fetch-bytes.js';
 export type { MosaicLayout } from './volume/mosaic.js';
+export { DEFAULT_OPACITY, DEFAULT_STEPS, MAX_STEPS } from './element/frame-builder.js';
 
-/** The paper's original opacity factor Of. */
-export const DEFAULT_OPACITY = 6;
-/** The paper's 50 samples along the volume's longest edge. */
-export const DEFAULT_STEPS = 50;
-/** Most samples per longest edge a caller may ask for. */
-export const MAX_STEPS = 2048;
 /** Largest devicePixelRatio honoured, so a phone at DPR 3 keeps a drawing buffer the GPU can fill. */
 export const MAX_PIXEL_RATIO = 2;
-/** Scene shown before any data arrives: a 200 mm sphere around the origin. */
-const EMPTY_SCENE: SceneBounds = { center: [0, 0, 0], radius: 100, fitRadius: 100 };
-const BLACK: [number, number, number] = [0, 0, 0];
+/** Largest drawing buffer, in device pixels: the ratio is lowered further for a larger element. */
+export const MAX_DRAWING_BUFFER_PIXELS = 2_400_000;
+/** Mosaic side when `renderer="auto"` falls back to WebGL1 on a touch device: the paper's mobile size. */
+export const MOBILE_MOSAIC_SIZE = 1024;
+/** URL attributes, by the layer they load. */
+const URL_ATTRIBUTES = { src: 'volume', tracts: 'tracts', surfaces: 'surfaces', overlays: 'overlays', network: 'network' } as const;
+/** Layer transform attributes, by their layer. */
+const TRANSFORM_ATTRIBUTES = {
+  volumeTransform: 'volume',
+  tractsTransform: 'tracts',
+  surfacesTransform: 'surfaces',
+  networkTransform: 'network',
+} as const satisfies Record<string, TransformedLayer>;
+/** Reloads whenever set, even to the same value: setting a failed layer's attribute again retries it. */
+const alwaysChanged = () => true;
 
-/**
- * `<brain-volume-viewer>`: a brain MRI volume by GPU ray casting with tractography fibres composited
- * inside it (Congote et al., WSCG 2012). Attributes are wired to the scene and the pipeline here;
- * the work lives in loaders/, volume/, render/ and scene/.
- *
- * @fires load - a layer finished loading: `{layer, url}`
- * @fires progress - bytes of a layer arrived: `{layer, loaded, total}`
- * @fires error - a layer or the renderer failed: `{layer, url, code, message}`; the previous scene stays
- * @fires render - a frame finished on the GPU: `{ms, renderer}`
- * @csspart canvas - the WebGL canvas
- * @csspart notice - the message shown when the GPU context is lost or WebGL is unavailable
- */
 export class BrainVolumeViewer extends LitElement {
-  static override styles = css`
+  private static readonly baseStyles = css`
     :host {
       display: block;
       position: relative;
@@ -84,7 +75,7 @@ export class BrainVolumeViewer extends LitElement {
     .notice {
       position: absolute;
       left: 0.5em;
-      bottom: 0.5em;
+      top: 0.5em;
       padding: 0.3em 0.6em;
       font: var(--bvv-notice-font, 12px system-ui, sans-serif);
       color: var(--bvv-notice-color, #fff);
@@ -92,11 +83,12 @@ export class BrainVolumeViewer extends LitElement {
       border-radius: 4px;
     }
   `;
+  static override styles = [BrainVolumeViewer.baseStyles, controlsStyles, statusStyles];
 
-  /** Volume URL: NIfTI-1/2 `.nii` or `.nii.gz` (detected by content). */
-  @property() src = '';
-  /** Tractogram URL: TrackVis `.trk` or MRtrix `.tck`, gzip allowed. */
-  @property() tracts = '';
+  /** Volume URL: NIfTI-1/2 (`.nii`, `.nii.gz`), MGH/MGZ or a mosaic image, detected by content. Setting it again retries. */
+  @property({ hasChanged: alwaysChanged }) src = '';
+  /** Tractogram URL: TrackVis `.trk`, MRtrix `.tck` or TRX `.trx`, gzip allowed. */
+  @property({ hasChanged: alwaysChanged }) tracts = '';
   /** Of, the volume opacity factor of the paper's equation 1. */
   @property({ type: Number }) opacity = DEFAULT_OPACITY;
   /** Lf, the light factor of equation 2. */
@@ -124,9 +116,9 @@ export class BrainVolumeViewer extends LitElement {
   /** Tiles per row of a mosaic image given as `src`. */
   @property({ type: Number, attribute: 'mosaic-columns' }) mosaicColumns = 0;
   /** FreeSurfer surfaces (space-separated URLs), e.g. "lh.pial rh.pial". */
-  @property() surfaces = '';
+  @property({ hasChanged: alwaysChanged }) surfaces = '';
   /** Per-vertex values (curv "new" or old format), one URL per surface, in the same order. */
-  @property() overlays = '';
+  @property({ hasChanged: alwaysChanged }) overlays = '';
   /** 1 = opaque surfaces; below 1 they are translucent and what is inside shows through. */
   @property({ type: Number, attribute: 'surface-opacity' }) surfaceOpacity = 1;
   /** Overlay value at the start and end of the colour map, "a b" (may be reversed); empty = ±98th percentile. */
@@ -136,7 +128,7 @@ export class BrainVolumeViewer extends LitElement {
   /** `grey`, `red-blue` or `hot`. */
   @property({ attribute: 'overlay-colormap' }) overlayColormap: Colormap = 'grey';
   /** Connectome network: one JSON URL, or the paper's nodes.json and edges.json (two URLs). */
-  @property() network = '';
+  @property({ hasChanged: alwaysChanged }) network = '';
   /** Edges lighter than this weight are hidden (in the vertex shader). */
   @property({ type: Number, attribute: 'network-min-weight' }) networkMinWeight = 0;
   /** Shows node names (as text) next to the nodes. */
@@ -155,6 +147,20 @@ export class BrainVolumeViewer extends LitElement {
   @property({ type: Boolean, attribute: 'hide-volume' }) hideVolume = false;
   /** Hides the tracts. */
   @property({ type: Boolean, attribute: 'hide-tracts' }) hideTracts = false;
+  /** Hides the surfaces. */
+  @property({ type: Boolean, attribute: 'hide-surfaces' }) hideSurfaces = false;
+  /** Hides the network. */
+  @property({ type: Boolean, attribute: 'hide-network' }) hideNetwork = false;
+  /** Shows the built-in slider panel (opacity, steps, minimum tract length, offsets, window, layers). */
+  @property({ type: Boolean, reflect: true }) controls = false;
+  /** Hides the progress bars shown while layers load. */
+  @property({ type: Boolean, attribute: 'hide-progress' }) hideProgress = false;
+  /** Hides the messages shown when a load fails (the `error` event still fires). */
+  @property({ type: Boolean, attribute: 'hide-errors' }) hideErrors = false;
+  /** Text alternative of the picture (becomes the aria-label unless one is set). */
+  @property() alt = '';
+  /** Degrees per second the camera turns by itself; 0 = off, and off whenever prefers-reduced-motion asks. */
+  @property({ type: Number, attribute: 'auto-rotate' }) autoRotate = 0;
   /** `anonymous` or `use-credentials`: the credentials mode of every fetch. */
   @property() crossorigin: 'anonymous' | 'use-credentials' | null = null;
   /** Merged into every fetch (headers such as an authorization token). */
@@ -163,107 +169,96 @@ export class BrainVolumeViewer extends LitElement {
   @property({ attribute: false }) fetchBytes: FetchBytesHook | undefined;
 
   @state() private notice = '';
+  /** Bumped when load status changes, so the overlay re-renders. */
+  @state() private statusVersion = 0;
 
-  private volumeData: Volume | null = null;
-  private volumeStats: IntensityStats | null = null;
-  private volumePlacement: VolumeSpace | null = null;
-  private tractData: Tractogram | null = null;
-  private fibreGeometry: FibreGeometry | null = null;
-  private readonly meshLayers = new MeshLayers();
-  private surfaceMeshCount = 0;
-  /** Parsed layer transforms (valid ones only; a malformed attribute fires `error` and keeps the last). */
-  private transforms: Record<'volume' | 'tracts' | 'surfaces' | 'network', mat4 | null> = {
-    volume: null,
-    tracts: null,
-    surfaces: null,
-    network: null,
-  };
+  private readonly status = new LoadStatus();
   private gpu: ViewerSlot | null = null;
   private stage: HTMLElement | null = null;
   private sizePx: [number, number] = [0, 0];
   private resizeObserver: ResizeObserver | null = null;
   private readonly scheduler = new FrameScheduler(this, { drawFrame: () => this.drawFrame() });
-  private readonly volumeLoader = new LayerLoader<Volume>(this, this.scheduler, {
-    layer: 'volume',
-    isParsed: isVolume,
-    parse: ([bytes]) => this.parseVolumeBytes(bytes!),
-    apply: (volume) => this.applyVolume(volume),
-  });
-  private readonly tractLoader = new LayerLoader<Tractogram>(this, this.scheduler, {
-    layer: 'tracts',
-    isParsed: isTractogram,
-    parse: ([bytes]) => parseTractogram(bytes!),
-    apply: (tracts) => this.applyTracts(tracts),
-  });
-  private readonly surfaceLoader = new LayerLoader<Surface[]>(this, this.scheduler, {
-    layer: 'surfaces',
-    isParsed: (v): v is Surface[] => Array.isArray(v) && v.every((s) => typeof s === 'object' && s !== null && 'positions' in s),
-    parse: (files, urls) => parseEach(files, urls, parseFreeSurferSurface),
-    apply: (surfaces) => this.applySurfaces(surfaces, this.meshLayers.overlays),
-  });
-  private readonly overlayLoader = new LayerLoader<Float32Array[]>(this, this.scheduler, {
-    layer: 'overlays',
-    isParsed: (v): v is Float32Array[] => Array.isArray(v) && v.every((o) => o instanceof Float32Array),
-    parse: (files, urls) => parseEach(files, urls, parseFreeSurferCurv),
-    apply: (overlays) => this.applySurfaces(this.meshLayers.surfaces, overlays),
-  });
-  private readonly networkLoader = new LayerLoader<Network>(this, this.scheduler, {
-    layer: 'network',
-    isParsed: (v): v is Network => typeof v === 'object' && v !== null && 'nodes' in v && 'edges' in v,
-    parse: (files) => {
-      const text = (bytes: Uint8Array) => new TextDecoder().decode(bytes);
-      return files.length === 2 ? parsePaperNetwork(text(files[0]!), text(files[1]!)) : parseNetworkJson(files[0]!);
-    },
-    apply: (network) => this.applyNetwork(network),
-  });
+  private readonly layers = this.createLayers();
 
   constructor() {
     super();
-    // The controller registers itself with the element (addController) and lives as long as it.
+    // The controllers register themselves with the element (addController) and live as long as it.
     new OrbitControls(this);
+    new AutoRotate(this);
+    // The element's own events feed the progress and error display.
+    this.addEventListener('progress', (e) => this.onStatus(() => this.status.progress(e.detail)));
+    this.addEventListener('load', (e) => this.onStatus(() => this.status.loaded(e.detail.layer)));
+    this.addEventListener('error', (e) => this.onStatus(() => this.status.failed(e.detail)));
   }
 
-  /** The parsed volume on show; set it to a parsed Volume, a File/Blob or the bytes of a file. */
+  /** The layers, reading the fetch settings and the GPU slot from this element when they load. */
+  private createLayers(): ViewerLayers {
+    const viewer = this;
+    return new ViewerLayers(
+      {
+        get requestInit() {
+          return viewer.requestInit;
+        },
+        get crossorigin() {
+          return viewer.crossorigin;
+        },
+        get fetchBytes() {
+          return viewer.fetchBytes;
+        },
+        get slot() {
+          return viewer.gpu;
+        },
+        dispatchEvent: (event) => this.dispatchEvent(event),
+        requestFrame: () => this.scheduler.requestFrame(),
+        parseVolumeBytes: (bytes) => this.parseVolumeBytes(bytes),
+      },
+      this.scheduler,
+    );
+  }
+
+  private onStatus(change: () => void): void {
+    change();
+    this.statusVersion++;
+  }
+
+  /** The parsed volume on show; set it to a parsed Volume, a File/Blob or the bytes of a file (null removes it). */
   get volume(): Volume | null {
-    return this.volumeData;
+    return this.layers.volume;
   }
   set volume(source: LayerSource<Volume> | null) {
-    if (source === null) this.applyVolume(null);
-    else void this.volumeLoader.load(source);
+    this.layers.load('volume', source);
   }
 
   /** The parsed tractogram on show; set it to a parsed Tractogram, a File/Blob or the bytes of a file. */
   get tractogram(): Tractogram | null {
-    return this.tractData;
+    return this.layers.tracts;
   }
   set tractogram(source: LayerSource<Tractogram> | null) {
-    if (source === null) this.applyTracts(null);
-    else void this.tractLoader.load(source);
+    this.layers.load('tracts', source);
   }
 
   /** The surfaces on show; set them to parsed Surfaces (overlays keep their order). */
   get surfaceData(): Surface[] {
-    return this.meshLayers.surfaces;
+    return this.layers.meshes.surfaces;
   }
   set surfaceData(surfaces: Surface[]) {
-    void this.surfaceLoader.load(surfaces);
+    this.layers.load('surfaces', surfaces.length > 0 ? surfaces : null);
   }
 
   /** The per-vertex overlays on show, one per surface. */
   get overlayData(): Float32Array[] {
-    return this.meshLayers.overlays;
+    return this.layers.meshes.overlays;
   }
   set overlayData(overlays: Float32Array[]) {
-    void this.overlayLoader.load(overlays);
+    this.layers.load('overlays', overlays.length > 0 ? overlays : null);
   }
 
   /** The network on show; set it to a parsed Network (from `brain-volume-viewer/loaders`). */
   get networkData(): Network | null {
-    return this.meshLayers.network;
+    return this.layers.meshes.network;
   }
   set networkData(network: Network | null) {
-    if (network === null) this.applyNetwork(null);
-    else void this.networkLoader.load(network);
+    this.layers.load('network', network);
   }
 
   /** The rendering path in use, or null when there is no live context. */
@@ -314,6 +309,11 @@ export class BrainVolumeViewer extends LitElement {
     listener: (this: BrainVolumeViewer, event: BrainVolumeViewerEventMap[K]) => unknown,
     options?: boolean | AddEventListenerOptions,
   ): void;
+  override addEventListener<K extends keyof HTMLElementEventMap>(
+    type: K,
+    listener: (this: BrainVolumeViewer, event: HTMLElementEventMap[K]) => unknown,
+    options?: boolean | AddEventListenerOptions,
+  ): void;
   override addEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | AddEventListenerOptions): void;
   override addEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | AddEventListenerOptions): void {
     super.addEventListener(type, listener, options);
@@ -322,6 +322,11 @@ export class BrainVolumeViewer extends LitElement {
   override removeEventListener<K extends keyof BrainVolumeViewerEventMap>(
     type: K,
     listener: (this: BrainVolumeViewer, event: BrainVolumeViewerEventMap[K]) => unknown,
+    options?: boolean | EventListenerOptions,
+  ): void;
+  override removeEventListener<K extends keyof HTMLElementEventMap>(
+    type: K,
+    listener: (this: BrainVolumeViewer, event: HTMLElementEventMap[K]) => unknown,
     options?: boolean | EventListenerOptions,
   ): void;
   override removeEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | EventListenerOptions): void;
@@ -333,14 +338,26 @@ export class BrainVolumeViewer extends LitElement {
     super.connectedCallback();
     this.upgradeDataProperties();
     if (!this.hasAttribute('tabindex')) this.tabIndex = 0;
-    if (!this.hasAttribute('role')) this.setAttribute('role', 'img');
+    // role="img" with a label while the picture is only looked at; "application" while the keyboard
+    // drives the camera, so screen readers pass the arrow keys through. A role set by the page wins.
+    if (!this.hasAttribute('role')) {
+      this.setAttribute('role', 'img');
+      this.addEventListener('focus', this.onFocusRole);
+      this.addEventListener('blur', this.onFocusRole);
+    }
     this.resizeObserver = new ResizeObserver((entries) => this.onResize(entries));
     this.resizeObserver.observe(this);
     if (this.stage) this.createRenderer();
   }
 
+  private readonly onFocusRole = (event: FocusEvent) => {
+    this.setAttribute('role', event.type === 'focus' ? 'application' : 'img');
+  };
+
   override disconnectedCallback(): void {
     super.disconnectedCallback();
+    this.removeEventListener('focus', this.onFocusRole);
+    this.removeEventListener('blur', this.onFocusRole);
     this.resizeObserver?.disconnect();
     this.resizeObserver = null;
     this.gpu?.dispose();
@@ -361,8 +378,30 @@ export class BrainVolumeViewer extends LitElement {
   }
 
   protected override render() {
+    const layers = this.layers;
     return html`<div class="stage"></div>
-      ${this.notice ? html`<div class="notice" part="notice" role="status">${this.notice}</div>` : null}`;
+      ${this.notice ? html`<div class="notice" part="notice" role="status">${this.notice}</div>` : null}
+      ${this.controls
+        ? controlsPanel(this, {
+            volume: layers.volume !== null,
+            tracts: layers.fibres !== null && layers.fibres.tractCount > 0,
+            surfaces: layers.meshes.surfaces.length > 0,
+            network: layers.meshes.network !== null,
+            range: layers.volumeStats ? { min: layers.volumeStats.min, max: layers.volumeStats.max } : null,
+            window: layers.volumeStats?.robust ?? null,
+            longestTractMm: layers.fibres?.maxLengthMm ?? 0,
+          })
+        : null}
+      ${statusOverlay(this.status, {
+        showProgress: !this.hideProgress,
+        showErrors: !this.hideErrors,
+        onDismiss: (layer) => this.onStatus(() => this.status.dismiss(layer)),
+      })}`;
+  }
+
+  protected override willUpdate(changed: PropertyValues<this>): void {
+    super.willUpdate(changed);
+    if (changed.has('alt') && this.alt && !this.hasAttribute('aria-label')) this.setAttribute('aria-label', this.alt);
   }
 
   protected override firstUpdated(): void {
@@ -374,40 +413,16 @@ export class BrainVolumeViewer extends LitElement {
     super.updated(changed);
     const rendererChanged = (['renderer', 'maxMosaicSize'] as const).some((p) => changed.has(p) && changed.get(p) !== undefined);
     if (rendererChanged) this.createRenderer();
-    if (changed.has('src')) {
-      if (this.src) void this.volumeLoader.load(this.src);
-      else if (changed.get('src')) this.volumeLoader.abort();
-    }
-    if (changed.has('tracts')) {
-      if (this.tracts) void this.tractLoader.load(this.tracts);
-      else if (changed.get('tracts')) this.tractLoader.abort();
-    }
-    for (const [property, loader] of [
-      ['surfaces', this.surfaceLoader],
-      ['overlays', this.overlayLoader],
-      ['network', this.networkLoader],
-    ] as const) {
+    for (const [property, layer] of Object.entries(URL_ATTRIBUTES) as [keyof typeof URL_ATTRIBUTES, LayerName][]) {
       if (!changed.has(property)) continue;
-      if (this[property]) void loader.load(this[property]);
-      else if (changed.get(property)) loader.abort();
+      // Removing the attribute stops a running load and keeps what is on screen.
+      if (this[property]) this.layers.load(layer as keyof ViewerLayers['loaders'], this[property]);
+      else if (changed.get(property)) this.layers.loaders[layer as keyof ViewerLayers['loaders']].abort();
     }
-    this.updateTransforms(changed);
+    for (const [property, layer] of Object.entries(TRANSFORM_ATTRIBUTES) as [keyof typeof TRANSFORM_ATTRIBUTES, TransformedLayer][]) {
+      if (changed.has(property)) this.layers.setTransform(layer, this[property]);
+    }
     this.scheduler.requestFrame();
-  }
-
-  /** Parses the `*-transform` attributes that changed; a malformed one fires `error` and keeps the last good one. */
-  private updateTransforms(changed: PropertyValues<this>): void {
-    const attributes = { volume: 'volumeTransform', tracts: 'tractsTransform', surfaces: 'surfacesTransform', network: 'networkTransform' } as const;
-    for (const [layer, property] of Object.entries(attributes) as [keyof typeof attributes, (typeof attributes)[keyof typeof attributes]][]) {
-      if (!changed.has(property)) continue;
-      try {
-        this.transforms[layer] = parseTransform(this[property]);
-      } catch (error) {
-        const detail: ErrorEventDetail = { layer, url: '', code: 'corrupt', message: (error as Error).message };
-        this.dispatchEvent(new CustomEvent('error', { detail }));
-      }
-      if (layer === 'volume') this.placeVolume();
-    }
   }
 
   /** NIfTI by content, or a mosaic image (PNG, JPEG) cut by mosaic-slices / mosaic-columns. */
@@ -415,66 +430,6 @@ export class BrainVolumeViewer extends LitElement {
     if (!isPng(bytes) && !isJpeg(bytes)) return parseVolume(bytes);
     const image = isPng(bytes) ? decodePngGrey(bytes) : await decodeImageGrey(bytes, 'image/jpeg');
     return volumeFromMosaic(image, { slices: this.mosaicSlices, columns: this.mosaicColumns });
-  }
-
-  private applyVolume(volume: Volume | null): void {
-    const stats = volume ? intensityStats(volume) : null;
-    // Upload first: if the GPU refuses it, the previous volume stays on screen.
-    this.gpu?.setVolume(volume);
-    this.volumeData = volume;
-    this.volumeStats = stats;
-    this.placeVolume();
-    this.scheduler.requestFrame();
-  }
-
-  /** Where the volume's cube sits in the world: its affine after `volume-transform`. */
-  private placeVolume(): void {
-    const volume = this.volumeData;
-    this.volumePlacement = volume ? volumeSpace(volume.dims, composeAffine(this.transforms.volume, volume.affine)) : null;
-  }
-
-  private applySurfaces(surfaces: Surface[], overlays: Float32Array[]): void {
-    const layers = this.meshLayers;
-    const previous = { surfaces: layers.surfaces, overlays: layers.overlays };
-    layers.surfaces = surfaces;
-    layers.overlays = overlays;
-    try {
-      const meshes = layers.surfaceMeshes(this.surfaceMeshCount);
-      for (const [key, geometry] of meshes) this.gpu?.setMesh(key, geometry);
-      this.surfaceMeshCount = surfaces.length;
-    } catch (error) {
-      // An overlay that does not fit its surface: keep what was there.
-      layers.surfaces = previous.surfaces;
-      layers.overlays = previous.overlays;
-      throw error;
-    }
-    this.scheduler.requestFrame();
-  }
-
-  private applyNetwork(network: Network | null): void {
-    this.meshLayers.network = network;
-    this.gpu?.setMesh(MeshLayers.networkKey, this.meshLayers.networkMesh());
-    this.scheduler.requestFrame();
-  }
-
-  private meshSettings(): MeshLayerSettings {
-    return {
-      surfaceOpacity: finiteOr(this.surfaceOpacity, 1),
-      overlayRange: parsePair(this.overlayRange),
-      overlayThreshold: finiteOr(this.overlayThreshold, 0),
-      overlayColormap: (['grey', 'red-blue', 'hot'] as const).includes(this.overlayColormap) ? this.overlayColormap : 'grey',
-      surfacesTransform: this.transforms.surfaces,
-      networkTransform: this.transforms.network,
-      networkMinWeight: finiteOr(this.networkMinWeight, 0),
-    };
-  }
-
-  private applyTracts(tracts: Tractogram | null): void {
-    const geometry = tracts ? buildFibreGeometry(tracts) : null;
-    this.gpu?.setFibres(geometry);
-    this.tractData = tracts;
-    this.fibreGeometry = geometry;
-    this.scheduler.requestFrame();
   }
 
   private createRenderer(): void {
@@ -494,12 +449,9 @@ export class BrainVolumeViewer extends LitElement {
             this.scheduler.requestFrame();
           },
         },
-        this.maxMosaicSize > 0 ? this.maxMosaicSize : null,
+        this.maxMosaicSize > 0 ? this.maxMosaicSize : this.fallbackMosaicSize(),
       );
-      this.gpu.setVolume(this.volumeData);
-      this.gpu.setFibres(this.fibreGeometry);
-      for (const [key, geometry] of this.meshLayers.surfaceMeshes(0)) this.gpu.setMesh(key, geometry);
-      this.gpu.setMesh(MeshLayers.networkKey, this.meshLayers.networkMesh());
+      this.layers.uploadAll(this.gpu);
       this.notice = '';
     } catch (error) {
       this.gpu?.dispose();
@@ -512,77 +464,43 @@ export class BrainVolumeViewer extends LitElement {
     this.scheduler.requestFrame();
   }
 
+  /**
+   * The mosaic side `renderer="auto"` uses when it falls back to WebGL1: the paper's mobile size on
+   * touch devices (the ones most likely to lack WebGL2, with the least memory), else the device limit.
+   */
+  private fallbackMosaicSize(): number | null {
+    const touch = typeof navigator !== 'undefined' && navigator.maxTouchPoints > 0;
+    return this.renderer === 'auto' && touch ? MOBILE_MOSAIC_SIZE : null;
+  }
+
   private onResize(entries: ResizeObserverEntry[]): void {
     const entry = entries[entries.length - 1];
     if (!entry) return;
-    const ratio = Math.min(window.devicePixelRatio || 1, MAX_PIXEL_RATIO);
     const box = entry.contentBoxSize?.[0];
     const width = box ? box.inlineSize : entry.contentRect.width;
     const height = box ? box.blockSize : entry.contentRect.height;
+    // The ratio is capped, then lowered until the buffer fits the pixel budget.
+    const budgetRatio = Math.sqrt(MAX_DRAWING_BUFFER_PIXELS / Math.max(1, width * height));
+    const ratio = Math.min(window.devicePixelRatio || 1, MAX_PIXEL_RATIO, budgetRatio);
     const size: [number, number] = [Math.max(0, Math.round(width * ratio)), Math.max(0, Math.round(height * ratio))];
     if (size[0] === this.sizePx[0] && size[1] === this.sizePx[1]) return;
     this.sizePx = size;
     this.scheduler.requestFrame();
   }
 
-  /** The whole state of the next frame, or null when there is nothing to draw into. */
-  private frameState(): FrameState | null {
-    const [widthPx, heightPx] = this.sizePx;
-    if (widthPx === 0 || heightPx === 0) return null;
-    const meshSettings = this.meshSettings();
-    const bounds =
-      this.volumePlacement?.bounds ??
-      (this.fibreGeometry && this.fibreGeometry.tractCount > 0
-        ? boundsOfBox(
-            this.fibreGeometry.boxMin,
-            this.fibreGeometry.boxMin.map((m, a) => m + this.fibreGeometry!.boxSize[a]!),
-          )
-        : (this.meshLayers.bounds(meshSettings) ?? EMPTY_SCENE));
-    const camera = cameraMatrices(
-      { azimuthDeg: finiteOr(this.azimuth, 0), elevationDeg: finiteOr(this.elevation, 0), zoom: finiteOr(this.zoom, 1) },
-      bounds,
-      widthPx / heightPx,
-    );
-    const window = parseWindow(this.window) ?? this.volumeStats?.robust ?? { min: 0, max: 1 };
-    return {
-      widthPx,
-      heightPx,
-      camera,
-      background: parseHexColour(this.background, BLACK),
-      volume:
-        this.volumePlacement && !this.hideVolume
-          ? {
-              space: this.volumePlacement,
-              window,
-              opacity: Math.max(0, finiteOr(this.opacity, DEFAULT_OPACITY)),
-              light: Math.max(0, finiteOr(this.light, 1)),
-              steps: Math.min(MAX_STEPS, Math.max(1, Math.round(finiteOr(this.steps, DEFAULT_STEPS)))),
-            }
-          : null,
-      tracts:
-        this.fibreGeometry && !this.hideTracts
-          ? {
-              minLengthMm: finiteOr(this.minTractLength, 0),
-              offsetMm: parseVector3(this.tractOffset, [0, 0, 0]),
-              ...(this.transforms.tracts ? { transform: this.transforms.tracts } : {}),
-            }
-          : null,
-      meshes: this.meshLayers.frameStates(meshSettings),
-    };
-  }
-
   private async drawFrame(): Promise<FrameOutcome> {
     const gpu = this.gpu;
     if (!gpu) return 'unavailable';
-    const frame = this.frameState();
+    const frame = buildFrameState(this, this.layers, this.sizePx);
     if (!frame || gpu.contextLost) return 'deferred';
     gpu.resize(frame.widthPx, frame.heightPx);
     const start = performance.now();
-    const labels = this.networkLabels && this.meshLayers.network;
+    const meshes = this.layers.meshes;
+    const labels = this.networkLabels && !this.hideNetwork && meshes.network;
     const ratio = this.sizePx[0] / Math.max(1, this.clientWidth);
     const drawn = await gpu.draw(
       frame,
-      labels ? (output) => this.meshLayers.drawLabels(output, frame.camera.worldToClip, this.transforms.network, ratio) : undefined,
+      labels ? (output) => meshes.drawLabels(output, frame.camera.worldToClip, this.layers.transforms.network, ratio) : undefined,
     );
     if (!drawn) return 'deferred';
     if (!gpu.kind) return 'deferred';
@@ -590,14 +508,6 @@ export class BrainVolumeViewer extends LitElement {
     this.dispatchEvent(new CustomEvent('render', { detail }));
     return 'drawn';
   }
-}
-
-function isVolume(value: unknown): value is Volume {
-  return typeof value === 'object' && value !== null && 'dims' in value && 'data' in value && 'affine' in value;
-}
-
-function isTractogram(value: unknown): value is Tractogram {
-  return typeof value === 'object' && value !== null && 'points' in value && 'offsets' in value;
 }
 
 /** The tag name. */

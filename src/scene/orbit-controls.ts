@@ -99,6 +99,9 @@ export class OrbitControls implements ReactiveController {
   };
 
   private readonly onKeyDown = (event: KeyboardEvent) => {
+    // Keys typed into the built-in controls (a slider's arrows) belong to them, not to the camera.
+    const origin = event.composedPath()[0];
+    if (origin instanceof HTMLElement && origin !== this.host && origin.closest('input, select, textarea, button, [contenteditable]')) return;
     const actions: Record<string, () => void> = {
       ArrowLeft: () => this.orbit(-KEY_ORBIT_DEG, 0),
       ArrowRight: () => this.orbit(KEY_ORBIT_DEG, 0),

@@ -1,0 +1,153 @@
+import { css, html, nothing, type TemplateResult } from 'lit';
+import { parseWindow, type IntensityWindow } from '../volume/intensity-window.js';
+import { parseVector3 } from './attributes.js';
+
+/** The properties the panel moves, and what it needs to know about the data on show. */
+export interface ControlsHost {
+  opacity: number;
+  steps: number;
+  minTractLength: number;
+  tractOffset: string;
+  window: string;
+  surfaceOpacity: number;
+  hideVolume: boolean;
+  hideTracts: boolean;
+  hideSurfaces: boolean;
+  hideNetwork: boolean;
+}
+
+/** Which layers have data, and the volume's value range (for the window sliders). */
+export interface ControlsData {
+  volume: boolean;
+  tracts: boolean;
+  surfaces: boolean;
+  network: boolean;
+  /** Range of the volume's scaled values and the window in use. */
+  range: IntensityWindow | null;
+  window: IntensityWindow | null;
+  /** Longest tract in mm (the minimum-length slider's end). */
+  longestTractMm: number;
+}
+
+/** Slider ends of the sliders that do not depend on the data. */
+const OPACITY_MAX = 40;
+const STEPS_MIN = 10;
+const STEPS_MAX = 512;
+const OFFSET_MM = 50;
+/** Positions of the window sliders across the data range. */
+const WINDOW_SLIDER_STEPS = 1000;
+
+/** A labelled range input; `set` receives its numeric value on every input event. */
+function slider(label: string, id: string, value: number, min: number, max: number, step: number, set: (v: number) => void): TemplateResult {
+  return html`<label part="control" for=${id}
+    ><span>${label}</span><output>${Number.isInteger(step) ? Math.round(value) : value.toFixed(2)}</output
+    ><input id=${id} type="range" min=${min} max=${max} step=${step} .value=${String(value)}
+      @input=${(e: Event) => set(Number((e.target as HTMLInputElement).value))}
+  /></label>`;
+}
+
+function toggle(label: string, id: string, shown: boolean, set: (shown: boolean) => void): TemplateResult {
+  return html`<label part="control toggle" for=${id} class="toggle"
+    ><input id=${id} type="checkbox" .checked=${shown} @change=${(e: Event) => set((e.target as HTMLInputElement).checked)} /><span
+      >${label}</span
+    ></label
+  >`;
+}
+
+/**
+ * The paper's slider panel inside the element (the `controls` attribute): opacity, steps, minimum
+ * tract length, the tract offsets, the intensity window, surface opacity and a toggle per layer.
+ * Native inputs, so it is keyboard operable; styled through ::part() and custom properties.
+ */
+export function controlsPanel(host: ControlsHost, data: ControlsData): TemplateResult {
+  const offset = parseVector3(host.tractOffset, [0, 0, 0]);
+  const setOffset = (axis: number, value: number) => {
+    const next = [...offset];
+    next[axis] = value;
+    host.tractOffset = next.join(' ');
+  };
+  const range = data.range;
+  const window = parseWindow(host.window) ?? data.window;
+  const windowStep = range ? (range.max - range.min) / WINDOW_SLIDER_STEPS || 1 : 1;
+  const setWindow = (end: 'min' | 'max', value: number) => {
+    if (!window) return;
+    const next = { ...window, [end]: value };
+    if (next.max <= next.min) return;
+    host.window = `${next.min} ${next.max}`;
+  };
+  return html`<form class="controls" part="controls" aria-label="Rendering controls" @submit=${(e: Event) => e.preventDefault()}>
+    ${data.volume
+      ? html`${slider('Opacity', 'bvv-opacity', host.opacity, 0, OPACITY_MAX, 0.1, (v) => (host.opacity = v))}
+        ${slider('Steps', 'bvv-steps', host.steps, STEPS_MIN, STEPS_MAX, 1, (v) => (host.steps = v))}
+        ${range && window
+          ? html`${slider('Window low', 'bvv-window-min', window.min, range.min, range.max, windowStep, (v) => setWindow('min', v))}
+            ${slider('Window high', 'bvv-window-max', window.max, range.min, range.max, windowStep, (v) => setWindow('max', v))}`
+          : nothing}`
+      : nothing}
+    ${data.tracts
+      ? html`${slider('Minimum tract length (mm)', 'bvv-min-length', host.minTractLength, 0, Math.ceil(data.longestTractMm), 1, (v) => (host.minTractLength = v))}
+        ${(['x', 'y', 'z'] as const).map((axis, i) =>
+          slider(`Tract offset ${axis} (mm)`, `bvv-offset-${axis}`, offset[i]!, -OFFSET_MM, OFFSET_MM, 1, (v) => setOffset(i, v)),
+        )}`
+      : nothing}
+    ${data.surfaces ? slider('Surface opacity', 'bvv-surface-opacity', host.surfaceOpacity, 0, 1, 0.05, (v) => (host.surfaceOpacity = v)) : nothing}
+    <fieldset part="layers">
+      <legend>Layers</legend>
+      ${data.volume ? toggle('Volume', 'bvv-show-volume', !host.hideVolume, (v) => (host.hideVolume = !v)) : nothing}
+      ${data.tracts ? toggle('Tracts', 'bvv-show-tracts', !host.hideTracts, (v) => (host.hideTracts = !v)) : nothing}
+      ${data.surfaces ? toggle('Surfaces', 'bvv-show-surfaces', !host.hideSurfaces, (v) => (host.hideSurfaces = !v)) : nothing}
+      ${data.network ? toggle('Network', 'bvv-show-network', !host.hideNetwork, (v) => (host.hideNetwork = !v)) : nothing}
+    </fieldset>
+  </form>`;
+}
+
+export const controlsStyles = css`
+  .controls {
+    position: absolute;
+    top: 0.5em;
+    right: 0.5em;
+    width: var(--bvv-controls-width, 14em);
+    max-height: calc(100% - 1em);
+    overflow: auto;
+    box-sizing: border-box;
+    padding: 0.5em 0.7em;
+    display: flex;
+    flex-direction: column;
+    gap: 0.35em;
+    font: var(--bvv-controls-font, 12px system-ui, sans-serif);
+    color: var(--bvv-controls-color, #eee);
+    background: var(--bvv-controls-background, rgba(20, 20, 20, 0.75));
+    border-radius: 6px;
+    accent-color: var(--bvv-accent-color, #4c9ffe);
+  }
+  .controls label {
+    display: grid;
+    grid-template-columns: 1fr auto;
+    align-items: center;
+    gap: 0 0.5em;
+  }
+  .controls label input[type='range'] {
+    grid-column: 1 / -1;
+    width: 100%;
+    margin: 0;
+  }
+  .controls label.toggle {
+    display: flex;
+    gap: 0.4em;
+  }
+  .controls output {
+    font-variant-numeric: tabular-nums;
+  }
+  .controls fieldset {
+    border: 0;
+    margin: 0.2em 0 0;
+    padding: 0;
+    display: flex;
+    flex-direction: column;
+    gap: 0.2em;
+  }
+  .controls legend {
+    padding: 0;
+    opacity: 0.8;
+  }
+`;

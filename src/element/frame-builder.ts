@@ -1,0 +1,94 @@
+import type { FrameState } from '../render/frame-state.js';
+import type { Colormap } from '../render/mesh-pass.js';
+import { cameraMatrices, type SceneBounds } from '../scene/camera.js';
+import { parseWindow } from '../volume/intensity-window.js';
+import { finiteOr, parseHexColour, parsePair, parseVector3 } from './attributes.js';
+import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
+import type { ViewerLayers } from './viewer-layers.js';
+
+/** The paper's original opacity factor Of. */
+export const DEFAULT_OPACITY = 6;
+/** The paper's 50 samples along the volume's longest edge. */
+export const DEFAULT_STEPS = 50;
+/** Most samples per longest edge a caller may ask for. */
+export const MAX_STEPS = 2048;
+/** Scene shown before any data arrives: a 200 mm sphere around the origin. */
+const EMPTY_SCENE: SceneBounds = { center: [0, 0, 0], radius: 100, fitRadius: 100 };
+const BLACK: [number, number, number] = [0, 0, 0];
+const COLORMAPS: readonly Colormap[] = ['grey', 'red-blue', 'hot'];
+
+/** The element's attributes a frame reads (as the element's properties hold them). */
+export interface ViewSettings {
+  opacity: number;
+  light: number;
+  steps: number;
+  minTractLength: number;
+  tractOffset: string;
+  azimuth: number;
+  elevation: number;
+  zoom: number;
+  window: string;
+  background: string;
+  hideVolume: boolean;
+  hideTracts: boolean;
+  hideSurfaces: boolean;
+  hideNetwork: boolean;
+  surfaceOpacity: number;
+  overlayRange: string;
+  overlayThreshold: number;
+  overlayColormap: Colormap;
+  networkMinWeight: number;
+}
+
+/** How the mesh layers are drawn, from the attributes (malformed values fall back to the defaults). */
+export function meshSettings(view: ViewSettings, layers: ViewerLayers): MeshLayerSettings {
+  return {
+    surfaceOpacity: finiteOr(view.surfaceOpacity, 1),
+    overlayRange: parsePair(view.overlayRange),
+    overlayThreshold: finiteOr(view.overlayThreshold, 0),
+    overlayColormap: COLORMAPS.includes(view.overlayColormap) ? view.overlayColormap : 'grey',
+    surfacesTransform: layers.transforms.surfaces,
+    networkTransform: layers.transforms.network,
+    networkMinWeight: finiteOr(view.networkMinWeight, 0),
+  };
+}
+
+/** The whole state of the next frame at `sizePx` (device pixels), or null when there is nothing to draw into. */
+export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx: [number, number]): FrameState | null {
+  const [widthPx, heightPx] = sizePx;
+  if (widthPx === 0 || heightPx === 0) return null;
+  const meshes = meshSettings(view, layers);
+  const camera = cameraMatrices(
+    { azimuthDeg: finiteOr(view.azimuth, 0), elevationDeg: finiteOr(view.elevation, 0), zoom: finiteOr(view.zoom, 1) },
+    layers.bounds(meshes, EMPTY_SCENE),
+    widthPx / heightPx,
+  );
+  const window = parseWindow(view.window) ?? layers.volumeStats?.robust ?? { min: 0, max: 1 };
+  return {
+    widthPx,
+    heightPx,
+    camera,
+    background: parseHexColour(view.background, BLACK),
+    volume:
+      layers.volumePlacement && !view.hideVolume
+        ? {
+            space: layers.volumePlacement,
+            window,
+            opacity: Math.max(0, finiteOr(view.opacity, DEFAULT_OPACITY)),
+            light: Math.max(0, finiteOr(view.light, 1)),
+            steps: Math.min(MAX_STEPS, Math.max(1, Math.round(finiteOr(view.steps, DEFAULT_STEPS)))),
+          }
+        : null,
+    tracts:
+      layers.fibres && !view.hideTracts
+        ? {
+            minLengthMm: finiteOr(view.minTractLength, 0),
+            offsetMm: parseVector3(view.tractOffset, [0, 0, 0]),
+            ...(layers.transforms.tracts ? { transform: layers.transforms.tracts } : {}),
+          }
+        : null,
+    meshes: layers.meshes
+      .frameStates(meshes)
+      .filter((state) => !(state.key === MeshLayers.networkKey ? view.hideNetwork : view.hideSurfaces)),
+  };
+}

@@ -1,0 +1,187 @@
+import type { mat4 } from 'gl-matrix';
+import type { ErrorEventDetail, LayerName } from '../events.js';
+import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork, parseTractogram } from '../loaders/index.js';
+import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
+import { buildFibreGeometry, type FibreGeometry } from '../render/fibre-geometry.js';
+import type { ViewerSlot } from '../render/viewer-slot.js';
+import type { SceneBounds } from '../scene/camera.js';
+import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
+import { boundsOfBox, volumeSpace, type VolumeSpace } from '../scene/volume-space.js';
+import { intensityStats, type IntensityStats } from '../volume/intensity-window.js';
+import { LayerLoader, parseEach, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
+import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
+
+/** Layers that take a `*-transform` attribute. */
+export type TransformedLayer = 'volume' | 'tracts' | 'surfaces' | 'network';
+
+/** What the layers need from the element. */
+export interface ViewerLayersHost extends LayerLoaderHost {
+  /** The GPU slot, when there is one: data is uploaded as it arrives. */
+  readonly slot: ViewerSlot | null;
+  /** The picture is out of date. */
+  requestFrame(): void;
+  /** Volume bytes to a Volume (NIfTI/MGH by content, or a mosaic image cut by the element's attributes). */
+  parseVolumeBytes(bytes: Uint8Array): Promise<Volume>;
+}
+
+/**
+ * Every layer's data of one viewer, with its loader: what arrives is parsed, derived (window,
+ * placement, fibre packing, meshes) and uploaded to the viewer's GPU slot; a failure leaves the
+ * previous data in place. The element only hands sources and transforms to it.
+ */
+export class ViewerLayers {
+  volume: Volume | null = null;
+  volumeStats: IntensityStats | null = null;
+  /** The volume's cube in the world, after `volume-transform`. */
+  volumePlacement: VolumeSpace | null = null;
+  tracts: Tractogram | null = null;
+  fibres: FibreGeometry | null = null;
+  readonly meshes = new MeshLayers();
+  /** Parsed layer transforms (the last valid value of each attribute). */
+  readonly transforms: Record<TransformedLayer, mat4 | null> = { volume: null, tracts: null, surfaces: null, network: null };
+  private surfaceMeshCount = 0;
+  readonly loaders: {
+    volume: LayerLoader<Volume>;
+    tracts: LayerLoader<Tractogram>;
+    surfaces: LayerLoader<Surface[]>;
+    overlays: LayerLoader<Float32Array[]>;
+    network: LayerLoader<Network>;
+  };
+
+  constructor(
+    private readonly host: ViewerLayersHost,
+    loads: LoadTracker,
+  ) {
+    this.loaders = {
+      volume: new LayerLoader<Volume>(host, loads, {
+        layer: 'volume',
+        isParsed: isVolume,
+        parse: ([bytes]) => host.parseVolumeBytes(bytes!),
+        apply: (volume) => this.setVolume(volume),
+      }),
+      tracts: new LayerLoader<Tractogram>(host, loads, {
+        layer: 'tracts',
+        isParsed: isTractogram,
+        parse: ([bytes]) => parseTractogram(bytes!),
+        apply: (tracts) => this.setTracts(tracts),
+      }),
+      surfaces: new LayerLoader<Surface[]>(host, loads, {
+        layer: 'surfaces',
+        isParsed: (v): v is Surface[] => Array.isArray(v) && v.every((s) => typeof s === 'object' && s !== null && 'positions' in s),
+        parse: (files, urls) => parseEach(files, urls, parseFreeSurferSurface),
+        apply: (surfaces) => this.setSurfaces(surfaces, this.meshes.overlays),
+      }),
+      overlays: new LayerLoader<Float32Array[]>(host, loads, {
+        layer: 'overlays',
+        isParsed: (v): v is Float32Array[] => Array.isArray(v) && v.every((o) => o instanceof Float32Array),
+        parse: (files, urls) => parseEach(files, urls, parseFreeSurferCurv),
+        apply: (overlays) => this.setSurfaces(this.meshes.surfaces, overlays),
+      }),
+      network: new LayerLoader<Network>(host, loads, {
+        layer: 'network',
+        isParsed: (v): v is Network => typeof v === 'object' && v !== null && 'nodes' in v && 'edges' in v,
+        parse: (files) => {
+          const text = (bytes: Uint8Array) => new TextDecoder().decode(bytes);
+          return files.length === 2 ? parsePaperNetwork(text(files[0]!), text(files[1]!)) : parseNetworkJson(files[0]!);
+        },
+        apply: (network) => this.setNetwork(network),
+      }),
+    };
+  }
+
+  /** Starts loading a layer from a source (URLs or data), or with null removes its data. */
+  load<K extends keyof ViewerLayers['loaders']>(layer: K, source: LayerSource<unknown> | null): void {
+    if (source !== null) {
+      void (this.loaders[layer] as LayerLoader<unknown>).load(source);
+      return;
+    }
+    this.loaders[layer].abort();
+    if (layer === 'volume') this.setVolume(null);
+    else if (layer === 'tracts') this.setTracts(null);
+    else if (layer === 'network') this.setNetwork(null);
+    else if (layer === 'surfaces') this.setSurfaces([], this.meshes.overlays);
+    else this.setSurfaces(this.meshes.surfaces, []);
+  }
+
+  setVolume(volume: Volume | null): void {
+    const stats = volume ? intensityStats(volume) : null;
+    // Upload first: if the GPU refuses it, the previous volume stays on screen.
+    this.host.slot?.setVolume(volume);
+    this.volume = volume;
+    this.volumeStats = stats;
+    this.placeVolume();
+    this.host.requestFrame();
+  }
+
+  setTracts(tracts: Tractogram | null): void {
+    const geometry = tracts ? buildFibreGeometry(tracts) : null;
+    this.host.slot?.setFibres(geometry);
+    this.tracts = tracts;
+    this.fibres = geometry;
+    this.host.requestFrame();
+  }
+
+  setSurfaces(surfaces: Surface[], overlays: Float32Array[]): void {
+    const meshes = this.meshes;
+    const previous = { surfaces: meshes.surfaces, overlays: meshes.overlays };
+    meshes.surfaces = surfaces;
+    meshes.overlays = overlays;
+    try {
+      for (const [key, geometry] of meshes.surfaceMeshes(this.surfaceMeshCount)) this.host.slot?.setMesh(key, geometry);
+      this.surfaceMeshCount = surfaces.length;
+    } catch (error) {
+      // An overlay that does not fit its surface: keep what was there.
+      meshes.surfaces = previous.surfaces;
+      meshes.overlays = previous.overlays;
+      throw error;
+    }
+    this.host.requestFrame();
+  }
+
+  setNetwork(network: Network | null): void {
+    this.meshes.network = network;
+    this.host.slot?.setMesh(MeshLayers.networkKey, this.meshes.networkMesh());
+    this.host.requestFrame();
+  }
+
+  /** Parses a `*-transform` attribute; a malformed one fires `error` and keeps the last good one. */
+  setTransform(layer: TransformedLayer, text: string): void {
+    try {
+      this.transforms[layer] = parseTransform(text);
+    } catch (error) {
+      const detail: ErrorEventDetail = { layer: layer as LayerName, url: '', code: 'corrupt', message: (error as Error).message };
+      this.host.dispatchEvent(new CustomEvent('error', { detail }));
+    }
+    if (layer === 'volume') this.placeVolume();
+    this.host.requestFrame();
+  }
+
+  /** Puts every layer's data on a new GPU slot (a new renderer, or after the element came back). */
+  uploadAll(slot: ViewerSlot): void {
+    slot.setVolume(this.volume);
+    slot.setFibres(this.fibres);
+    for (const [key, geometry] of this.meshes.surfaceMeshes(0)) slot.setMesh(key, geometry);
+    slot.setMesh(MeshLayers.networkKey, this.meshes.networkMesh());
+  }
+
+  /** What the camera frames: the volume, else the tracts, else the surfaces and network, else `empty`. */
+  bounds(meshSettings: MeshLayerSettings, empty: SceneBounds): SceneBounds {
+    if (this.volumePlacement) return this.volumePlacement.bounds;
+    const fibres = this.fibres;
+    if (fibres && fibres.tractCount > 0) return boundsOfBox(fibres.boxMin, fibres.boxMin.map((m, a) => m + fibres.boxSize[a]!));
+    return this.meshes.bounds(meshSettings) ?? empty;
+  }
+
+  private placeVolume(): void {
+    const volume = this.volume;
+    this.volumePlacement = volume ? volumeSpace(volume.dims, composeAffine(this.transforms.volume, volume.affine)) : null;
+  }
+}
+
+function isVolume(value: unknown): value is Volume {
+  return typeof value === 'object' && value !== null && 'dims' in value && 'data' in value && 'affine' in value;
+}
+
+function isTractogram(value: unknown): value is Tractogram {
+  return typeof value === 'object' && value !== null && 'points' in value && 'offsets' in value;
+}
