@@ -17,6 +17,8 @@ import { glslDevServer } from './scripts/glsl-plugin.mjs';
 import { GL_PROBE_FILE, glInfoPlugin, noteGlInfo } from './scripts/gl-info.mjs';
 import { saveRenderPlugin } from './scripts/save-render-plugin.mjs';
 import { sharedDataMiddleware } from './scripts/shared-data-middleware.mjs';
+import { secureFixtureMiddleware, slowFixtureMiddleware } from './scripts/test-server-routes.mjs';
+import { touchPlugin } from './scripts/touch-plugin.mjs';
 import { summaryReporter } from './scripts/summary-reporter.mjs';
 
 const rootDir = dirname(fileURLToPath(import.meta.url));
@@ -133,7 +135,28 @@ for (const id of parseEngines(process.env.ENGINES || 'chromium')) {
   browsers.push(named(await LAUNCHERS[id](engine), engine.label));
 }
 
-const testFiles = process.env.BVV_RENDER_FILES ? process.env.BVV_RENDER_FILES.split(',') : ['test/render/**/*.test.ts'];
+const testFiles = process.env.BVV_RENDER_FILES ? process.env.BVV_RENDER_FILES.split(',') : ['test/render/*.test.ts'];
+
+/** A phone: 390x844 CSS px at devicePixelRatio 3, touch (Playwright's device emulation, Chromium). */
+const PHONE = { viewport: { width: 390, height: 844 }, deviceScaleFactor: 3, isMobile: true, hasTouch: true };
+const MOBILE_FILES = 'test/render/mobile/*.test.ts';
+const groups = [];
+if (browsers.some((b) => b.name === 'Chromium') && !process.env.BVV_RENDER_FILES) {
+  const engine = resolveEngine('chromium');
+  const phone = playwrightLauncher({
+    product: 'chromium',
+    launchOptions: chromiumLaunchOptions(engine.via === 'playwright' ? { executablePath: undefined } : {}),
+    createBrowserContext: ({ browser }) => browser.newContext(PHONE),
+    createPage: async ({ context }) => {
+      const page = await context.newPage();
+      // NOTE: @web/test-runner-playwright sets every page to 800x600 before a test file; keep the phone's size.
+      const setViewportSize = page.setViewportSize.bind(page);
+      page.setViewportSize = () => setViewportSize(PHONE.viewport);
+      return page;
+    },
+  });
+  groups.push({ name: 'phone', files: MOBILE_FILES, browsers: [named(phone, 'Chromium (phone)')] });
+}
 
 export default {
   rootDir,
@@ -149,13 +172,15 @@ export default {
   testsStartTimeout: 60000,
   testsFinishTimeout: 120000,
   testFramework: { config: { timeout: 60000 } },
+  groups,
   plugins: [
     glslDevServer(rootDir),
     saveRenderPlugin(),
+    touchPlugin(),
     glInfoPlugin(),
     esbuildPlugin({ ts: true, target: 'es2022', tsconfig: `${rootDir}/tsconfig.json` }),
   ],
-  middleware: [sharedDataMiddleware(rootDir)],
+  middleware: [sharedDataMiddleware(rootDir), secureFixtureMiddleware(rootDir), slowFixtureMiddleware(rootDir)],
   browsers,
   reporters: [defaultReporter(), summaryReporter(process.env.BVV_SUMMARY_FILE)],
 };

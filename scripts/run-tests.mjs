@@ -244,7 +244,9 @@ for (const id of selected) {
   const summaryFile = env.BVV_SUMMARY_FILE;
   const perBrowser = existsSync(summaryFile) ? JSON.parse(readFileSync(summaryFile, 'utf8')) : {};
   const counts = perBrowser[engine.label] ?? Object.values(perBrowser)[0];
-  engineResults.push({ id, name, engine, counts, code: result.code, timedOut: result.timedOut, setupError, notes, seconds: (Date.now() - started) / 1000 });
+  // Other launchers of the same engine (the emulated phone group of Chromium) report on their own line.
+  const extras = Object.entries(perBrowser).filter(([label, c]) => label !== engine.label && c !== counts);
+  engineResults.push({ id, name, engine, counts, extras, code: result.code, timedOut: result.timedOut, setupError, notes, seconds: (Date.now() - started) / 1000 });
 }
 
 if (display?.stop) {
@@ -309,6 +311,15 @@ for (const r of engineResults) {
   }
   suite.details = details;
   suites.push(suite);
+  for (const [label, c] of r.extras ?? []) {
+    suites.push({
+      name: `render (${label})`,
+      passed: c.passed,
+      failed: c.failed,
+      skipped: c.skipped,
+      details: (c.failures ?? []).map((f) => `FAIL ${f.file} > ${f.test}: ${f.message.split('\n')[0]}`),
+    });
+  }
 }
 
 await cleanUp();

@@ -49,13 +49,18 @@ export type Capabilities = Webgl2Capabilities | Webgl1Capabilities;
 
 /**
  * Extensions treated as missing, so tests can exercise the fallbacks of devices that lack them on
- * a machine that has them. Not part of the public API.
+ * a machine that has them ("webgl2" makes WebGL2 contexts unavailable). Not part of the public API.
  */
 let disabledExtensions = new Set<string>();
 
 /** Makes the next contexts behave as if these extensions did not exist (tests only). */
 export function setDisabledExtensionsForTesting(names: readonly string[]): void {
   disabledExtensions = new Set(names);
+}
+
+/** True when a test made `name` (an extension, or "webgl2" / "highp") unavailable. */
+export function disabledForTesting(name: string): boolean {
+  return disabledExtensions.has(name);
 }
 
 /** gl.getExtension, honouring setDisabledExtensionsForTesting. */

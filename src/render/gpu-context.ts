@@ -1,5 +1,6 @@
 import {
   CONTEXT_ATTRIBUTES,
+  disabledForTesting,
   webgl1Capabilities,
   webgl2Capabilities,
   type GL,
@@ -62,7 +63,7 @@ export class GpuContext {
   /** The shared context for `request` ('auto': WebGL2 when it can be had, else WebGL1). */
   static acquire(request: RendererRequest, client: ContextClient): GpuContext {
     let context: GpuContext | null = null;
-    if (request !== 'webgl1') context = pool.webgl2 ?? (webgl2Impossible ? null : GpuContext.create('webgl2'));
+    if (request !== 'webgl1' && !disabledForTesting('webgl2')) context = pool.webgl2 ?? (webgl2Impossible ? null : GpuContext.create('webgl2'));
     if (!context && request === 'webgl2') {
       throw new RendererUnavailableError('this browser could not create a WebGL2 context that renders to float textures');
     }

@@ -1,0 +1,74 @@
+// Extra routes of the browser-test server: a resource that demands a token (portals keep data on
+// a secure server) and a slow one (so a test can watch the progress display). The file is a query
+// parameter, /secure?file=<fixture>: NOTE @web/test-runner marks every path with an extension as
+// cacheable for a year, and a cached 403 would then answer the retry with the right token.
+import { createReadStream, existsSync, statSync } from 'node:fs';
+import { join, normalize, resolve } from 'node:path';
+
+/** The token the tests send; anything else is refused. */
+export const TEST_TOKEN = 'bvv-test-token';
+/** Bytes per chunk and pause between chunks of /slow/. */
+const SLOW_CHUNK_BYTES = 64 << 10;
+const SLOW_PAUSE_MS = 40;
+
+function fixture(rootDir, relativePath) {
+  const base = resolve(rootDir, 'test', 'fixtures');
+  const file = resolve(base, normalize(decodeURIComponent(relativePath)));
+  if (!file.startsWith(base) || !existsSync(file) || !statSync(file).isFile()) return null;
+  return file;
+}
+
+/** /secure?file=<fixture>: 401 without a bearer token, 403 with a wrong one, the file with the right one. */
+export function secureFixtureMiddleware(rootDir) {
+  return async (context, next) => {
+    if (context.path !== '/secure') return next();
+    // NOTE: no caching: with the dev server's ETags a browser would revalidate and reuse a 403.
+    context.set('Cache-Control', 'no-store');
+    const auth = context.get('authorization');
+    if (!auth) {
+      context.status = 401;
+      context.set('WWW-Authenticate', 'Bearer');
+      context.body = 'a token is needed';
+      return undefined;
+    }
+    if (auth !== `Bearer ${TEST_TOKEN}`) {
+      context.status = 403;
+      context.body = 'wrong token';
+      return undefined;
+    }
+    const file = fixture(rootDir, String(context.query.file ?? ''));
+    if (!file) {
+      context.status = 404;
+      return undefined;
+    }
+    context.type = 'application/octet-stream';
+    context.body = createReadStream(file);
+    return undefined;
+  };
+}
+
+/** /slow?file=<fixture>: the file with its Content-Length, 64 KiB every 40 ms. */
+export function slowFixtureMiddleware(rootDir) {
+  return async (context, next) => {
+    if (context.path !== '/slow') return next();
+    context.set('Cache-Control', 'no-store');
+    const file = fixture(rootDir, String(context.query.file ?? ''));
+    if (!file) {
+      context.status = 404;
+      return undefined;
+    }
+    const { Readable } = await import('node:stream');
+    const stream = createReadStream(file, { highWaterMark: SLOW_CHUNK_BYTES });
+    context.type = 'application/octet-stream';
+    context.length = statSync(file).size;
+    context.body = Readable.from(
+      (async function* () {
+        for await (const chunk of stream) {
+          yield chunk;
+          await new Promise((r) => setTimeout(r, SLOW_PAUSE_MS));
+        }
+      })(),
+    );
+    return undefined;
+  };
+}
