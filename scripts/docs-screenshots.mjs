@@ -35,6 +35,8 @@ const SHOTS = [
     file: 'surfaces-opaque.png',
     attributes: { surfaces: './data/lh.pial ./data/rh.pial', overlays: './data/lh.curv ./data/rh.curv', 'hide-tracts': '', azimuth: '-90' },
   },
+  { file: 'controls.png', attributes: { controls: '', opacity: '3' } },
+  { file: 'error-message.png', attributes: { tracts: './data/not-there.trk' } },
   { file: 'paper-scene.png', page: 'paper.html', attributes: {} },
   { file: 'paper-scene-labels.png', page: 'paper.html', attributes: { 'network-labels': '', 'hide-tracts': '', opacity: '1.5' } },
 ];
