@@ -21,10 +21,34 @@ uniform float u_light;               // Lf
 uniform float u_steps;               // s
 uniform int u_maxSamples;
 uniform vec2 u_texelToIntensity;     // windowed intensity = texel * x + y, then clamped to 0..1
+#ifdef BVV_BRICKS
+// Empty-space skipping: the including file defines `vec2 brickRange(vec3 cell)`, the min and max
+// texel of a brick (and its apron) of the grid in src/volume/brick-grid.ts.
+uniform bool u_skipEmpty;
+uniform vec3 u_brickCells;           // bricks per unit of texture space (dims / brick voxels)
+uniform vec3 u_brickCount;           // bricks along each axis (integers)
+
+#endif
 
 #include "ray.glsl"
 #include "depth-packing.glsl"
 #include "raymarch-layers.glsl"
+
+#ifdef BVV_BRICKS
+// Where the ray leaves the brick holding `p`, and whether the window maps all of that brick to 0.
+float brickExit(Ray ray, vec3 p, out bool empty) {
+  vec3 cell = clamp(floor(p * u_brickCells), vec3(0.0), u_brickCount - 1.0);
+  vec2 range = brickRange(cell) * u_texelToIntensity.x + u_texelToIntensity.y;
+  empty = max(range.x, range.y) <= 0.0;
+  vec3 safe = vec3(
+    abs(ray.direction.x) > 1e-9 ? ray.direction.x : 1e-9,
+    abs(ray.direction.y) > 1e-9 ? ray.direction.y : 1e-9,
+    abs(ray.direction.z) > 1e-9 ? ray.direction.z : 1e-9);
+  vec3 bound = mix(cell, min(cell + 1.0, u_brickCount), step(0.0, safe)) / u_brickCells;
+  vec3 t = (min(bound, vec3(1.0)) - ray.origin) / safe;
+  return min(min(t.x, t.y), t.z);
+}
+#endif
 
 // The ray through the volume, composed with the translucent layers it crosses, in depth order.
 // Returns false where the cube does not cover the pixel.
@@ -59,6 +83,9 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
   int layer = 0;
   float nextS = u_layerCount > 0 ? layerParameter(ray, layerDepthAt(0)) : 3.0;
   float k = 0.0;
+#ifdef BVV_BRICKS
+  float brickEndS = -1.0;  // the samples before this lie in the current (non-empty) brick
+#endif
   for (int i = 0; i < BVV_MAX_SAMPLES + BVV_LAYERS; i++) {
     if (accumulated.a >= 1.0) break;
     float s = ray.sEnter + k * ds;
@@ -70,7 +97,20 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
       continue;
     }
     if (marchDone) break;
-    float v = clamp(sampleVolume(ray.origin + s * ray.direction) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
+    vec3 p = ray.origin + s * ray.direction;
+#ifdef BVV_BRICKS
+    if (u_skipEmpty && s >= brickEndS) {
+      bool empty;
+      brickEndS = brickExit(ray, p, empty);
+      if (empty) {
+        // Every sample up to the brick's exit adds nothing: go on with the first one past it, on
+        // the same sample grid, so the picture is the one without skipping.
+        k = max(k + 1.0, ceil((brickEndS - ray.sEnter) / ds));
+        continue;
+      }
+    }
+#endif
+    float v = clamp(sampleVolume(p) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
     float sa = v * sampleAlpha;                       // (1) Sa = Va * Of / s
     vec3 srgb = vec3(v) * sa * u_light;               // (2) Srgb = Vrgb * Sa * Lf
     accumulated.rgb += (1.0 - accumulated.a) * srgb;  // (3)

@@ -15,4 +15,11 @@ float sampleVolume(vec3 p) {
   return texture(u_volume, p).r;
 }
 
+#define BVV_BRICKS 1
+uniform sampler3D u_bricks;
+
+vec2 brickRange(vec3 cell) {
+  return texelFetch(u_bricks, ivec3(cell), 0).rg;
+}
+
 #include "raymarch-main.glsl"

@@ -159,6 +159,7 @@ export class Webgl2Pipeline extends Pipeline {
       this.cube = new CubePass(gl, this.registry, { vertex: cubeVert2, fragment: cubeFrag2 });
       this.fibres = new FibrePass(gl, this.registry, 'strip');
       this.meshPass = new MeshPass(gl, this.registry, true);
+      const emptyVolume = this.emptyVolumeTexture();
       this.raymarch = new RaymarchPass(
         gl,
         this.registry,
@@ -167,7 +168,7 @@ export class Webgl2Pipeline extends Pipeline {
         MAX_PEELED_LAYERS,
         this.placeholder,
         {},
-        { u_volume: this.emptyVolumeTexture() },
+        { u_volume: emptyVolume, u_bricks: emptyVolume, u_skipEmpty: false },
       );
       this.exit = exitTarget(gl, this.registry, capabilities.exitFormat);
       this.geometry = ColourDepthTargets.create(gl, this.registry, false);
@@ -182,7 +183,7 @@ export class Webgl2Pipeline extends Pipeline {
     return new Texture3dSampler(this.gl, registry, volume, this.capabilities.floatLinear, this.capabilities.max3dTextureSize);
   }
 
-  /** Bound to u_volume when a viewer has no volume: a sampler3D must never share a unit with a 2D texture. */
+  /** Bound to u_volume and u_bricks when a viewer has no volume: a sampler3D must never share a unit with a 2D texture. */
   private emptyVolumeTexture(): WebGLTexture {
     const gl = this.gl;
     const texture = twgl.createTexture(gl, {

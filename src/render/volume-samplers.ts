@@ -1,5 +1,6 @@
 import * as twgl from 'twgl.js';
 import type { Volume } from '../loaders/types.js';
+import { BRICK_VOXELS, buildBrickGrid, type BrickGrid } from '../volume/brick-grid.js';
 import { intensityStats, type IntensityWindow } from '../volume/intensity-window.js';
 import { buildMosaic, planMosaic, type MosaicLayout } from '../volume/mosaic.js';
 import { volumeTextureData, type VolumeTextureFormat } from '../volume/volume-texture.js';
@@ -12,6 +13,18 @@ export interface VolumeSampler {
   dispose(): void;
 }
 
+/** Relative margin that keeps a brick's range around its voxels once they are rounded to half floats (2^-11). */
+const HALF_FLOAT_MARGIN = 2 ** -10;
+
+/** 'skip-everything' marks every brick empty (a defect that shows the grid is read). */
+export type EmptySpaceSkipping = 'on' | 'off' | 'skip-everything';
+let emptySpaceSkipping: EmptySpaceSkipping = 'on';
+
+/** Tests only: turns empty-space skipping off (the pictures must not change), or breaks it on purpose. */
+export function setEmptySpaceSkippingForTesting(mode: EmptySpaceSkipping): void {
+  emptySpaceSkipping = mode;
+}
+
 /** Bytes per texel of each 3D texture format. */
 const TEXEL_BYTES: Record<VolumeTextureFormat, number> = { r8: 1, r16f: 2, r32f: 4 };
 
@@ -22,6 +35,10 @@ const TEXEL_BYTES: Record<VolumeTextureFormat, number> = { r8: 1, r16f: 2, r32f:
 export class Texture3dSampler implements VolumeSampler {
   private readonly texture: WebGLTexture;
   private readonly rawPerTexel: number;
+  /** Per-brick texel ranges (RG32F, nearest): the ray skips bricks the window maps to zero. */
+  private readonly bricks: WebGLTexture;
+  private readonly brickCells: [number, number, number];
+  private readonly brickCount: [number, number, number];
 
   constructor(
     gl: WebGL2RenderingContext,
@@ -60,6 +77,25 @@ export class Texture3dSampler implements VolumeSampler {
     gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
     registry.track('texture', this.texture, data.width * data.height * data.depth * TEXEL_BYTES[data.format]);
     this.rawPerTexel = data.rawPerTexel;
+    const dims: [number, number, number] = [data.width, data.height, data.depth];
+    const grid = brickRangesAsSampled(buildBrickGrid(data.texels, dims), data.format);
+    if (emptySpaceSkipping === 'skip-everything') grid.ranges.fill(-1e30);
+    this.brickCount = grid.counts;
+    this.brickCells = [dims[0] / BRICK_VOXELS, dims[1] / BRICK_VOXELS, dims[2] / BRICK_VOXELS];
+    this.bricks = twgl.createTexture(gl, {
+      target: gl.TEXTURE_3D,
+      width: grid.counts[0],
+      height: grid.counts[1],
+      depth: grid.counts[2],
+      internalFormat: gl.RG32F,
+      format: gl.RG,
+      type: gl.FLOAT,
+      src: grid.ranges,
+      auto: false,
+      minMag: gl.NEAREST,
+      wrap: gl.CLAMP_TO_EDGE,
+    });
+    registry.track('texture', this.bricks, grid.ranges.byteLength);
   }
 
   uniforms(window: IntensityWindow): Record<string, unknown> {
@@ -67,12 +103,35 @@ export class Texture3dSampler implements VolumeSampler {
     return {
       u_volume: this.texture,
       u_texelToIntensity: [(this.rawPerTexel * this.volume.slope) / width, (this.volume.inter - window.min) / width],
+      u_bricks: this.bricks,
+      u_brickCells: this.brickCells,
+      u_brickCount: this.brickCount,
+      u_skipEmpty: emptySpaceSkipping !== 'off',
     };
   }
 
   dispose(): void {
     this.registry.release(this.texture);
+    this.registry.release(this.bricks);
   }
+}
+
+/**
+ * The brick ranges in the units the shader reads the volume in: r8 texels read back as byte/255;
+ * half floats round each voxel, so their ranges widen by the rounding's bound.
+ */
+function brickRangesAsSampled(grid: BrickGrid, format: VolumeTextureFormat): BrickGrid {
+  const ranges = grid.ranges;
+  for (let i = 0; i < ranges.length; i += 2) {
+    if (format === 'r8') {
+      ranges[i] = ranges[i]! / 255;
+      ranges[i + 1] = ranges[i + 1]! / 255;
+    } else if (format === 'r16f') {
+      ranges[i] = ranges[i]! - Math.abs(ranges[i]!) * HALF_FLOAT_MARGIN;
+      ranges[i + 1] = ranges[i + 1]! + Math.abs(ranges[i + 1]!) * HALF_FLOAT_MARGIN;
+    }
+  }
+  return grid;
 }
 
 /** Margin around the window that the 8-bit mosaic also covers, as a fraction of the window's width. */

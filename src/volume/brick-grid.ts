@@ -1,0 +1,99 @@
+/** Voxels along each edge of a brick of the empty-space grid. */
+export const BRICK_VOXELS = 8;
+/**
+ * Voxels beyond a brick's own that its range also covers: a trilinear sample inside the brick
+ * reads up to one voxel past its edge, and one more absorbs the rounding of the ray's position
+ * where the shader steps across brick boundaries.
+ */
+export const BRICK_APRON_VOXELS = 2;
+
+/** Per-brick texel ranges of a volume, for skipping bricks the window maps to zero. */
+export interface BrickGrid {
+  /** Bricks along x, y, z: ceil(dims / BRICK_VOXELS). */
+  counts: [number, number, number];
+  /** Interleaved (min, max) texel value of each brick and its apron, x fastest. */
+  ranges: Float32Array;
+}
+
+/**
+ * Min and max of `texels` (a width x height x depth volume, x fastest, as uploaded) over every
+ * brick of BRICK_VOXELS³ voxels grown by BRICK_APRON_VOXELS on each side. Any trilinear sample
+ * whose position lies inside a brick interpolates voxels of that range only, so where the window
+ * maps the brick's max (and min) to zero, every sample in the brick adds nothing to the ray.
+ * Separable: one pass along x over all voxels, then along y and z over the reduced arrays.
+ */
+export function buildBrickGrid(texels: ArrayLike<number>, dims: [number, number, number]): BrickGrid {
+  const [w, h, d] = dims;
+  const counts: [number, number, number] = [Math.ceil(w / BRICK_VOXELS), Math.ceil(h / BRICK_VOXELS), Math.ceil(d / BRICK_VOXELS)];
+  const [bx, by, bz] = counts;
+  // Along x: (bx, h, d) ranges.
+  const minX = new Float32Array(bx * h * d);
+  const maxX = new Float32Array(bx * h * d);
+  for (let row = 0; row < h * d; row++) {
+    const base = row * w;
+    for (let b = 0; b < bx; b++) {
+      const [from, to] = brickSpan(b, w);
+      let lo = Infinity;
+      let hi = -Infinity;
+      for (let x = from; x <= to; x++) {
+        const v = texels[base + x]!;
+        if (v < lo) lo = v;
+        if (v > hi) hi = v;
+      }
+      minX[row * bx + b] = lo;
+      maxX[row * bx + b] = hi;
+    }
+  }
+  // Along y: (bx, by, d).
+  const minY = new Float32Array(bx * by * d);
+  const maxY = new Float32Array(bx * by * d);
+  for (let z = 0; z < d; z++) {
+    for (let b = 0; b < by; b++) {
+      const [from, to] = brickSpan(b, h);
+      for (let i = 0; i < bx; i++) {
+        let lo = Infinity;
+        let hi = -Infinity;
+        for (let y = from; y <= to; y++) {
+          const at = (z * h + y) * bx + i;
+          if (minX[at]! < lo) lo = minX[at]!;
+          if (maxX[at]! > hi) hi = maxX[at]!;
+        }
+        minY[(z * by + b) * bx + i] = lo;
+        maxY[(z * by + b) * bx + i] = hi;
+      }
+    }
+  }
+  // Along z: (bx, by, bz), interleaved.
+  const ranges = new Float32Array(bx * by * bz * 2);
+  const plane = bx * by;
+  for (let b = 0; b < bz; b++) {
+    const [from, to] = brickSpan(b, d);
+    for (let i = 0; i < plane; i++) {
+      let lo = Infinity;
+      let hi = -Infinity;
+      for (let z = from; z <= to; z++) {
+        const at = z * plane + i;
+        if (minY[at]! < lo) lo = minY[at]!;
+        if (maxY[at]! > hi) hi = maxY[at]!;
+      }
+      ranges[(b * plane + i) * 2] = lo;
+      ranges[(b * plane + i) * 2 + 1] = hi;
+    }
+  }
+  return { counts, ranges };
+}
+
+/** First and last voxel (inclusive, clamped to the volume) that brick `b` of an axis of `n` voxels covers. */
+function brickSpan(b: number, n: number): [number, number] {
+  return [Math.max(0, b * BRICK_VOXELS - BRICK_APRON_VOXELS), Math.min(n - 1, (b + 1) * BRICK_VOXELS - 1 + BRICK_APRON_VOXELS)];
+}
+
+/** Fraction of bricks whose whole range maps to zero under texel -> texel * scale + offset (window applied). */
+export function emptyBrickFraction(grid: BrickGrid, scale: number, offset: number): number {
+  const bricks = grid.ranges.length / 2;
+  let empty = 0;
+  for (let i = 0; i < bricks; i++) {
+    if (Math.max(grid.ranges[2 * i]! * scale + offset, grid.ranges[2 * i + 1]! * scale + offset) <= 0) empty++;
+  }
+  return bricks > 0 ? empty / bricks : 0;
+}
