@@ -80,8 +80,10 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
   // Samples sit at sEnter + k ds whatever the layers. One loop, each step either composes the next
   // layer (once the march has passed it, or has ended) or takes a sample: no nested loops, which
   // some GLSL compilers unroll into very large shaders.
+#if BVV_LAYERS > 0
   int layer = 0;
   float nextS = u_layerCount > 0 ? layerParameter(ray, layerDepthAt(0)) : 3.0;
+#endif
   float k = 0.0;
 #ifdef BVV_BRICKS
   float brickEndS = -1.0;  // the samples before this lie in the current (non-empty) brick
@@ -90,12 +92,14 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
     if (accumulated.a >= 1.0) break;
     float s = ray.sEnter + k * ds;
     bool marchDone = s >= sEnd || k >= maxSamples;
+#if BVV_LAYERS > 0
     if (layer < u_layerCount && (nextS <= s || marchDone)) {
       composeLayer(accumulated, layerColourAt(layer));
       layer++;
       nextS = layer < u_layerCount ? layerParameter(ray, layerDepthAt(layer)) : 3.0;
       continue;
     }
+#endif
     if (marchDone) break;
     vec3 p = ray.origin + s * ray.direction;
 #ifdef BVV_BRICKS

@@ -35,15 +35,21 @@ export interface RaymarchInputs {
  * the fibres' depth; the rest of the pixel shows the fibres and then the background.
  */
 export class RaymarchPass {
-  private readonly program: twgl.ProgramInfo;
+  /** Without translucent layers: the march loop has no layer logic at all (a quarter faster on SwiftShader). */
+  private readonly plain: twgl.ProgramInfo;
+  /** With up to maxLayers layers, compiled the first time a frame has translucent layers. */
+  private layered: twgl.ProgramInfo | null = null;
+  private readonly layeredFragment: string;
   private readonly triangle: twgl.BufferInfo;
   private readonly textureToClip = mat4.create();
   private readonly clipToTexture = mat4.create();
   private readonly textureToMm = mat3.create();
 
+  private readonly vertexSource: string;
+
   constructor(
     private readonly gl: GL,
-    registry: GpuResourceRegistry,
+    private readonly registry: GpuResourceRegistry,
     shaders: ShaderPair,
     readonly maxSteps: number,
     /** Most translucent layers the shader composes (each takes two texture units). */
@@ -54,8 +60,10 @@ export class RaymarchPass {
     /** Bound when there is no volume (a sampler3D must not fall back to a unit holding a 2D texture). */
     private readonly placeholder: Record<string, unknown> = {},
   ) {
-    const fragment = withDefines(shaders.fragment, { BVV_MAX_SAMPLES: maxSamplesFor(maxSteps), BVV_LAYERS: maxLayers, ...defines });
-    this.program = trackedProgram(gl, registry, shaders.vertex, fragment);
+    const fragment = (layers: number) => withDefines(shaders.fragment, { BVV_MAX_SAMPLES: maxSamplesFor(maxSteps), BVV_LAYERS: layers, ...defines });
+    this.plain = trackedProgram(gl, registry, shaders.vertex, fragment(0));
+    this.layeredFragment = fragment(maxLayers);
+    this.vertexSource = shaders.vertex;
     this.triangle = trackedBufferInfo(gl, registry, {
       a_ndc: { numComponents: 2, data: new Float32Array([-1, -1, 3, -1, -1, 3]) },
     });
@@ -68,7 +76,8 @@ export class RaymarchPass {
     gl.viewport(0, 0, frame.widthPx, frame.heightPx);
     gl.disable(gl.DEPTH_TEST);
     gl.disable(gl.BLEND);
-    gl.useProgram(this.program.program);
+    const program = this.programFor(inputs.layers.length);
+    gl.useProgram(program.program);
     const uniforms: Record<string, unknown> = {
       u_geometryColour: inputs.geometryColour,
       u_geometryDepth: inputs.geometryDepth,
@@ -109,9 +118,15 @@ export class RaymarchPass {
         u_maxSamples: maxSamplesFor(steps),
       });
     }
-    twgl.setBuffersAndAttributes(gl, this.program, this.triangle);
-    twgl.setUniforms(this.program, uniforms);
+    twgl.setBuffersAndAttributes(gl, program, this.triangle);
+    twgl.setUniforms(program, uniforms);
     gl.drawArrays(gl.TRIANGLES, 0, 3);
-    disableAttributes(gl, this.program);
+    disableAttributes(gl, program);
+  }
+
+  private programFor(layers: number): twgl.ProgramInfo {
+    if (layers === 0 || this.maxLayers === 0) return this.plain;
+    this.layered ??= trackedProgram(this.gl, this.registry, this.vertexSource, this.layeredFragment);
+    return this.layered;
   }
 }
