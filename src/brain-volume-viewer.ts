@@ -34,6 +34,10 @@ export { DEFAULT_OPACITY, DEFAULT_STEPS, MAX_STEPS } from './element/frame-build
 export const MAX_PIXEL_RATIO = 2;
 /** Largest drawing buffer, in device pixels: the ratio is lowered further for a larger element. */
 export const MAX_DRAWING_BUFFER_PIXELS = 2_400_000;
+/** Frames stay drafts (at `interaction-scale`) until the user has not moved the camera for this long. */
+export const IDLE_REFINE_DELAY_MS = 150;
+/** Smallest `interaction-scale` honoured. */
+export const MIN_INTERACTION_SCALE = 0.25;
 /** Mosaic side when `renderer="auto"` falls back to WebGL1 on a touch device: the paper's mobile size. */
 export const MOBILE_MOSAIC_SIZE = 1024;
 /** URL attributes, by the layer they load. */
@@ -161,6 +165,12 @@ export class BrainVolumeViewer extends LitElement {
   @property() alt = '';
   /** Degrees per second the camera turns by itself; 0 = off, and off whenever prefers-reduced-motion asks. */
   @property({ type: Number, attribute: 'auto-rotate' }) autoRotate = 0;
+  /**
+   * Resolution (fraction of width and height, 0.25..1) of the frames drawn while the user drags,
+   * pinches or turns the camera with keys; the full picture follows IDLE_REFINE_DELAY_MS after the
+   * last input. 1 draws every frame at full resolution.
+   */
+  @property({ type: Number, attribute: 'interaction-scale' }) interactionScale = 0.5;
   /** `anonymous` or `use-credentials`: the credentials mode of every fetch. */
   @property() crossorigin: 'anonymous' | 'use-credentials' | null = null;
   /** Merged into every fetch (headers such as an authorization token). */
@@ -177,13 +187,17 @@ export class BrainVolumeViewer extends LitElement {
   private stage: HTMLElement | null = null;
   private sizePx: [number, number] = [0, 0];
   private resizeObserver: ResizeObserver | null = null;
+  /** Until then, frames drawn are drafts: the user is dragging, pinching or turning with keys. */
+  private interactionEndsAt = 0;
   private readonly scheduler = new FrameScheduler(this, { drawFrame: () => this.drawFrame() });
   private readonly layers = this.createLayers();
 
   constructor() {
     super();
     // The controllers register themselves with the element (addController) and live as long as it.
-    new OrbitControls(this);
+    new OrbitControls(this, () => {
+      this.interactionEndsAt = performance.now() + IDLE_REFINE_DELAY_MS;
+    });
     new AutoRotate(this);
     // The element's own events feed the progress and error display.
     this.addEventListener('progress', (e) => this.onStatus(() => this.status.progress(e.detail)));
@@ -491,9 +505,11 @@ export class BrainVolumeViewer extends LitElement {
   private async drawFrame(): Promise<FrameOutcome> {
     const gpu = this.gpu;
     if (!gpu) return 'unavailable';
-    const frame = buildFrameState(this, this.layers, this.sizePx);
+    const scale = this.draftScale();
+    const draftPx: [number, number] = [Math.max(1, Math.round(this.sizePx[0] * scale)), Math.max(1, Math.round(this.sizePx[1] * scale))];
+    const frame = buildFrameState(this, this.layers, scale < 1 ? draftPx : this.sizePx);
     if (!frame || gpu.contextLost) return 'deferred';
-    gpu.resize(frame.widthPx, frame.heightPx);
+    gpu.resize(this.sizePx[0], this.sizePx[1]);
     const start = performance.now();
     const meshes = this.layers.meshes;
     const labels = this.networkLabels && !this.hideNetwork && meshes.network;
@@ -504,9 +520,18 @@ export class BrainVolumeViewer extends LitElement {
     );
     if (!drawn) return 'deferred';
     if (!gpu.kind) return 'deferred';
-    const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind };
+    const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind, quality: scale < 1 ? 'interactive' : 'full', scale };
+    // A draft is followed by the full picture once the user stops (renderComplete waits for it).
+    if (scale < 1) this.scheduler.requestFrameAfter(Math.max(0, this.interactionEndsAt - performance.now()));
     this.dispatchEvent(new CustomEvent('render', { detail }));
     return 'drawn';
+  }
+
+  /** Resolution scale of the next frame: `interaction-scale` while the user moves the camera, else 1. */
+  private draftScale(): number {
+    const scale = this.interactionScale;
+    if (!(scale > 0 && scale < 1) || performance.now() >= this.interactionEndsAt) return 1;
+    return Math.max(MIN_INTERACTION_SCALE, scale);
   }
 }
 

@@ -36,10 +36,16 @@ export interface ErrorEventDetail {
   message: string;
 }
 
+/** 'interactive': a draft at reduced resolution while the user drags; 'full': the final picture. */
+export type RenderQuality = 'interactive' | 'full';
+
 export interface RenderEventDetail {
   /** Milliseconds from the start of the frame's draw calls until the GPU finished them. */
   ms: number;
   renderer: RendererKind;
+  quality: RenderQuality;
+  /** Fraction of the drawing buffer's width and height the frame was drawn at (1 for 'full'). */
+  scale: number;
 }
 
 /** The element's events, for typed addEventListener. */

@@ -27,6 +27,8 @@ export class FrameScheduler implements ReactiveController {
   private pendingLoads = 0;
   private waiters: (() => void)[] = [];
   private observer: IntersectionObserver | null = null;
+  /** A refinement waits for this timer (requestFrameAfter); requestFrame draws at once instead. */
+  private refineTimer: ReturnType<typeof setTimeout> | 0 = 0;
 
   constructor(
     private readonly host: ReactiveControllerHost & HTMLElement,
@@ -53,12 +55,32 @@ export class FrameScheduler implements ReactiveController {
     this.observer = null;
     if (this.frameRequest) cancelAnimationFrame(this.frameRequest);
     this.frameRequest = 0;
+    this.cancelRefine();
   }
 
   /** Marks the picture out of date; one frame is drawn at the next animation frame. */
   requestFrame(): void {
+    this.cancelRefine();
     this.dirty = true;
     this.schedule();
+  }
+
+  /**
+   * The picture on screen is a draft (drawn while the user interacts): draw the state again after
+   * `delayMs` unless something asks for a frame sooner. renderComplete waits for that frame.
+   */
+  requestFrameAfter(delayMs: number): void {
+    this.cancelRefine();
+    this.dirty = true;
+    this.refineTimer = setTimeout(() => {
+      this.refineTimer = 0;
+      this.schedule();
+    }, delayMs);
+  }
+
+  private cancelRefine(): void {
+    if (this.refineTimer) clearTimeout(this.refineTimer);
+    this.refineTimer = 0;
   }
 
   /** A layer started loading: renderComplete waits for it. */
@@ -81,7 +103,7 @@ export class FrameScheduler implements ReactiveController {
   }
 
   private schedule(): void {
-    if (!this.dirty || this.frameRequest || this.drawing || !this.connected || !this.visible) return;
+    if (!this.dirty || this.frameRequest || this.refineTimer || this.drawing || !this.connected || !this.visible) return;
     this.frameRequest = requestAnimationFrame(() => void this.tick());
   }
 
@@ -105,7 +127,7 @@ export class FrameScheduler implements ReactiveController {
   }
 
   private settle(): void {
-    if (this.dirty || this.drawing || this.frameRequest || this.pendingLoads > 0) return;
+    if (this.dirty || this.drawing || this.frameRequest || this.refineTimer || this.pendingLoads > 0) return;
     const waiters = this.waiters;
     this.waiters = [];
     for (const resolve of waiters) resolve();

@@ -112,9 +112,10 @@ export class GpuContext {
   }
 
   /** Copies the width x height corner the last viewer drew into its own canvas. */
+  /** Copies the width x height corner into the whole of `output` (scaled up when the frame was a reduced draft). */
   present(output: CanvasRenderingContext2D, width: number, height: number): void {
     // The GL corner (0, 0) is bottom-left; as an image the canvas's top row comes first.
-    output.drawImage(this.canvas, 0, this.canvas.height - height, width, height, 0, 0, width, height);
+    output.drawImage(this.canvas, 0, this.canvas.height - height, width, height, 0, 0, output.canvas.width, output.canvas.height);
   }
 
   /** Resolves true once the GPU finished everything issued so far: a fence on WebGL2, a one-pixel readback on WebGL1. */

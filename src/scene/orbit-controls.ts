@@ -27,7 +27,11 @@ export class OrbitControls implements ReactiveController {
   private readonly pointers = new Map<number, { x: number; y: number }>();
   private pinchDistance = 0;
 
-  constructor(private readonly host: OrbitHost) {
+  constructor(
+    private readonly host: OrbitHost,
+    /** Called on every camera change made by the user (drag, pinch, wheel, keys), before it applies. */
+    private readonly onInput: () => void = () => {},
+  ) {
     host.addController(this);
   }
 
@@ -54,12 +58,14 @@ export class OrbitControls implements ReactiveController {
 
   /** Moves the camera so the brain follows the pointer: a drag to the right turns it to the right. */
   orbit(dxDeg: number, dyDeg: number): void {
+    this.onInput();
     const host = this.host;
     host.azimuth = wrapDegrees(host.azimuth + dxDeg);
     host.elevation = Math.max(-MAX_ELEVATION_DEG, Math.min(MAX_ELEVATION_DEG, host.elevation + dyDeg));
   }
 
   zoomBy(factor: number): void {
+    this.onInput();
     this.host.zoom = Math.max(MIN_ZOOM, Math.min(MAX_ZOOM, this.host.zoom * factor));
   }
 

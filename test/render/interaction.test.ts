@@ -1,0 +1,70 @@
+// Frames drawn while the user moves the camera are drafts at `interaction-scale`; once the user
+// stops, the full picture follows, and it must be the picture of a viewer that was never touched.
+import { expect } from '@esm-bundle/chai';
+import '../../src/brain-volume-viewer.js';
+import type { RenderEventDetail } from '../../src/events.js';
+import { difference, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { syntheticVolume } from './support/synthetic.js';
+
+/** What refinement may change against an untouched viewer: nothing beyond float rounding. */
+const REFINED_MAX_LEVELS = 1;
+const ATTRIBUTES = { renderer: 'webgl2', window: '0 255', opacity: '4', steps: '64', elevation: '10' };
+
+/** The pixels on the viewer's canvas right now (a draft is never returned by snapshot()). */
+function canvasPixels(viewer: HTMLElement): Uint8ClampedArray {
+  const canvas = viewer.shadowRoot!.querySelector('canvas')!;
+  return canvas.getContext('2d')!.getImageData(0, 0, canvas.width, canvas.height).data;
+}
+
+describe('interactive drafts and refinement', function () {
+  afterEach(unmountAll);
+
+  for (const renderer of ['webgl2', 'webgl1']) {
+    it(`turning with the keys draws half-resolution drafts, then the untouched viewer's picture (${renderer})`, async () => {
+      const volume = syntheticVolume('uint8');
+      const viewer = mountViewer({ ...ATTRIBUTES, renderer });
+      viewer.volume = volume;
+      await viewer.renderComplete;
+      const renders: RenderEventDetail[] = [];
+      let draft: Uint8ClampedArray | null = null;
+      viewer.addEventListener('render', (e) => {
+        renders.push(e.detail);
+        if (e.detail.quality === 'interactive') draft = canvasPixels(viewer);
+      });
+      for (let i = 0; i < 6; i++) {
+        viewer.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowRight', bubbles: true, composed: true }));
+        await new Promise((r) => setTimeout(r, 20));
+      }
+      const refined = await viewerPixels(viewer);
+      expect(viewer.azimuth).to.equal(30);
+      expect(renders.length, 'frames drawn').to.be.at.least(2);
+      expect(renders[0]).to.include({ quality: 'interactive', scale: 0.5 });
+      expect(renders[renders.length - 1]).to.include({ quality: 'full', scale: 1 });
+      expect(renders.slice(0, -1).every((r) => r.quality === 'interactive'), 'only the last frame is full').to.equal(true);
+
+      const untouched = mountViewer({ ...ATTRIBUTES, renderer, azimuth: '30' });
+      untouched.volume = volume;
+      const expected = await viewerPixels(untouched);
+      await saveImage(`interaction-draft.${renderer}`, draft!);
+      await saveImage(`interaction-refined.${renderer}`, refined);
+      expectNotBlank(refined, 'refined');
+      const refinedDiff = difference(refined, expected);
+      expect(refinedDiff.maxAbs, 'refined frame vs untouched viewer').to.be.at.most(REFINED_MAX_LEVELS);
+      // The comparison can tell a draft from the full picture: the test fails if refinement is skipped.
+      expect(draft!.length).to.equal(TEST_SIZE_PX * TEST_SIZE_PX * 4);
+      expect(difference(draft!, expected).maxAbs, 'the draft differs from the full picture').to.be.greaterThan(REFINED_MAX_LEVELS);
+    });
+  }
+
+  it('interaction-scale="1" draws every frame in full', async () => {
+    const viewer = mountViewer({ ...ATTRIBUTES, 'interaction-scale': '1' });
+    viewer.volume = syntheticVolume('uint8');
+    await viewer.renderComplete;
+    const renders: RenderEventDetail[] = [];
+    viewer.addEventListener('render', (e) => renders.push(e.detail));
+    viewer.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowLeft', bubbles: true, composed: true }));
+    await viewer.renderComplete;
+    expect(renders.length).to.be.at.least(1);
+    expect(renders.every((r) => r.quality === 'full' && r.scale === 1)).to.equal(true);
+  });
+});
