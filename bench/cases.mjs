@@ -8,6 +8,8 @@
  * @property {string} label         what the table shows
  * @property {string} volume        NIfTI path under the data folder
  * @property {string} [tracts]      TrackVis/TCK path under the data folder (NiiVue loads it as a mesh)
+ * @property {string} [generatedTracts]  instead of `tracts`: a file bench/run.mjs generates into the temp folder
+ * @property {number} [frames]      measured frames for this case (default: run.mjs's MEASURED_FRAMES)
  * @property {number} longestDimVoxels  largest of the volume's dims; the "one sample per voxel" step count
  */
 
@@ -32,6 +34,16 @@ export const CASES = [
     tracts: 'tracts/synthetic_10k.trk',
     longestDimVoxels: 233,
   },
+  {
+    // make_synthetic_tracts.py --n 100000 (its first 10 000 streamlines are synthetic_10k.trk).
+    id: 'mni-t1-100k',
+    label: 'MNI152 T1 + 100k tracts (7.16M points, .trk)',
+    volume: 'volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz',
+    generatedTracts: 'synthetic_100k.trk',
+    longestDimVoxels: 233,
+    // Frames cost seconds here: the issue's minimum of 5.
+    frames: 5,
+  },
 ];
 
 /**
@@ -42,6 +54,9 @@ export const CASES = [
  * @property {number|'longest'} [steps]  our `steps` ('longest' = the case's longestDimVoxels)
  * @property {number} [opacity]    our `opacity`
  * @property {string} [renderer]   our `renderer` attribute (auto / webgl2 / webgl1)
+ * @property {number} [maxMosaicSize]  our `max-mosaic-size` (WebGL1)
+ * @property {string[]} [cases]    only these case ids (default: every case)
+ * @property {boolean} [qualityReference]  not a timing row: the high-step picture PSNR is measured against
  */
 
 /** @type {EngineConfig[]} */
@@ -52,4 +67,12 @@ export const ENGINES = [
   // About one sample per voxel along the longest edge, which is what NiiVue's ray caster takes:
   // the row to compare when equal image quality matters.
   { id: 'ours-s1vox', engine: 'ours', steps: 'longest', opacity: 6, renderer: 'auto' },
+  // The paper's WebGL1 path: the volume in a 2D mosaic, whole (4096) and at the paper's mobile size (1024).
+  { id: 'ours-webgl1-4096', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 4096, cases: ['mni-t1', 'mni-t1-10k'] },
+  { id: 'ours-webgl1-1024', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 1024, cases: ['mni-t1', 'mni-t1-10k'] },
+  // Four samples per voxel: the picture the other rows' PSNR is taken against (its time is not compared).
+  { id: 'ours-reference', engine: 'ours', steps: 'reference', opacity: 6, renderer: 'webgl2', qualityReference: true },
 ];
+
+/** Samples per voxel (along the longest edge) of the quality reference. */
+export const REFERENCE_SAMPLES_PER_VOXEL = 4;

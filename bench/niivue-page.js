@@ -2,7 +2,7 @@
 // imports a CommonJS dependency (array-equal) that a browser cannot import without a bundler step,
 // so the page loads the package's own self-contained ESM bundle, dist/index.js, of the same version.
 import { Niivue } from '/node_modules/@niivue/niivue/dist/index.js';
-import { animationFrames, azimuthForFrame, glRendererName, jsHeapBytes, median, sleep } from './page-util.js';
+import { animationFrames, azimuthForFrame, glRendererName, heapPeakSampler, median, sleep } from './page-util.js';
 
 /**
  * Our camera (src/scene/camera.ts, volume-space.ts): perspective, 30° vertical field of view, fitting
@@ -76,6 +76,7 @@ window.benchmark = async (p) => {
   };
 
   const drawsBeforeLoad = draws;
+  const heap = heapPeakSampler();
   const t0 = performance.now();
   const loads = [nv.loadVolumes([{ url: p.volumeUrl }])];
   if (p.tractsUrl) loads.push(nv.loadMeshes([{ url: p.tractsUrl }]));
@@ -104,7 +105,6 @@ window.benchmark = async (p) => {
   const loadToFirstFrameMs = performance.now() - t0;
   const drawsDuringLoad = draws - drawsBeforeLoad;
   const fibres = nv.meshes.find((m) => m.offsetPt0);
-  const heapSamples = [jsHeapBytes()];
 
   const wallMs = [];
   let extraDraws = 0;
@@ -118,7 +118,7 @@ window.benchmark = async (p) => {
     extraDraws += draws - before - 1;
     if (i >= p.warmupFrames) wallMs.push(wall);
   }
-  heapSamples.push(jsHeapBytes());
+  const peakJsHeapBytes = heap.stop();
 
   const idleBefore = draws;
   await sleep(p.idleCheckMs);
@@ -138,7 +138,8 @@ window.benchmark = async (p) => {
     medianRenderEventMs: null,
     extraDraws,
     idleDraws,
-    jsHeapBytes: heapSamples.every((h) => h === null) ? null : Math.max(...heapSamples),
+    jsHeapBytes: peakJsHeapBytes,
+    medianDraftMs: null,
     gpuBytes: null,
     volScaleMultiplier: volScale,
     drawingBuffer: [gl.drawingBufferWidth, gl.drawingBufferHeight],

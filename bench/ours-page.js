@@ -1,7 +1,7 @@
 // Benchmark page for <brain-volume-viewer> (the built bundle, as a user would load it).
 // run.mjs calls window.benchmark(params) once per fresh page and reads back the numbers.
 import '/dist/brain-volume-viewer.js';
-import { animationFrames, azimuthForFrame, glRendererName, jsHeapBytes, median, sleep } from './page-util.js';
+import { animationFrames, azimuthForFrame, glRendererName, heapPeakSampler, median, sleep } from './page-util.js';
 
 window.benchmark = async (p) => {
   await customElements.whenDefined('brain-volume-viewer');
@@ -12,6 +12,7 @@ window.benchmark = async (p) => {
   v.steps = p.steps;
   v.opacity = p.opacity;
   v.renderer = p.renderer;
+  if (p.maxMosaicSize) v.maxMosaicSize = p.maxMosaicSize;
   v.azimuth = p.azimuthDeg;
   v.elevation = p.elevationDeg;
   const errors = [];
@@ -29,13 +30,13 @@ window.benchmark = async (p) => {
   let loadedAt = NaN;
   v.addEventListener('load', () => (loadedAt = performance.now()));
   renders.length = 0;
+  const heap = heapPeakSampler();
   const t0 = performance.now();
   v.src = p.volumeUrl;
   if (p.tractsUrl) v.tracts = p.tractsUrl;
   await v.renderComplete;
   const loadToFirstFrameMs = performance.now() - t0;
   const drawsDuringLoad = renders.length;
-  const heapSamples = [jsHeapBytes()];
 
   if (errors.length) return { ok: false, error: errors.join('; ') };
   if (!v.volume) return { ok: false, error: 'no volume after renderComplete' };
@@ -59,7 +60,29 @@ window.benchmark = async (p) => {
     wallMs.push(wall);
     renderMs.push(renders.length ? renders[renders.length - 1].ms : NaN);
   }
-  heapSamples.push(jsHeapBytes());
+
+  // Drafts: what a user dragging the camera sees (keyboard orbit, the same code path as a drag):
+  // wall time from the key press until the draft is finished on the GPU.
+  const draftWallMs = [];
+  const draftRenderMs = [];
+  for (let i = 0; i < p.draftFrames; i++) {
+    const t = performance.now();
+    const drawn = new Promise((resolve) => {
+      const onRender = (e) => {
+        if (e.detail.quality !== 'interactive') return;
+        v.removeEventListener('render', onRender);
+        resolve(e.detail);
+      };
+      v.addEventListener('render', onRender);
+    });
+    v.dispatchEvent(new KeyboardEvent('keydown', { key: i % 2 ? 'ArrowLeft' : 'ArrowRight', bubbles: true, composed: true }));
+    const detail = await drawn;
+    draftWallMs.push(performance.now() - t);
+    draftRenderMs.push(detail.ms);
+  }
+  // An even number of key presses ends on the front view; the refined frame follows.
+  await v.renderComplete;
+  const peakJsHeapBytes = heap.stop();
 
   // The element renders on demand: nothing should be drawn while nothing changes.
   renders.length = 0;
@@ -67,7 +90,8 @@ window.benchmark = async (p) => {
   const idleRenders = renders.length;
 
   const canvas = v.shadowRoot.querySelector('canvas');
-  const gl = canvas && canvas.getContext('webgl2');
+  // The element draws on one shared WebGL context and copies each frame into its own 2D canvas.
+  const gl = document.createElement('canvas').getContext(v.activeRenderer === 'webgl1' ? 'webgl' : 'webgl2');
   return {
     ok: errors.length === 0,
     error: errors.join('; ') || undefined,
@@ -82,9 +106,15 @@ window.benchmark = async (p) => {
     medianRenderEventMs: median(renderMs),
     extraDraws: extraRenders,
     idleDraws: idleRenders,
-    jsHeapBytes: heapSamples.every((h) => h === null) ? null : Math.max(...heapSamples),
+    jsHeapBytes: peakJsHeapBytes,
+    draftWallMs,
+    medianDraftMs: draftWallMs.length ? median(draftWallMs) : null,
+    medianDraftRenderEventMs: draftRenderMs.length ? median(draftRenderMs) : null,
     gpuBytes: v.gpuResources.bytes,
     activeRenderer: v.activeRenderer,
+    mosaic: v.mosaicLayout
+      ? `${v.mosaicLayout.tileWidth}×${v.mosaicLayout.tileHeight}×${v.mosaicLayout.slices} voxels in ${v.mosaicLayout.textureWidth}×${v.mosaicLayout.textureHeight}`
+      : null,
     drawingBuffer: canvas ? [canvas.width, canvas.height] : null,
     glRenderer: gl ? glRendererName(gl) : null,
     dims,

@@ -53,3 +53,39 @@ export async function litFraction(pngDataUrl, threshold = 8) {
   }
   return lit / (data.length / 4);
 }
+
+/** Samples usedJSHeapSize every `intervalMs` until stop(), which returns the largest sample (or null). */
+export function heapPeakSampler(intervalMs = 20) {
+  let peak = jsHeapBytes();
+  const timer = setInterval(() => {
+    const now = jsHeapBytes();
+    if (now !== null && (peak === null || now > peak)) peak = now;
+  }, intervalMs);
+  return {
+    stop() {
+      clearInterval(timer);
+      const now = jsHeapBytes();
+      return now !== null && (peak === null || now > peak) ? now : peak;
+    },
+  };
+}
+
+async function rgbOf(pngDataUrl) {
+  const bitmap = await createImageBitmap(await (await fetch(pngDataUrl)).blob());
+  const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+  const context = canvas.getContext('2d');
+  context.drawImage(bitmap, 0, 0);
+  return context.getImageData(0, 0, bitmap.width, bitmap.height).data;
+}
+
+/** PSNR in dB of image `a` against reference `b` (RGB channels, peak 255; Infinity when identical). */
+export async function psnr(aDataUrl, bDataUrl) {
+  const [a, b] = await Promise.all([rgbOf(aDataUrl), rgbOf(bDataUrl)]);
+  if (a.length !== b.length) return NaN;
+  let sum = 0;
+  for (let p = 0; p < a.length; p += 4) {
+    for (let c = 0; c < 3; c++) sum += (a[p + c] - b[p + c]) ** 2;
+  }
+  const mse = sum / ((a.length / 4) * 3);
+  return mse === 0 ? Infinity : 10 * Math.log10((255 * 255) / mse);
+}

@@ -4,12 +4,13 @@ const fmtMs = (ms) => (Number.isFinite(ms) ? ms.toFixed(0) : '—');
 const fmtRatio = (r) => (Number.isFinite(r) ? `${r.toFixed(2)}×` : '—');
 const fmtMb = (bytes) => (Number.isFinite(bytes) ? (bytes / 2 ** 20).toFixed(1) : '—');
 const fmtPct = (f) => (Number.isFinite(f) ? `${(100 * f).toFixed(1)} %` : '—');
+const fmtDb = (db) => (db === Infinity ? '∞ (identical)' : Number.isFinite(db) ? `${db.toFixed(1)} dB` : '—');
 
 /** Ours/reference ratios of load and frame time, filled into each row (the reference row gets none). */
 export function addRatios(rows) {
   for (const row of rows) {
     const ref = rows.find((r) => r.caseId === row.caseId && r.reference && r.result?.ok);
-    if (!ref || row.reference || !row.result?.ok) continue;
+    if (!ref || row.reference || row.qualityReference || !row.result?.ok) continue;
     row.loadRatio = row.result.loadToFirstFrameMs / ref.result.loadToFirstFrameMs;
     row.frameRatio = row.result.medianFrameMs / ref.result.medianFrameMs;
   }
@@ -44,7 +45,7 @@ function table(header, lines) {
 }
 
 export function mainTable(rows) {
-  const header = ['case', 'engine', 'settings', 'load→first frame ms', 'median frame ms', 'ratio ours/NiiVue load', 'ratio frame'];
+  const header = ['case', 'engine', 'settings', 'load→first frame ms', 'median frame ms', 'ratio ours/NiiVue load', 'ratio frame', 'PSNR vs our reference'];
   return table(
     header,
     rows.map((r) => {
@@ -55,8 +56,9 @@ export function mainTable(rows) {
         r.settings,
         ok ? fmtMs(r.result.loadToFirstFrameMs) : `FAILED: ${r.result?.error ?? 'no result'}`,
         ok ? fmtMs(r.result.medianFrameMs) : '—',
-        r.reference ? '1 (reference)' : fmtRatio(r.loadRatio),
-        r.reference ? '1 (reference)' : fmtRatio(r.frameRatio),
+        r.reference ? '1 (reference)' : r.qualityReference ? 'not compared' : fmtRatio(r.loadRatio),
+        r.reference ? '1 (reference)' : r.qualityReference ? 'not compared' : fmtRatio(r.frameRatio),
+        r.engineId === 'niivue' ? 'n/a (other transfer function)' : r.qualityReference ? 'the reference' : fmtDb(r.psnrDb),
       ];
     }),
   );
@@ -78,7 +80,8 @@ export function detailTable(rows) {
     'frame ms min / max (all passes)',
     'median `render` event ms',
     'draws per frame / idle draws',
-    'JS heap MB after load',
+    'median interactive draft ms (wall / `render` event)',
+    'peak JS heap MB (load and frames)',
     'retained after GC: JS / ArrayBuffers MB',
     'our GPU MB',
     'lit pixels',
@@ -98,6 +101,7 @@ export function detailTable(rows) {
         `${fmtMs(Math.min(...res.frameWallMs))} / ${fmtMs(Math.max(...res.frameWallMs))}`,
         res.medianRenderEventMs === null ? 'n/a' : fmtMs(res.medianRenderEventMs),
         `${+(1 + res.extraDraws / (res.frameWallMs.length / (r.passes?.length ?? 1))).toFixed(2)} / ${res.idleDraws}`,
+        Number.isFinite(res.medianDraftMs) ? `${fmtMs(res.medianDraftMs)} / ${fmtMs(res.medianDraftRenderEventMs)}` : 'n/a',
         fmtMb(res.jsHeapBytes),
         `${fmtMb(r.retainedJsHeapBytes)} / ${fmtMb(r.retainedArrayBufferBytes)}`,
         res.gpuBytes === null ? 'n/a' : fmtMb(res.gpuBytes),

@@ -14,8 +14,8 @@ import os from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { CHROMIUM_FLAGS, chromiumLaunchOptions } from '../scripts/browsers.mjs';
-import { sharedDataDir, sharedDataMiddleware } from '../scripts/shared-data-middleware.mjs';
-import { CASES, ENGINES } from './cases.mjs';
+import { folderMiddleware, sharedDataDir, sharedDataMiddleware } from '../scripts/shared-data-middleware.mjs';
+import { CASES, ENGINES, REFERENCE_SAMPLES_PER_VOXEL } from './cases.mjs';
 import { addRatios, mainTable, observations, resultsMarkdown } from './report.mjs';
 
 // ---- settings (units in the names) ---------------------------------------------------------------
@@ -32,6 +32,8 @@ const MEASURED_FRAMES = 9;
  * the best (lowest) of the passes: the least disturbed measurement of each engine.
  */
 const REPEATS = 2;
+/** Interactive drafts (keyboard orbit) timed after the measured frames, ours only (even: ends on the front view). */
+const DRAFT_FRAMES = 6;
 /** Quiet time after the last frame in which we count redraws nobody asked for. */
 const IDLE_CHECK_MS = 500;
 /** Longest a single engine × case run may take (SwiftShader frames take up to seconds). */
@@ -55,6 +57,10 @@ const EXTRA_CHROMIUM_FLAGS = ['--enable-precise-memory-info'];
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
 const RESULTS_FILE = join(ROOT, 'bench', 'RESULTS.md');
 const SCREENSHOT_DIR = join(os.tmpdir(), 'bvv-bench');
+/** Generated inputs (the 100k tractogram), kept between runs: generating takes a while. */
+const GENERATED_DIR = process.env.BVV_BENCH_DATA || join(os.tmpdir(), 'bvv-bench-data');
+/** Python with numpy and nibabel for ../shared/data/make_synthetic_tracts.py. */
+const PYTHON = process.env.BVV_PYTHON || 'python3';
 const BUNDLE_PATH = '/dist/brain-volume-viewer.js';
 const NIIVUE_VERSION = JSON.parse(readFileSync(join(ROOT, 'node_modules/@niivue/niivue/package.json'), 'utf8')).version;
 
@@ -115,13 +121,56 @@ function settingsText(engine, caseDef, result) {
       .filter(Boolean)
       .join(', ');
   }
-  const steps = engine.steps === 'longest' ? caseDef.longestDimVoxels : engine.steps;
+  const steps = stepsFor(engine, caseDef);
+  const stepsNote = { longest: ' (= longest dim)', reference: ` (${REFERENCE_SAMPLES_PER_VOXEL} × longest dim: the PSNR reference)` }[engine.steps] ?? '';
   return [
-    `steps ${steps}${engine.steps === 'longest' ? ' (= longest dim)' : ''}`,
+    `steps ${steps}${stepsNote}`,
     `opacity ${engine.opacity}`,
+    engine.maxMosaicSize ? `max-mosaic-size ${engine.maxMosaicSize}${result?.mosaic ? ` (${result.mosaic})` : ''}` : null,
     `az ${OUR_FRONT_VIEW_DEG.azimuth}° el ${OUR_FRONT_VIEW_DEG.elevation}°, zoom 1, perspective 30°`,
     `renderer ${result?.activeRenderer ?? engine.renderer}`,
-  ].join(', ');
+  ]
+    .filter(Boolean)
+    .join(', ');
+}
+
+/** Our `steps` for a case: a number, the longest dimension (1 sample/voxel), or the reference's. */
+function stepsFor(engine, caseDef) {
+  if (engine.steps === 'longest') return caseDef.longestDimVoxels;
+  if (engine.steps === 'reference') return REFERENCE_SAMPLES_PER_VOXEL * caseDef.longestDimVoxels;
+  return engine.steps;
+}
+
+/** Where a case's files are served from, and where they are on disk (null if missing). */
+function caseFiles(caseDef) {
+  const dataDir = sharedDataDir(ROOT);
+  const files = [{ url: `/shared-data/${caseDef.volume}`, path: dataDir && join(dataDir, caseDef.volume), name: caseDef.volume }];
+  if (caseDef.tracts) files.push({ url: `/shared-data/${caseDef.tracts}`, path: dataDir && join(dataDir, caseDef.tracts), name: caseDef.tracts });
+  if (caseDef.generatedTracts) {
+    files.push({ url: `/bench-data/${caseDef.generatedTracts}`, path: join(GENERATED_DIR, caseDef.generatedTracts), name: caseDef.generatedTracts });
+  }
+  return files;
+}
+
+/**
+ * Generates the 100k tractogram with the data folder's own script (the 10k file is its first 10 000
+ * streamlines) unless it is there already. Needs numpy and nibabel; says how to get them if not.
+ */
+function ensureGenerated(caseDef) {
+  if (!caseDef.generatedTracts) return null;
+  const target = join(GENERATED_DIR, caseDef.generatedTracts);
+  if (existsSync(target)) return null;
+  const script = join(sharedDataDir(ROOT), 'make_synthetic_tracts.py');
+  const n = Number(/(\d+)k/.exec(caseDef.generatedTracts)?.[1]) * 1000;
+  mkdirSync(GENERATED_DIR, { recursive: true });
+  const out = target.replace(/\.trk$/, '');
+  console.log(`generating ${target} (${n} streamlines) with ${script} ...`);
+  try {
+    execFileSync(PYTHON, [script, '--n', String(n), '--out', out, '--formats', 'trk'], { stdio: 'inherit' });
+    return null;
+  } catch (error) {
+    return `could not generate ${target} (${String(error.message).split('\n')[0]}); run: python3 -m venv /tmp/bvv-pyenv && /tmp/bvv-pyenv/bin/pip install numpy nibabel && BVV_PYTHON=/tmp/bvv-pyenv/bin/python npm run bench`;
+  }
 }
 
 /** One engine on one case, in a fresh browser context (no shared HTTP cache, GPU memory or heap). */
@@ -133,11 +182,12 @@ async function runOne(browser, baseUrl, caseDef, engine, frames) {
     engineId: engine.id,
     engineLabel: engine.engine === 'niivue' ? `NiiVue ${NIIVUE_VERSION}` : `ours (${engine.id})`,
     reference: Boolean(engine.reference),
+    qualityReference: Boolean(engine.qualityReference),
     settings: settingsText(engine, caseDef),
     result: null,
   };
-  const dataDir = sharedDataDir(ROOT);
-  const missing = [caseDef.volume, caseDef.tracts].filter((f) => f && !(dataDir && existsSync(join(dataDir, f))));
+  const files = caseFiles(caseDef);
+  const missing = files.filter((f) => !(f.path && existsSync(f.path))).map((f) => f.name);
   if (missing.length) {
     row.result = { ok: false, error: `data file(s) missing: ${missing.join(', ')}` };
     return row;
@@ -160,8 +210,8 @@ async function runOne(browser, baseUrl, caseDef, engine, frames) {
     await page.waitForFunction(() => window.benchmarkReady === true, null, { timeout: 60_000 });
     const front = engine.engine === 'niivue' ? NIIVUE_FRONT_VIEW_DEG : OUR_FRONT_VIEW_DEG;
     const params = {
-      volumeUrl: `/shared-data/${caseDef.volume}`,
-      tractsUrl: caseDef.tracts ? `/shared-data/${caseDef.tracts}` : null,
+      volumeUrl: files[0].url,
+      tractsUrl: files[1]?.url ?? null,
       widthCss: CANVAS_WIDTH_CSS_PX,
       heightCss: CANVAS_HEIGHT_CSS_PX,
       azimuthDeg: front.azimuth,
@@ -169,9 +219,11 @@ async function runOne(browser, baseUrl, caseDef, engine, frames) {
       warmupFrames: WARMUP_FRAMES,
       frames,
       idleCheckMs: IDLE_CHECK_MS,
-      steps: engine.steps === 'longest' ? caseDef.longestDimVoxels : engine.steps,
+      steps: stepsFor(engine, caseDef),
       opacity: engine.opacity,
       renderer: engine.renderer,
+      maxMosaicSize: engine.maxMosaicSize ?? 0,
+      draftFrames: engine.qualityReference ? 0 : DRAFT_FRAMES,
       matchFraming: NIIVUE_MATCH_FRAMING,
       niivueAntiAlias: NIIVUE_ANTIALIAS,
     };
@@ -239,6 +291,30 @@ function bestOf(passes) {
   };
   row.litFraction = Math.min(...passes.map((p) => p.litFraction));
   return row;
+}
+
+/**
+ * PSNR (dB) of each of our rows' last picture against the quality reference of its case (same view,
+ * ${REFERENCE_SAMPLES_PER_VOXEL} samples per voxel), computed in the browser from the screenshots.
+ * NiiVue's pictures use another transfer function: they get none.
+ */
+async function addPsnr(browser, baseUrl, rows) {
+  const context = await browser.newContext();
+  try {
+    const page = await context.newPage();
+    await page.goto(`${baseUrl}/bench/ours.html`);
+    const dataUrl = (file) => `data:image/png;base64,${readFileSync(file).toString('base64')}`;
+    for (const row of rows) {
+      const reference = rows.find((r) => r.caseId === row.caseId && r.engineId === 'ours-reference' && r.result?.ok && r.screenshot);
+      if (!reference || row.engineId === 'niivue' || !row.result?.ok || !row.screenshot) continue;
+      row.psnrDb = await page.evaluate(
+        async ([a, b]) => (await import('/bench/page-util.js')).psnr(a, b),
+        [dataUrl(row.screenshot), dataUrl(reference.screenshot)],
+      );
+    }
+  } finally {
+    await context.close();
+  }
 }
 
 function methodologyText(frames, repeats) {
@@ -329,7 +405,7 @@ async function main() {
   mkdirSync(SCREENSHOT_DIR, { recursive: true });
 
   const server = await startDevServer({
-    config: { rootDir: ROOT, port: 0, hostname: '127.0.0.1', nodeResolve: false, middleware: [bundleSnapshotMiddleware(bundle), sharedDataMiddleware(ROOT)] },
+    config: { rootDir: ROOT, port: 0, hostname: '127.0.0.1', nodeResolve: false, middleware: [bundleSnapshotMiddleware(bundle), sharedDataMiddleware(ROOT), folderMiddleware('/bench-data/', GENERATED_DIR)] },
     readCliArgs: false,
     readFileConfig: false,
     logStartMessage: false,
@@ -338,13 +414,21 @@ async function main() {
   const browser = await chromium.launch(chromiumLaunchOptions({ args: [...CHROMIUM_FLAGS, ...EXTRA_CHROMIUM_FLAGS] }));
   const browserVersion = browser.version();
   const runs = [];
+  let rows = [];
   try {
     for (const caseDef of cases) {
+      const generationError = ensureGenerated(caseDef);
+      if (generationError) console.warn(generationError);
+      const timed = engines.filter((e) => !e.qualityReference && (!e.cases || e.cases.includes(caseDef.id)));
+      const frames = caseDef.frames && args.frames === MEASURED_FRAMES ? caseDef.frames : args.frames;
       for (let pass = 0; pass < args.repeats; pass++) {
         // Alternate the order so that a burst of outside load does not always hit the same engine.
-        for (const engine of pass % 2 ? [...engines].reverse() : engines) {
+        // The quality reference runs once, last: only its picture is used.
+        const order = pass % 2 ? [...timed].reverse() : timed;
+        if (pass === args.repeats - 1) order.push(...engines.filter((e) => e.qualityReference));
+        for (const engine of order) {
           const t = performance.now();
-          const run = await runOne(browser, baseUrl, caseDef, engine, args.frames);
+          const run = await runOne(browser, baseUrl, caseDef, engine, engine.qualityReference ? 1 : frames);
           runs.push(run);
           const r = run.result;
           const where = `${caseDef.id} / ${engine.id} (pass ${pass + 1}, load average ${os.loadavg()[0].toFixed(1)})`;
@@ -356,15 +440,18 @@ async function main() {
         }
       }
     }
+    rows = cases.flatMap((c) =>
+      engines.map((e) => runs.filter((r) => r.caseId === c.id && r.engineId === e.id)).filter((passes) => passes.length).map(bestOf),
+    );
+    await addPsnr(browser, baseUrl, rows);
   } finally {
     await browser.close();
     await server.stop();
   }
-  const rows = cases.flatMap((c) => engines.map((e) => bestOf(runs.filter((r) => r.caseId === c.id && r.engineId === e.id))));
   addRatios(rows);
 
   const first = rows.find((r) => r.result?.ok)?.result;
-  const gpu = first?.glRenderer ?? 'unknown';
+  const gpu = rows.find((r) => r.result?.glRenderer)?.result.glRenderer ?? 'unknown';
   const cpus = os.cpus();
   const machine = [
     `${cpus.length} cores (${cpus[0]?.model.trim()}), navigator.hardwareConcurrency ${first?.hardwareConcurrency ?? '?'}`,

@@ -10,15 +10,19 @@ export function sharedDataDir(rootDir) {
 
 /** Koa middleware mapping /shared-data/<path> to files of that folder (no listing, no escaping it). */
 export function sharedDataMiddleware(rootDir) {
-  const base = sharedDataDir(rootDir);
+  return folderMiddleware('/shared-data/', sharedDataDir(rootDir), 'reference data folder not found (set BVV_SHARED_DATA)');
+}
+
+/** Serves the files of folder `base` (read-only, no listing) under the URL path `prefix`. */
+export function folderMiddleware(prefix, base, missingMessage = 'folder not found') {
   return async (context, next) => {
-    if (!context.path.startsWith('/shared-data/')) return next();
+    if (!context.path.startsWith(prefix)) return next();
     if (!base) {
       context.status = 404;
-      context.body = 'reference data folder not found (set BVV_SHARED_DATA)';
+      context.body = missingMessage;
       return undefined;
     }
-    const relative = normalize(decodeURIComponent(context.path.slice('/shared-data/'.length)));
+    const relative = normalize(decodeURIComponent(context.path.slice(prefix.length)));
     const file = resolve(base, relative);
     if (!file.startsWith(resolve(base)) || !existsSync(file) || !statSync(file).isFile()) {
       context.status = 404;
