@@ -13,8 +13,8 @@ import type { TractFrameState } from './frame-state.js';
 import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-tracking.js';
 
 /**
- * How the index buffer is drawn: WebGL2 line strips with primitive restart; WebGL1 LINES with 32-bit
- * indices (OES_element_index_uint) or 16-bit indices in chunks of 65536 vertices.
+ * How the index buffer is drawn: line strips with primitive restart (WebGL2 only); LINES with 32-bit
+ * indices (WebGL2, or WebGL1 with OES_element_index_uint), or 16-bit indices in chunks of 65536 vertices.
  */
 export type FibreIndexMode = 'strip' | 'lines32' | 'lines16';
 
@@ -70,7 +70,7 @@ export class FibrePass {
     readonly mode: FibreIndexMode,
     packedDepth = false,
   ) {
-    const webgl2 = mode === 'strip';
+    const webgl2 = typeof WebGL2RenderingContext !== 'undefined' && gl instanceof WebGL2RenderingContext;
     this.program = trackedProgram(gl, registry, webgl2 ? fibreVert2 : fibreVert1, webgl2 ? fibreFrag2 : fibreFrag1);
     this.depthProgram = packedDepth ? trackedProgram(gl, registry, fibreVert1, fibreDepthFrag1) : null;
   }

@@ -89,7 +89,7 @@ describe('lifecycle', function () {
     // Each shows its own scene.
     expect(difference(pictures[0]!, pictures[VIEWER_COUNT - 1]!).meanAbs).to.be.greaterThan(1);
     const perViewer = viewers[0]!.gpuResources;
-    expect(perViewer.textures, "a viewer's volume").to.equal(1);
+    expect(perViewer.textures, "a viewer's volume and its brick grid").to.equal(2);
     expect(perViewer.buffers, "a viewer's vertex and index buffers").to.equal(2);
     // Half of them leave: their memory comes back, the rest keep drawing.
     const total = BrainVolumeViewer.pageGpuResources.bytes;
