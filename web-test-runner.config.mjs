@@ -15,6 +15,7 @@ import { fileURLToPath } from 'node:url';
 import { chromiumLaunchOptions, parseEngines, resolveEngine } from './scripts/browsers.mjs';
 import { glslDevServer } from './scripts/glsl-plugin.mjs';
 import { GL_PROBE_FILE, glInfoPlugin, noteGlInfo } from './scripts/gl-info.mjs';
+import { goldenPlugin } from './scripts/golden-plugin.mjs';
 import { saveRenderPlugin } from './scripts/save-render-plugin.mjs';
 import { sharedDataMiddleware } from './scripts/shared-data-middleware.mjs';
 import { secureFixtureMiddleware, slowFixtureMiddleware } from './scripts/test-server-routes.mjs';
@@ -176,6 +177,7 @@ export default {
   plugins: [
     glslDevServer(rootDir),
     saveRenderPlugin(),
+    goldenPlugin(),
     touchPlugin(),
     glInfoPlugin(),
     esbuildPlugin({ ts: true, target: 'es2022', tsconfig: `${rootDir}/tsconfig.json` }),

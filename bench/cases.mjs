@@ -55,6 +55,7 @@ export const CASES = [
  * @property {number} [opacity]    our `opacity`
  * @property {string} [renderer]   our `renderer` attribute (auto / webgl2 / webgl1)
  * @property {number} [maxMosaicSize]  our `max-mosaic-size` (WebGL1)
+ * @property {'auto'|'full'} [tractDetail]  our `tract-detail` (default auto: simplified tracts where pixels are large)
  * @property {string[]} [cases]    only these case ids (default: every case)
  * @property {boolean} [qualityReference]  not a timing row: the high-step picture PSNR is measured against
  */
@@ -71,7 +72,7 @@ export const ENGINES = [
   { id: 'ours-webgl1-4096', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 4096, cases: ['mni-t1', 'mni-t1-10k'] },
   { id: 'ours-webgl1-1024', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 1024, cases: ['mni-t1', 'mni-t1-10k'] },
   // Four samples per voxel: the picture the other rows' PSNR is taken against (its time is not compared).
-  { id: 'ours-reference', engine: 'ours', steps: 'reference', opacity: 6, renderer: 'webgl2', qualityReference: true },
+  { id: 'ours-reference', engine: 'ours', steps: 'reference', opacity: 6, renderer: 'webgl2', tractDetail: 'full', qualityReference: true },
 ];
 
 /** Samples per voxel (along the longest edge) of the quality reference. */

@@ -13,6 +13,7 @@ window.benchmark = async (p) => {
   v.opacity = p.opacity;
   v.renderer = p.renderer;
   if (p.maxMosaicSize) v.maxMosaicSize = p.maxMosaicSize;
+  v.tractDetail = p.tractDetail;
   v.azimuth = p.azimuthDeg;
   v.elevation = p.elevationDeg;
   const errors = [];

@@ -116,7 +116,7 @@ function settingsText(engine, caseDef, result) {
       `orthographic${Number.isFinite(scale) ? `, volScale ${scale.toFixed(3)}` : ''}`,
       '1 sample/voxel (fixed by NiiVue)',
       `MSAA ${NIIVUE_ANTIALIAS ? 'on' : 'off'}`,
-      caseDef.tracts ? 'tracts as mesh (lines)' : null,
+      caseDef.tracts || caseDef.generatedTracts ? 'tracts as mesh (lines)' : null,
     ]
       .filter(Boolean)
       .join(', ');
@@ -126,6 +126,7 @@ function settingsText(engine, caseDef, result) {
   return [
     `steps ${steps}${stepsNote}`,
     `opacity ${engine.opacity}`,
+    caseDef.tracts || caseDef.generatedTracts ? `tract-detail ${engine.tractDetail ?? 'auto'}` : null,
     engine.maxMosaicSize ? `max-mosaic-size ${engine.maxMosaicSize}${result?.mosaic ? ` (${result.mosaic})` : ''}` : null,
     `az ${OUR_FRONT_VIEW_DEG.azimuth}° el ${OUR_FRONT_VIEW_DEG.elevation}°, zoom 1, perspective 30°`,
     `renderer ${result?.activeRenderer ?? engine.renderer}`,
@@ -223,6 +224,7 @@ async function runOne(browser, baseUrl, caseDef, engine, frames) {
       opacity: engine.opacity,
       renderer: engine.renderer,
       maxMosaicSize: engine.maxMosaicSize ?? 0,
+      tractDetail: engine.tractDetail ?? 'auto',
       draftFrames: engine.qualityReference ? 0 : DRAFT_FRAMES,
       matchFraming: NIIVUE_MATCH_FRAMING,
       niivueAntiAlias: NIIVUE_ANTIALIAS,

@@ -171,6 +171,11 @@ export class BrainVolumeViewer extends LitElement {
    * last input. 1 draws every frame at full resolution.
    */
   @property({ type: Number, attribute: 'interaction-scale' }) interactionScale = 0.5;
+  /**
+   * `auto`: where a pixel spans at least 0.2 mm of the tracts, draw them simplified to 0.1 mm
+   * (Douglas-Peucker, about a fifth of the segments of smooth tracts); `full`: always every point.
+   */
+  @property({ attribute: 'tract-detail' }) tractDetail: 'auto' | 'full' = 'auto';
   /** `anonymous` or `use-credentials`: the credentials mode of every fetch. */
   @property() crossorigin: 'anonymous' | 'use-credentials' | null = null;
   /** Merged into every fetch (headers such as an authorization token). */

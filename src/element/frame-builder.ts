@@ -24,6 +24,7 @@ export interface ViewSettings {
   steps: number;
   minTractLength: number;
   tractOffset: string;
+  tractDetail: string;
   azimuth: number;
   elevation: number;
   zoom: number;
@@ -84,6 +85,7 @@ export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx
         ? {
             minLengthMm: finiteOr(view.minTractLength, 0),
             offsetMm: parseVector3(view.tractOffset, [0, 0, 0]),
+            fullDetail: view.tractDetail === 'full',
             ...(layers.transforms.tracts ? { transform: layers.transforms.tracts } : {}),
           }
         : null,

@@ -4,6 +4,12 @@ import type { Tractogram } from '../loaders/types.js';
 export const FIBRE_VERTEX_BYTES = 12;
 /** Largest value of a normalised uint16. */
 const UINT16_MAX = 65535;
+/**
+ * Most a simplified tract strays from the full one, in mm (Douglas-Peucker on the tract's points): the
+ * simplified index buffer is drawn only where a pixel spans at least 2 × this, so it moves no line by
+ * more than half a pixel.
+ */
+export const FIBRE_SIMPLIFY_MM = 0.1;
 /** Index that ends a line strip in WebGL2 (PRIMITIVE_RESTART_FIXED_INDEX for UNSIGNED_INT). */
 export const STRIP_RESTART_INDEX = 0xffffffff;
 
@@ -18,6 +24,8 @@ export interface FibreGeometry {
   vertexCount: number;
   /** LINE_STRIP indices, tracts separated by STRIP_RESTART_INDEX (WebGL2). */
   stripIndices: Uint32Array;
+  /** LINES indices of the tracts simplified to FIBRE_SIMPLIFY_MM, over the same vertices. */
+  simplifiedLines: Uint32Array;
   /** RAS+ mm corner and size of the quantisation box. */
   boxMin: [number, number, number];
   boxSize: [number, number, number];
@@ -56,11 +64,11 @@ export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
         if (v > max[a]!) max[a] = v;
       }
       if (previous >= 0) {
-        length += Math.hypot(
-          points[3 * p]! - points[3 * previous]!,
-          points[3 * p + 1]! - points[3 * previous + 1]!,
-          points[3 * p + 2]! - points[3 * previous + 2]!,
-        );
+        // NOTE: Math.hypot is several times slower than sqrt in V8; this loop runs once per point.
+        const dx = points[3 * p]! - points[3 * previous]!;
+        const dy = points[3 * p + 1]! - points[3 * previous + 1]!;
+        const dz = points[3 * p + 2]! - points[3 * previous + 2]!;
+        length += Math.sqrt(dx * dx + dy * dy + dz * dz);
       }
       previous = p;
       count++;
@@ -90,8 +98,11 @@ export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
   let v = 0;
   let index = 0;
   let tract = 0;
+  const simplifier = new PolylineSimplifier(points, FIBRE_SIMPLIFY_MM);
+  const scale = boxSize.map((size) => UINT16_MAX / size);
   for (let s = 0; s < streamlines; s++) {
     if (finiteCount[s]! < 2) continue;
+    const firstVertex = v;
     let first = -1;
     let last = -1;
     for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
@@ -105,17 +116,20 @@ export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
     for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
       if (!finite(p)) continue;
       const w = v * (FIBRE_VERTEX_BYTES / 2);
-      for (let a = 0; a < 3; a++) {
-        words[w + a] = Math.round(((points[3 * p + a]! - boxMin[a]!) / boxSize[a]!) * UINT16_MAX);
-      }
+      // Values are in 0..65535: adding 0.5 and truncating is Math.round, faster.
+      words[w] = ((points[3 * p]! - boxMin[0]) * scale[0]! + 0.5) | 0;
+      words[w + 1] = ((points[3 * p + 1]! - boxMin[1]) * scale[1]! + 0.5) | 0;
+      words[w + 2] = ((points[3 * p + 2]! - boxMin[2]) * scale[2]! + 0.5) | 0;
       words[w + 3] = lengthWord;
       const b = v * FIBRE_VERTEX_BYTES + 8;
       vertices[b] = colour[0];
       vertices[b + 1] = colour[1];
       vertices[b + 2] = colour[2];
       vertices[b + 3] = 255;
+      simplifier.add(p);
       stripIndices[index++] = v++;
     }
+    simplifier.endTract(firstVertex);
     lengthsMm[tract] = lengths[s]!;
     sourceStreamline[tract++] = s;
   }
@@ -123,6 +137,7 @@ export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
     vertices,
     vertexCount,
     stripIndices,
+    simplifiedLines: simplifier.lines(),
     boxMin,
     boxSize,
     maxLengthMm,
@@ -185,4 +200,104 @@ export function lineChunks16(lines: Uint32Array): { indices: Uint16Array; chunks
     current.count += 2;
   }
   return { indices, chunks };
+}
+
+/**
+ * Douglas-Peucker simplification of each tract in turn (points in mm), collecting LINES indices
+ * between the kept vertices. A tract's vertices are consecutive in the vertex buffer, so kept point
+ * k of a tract is vertex firstVertex + k.
+ */
+class PolylineSimplifier {
+  private tract = new Uint32Array(256);
+  private count = 0;
+  private out: Uint32Array = new Uint32Array(1024);
+  private length = 0;
+
+  constructor(
+    private readonly points: Float32Array,
+    private readonly toleranceMm: number,
+  ) {}
+
+  /** Adds source point `p` to the current tract. */
+  add(p: number): void {
+    if (this.count === this.tract.length) {
+      const grown = new Uint32Array(this.tract.length * 2);
+      grown.set(this.tract);
+      this.tract = grown;
+    }
+    this.tract[this.count++] = p;
+  }
+
+  /** Simplifies the current tract (its first vertex is `firstVertex`) and starts the next one. */
+  endTract(firstVertex: number): void {
+    const n = this.count;
+    const kept = keptPoints(this.points, this.tract.subarray(0, n), this.toleranceMm * this.toleranceMm);
+    let previous = -1;
+    for (let k = 0; k < n; k++) {
+      if (!kept[k]) continue;
+      if (previous >= 0) this.push(firstVertex + previous, firstVertex + k);
+      previous = k;
+    }
+    this.count = 0;
+  }
+
+  lines(): Uint32Array {
+    return this.out.slice(0, this.length);
+  }
+
+  private push(a: number, b: number): void {
+    if (this.length + 2 > this.out.length) {
+      const grown = new Uint32Array(this.out.length * 2);
+      grown.set(this.out);
+      this.out = grown;
+    }
+    this.out[this.length++] = a;
+    this.out[this.length++] = b;
+  }
+}
+
+/** Which points of a polyline (indices into `points`, x y z per point) Douglas-Peucker keeps at a squared tolerance. */
+export function keptPoints(points: Float32Array, tract: ArrayLike<number>, toleranceSq: number): Uint8Array {
+  const n = tract.length;
+  const kept = new Uint8Array(n);
+  if (n === 0) return kept;
+  kept[0] = 1;
+  kept[n - 1] = 1;
+  const stack: number[] = [0, n - 1];
+  while (stack.length) {
+    const last = stack.pop()!;
+    const first = stack.pop()!;
+    if (last - first < 2) continue;
+    const a = 3 * tract[first]!;
+    const b = 3 * tract[last]!;
+    const ax = points[a]!;
+    const ay = points[a + 1]!;
+    const az = points[a + 2]!;
+    const dx = points[b]! - ax;
+    const dy = points[b + 1]! - ay;
+    const dz = points[b + 2]! - az;
+    const lengthSq = dx * dx + dy * dy + dz * dz;
+    let worst = -1;
+    let worstSq = toleranceSq;
+    for (let k = first + 1; k < last; k++) {
+      const c = 3 * tract[k]!;
+      const px = points[c]! - ax;
+      const py = points[c + 1]! - ay;
+      const pz = points[c + 2]! - az;
+      // Distance to the segment (not the infinite line): a tract that doubles back keeps its turn.
+      const t = lengthSq > 0 ? Math.min(1, Math.max(0, (px * dx + py * dy + pz * dz) / lengthSq)) : 0;
+      const ex = px - t * dx;
+      const ey = py - t * dy;
+      const ez = pz - t * dz;
+      const distanceSq = ex * ex + ey * ey + ez * ez;
+      if (distanceSq > worstSq) {
+        worstSq = distanceSq;
+        worst = k;
+      }
+    }
+    if (worst < 0) continue;
+    kept[worst] = 1;
+    stack.push(first, worst, worst, last);
+  }
+  return kept;
 }

@@ -1,12 +1,13 @@
 import * as twgl from 'twgl.js';
-import { mat4 } from 'gl-matrix';
+import { mat4, vec3 } from 'gl-matrix';
+import { FIELD_OF_VIEW_DEG, type CameraMatrices } from '../scene/camera.js';
 import fibreVert2 from '../../glsl/fibre.vert';
 import fibreFrag2 from '../../glsl/fibre.frag';
 import fibreVert1 from '../../glsl/webgl1/fibre.vert';
 import fibreFrag1 from '../../glsl/webgl1/fibre.frag';
 import fibreDepthFrag1 from '../../glsl/webgl1/fibre-depth.frag';
 import type { GL } from './capabilities.js';
-import { FIBRE_VERTEX_BYTES, lineChunks16, lineIndicesFromStrips, type FibreGeometry, type IndexChunk } from './fibre-geometry.js';
+import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, lineChunks16, lineIndicesFromStrips, type FibreGeometry, type IndexChunk } from './fibre-geometry.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { ColourDepthTargets } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
@@ -18,11 +19,23 @@ import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-trackin
  */
 export type FibreIndexMode = 'strip' | 'lines32' | 'lines16';
 
+/** The simplified tracts are drawn where a pixel spans at least this many times FIBRE_SIMPLIFY_MM. */
+const SIMPLIFIED_MIN_PIXEL_TOLERANCES = 2;
+
+let fibreSimplification = true;
+
+/** Tests only: always draws the full tracts (the picture must stay within the tolerance). */
+export function setFibreSimplificationForTesting(enabled: boolean): void {
+  fibreSimplification = enabled;
+}
+
 /** One viewer's tracts on the GPU: one vertex buffer and one index buffer, in that viewer's registry. */
 export class FibreBuffers {
   readonly vertices: WebGLBuffer;
   readonly indices: WebGLBuffer;
   readonly indexCount: number;
+  /** LINES of the simplified tracts (32-bit), drawn when pixels are large; null with 16-bit chunks. */
+  readonly simplified: { indices: WebGLBuffer; count: number } | null;
   /** 16-bit chunks (WebGL1 without 32-bit indices), else null. */
   readonly chunks: IndexChunk[] | null;
   readonly geometry: Pick<FibreGeometry, 'boxMin' | 'boxSize' | 'maxLengthMm'>;
@@ -44,12 +57,15 @@ export class FibreBuffers {
     this.indices = trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, indexData);
     this.indexCount = indexData.length;
     this.chunks = chunks;
+    this.simplified =
+      mode === 'lines16' ? null : { indices: trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, geometry.simplifiedLines), count: geometry.simplifiedLines.length };
     this.geometry = { boxMin: geometry.boxMin, boxSize: geometry.boxSize, maxLengthMm: geometry.maxLengthMm };
   }
 
   dispose(): void {
     this.registry.release(this.vertices);
     this.registry.release(this.indices);
+    if (this.simplified) this.registry.release(this.simplified.indices);
   }
 }
 
@@ -79,7 +95,16 @@ export class FibrePass {
    * Clears the width x height corner of the targets to "nothing here" (alpha 0, depth 1) and draws
    * the tracts when there are any; without depth textures a second draw packs their depth.
    */
-  draw(targets: ColourDepthTargets, width: number, height: number, buffers: FibreBuffers | null, worldToClip: mat4, tracts: TractFrameState | null): void {
+  draw(
+    targets: ColourDepthTargets,
+    width: number,
+    height: number,
+    buffers: FibreBuffers | null,
+    worldToClip: mat4,
+    tracts: TractFrameState | null,
+    /** Smallest mm a pixel spans anywhere on the tracts (their box's nearest point to the eye). */
+    pixelMm = 0,
+  ): void {
     const gl = this.gl;
     const depthTarget = targets.packed;
     gl.clearColor(0, 0, 0, 0);
@@ -96,21 +121,26 @@ export class FibrePass {
     else mat4.identity(this.tractsToWorld);
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
-    this.drawWith(this.program, buffers, worldToClip, tracts);
+    const simplified = fibreSimplification && !tracts.fullDetail && pixelMm >= SIMPLIFIED_MIN_PIXEL_TOLERANCES * FIBRE_SIMPLIFY_MM;
+    this.drawWith(this.program, buffers, worldToClip, tracts, simplified);
     if (depthTarget && this.depthProgram) {
       // Same geometry, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
       depthTarget.bind(width, height);
       gl.depthFunc(gl.LEQUAL);
       gl.depthMask(false);
-      this.drawWith(this.depthProgram, buffers, worldToClip, tracts);
+      this.drawWith(this.depthProgram, buffers, worldToClip, tracts, simplified);
       gl.depthMask(true);
     }
     gl.disable(gl.DEPTH_TEST);
   }
 
-  private drawWith(program: twgl.ProgramInfo, buffers: FibreBuffers, worldToClip: mat4, tracts: TractFrameState): void {
+  private drawWith(program: twgl.ProgramInfo, buffers: FibreBuffers, worldToClip: mat4, tracts: TractFrameState, simplified: boolean): void {
     const gl = this.gl;
-    const { vertices, indices, indexCount, chunks, geometry } = buffers;
+    const { vertices, chunks, geometry } = buffers;
+    const lod = simplified ? buffers.simplified : null;
+    const indices = lod ? lod.indices : buffers.indices;
+    const indexCount = lod ? lod.count : buffers.indexCount;
+    const mode = lod ? gl.LINES : this.mode === 'strip' ? gl.LINE_STRIP : gl.LINES;
     gl.useProgram(program.program);
     twgl.setUniforms(program, {
       u_worldToClip: worldToClip,
@@ -122,9 +152,9 @@ export class FibrePass {
       u_tractOffsetMm: tracts.offsetMm,
     });
     gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);
-    if (!chunks) {
+    if (!chunks || lod) {
       this.bindVertices(program, vertices, 0);
-      gl.drawElements(this.mode === 'strip' ? gl.LINE_STRIP : gl.LINES, indexCount, gl.UNSIGNED_INT, 0);
+      gl.drawElements(mode, indexCount, gl.UNSIGNED_INT, 0);
     } else {
       for (const chunk of chunks) {
         this.bindVertices(program, vertices, chunk.baseVertex);
@@ -146,4 +176,29 @@ export class FibrePass {
       },
     });
   }
+}
+
+/**
+ * The fewest mm a pixel spans on the tracts this frame: at the point of their (transformed, offset)
+ * bounding box nearest to the eye, for the perspective camera of src/scene/camera.ts; 0 when the eye
+ * is inside the box.
+ */
+export function tractPixelMm(buffers: FibreBuffers, tracts: TractFrameState, camera: CameraMatrices, heightPx: number): number {
+  const { boxMin, boxSize } = buffers.geometry;
+  const min = [Infinity, Infinity, Infinity];
+  const max = [-Infinity, -Infinity, -Infinity];
+  const corner = vec3.create();
+  for (let c = 0; c < 8; c++) {
+    vec3.set(corner, boxMin[0] + (c & 1 ? boxSize[0] : 0), boxMin[1] + (c & 2 ? boxSize[1] : 0), boxMin[2] + (c & 4 ? boxSize[2] : 0));
+    if (tracts.transform) vec3.transformMat4(corner, corner, tracts.transform);
+    for (let a = 0; a < 3; a++) {
+      const v = corner[a]! + tracts.offsetMm[a]!;
+      min[a] = Math.min(min[a]!, v);
+      max[a] = Math.max(max[a]!, v);
+    }
+  }
+  const eye = camera.eye;
+  const gap = [0, 1, 2].map((a) => Math.max(min[a]! - eye[a]!, 0, eye[a]! - max[a]!));
+  const distance = Math.hypot(gap[0]!, gap[1]!, gap[2]!);
+  return (2 * distance * Math.tan((FIELD_OF_VIEW_DEG * Math.PI) / 360)) / Math.max(1, heightPx);
 }

@@ -41,6 +41,8 @@ export interface VolumeFrameState {
 export interface TractFrameState {
   minLengthMm: number;
   offsetMm: [number, number, number];
+  /** `tract-detail="full"`: never the simplified tracts. */
+  fullDetail?: boolean;
   /** `tracts-transform`: tract mm -> world RAS+ mm, before the offset is added (identity when absent). */
   transform?: mat4;
 }

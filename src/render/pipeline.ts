@@ -12,7 +12,7 @@ import { DEFAULT_MAX_MOSAIC_SIZE } from '../volume/mosaic.js';
 import { MEDIUMP_MAX_MOSAIC_SIZE, type GL, type RendererKind, type Webgl1Capabilities, type Webgl2Capabilities } from './capabilities.js';
 import { CubePass } from './cube-pass.js';
 import type { FibreGeometry } from './fibre-geometry.js';
-import { FibreBuffers, FibrePass } from './fibre-pass.js';
+import { FibreBuffers, FibrePass, tractPixelMm } from './fibre-pass.js';
 import type { FrameState } from './frame-state.js';
 import { GpuResourceRegistry } from './gpu-resources.js';
 import { MeshBuffers, MeshPass, clearTargets, type MeshDraw } from './mesh-pass.js';
@@ -110,7 +110,9 @@ export abstract class Pipeline {
     for (const target of [this.exit, this.geometry, ...layers]) target?.ensureSize(w, h);
     const worldToClip = frame.camera.worldToClip;
     const eye = frame.camera.eye;
-    this.fibres.draw(this.geometry, w, h, frame.tracts ? resources.fibres : null, worldToClip, frame.tracts);
+    const fibres = frame.tracts ? resources.fibres : null;
+    const pixelMm = fibres && frame.tracts ? tractPixelMm(fibres, frame.tracts, frame.camera, h) : 0;
+    this.fibres.draw(this.geometry, w, h, fibres, worldToClip, frame.tracts, pixelMm);
     this.meshPass.draw(this.geometry, w, h, opaque, worldToClip, eye, null, this.placeholder);
     layers.forEach((layer, i) => {
       clearTargets(gl, layer, w, h);

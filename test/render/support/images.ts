@@ -102,13 +102,42 @@ export function pixelAt(pixels: ArrayLike<number>, width: number, x: number, y: 
   return [pixels[o]!, pixels[o + 1]!, pixels[o + 2]!];
 }
 
-/** Saves an image (RGBA, top row first) into the temp render folder, for a person to look at. */
-export async function saveImage(name: string, pixels: Uint8ClampedArray, width = TEST_SIZE_PX, height = TEST_SIZE_PX): Promise<void> {
+/** An image (RGBA, top row first) as base64 PNG bytes. */
+async function pngBase64(pixels: Uint8ClampedArray, width: number, height: number): Promise<string> {
   const canvas = new OffscreenCanvas(width, height);
   canvas.getContext('2d')!.putImageData(new ImageData(new Uint8ClampedArray(pixels), width, height), 0, 0);
   const blob = await canvas.convertToBlob({ type: 'image/png' });
   const bytes = new Uint8Array(await blob.arrayBuffer());
   let binary = '';
   for (let i = 0; i < bytes.length; i += 0x8000) binary += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
-  await executeServerCommand('bvv-save-render', { name, base64: btoa(binary) });
+  return btoa(binary);
+}
+
+/** Saves an image (RGBA, top row first) into the temp render folder, for a person to look at. */
+export async function saveImage(name: string, pixels: Uint8ClampedArray, width = TEST_SIZE_PX, height = TEST_SIZE_PX): Promise<void> {
+  await executeServerCommand('bvv-save-render', { name, base64: await pngBase64(pixels, width, height) });
+}
+
+interface GoldenReply {
+  base64: string | null;
+  file: string | null;
+  update: boolean;
+}
+
+/**
+ * Compares a picture with the scene's golden image in test/render/goldens/ (same tolerance as every
+ * other comparison). With BVV_UPDATE_GOLDENS=1 a missing golden is written from this picture instead;
+ * without it a missing golden fails.
+ */
+export async function expectGolden(name: string, pixels: Uint8ClampedArray): Promise<ImageDifference | null> {
+  expectNotBlank(pixels, name);
+  const golden = await executeServerCommand<GoldenReply, { name: string }>('bvv-golden-read', { name });
+  if (!golden?.base64) {
+    expect(golden?.update, `no golden image for ${name}: write it with BVV_UPDATE_GOLDENS=1 npm test`).to.equal(true);
+    await executeServerCommand('bvv-golden-write', { name, base64: await pngBase64(pixels, TEST_SIZE_PX, TEST_SIZE_PX) });
+    return null;
+  }
+  const bytes = Uint8Array.from(atob(golden.base64), (c) => c.charCodeAt(0));
+  const { pixels: expected } = await decodePng(new Blob([bytes], { type: 'image/png' }));
+  return expectMatch(pixels, expected, `${name} vs golden ${golden.file}`);
 }

@@ -1,6 +1,6 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { FIBRE_VERTEX_BYTES, STRIP_RESTART_INDEX, buildFibreGeometry, lineChunks16, lineIndicesFromStrips } from '../../../src/render/fibre-geometry.js';
+import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, STRIP_RESTART_INDEX, buildFibreGeometry, keptPoints, lineChunks16, lineIndicesFromStrips } from '../../../src/render/fibre-geometry.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import type { Tractogram } from '../../../src/loaders/types.js';
 import { readShared } from '../../helpers/shared-data.js';
@@ -81,4 +81,43 @@ test('16-bit line chunks: every chunk spans at most 65536 vertices and rebased i
     covered += chunk.count;
   }
   assert.equal(covered, lines.length);
+});
+
+/** Distance from point p to segment a-b (3-vectors). */
+function segmentDistance(p: number[], a: number[], b: number[]): number {
+  const d = [0, 1, 2].map((i) => b[i]! - a[i]!);
+  const q = [0, 1, 2].map((i) => p[i]! - a[i]!);
+  const lengthSq = d[0]! ** 2 + d[1]! ** 2 + d[2]! ** 2;
+  const t = lengthSq > 0 ? Math.min(1, Math.max(0, (q[0]! * d[0]! + q[1]! * d[1]! + q[2]! * d[2]!) / lengthSq)) : 0;
+  return Math.hypot(q[0]! - t * d[0]!, q[1]! - t * d[1]!, q[2]! - t * d[2]!);
+}
+
+test('simplification: a straight tract becomes one segment, a turn back is kept, end points always stay', () => {
+  const straight = Array.from({ length: 20 }, (_, i) => [i * 1.25, 0, 0]);
+  const hairpin = [[0, 0, 0], [5, 0, 0], [10, 0, 0], [5, 0.05, 0], [0, 0.05, 0]];
+  const g = buildFibreGeometry(tracts([straight, hairpin]));
+  assert.deepEqual([...g.simplifiedLines.subarray(0, 2)], [0, 19]);
+  // The hairpin's turn at x = 10 is 10 mm from the chord between its ends (0.05 mm apart).
+  const hairpinKept = keptPoints(new Float32Array(hairpin.flat()), [0, 1, 2, 3, 4], FIBRE_SIMPLIFY_MM ** 2);
+  assert.deepEqual([...hairpinKept], [1, 0, 1, 0, 1]);
+  assert.deepEqual([...g.simplifiedLines.subarray(2)], [20, 22, 22, 24]);
+});
+
+test('simplification of the 10k tracts: no dropped point strays more than FIBRE_SIMPLIFY_MM from the kept polyline, and far fewer segments', () => {
+  const t = parseTrk(readShared('tracts/synthetic_10k.trk'));
+  const g = buildFibreGeometry(t);
+  const segments = lineIndicesFromStrips(g.stripIndices).length / 2;
+  const kept = g.simplifiedLines.length / 2;
+  assert.ok(kept < segments / 2, `kept ${kept} of ${segments} segments`);
+  // Every original vertex lies within the tolerance of the simplified segment that spans it.
+  const points = t.points;
+  const vertexPoint = (v: number) => [0, 1, 2].map((a) => points[3 * v + a]!);
+  let worst = 0;
+  for (let i = 0; i < g.simplifiedLines.length; i += 2) {
+    const a = g.simplifiedLines[i]!;
+    const b = g.simplifiedLines[i + 1]!;
+    for (let v = a + 1; v < b; v++) worst = Math.max(worst, segmentDistance(vertexPoint(v), vertexPoint(a), vertexPoint(b)));
+  }
+  assert.ok(worst <= FIBRE_SIMPLIFY_MM + 1e-5, `worst deviation ${worst} mm`);
+  console.log(`10k tracts: ${segments} segments, ${kept} after simplification (${((100 * kept) / segments).toFixed(1)} %), worst deviation ${worst.toFixed(4)} mm`);
 });
