@@ -68,6 +68,11 @@ export const ENGINES = [
   // About one sample per voxel along the longest edge, which is what NiiVue's ray caster takes:
   // the row to compare when equal image quality matters.
   { id: 'ours-s1vox', engine: 'ours', steps: 'longest', opacity: 6, renderer: 'auto' },
+  // What limits the row above: the paper's equations at opacity 6 let a ray go ~100 samples into
+  // tissue before A reaches 1. At 10x the opacity rays stop near the surface, as NiiVue's default
+  // (opaque-looking) rendering does: same sampling density, a different picture (its PSNR is against
+  // a reference at the same opacity).
+  { id: 'ours-s1vox-o60', engine: 'ours', steps: 'longest', opacity: 60, renderer: 'auto', cases: ['mni-t1', 'paper-t1-256'] },
   // The paper's WebGL1 path: the volume in a 2D mosaic, whole (4096) and at the paper's mobile size (1024).
   { id: 'ours-webgl1-4096', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 4096, cases: ['mni-t1', 'mni-t1-10k'] },
   { id: 'ours-webgl1-1024', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 1024, cases: ['mni-t1', 'mni-t1-10k'] },

@@ -40,6 +40,20 @@ export const IDLE_REFINE_DELAY_MS = 150;
 export const MIN_INTERACTION_SCALE = 0.25;
 /** Mosaic side when `renderer="auto"` falls back to WebGL1 on a touch device: the paper's mobile size. */
 export const MOBILE_MOSAIC_SIZE = 1024;
+/** Properties that change only the shadow DOM around the canvas, never the picture. */
+const DOM_ONLY_PROPERTIES: ReadonlySet<PropertyKey> = new Set([
+  'notice',
+  'statusVersion',
+  'controls',
+  'hideProgress',
+  'hideErrors',
+  'alt',
+  'autoRotate',
+  'crossorigin',
+  'requestInit',
+  'fetchBytes',
+  'interactionScale',
+]);
 /** URL attributes, by the layer they load. */
 const URL_ATTRIBUTES = { src: 'volume', tracts: 'tracts', surfaces: 'surfaces', overlays: 'overlays', network: 'network' } as const;
 /** Layer transform attributes, by their layer. */
@@ -441,7 +455,9 @@ export class BrainVolumeViewer extends LitElement {
     for (const [property, layer] of Object.entries(TRANSFORM_ATTRIBUTES) as [keyof typeof TRANSFORM_ATTRIBUTES, TransformedLayer][]) {
       if (changed.has(property)) this.layers.setTransform(layer, this[property]);
     }
-    this.scheduler.requestFrame();
+    // Progress, notices and the panel are DOM: redrawing the brain for each progress event of a
+    // large download cost a whole frame each (8 frames while the 100k tracts loaded).
+    if ([...changed.keys()].some((key) => !DOM_ONLY_PROPERTIES.has(key))) this.scheduler.requestFrame();
   }
 
   /** NIfTI by content, or a mosaic image (PNG, JPEG) cut by mosaic-slices / mosaic-columns. */
