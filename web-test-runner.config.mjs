@@ -136,7 +136,19 @@ for (const id of parseEngines(process.env.ENGINES || 'chromium')) {
   browsers.push(named(await LAUNCHERS[id](engine), engine.label));
 }
 
-const testFiles = process.env.BVV_RENDER_FILES ? process.env.BVV_RENDER_FILES.split(',') : ['test/render/*.test.ts'];
+// The copyable user test of docs/testing.md runs too, against the built bundle (see selfReference).
+const testFiles = process.env.BVV_RENDER_FILES ? process.env.BVV_RENDER_FILES.split(',') : ['test/render/*.test.ts', 'docs/examples/user-test/*.test.js'];
+
+/** `import 'brain-volume-viewer'` in the user test resolves to the built bundle, as in a user's project. */
+function selfReference() {
+  return {
+    name: 'bvv-self-reference',
+    resolveImport({ source }) {
+      if (source === 'brain-volume-viewer') return '/dist/brain-volume-viewer.js';
+      return undefined;
+    },
+  };
+}
 
 /** A phone: 390x844 CSS px at devicePixelRatio 3, touch (Playwright's device emulation, Chromium). */
 const PHONE = { viewport: { width: 390, height: 844 }, deviceScaleFactor: 3, isMobile: true, hasTouch: true };
@@ -175,6 +187,7 @@ export default {
   testFramework: { config: { timeout: 60000 } },
   groups,
   plugins: [
+    selfReference(),
     glslDevServer(rootDir),
     saveRenderPlugin(),
     goldenPlugin(),

@@ -57,6 +57,7 @@ export const CASES = [
  * @property {number} [maxMosaicSize]  our `max-mosaic-size` (WebGL1)
  * @property {'auto'|'full'} [tractDetail]  our `tract-detail` (default auto: simplified tracts where pixels are large)
  * @property {string[]} [cases]    only these case ids (default: every case)
+ * @property {boolean} [noPsnr]   another picture than the reference's (another opacity): no PSNR
  * @property {boolean} [qualityReference]  not a timing row: the high-step picture PSNR is measured against
  */
 
@@ -70,9 +71,8 @@ export const ENGINES = [
   { id: 'ours-s1vox', engine: 'ours', steps: 'longest', opacity: 6, renderer: 'auto' },
   // What limits the row above: the paper's equations at opacity 6 let a ray go ~100 samples into
   // tissue before A reaches 1. At 10x the opacity rays stop near the surface, as NiiVue's default
-  // (opaque-looking) rendering does: same sampling density, a different picture (its PSNR is against
-  // a reference at the same opacity).
-  { id: 'ours-s1vox-o60', engine: 'ours', steps: 'longest', opacity: 60, renderer: 'auto', cases: ['mni-t1', 'paper-t1-256'] },
+  // (opaque-looking) rendering does: same sampling density, a different picture (so no PSNR).
+  { id: 'ours-s1vox-o60', engine: 'ours', steps: 'longest', opacity: 60, renderer: 'auto', cases: ['mni-t1', 'paper-t1-256'], noPsnr: true },
   // The paper's WebGL1 path: the volume in a 2D mosaic, whole (4096) and at the paper's mobile size (1024).
   { id: 'ours-webgl1-4096', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 4096, cases: ['mni-t1', 'mni-t1-10k'] },
   { id: 'ours-webgl1-1024', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 1024, cases: ['mni-t1', 'mni-t1-10k'] },

@@ -58,7 +58,7 @@ export function mainTable(rows) {
         ok ? fmtMs(r.result.medianFrameMs) : '—',
         r.reference ? '1 (reference)' : r.qualityReference ? 'not compared' : fmtRatio(r.loadRatio),
         r.reference ? '1 (reference)' : r.qualityReference ? 'not compared' : fmtRatio(r.frameRatio),
-        r.engineId === 'niivue' ? 'n/a (other transfer function)' : r.qualityReference ? 'the reference' : fmtDb(r.psnrDb),
+        r.engineId === 'niivue' ? 'n/a (other transfer function)' : r.qualityReference ? 'the reference' : r.noPsnr ? 'n/a (other opacity)' : fmtDb(r.psnrDb),
       ];
     }),
   );

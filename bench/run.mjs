@@ -184,6 +184,7 @@ async function runOne(browser, baseUrl, caseDef, engine, frames) {
     engineLabel: engine.engine === 'niivue' ? `NiiVue ${NIIVUE_VERSION}` : `ours (${engine.id})`,
     reference: Boolean(engine.reference),
     qualityReference: Boolean(engine.qualityReference),
+    noPsnr: Boolean(engine.noPsnr),
     settings: settingsText(engine, caseDef),
     result: null,
   };
@@ -308,7 +309,7 @@ async function addPsnr(browser, baseUrl, rows) {
     const dataUrl = (file) => `data:image/png;base64,${readFileSync(file).toString('base64')}`;
     for (const row of rows) {
       const reference = rows.find((r) => r.caseId === row.caseId && r.engineId === 'ours-reference' && r.result?.ok && r.screenshot);
-      if (!reference || row.engineId === 'niivue' || !row.result?.ok || !row.screenshot) continue;
+      if (!reference || row.engineId === 'niivue' || row.noPsnr || !row.result?.ok || !row.screenshot) continue;
       row.psnrDb = await page.evaluate(
         async ([a, b]) => (await import('/bench/page-util.js')).psnr(a, b),
         [dataUrl(row.screenshot), dataUrl(reference.screenshot)],

@@ -20,6 +20,7 @@ import type { Colormap } from './render/mesh-pass.js';
 import { ViewerSlot } from './render/viewer-slot.js';
 import { AutoRotate } from './scene/auto-rotate.js';
 import { OrbitControls } from './scene/orbit-controls.js';
+import { tractGroupNames } from './element/tract-style.js';
 import type { MosaicLayout } from './volume/mosaic.js';
 
 export type * from './events.js';
@@ -190,6 +191,13 @@ export class BrainVolumeViewer extends LitElement {
    * (Douglas-Peucker, about a fifth of the segments of smooth tracts); `full`: always every point.
    */
   @property({ attribute: 'tract-detail' }) tractDetail: 'auto' | 'full' = 'auto';
+  /**
+   * Tract colour: `direction` (the paper's |end - start|), or for TRX tracts `dps:NAME` / `dpv:NAME`,
+   * a per-streamline or per-point array from blue (its min) through white to red (its max).
+   */
+  @property({ attribute: 'tract-color' }) tractColor = 'direction';
+  /** TRX groups to show, space separated; empty shows every tract. */
+  @property({ attribute: 'tract-groups' }) tractGroups = '';
   /** `anonymous` or `use-credentials`: the credentials mode of every fetch. */
   @property() crossorigin: 'anonymous' | 'use-credentials' | null = null;
   /** Merged into every fetch (headers such as an authorization token). */
@@ -244,6 +252,12 @@ export class BrainVolumeViewer extends LitElement {
         dispatchEvent: (event) => this.dispatchEvent(event),
         requestFrame: () => this.scheduler.requestFrame(),
         parseVolumeBytes: (bytes) => this.parseVolumeBytes(bytes),
+        get tractColor() {
+          return viewer.tractColor;
+        },
+        get tractGroups() {
+          return viewer.tractGroups;
+        },
       },
       this.scheduler,
     );
@@ -423,6 +437,7 @@ export class BrainVolumeViewer extends LitElement {
             range: layers.volumeStats ? { min: layers.volumeStats.min, max: layers.volumeStats.max } : null,
             window: layers.volumeStats?.robust ?? null,
             longestTractMm: layers.fibres?.maxLengthMm ?? 0,
+            tractGroups: tractGroupNames(layers.tracts),
           })
         : null}
       ${statusOverlay(this.status, {
@@ -455,6 +470,8 @@ export class BrainVolumeViewer extends LitElement {
     for (const [property, layer] of Object.entries(TRANSFORM_ATTRIBUTES) as [keyof typeof TRANSFORM_ATTRIBUTES, TransformedLayer][]) {
       if (changed.has(property)) this.layers.setTransform(layer, this[property]);
     }
+    const restyled = (['tractColor', 'tractGroups'] as const).some((p) => changed.has(p) && changed.get(p) !== undefined);
+    if (restyled) this.layers.restyleTracts();
     // Progress, notices and the panel are DOM: redrawing the brain for each progress event of a
     // large download cost a whole frame each (8 frames while the 100k tracts loaded).
     if ([...changed.keys()].some((key) => !DOM_ONLY_PROPERTIES.has(key))) this.scheduler.requestFrame();

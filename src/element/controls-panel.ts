@@ -1,6 +1,7 @@
 import { css, html, nothing, type TemplateResult } from 'lit';
 import { parseWindow, type IntensityWindow } from '../volume/intensity-window.js';
 import { parseVector3 } from './attributes.js';
+import { parseGroupList } from './tract-style.js';
 
 /** The properties the panel moves, and what it needs to know about the data on show. */
 export interface ControlsHost {
@@ -14,6 +15,7 @@ export interface ControlsHost {
   hideTracts: boolean;
   hideSurfaces: boolean;
   hideNetwork: boolean;
+  tractGroups: string;
 }
 
 /** Which layers have data, and the volume's value range (for the window sliders). */
@@ -27,6 +29,8 @@ export interface ControlsData {
   window: IntensityWindow | null;
   /** Longest tract in mm (the minimum-length slider's end). */
   longestTractMm: number;
+  /** The tracts' TRX groups (a toggle each). */
+  tractGroups: string[];
 }
 
 /** Slider ends of the sliders that do not depend on the data. */
@@ -97,8 +101,23 @@ export function controlsPanel(host: ControlsHost, data: ControlsData): TemplateR
       ${data.tracts ? toggle('Tracts', 'bvv-show-tracts', !host.hideTracts, (v) => (host.hideTracts = !v)) : nothing}
       ${data.surfaces ? toggle('Surfaces', 'bvv-show-surfaces', !host.hideSurfaces, (v) => (host.hideSurfaces = !v)) : nothing}
       ${data.network ? toggle('Network', 'bvv-show-network', !host.hideNetwork, (v) => (host.hideNetwork = !v)) : nothing}
+      ${groupToggles(host, data.tractGroups)}
     </fieldset>
   </form>`;
+}
+
+/** One toggle per TRX group: `tract-groups` lists the groups shown (empty = all). */
+function groupToggles(host: ControlsHost, groups: string[]): TemplateResult[] {
+  const listed = parseGroupList(host.tractGroups).filter((g) => groups.includes(g));
+  const shown = new Set(host.hideTracts ? [] : listed.length ? listed : groups);
+  return groups.map((group, i) =>
+    toggle(`Group ${group}`, `bvv-group-${i}`, shown.has(group), (on) => {
+      const next = groups.filter((g) => (g === group ? on : shown.has(g)));
+      // An empty tract-groups means every group: unchecking the last one hides the tracts instead.
+      host.hideTracts = next.length === 0;
+      if (next.length > 0) host.tractGroups = next.length === groups.length ? '' : next.join(' ');
+    }),
+  );
 }
 
 export const controlsStyles = css`

@@ -10,6 +10,7 @@ import { boundsOfBox, volumeSpace, type VolumeSpace } from '../scene/volume-spac
 import { intensityStats, type IntensityStats } from '../volume/intensity-window.js';
 import { LayerLoader, parseEach, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
+import { resolveTractStyle } from './tract-style.js';
 
 /** Layers that take a `*-transform` attribute. */
 export type TransformedLayer = 'volume' | 'tracts' | 'surfaces' | 'network';
@@ -22,6 +23,9 @@ export interface ViewerLayersHost extends LayerLoaderHost {
   requestFrame(): void;
   /** Volume bytes to a Volume (NIfTI/MGH by content, or a mosaic image cut by the element's attributes). */
   parseVolumeBytes(bytes: Uint8Array): Promise<Volume>;
+  /** The `tract-color` and `tract-groups` attributes. */
+  readonly tractColor: string;
+  readonly tractGroups: string;
 }
 
 /**
@@ -114,7 +118,15 @@ export class ViewerLayers {
   }
 
   setTracts(tracts: Tractogram | null): void {
-    const geometry = tracts ? buildFibreGeometry(tracts) : null;
+    let geometry: FibreGeometry | null = null;
+    if (tracts) {
+      const style = resolveTractStyle(tracts, this.host.tractColor, this.host.tractGroups);
+      for (const message of style.problems) {
+        const detail: ErrorEventDetail = { layer: 'tracts', url: '', code: 'unsupported', message };
+        this.host.dispatchEvent(new CustomEvent('error', { detail }));
+      }
+      geometry = buildFibreGeometry(tracts, style.options);
+    }
     this.host.slot?.setFibres(geometry);
     this.tracts = tracts;
     this.fibres = geometry;
@@ -142,6 +154,11 @@ export class ViewerLayers {
     this.meshes.network = network;
     this.host.slot?.setMesh(MeshLayers.networkKey, this.meshes.networkMesh());
     this.host.requestFrame();
+  }
+
+  /** `tract-color` or `tract-groups` changed: the tracts on show are packed again. */
+  restyleTracts(): void {
+    if (this.tracts) this.setTracts(this.tracts);
   }
 
   /** Parses a `*-transform` attribute; a malformed one fires `error` and keeps the last good one. */

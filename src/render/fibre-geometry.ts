@@ -37,10 +37,26 @@ export interface FibreGeometry {
   sourceStreamline: Uint32Array;
 }
 
+/**
+ * How tracts are coloured: the paper's |end - start| per tract, or a scalar per streamline (TRX dps)
+ * or per point (dpv), its first component, from blue (min) through white to red (max).
+ */
+export type TractColouring =
+  | { kind: 'direction' }
+  | { kind: 'scalar'; values: Float32Array; components: number; perPoint: boolean; min: number; max: number };
+
+export interface FibreGeometryOptions {
+  colouring?: TractColouring;
+  /** Streamlines to draw (1) or leave out (0), by index; all when absent (TRX groups). */
+  include?: Uint8Array | null;
+}
+
 /** Packs a tractogram; non-finite points are dropped and tracts left with fewer than two points are skipped. */
-export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
+export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOptions = {}): FibreGeometry {
   const { points, offsets } = tracts;
   const streamlines = Math.max(0, offsets.length - 1);
+  const include = options.include ?? null;
+  const colouring = options.colouring ?? { kind: 'direction' };
   const finite = (p: number) =>
     Number.isFinite(points[3 * p]!) && Number.isFinite(points[3 * p + 1]!) && Number.isFinite(points[3 * p + 2]!);
 
@@ -53,6 +69,7 @@ export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
   let tractCount = 0;
   let maxLength = 0;
   for (let s = 0; s < streamlines; s++) {
+    if (include && !include[s]) continue;
     let previous = -1;
     let length = 0;
     let count = 0;
@@ -111,6 +128,7 @@ export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
       last = p;
     }
     const colour = tractColour(points, first, last);
+    if (colouring.kind === 'scalar' && !colouring.perPoint) scalarColour(colouring, s, colour);
     const lengthWord = Math.round((lengths[s]! / maxLengthMm) * UINT16_MAX);
     if (tract > 0) stripIndices[index++] = STRIP_RESTART_INDEX;
     for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
@@ -121,6 +139,7 @@ export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
       words[w + 1] = ((points[3 * p + 1]! - boxMin[1]) * scale[1]! + 0.5) | 0;
       words[w + 2] = ((points[3 * p + 2]! - boxMin[2]) * scale[2]! + 0.5) | 0;
       words[w + 3] = lengthWord;
+      if (colouring.kind === 'scalar' && colouring.perPoint) scalarColour(colouring, p, colour);
       const b = v * FIBRE_VERTEX_BYTES + 8;
       vertices[b] = colour[0];
       vertices[b + 1] = colour[1];
@@ -146,6 +165,24 @@ export function buildFibreGeometry(tracts: Tractogram): FibreGeometry {
     sourceStreamline,
   };
 }
+
+/** Writes into `rgb` the colour of row `row` of a scalar colouring: blue - white - red over min..max, grey for NaN. */
+function scalarColour(colouring: Extract<TractColouring, { kind: 'scalar' }>, row: number, rgb: [number, number, number]): void {
+  const value = colouring.values[row * colouring.components]!;
+  if (!Number.isFinite(value)) {
+    rgb[0] = rgb[1] = rgb[2] = 128;
+    return;
+  }
+  const span = colouring.max - colouring.min;
+  const t = span > 0 ? Math.min(1, Math.max(0, (value - colouring.min) / span)) : 0.5;
+  // The surfaces' red-blue scale (glsl/mesh-frag-main.glsl), so both read the same.
+  const [from, to, f] = t < 0.5 ? [BLUE, WHITE, t * 2] : [WHITE, RED, t * 2 - 1];
+  for (let c = 0; c < 3; c++) rgb[c] = Math.round((from[c]! + (to[c]! - from[c]!) * f) * 255);
+}
+
+const BLUE = [0.15, 0.3, 0.9];
+const WHITE = [0.95, 0.95, 0.95];
+const RED = [0.9, 0.15, 0.1];
 
 /** The paper's tract colour: |end - start| / ‖end - start‖ as 8-bit RGB; grey for a closed loop. */
 export function tractColour(points: Float32Array, first: number, last: number): [number, number, number] {

@@ -121,3 +121,41 @@ test('simplification of the 10k tracts: no dropped point strays more than FIBRE_
   assert.ok(worst <= FIBRE_SIMPLIFY_MM + 1e-5, `worst deviation ${worst} mm`);
   console.log(`10k tracts: ${segments} segments, ${kept} after simplification (${((100 * kept) / segments).toFixed(1)} %), worst deviation ${worst.toFixed(4)} mm`);
 });
+
+test('TRX styling: dps colours from blue (shortest) to red (longest), groups select streamlines, unknown names are reported', async () => {
+  const { parseTrx } = await import('../../../src/loaders/trx.js');
+  const { resolveTractStyle } = await import('../../../src/element/tract-style.js');
+  const trx = parseTrx(readShared('tracts/synthetic_10k.trx'));
+  const byLength = resolveTractStyle(trx, 'dps:length_mm', '');
+  assert.deepEqual(byLength.problems, []);
+  const g = buildFibreGeometry(trx, byLength.options);
+  const lengths = trx.dps.length_mm!.values;
+  const shortest = lengths.indexOf(Math.min(...lengths));
+  const longest = lengths.indexOf(Math.max(...lengths));
+  const firstVertex: number[] = [];
+  g.stripIndices.forEach((v, i, all) => {
+    if (i === 0 || all[i - 1] === STRIP_RESTART_INDEX) firstVertex.push(v);
+  });
+  const colourOf = (streamline: number) => {
+    const vertex = firstVertex[Array.from(g.sourceStreamline).indexOf(streamline)]!;
+    return Array.from(g.vertices.subarray(vertex * FIBRE_VERTEX_BYTES + 8, vertex * FIBRE_VERTEX_BYTES + 11));
+  };
+  assert.deepEqual(colourOf(shortest), [38, 77, 230], 'the shortest tract is blue');
+  assert.deepEqual(colourOf(longest), [230, 38, 26], 'the longest tract is red');
+
+  const long = resolveTractStyle(trx, 'direction', 'long');
+  assert.deepEqual(long.problems, []);
+  const longOnly = buildFibreGeometry(trx, long.options);
+  assert.equal(longOnly.tractCount, trx.groups.long!.length);
+  assert.deepEqual(Array.from(longOnly.sourceStreamline), Array.from(trx.groups.long!).sort((a, b) => a - b));
+
+  const wrong = resolveTractStyle(trx, 'dps:nope', 'medium');
+  assert.equal(wrong.problems.length, 2);
+  assert.match(wrong.problems[0]!, /dps:length_mm/);
+  assert.match(wrong.problems[1]!, /long, short/);
+  assert.equal(wrong.options.include, null);
+  assert.deepEqual(wrong.options.colouring, { kind: 'direction' });
+  // TRK has none of these: a dps request is reported, nothing breaks.
+  const trk = parseTrk(readShared('tracts/synthetic_10k.trk'));
+  assert.match(resolveTractStyle(trk, 'dpv:arc_mm', '').problems[0]!, /no dps or dpv arrays/);
+});
