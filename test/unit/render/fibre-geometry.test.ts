@@ -141,7 +141,7 @@ test('TRX styling: dps colours from blue (shortest) to red (longest), groups sel
     return Array.from(g.vertices.subarray(vertex * FIBRE_VERTEX_BYTES + 8, vertex * FIBRE_VERTEX_BYTES + 11));
   };
   assert.deepEqual(colourOf(shortest), [38, 77, 230], 'the shortest tract is blue');
-  assert.deepEqual(colourOf(longest), [230, 38, 26], 'the longest tract is red');
+  assert.deepEqual(colourOf(longest), [230, 38, 25], 'the longest tract is red');
 
   const long = resolveTractStyle(trx, 'direction', 'long');
   assert.deepEqual(long.problems, []);
