@@ -10,8 +10,6 @@ const UINT16_MAX = 65535;
  * more than half a pixel.
  */
 export const FIBRE_SIMPLIFY_MM = 0.1;
-/** Index that ends a line strip in WebGL2 (PRIMITIVE_RESTART_FIXED_INDEX for UNSIGNED_INT). */
-export const STRIP_RESTART_INDEX = 0xffffffff;
 
 /**
  * Tracts packed for the GPU: one interleaved vertex buffer (12 bytes a vertex), positions quantised
@@ -22,8 +20,8 @@ export const STRIP_RESTART_INDEX = 0xffffffff;
 export interface FibreGeometry {
   vertices: Uint8Array;
   vertexCount: number;
-  /** LINE_STRIP indices, tracts separated by STRIP_RESTART_INDEX (WebGL2). */
-  stripIndices: Uint32Array;
+  /** LINES indices, two per segment (LINE_STRIP with primitive restart drew 20 % slower here). */
+  lineIndices: Uint32Array;
   /** LINES indices of the tracts simplified to FIBRE_SIMPLIFY_MM, over the same vertices. */
   simplifiedLines: Uint32Array;
   /** RAS+ mm corner and size of the quantisation box. */
@@ -106,10 +104,10 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   const boxSize = [0, 1, 2].map((a) => Math.max(max[a]! - min[a]!, 1e-6)) as [number, number, number];
   const maxLengthMm = Math.max(maxLength, 1e-6);
 
-  // Pass 2: interleaved vertices and strip indices.
+  // Pass 2: interleaved vertices and line indices.
   const vertices = new Uint8Array(vertexCount * FIBRE_VERTEX_BYTES);
   const words = new Uint16Array(vertices.buffer);
-  const stripIndices = new Uint32Array(vertexCount + Math.max(0, tractCount - 1));
+  const lineIndices = new Uint32Array(2 * (vertexCount - tractCount));
   const lengthsMm = new Float32Array(tractCount);
   const sourceStreamline = new Uint32Array(tractCount);
   let v = 0;
@@ -130,7 +128,6 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
     const colour = tractColour(points, first, last);
     if (colouring.kind === 'scalar' && !colouring.perPoint) scalarColour(colouring, s, colour);
     const lengthWord = Math.round((lengths[s]! / maxLengthMm) * UINT16_MAX);
-    if (tract > 0) stripIndices[index++] = STRIP_RESTART_INDEX;
     for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
       if (!finite(p)) continue;
       const w = v * (FIBRE_VERTEX_BYTES / 2);
@@ -146,7 +143,11 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
       vertices[b + 2] = colour[2];
       vertices[b + 3] = 255;
       simplifier.add(p);
-      stripIndices[index++] = v++;
+      if (v > firstVertex) {
+        lineIndices[index++] = v - 1;
+        lineIndices[index++] = v;
+      }
+      v++;
     }
     simplifier.endTract(firstVertex);
     lengthsMm[tract] = lengths[s]!;
@@ -155,7 +156,7 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   return {
     vertices,
     vertexCount,
-    stripIndices,
+    lineIndices,
     simplifiedLines: simplifier.lines(),
     boxMin,
     boxSize,
@@ -190,23 +191,6 @@ export function tractColour(points: Float32Array, first: number, last: number): 
   const norm = Math.hypot(d[0]!, d[1]!, d[2]!);
   if (!(norm > 0)) return [128, 128, 128];
   return [Math.round((d[0]! / norm) * 255), Math.round((d[1]! / norm) * 255), Math.round((d[2]! / norm) * 255)];
-}
-
-/** LINES indices (two per segment) for WebGL1, which has no primitive restart. */
-export function lineIndicesFromStrips(strip: Uint32Array): Uint32Array {
-  let segments = 0;
-  for (let i = 1; i < strip.length; i++) {
-    if (strip[i] !== STRIP_RESTART_INDEX && strip[i - 1] !== STRIP_RESTART_INDEX) segments++;
-  }
-  const lines = new Uint32Array(segments * 2);
-  let o = 0;
-  for (let i = 1; i < strip.length; i++) {
-    if (strip[i] !== STRIP_RESTART_INDEX && strip[i - 1] !== STRIP_RESTART_INDEX) {
-      lines[o++] = strip[i - 1]!;
-      lines[o++] = strip[i]!;
-    }
-  }
-  return lines;
 }
 
 /** A run of 16-bit line indices relative to `baseVertex`. */

@@ -7,17 +7,17 @@ import fibreVert1 from '../../glsl/webgl1/fibre.vert';
 import fibreFrag1 from '../../glsl/webgl1/fibre.frag';
 import fibreDepthFrag1 from '../../glsl/webgl1/fibre-depth.frag';
 import type { GL } from './capabilities.js';
-import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, lineChunks16, lineIndicesFromStrips, type FibreGeometry, type IndexChunk } from './fibre-geometry.js';
+import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, lineChunks16, type FibreGeometry, type IndexChunk } from './fibre-geometry.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { ColourDepthTargets } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
 import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-tracking.js';
 
 /**
- * How the index buffer is drawn: line strips with primitive restart (WebGL2 only); LINES with 32-bit
- * indices (WebGL2, or WebGL1 with OES_element_index_uint), or 16-bit indices in chunks of 65536 vertices.
+ * How the index buffer is drawn: LINES with 32-bit indices (WebGL2, or WebGL1 with
+ * OES_element_index_uint), or 16-bit indices in chunks of 65536 vertices.
  */
-export type FibreIndexMode = 'strip' | 'lines32' | 'lines16';
+export type FibreIndexMode = 'lines32' | 'lines16';
 
 /** The simplified tracts are drawn where a pixel spans at least this many times FIBRE_SIMPLIFY_MM. */
 const SIMPLIFIED_MIN_PIXEL_TOLERANCES = 2;
@@ -46,13 +46,9 @@ export class FibreBuffers {
     geometry: FibreGeometry,
     mode: FibreIndexMode,
   ) {
-    let indexData: Uint32Array | Uint16Array = geometry.stripIndices;
+    let indexData: Uint32Array | Uint16Array = geometry.lineIndices;
     let chunks: IndexChunk[] | null = null;
-    if (mode !== 'strip') {
-      const lines = lineIndicesFromStrips(geometry.stripIndices);
-      if (mode === 'lines32') indexData = lines;
-      else ({ indices: indexData, chunks } = lineChunks16(lines));
-    }
+    if (mode === 'lines16') ({ indices: indexData, chunks } = lineChunks16(geometry.lineIndices));
     this.vertices = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.vertices);
     this.indices = trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, indexData);
     this.indexCount = indexData.length;
@@ -140,7 +136,6 @@ export class FibrePass {
     const lod = simplified ? buffers.simplified : null;
     const indices = lod ? lod.indices : buffers.indices;
     const indexCount = lod ? lod.count : buffers.indexCount;
-    const mode = lod ? gl.LINES : this.mode === 'strip' ? gl.LINE_STRIP : gl.LINES;
     gl.useProgram(program.program);
     twgl.setUniforms(program, {
       u_worldToClip: worldToClip,
@@ -154,7 +149,7 @@ export class FibrePass {
     gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);
     if (!chunks || lod) {
       this.bindVertices(program, vertices, 0);
-      gl.drawElements(mode, indexCount, gl.UNSIGNED_INT, 0);
+      gl.drawElements(gl.LINES, indexCount, gl.UNSIGNED_INT, 0);
     } else {
       for (const chunk of chunks) {
         this.bindVertices(program, vertices, chunk.baseVertex);

@@ -1,6 +1,6 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, STRIP_RESTART_INDEX, buildFibreGeometry, keptPoints, lineChunks16, lineIndicesFromStrips } from '../../../src/render/fibre-geometry.js';
+import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, buildFibreGeometry, keptPoints, lineChunks16 } from '../../../src/render/fibre-geometry.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import type { Tractogram } from '../../../src/loaders/types.js';
 import { readShared } from '../../helpers/shared-data.js';
@@ -30,8 +30,7 @@ test('packs 12 bytes a vertex: quantised position, length and the paper colour |
   assert.deepEqual(Array.from(words.subarray(12, 16)), [Math.round(0.3 * 65535), Math.round(0.4 * 65535), 0, Math.round(0.7 * 65535)]);
   assert.deepEqual(Array.from(g.vertices.subarray(8, 12)), [153, 204, 0, 255]);
   assert.deepEqual(Array.from(g.vertices.subarray(3 * 12 + 8, 3 * 12 + 12)), [0, 0, 255, 255]);
-  assert.deepEqual(Array.from(g.stripIndices), [0, 1, 2, STRIP_RESTART_INDEX, 3, 4]);
-  assert.deepEqual(Array.from(lineIndicesFromStrips(g.stripIndices)), [0, 1, 1, 2, 3, 4]);
+  assert.deepEqual(Array.from(g.lineIndices), [0, 1, 1, 2, 3, 4]);
 });
 
 test('drops non-finite points and tracts left with fewer than two points', () => {
@@ -52,24 +51,28 @@ test('an empty tractogram packs to nothing', () => {
   assert.equal(g.vertices.byteLength, 0);
 });
 
-test('the 10k synthetic tractogram packs within 16 bytes a vertex (vertex + index) and quantises to < 0.005 mm', () => {
+test('the 10k synthetic tractogram: one interleaved buffer of 12 bytes a vertex, quantised to < 0.005 mm', () => {
   const t = parseTrk(readShared('tracts/synthetic_10k.trk'));
   const g = buildFibreGeometry(t);
   assert.equal(g.vertexCount, 715034);
-  assert.ok((g.vertices.byteLength + g.stripIndices.byteLength) / g.vertexCount <= 16.1);
+  assert.equal(g.vertices.byteLength / g.vertexCount, 12);
+  // Plus the index buffers: 8 bytes a segment (LINES) and the simplified ones.
+  const total = (g.vertices.byteLength + g.lineIndices.byteLength + g.simplifiedLines.byteLength) / g.vertexCount;
+  assert.ok(total < 22, `GPU bytes a vertex: ${total.toFixed(2)}`);
   const step = Math.max(...g.boxSize) / 65535;
   assert.ok(step < 0.005, `quantisation step ${step} mm`);
 });
 
 test('16-bit line chunks: every chunk spans at most 65536 vertices and rebased indices address the same vertices', () => {
   // Three long tracts of 40 000 points each: 120 000 vertices need at least two chunks.
-  const strip = new Uint32Array(120000 + 2);
+  const lines = new Uint32Array(3 * 39999 * 2);
   let at = 0;
   for (let t = 0; t < 3; t++) {
-    if (t > 0) strip[at++] = STRIP_RESTART_INDEX;
-    for (let v = 0; v < 40000; v++) strip[at++] = t * 40000 + v;
+    for (let v = 1; v < 40000; v++) {
+      lines[at++] = t * 40000 + v - 1;
+      lines[at++] = t * 40000 + v;
+    }
   }
-  const lines = lineIndicesFromStrips(strip);
   const { indices, chunks } = lineChunks16(lines);
   assert.ok(chunks.length >= 2);
   let covered = 0;
@@ -106,7 +109,7 @@ test('simplification: a straight tract becomes one segment, a turn back is kept,
 test('simplification of the 10k tracts: no dropped point strays more than FIBRE_SIMPLIFY_MM from the kept polyline, and far fewer segments', () => {
   const t = parseTrk(readShared('tracts/synthetic_10k.trk'));
   const g = buildFibreGeometry(t);
-  const segments = lineIndicesFromStrips(g.stripIndices).length / 2;
+  const segments = g.lineIndices.length / 2;
   const kept = g.simplifiedLines.length / 2;
   assert.ok(kept < segments / 2, `kept ${kept} of ${segments} segments`);
   // Every original vertex lies within the tolerance of the simplified segment that spans it.
@@ -132,10 +135,11 @@ test('TRX styling: dps colours from blue (shortest) to red (longest), groups sel
   const lengths = trx.dps.length_mm!.values;
   const shortest = lengths.indexOf(Math.min(...lengths));
   const longest = lengths.indexOf(Math.max(...lengths));
+  // A tract starts where a segment does not continue the one before it.
   const firstVertex: number[] = [];
-  g.stripIndices.forEach((v, i, all) => {
-    if (i === 0 || all[i - 1] === STRIP_RESTART_INDEX) firstVertex.push(v);
-  });
+  for (let i = 0; i < g.lineIndices.length; i += 2) {
+    if (i === 0 || g.lineIndices[i] !== g.lineIndices[i - 1]) firstVertex.push(g.lineIndices[i]!);
+  }
   const colourOf = (streamline: number) => {
     const vertex = firstVertex[Array.from(g.sourceStreamline).indexOf(streamline)]!;
     return Array.from(g.vertices.subarray(vertex * FIBRE_VERTEX_BYTES + 8, vertex * FIBRE_VERTEX_BYTES + 11));
