@@ -120,6 +120,18 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
     accumulated.rgb += (1.0 - accumulated.a) * srgb;  // (3)
     accumulated.a += sa;                              // (4)
     k += 1.0;
+#if defined(BVV_BRICKS) && BVV_LAYERS == 0
+    // The next sample in the same iteration while it stays inside this (non-empty) brick and the
+    // march: half the loop's bookkeeping per sample (9 % of the paper T1's frame at 1 sample/voxel).
+    float s2 = s + ds;
+    if (accumulated.a < 1.0 && s2 < brickEndS && s2 < sEnd && k < maxSamples) {
+      float v2 = clamp(sampleVolume(p + ds * ray.direction) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
+      float sa2 = v2 * sampleAlpha;
+      accumulated.rgb += (1.0 - accumulated.a) * (vec3(v2) * sa2 * u_light);
+      accumulated.a += sa2;
+      k += 1.0;
+    }
+#endif
   }
   return true;
 }

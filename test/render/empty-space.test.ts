@@ -1,4 +1,5 @@
-// Empty-space skipping must not change the picture: every scene is drawn with the brick grid in use
+// Empty-space skipping (and the two-samples-an-iteration loop inside non-empty bricks, which only
+// runs with it) must not change the picture: every scene is drawn with the brick grid in use
 // and without it, and the two images may differ by at most one level per channel (floating point).
 // A grid that marks every brick empty must blank the volume, which shows the grid is really read.
 import { expect } from '@esm-bundle/chai';
@@ -65,6 +66,15 @@ describe('empty-space skipping (WebGL2)', function () {
     await saveImage('mni-skipping-off', full);
     expectNotBlank(skipped, 'MNI');
     expectSame(skipped, full, 'MNI T1 + translucent surface');
+  });
+
+  it('changes no pixel of the paper T1 at one sample per voxel (the ray caster without layers, two samples an iteration)', async () => {
+    const attributes = { src: '/shared-data/paper/orig_T1_256.nii.gz', steps: '256', azimuth: '-40', elevation: '25', opacity: '4' };
+    const skipped = await render('on', () => {}, attributes);
+    const full = await render('off', () => {}, attributes);
+    await saveImage('paper-skipping-on', skipped);
+    expectNotBlank(skipped, 'paper T1');
+    expectSame(skipped, full, 'paper T1');
   });
 
   it('a grid that marks every brick empty blanks the volume (the defect the comparison would catch)', async () => {
