@@ -10,6 +10,7 @@
 import { esbuildPlugin } from '@web/dev-server-esbuild';
 import { defaultReporter } from '@web/test-runner';
 import { playwrightLauncher } from '@web/test-runner-playwright';
+import { existsSync } from 'node:fs';
 import { dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromiumLaunchOptions, parseEngines, resolveEngine } from './scripts/browsers.mjs';
@@ -139,6 +140,17 @@ for (const id of parseEngines(process.env.ENGINES || 'chromium')) {
 // The copyable user test of docs/testing.md runs too, against the built bundle (see selfReference).
 const testFiles = process.env.BVV_RENDER_FILES ? process.env.BVV_RENDER_FILES.split(',') : ['test/render/*.test.ts', 'docs/examples/user-test/*.test.js'];
 
+/**
+ * The element starts its parse worker as `new URL('./parse-worker.js', import.meta.url)`: from the
+ * sources that is /src/parse-worker.js, which is TypeScript here; serve the .ts (esbuild transforms it).
+ */
+async function sourceWorkerMiddleware(context, next) {
+  if (context.path.startsWith('/src/') && context.path.endsWith('.js') && existsSync(`${rootDir}${context.path.slice(0, -3)}.ts`)) {
+    context.url = `${context.path.slice(0, -3)}.ts${context.search ?? ''}`;
+  }
+  return next();
+}
+
 /** `import 'brain-volume-viewer'` in the user test resolves to the built bundle, as in a user's project. */
 function selfReference() {
   return {
@@ -195,7 +207,7 @@ export default {
     glInfoPlugin(),
     esbuildPlugin({ ts: true, target: 'es2022', tsconfig: `${rootDir}/tsconfig.json` }),
   ],
-  middleware: [sharedDataMiddleware(rootDir), secureFixtureMiddleware(rootDir), slowFixtureMiddleware(rootDir)],
+  middleware: [sourceWorkerMiddleware, sharedDataMiddleware(rootDir), secureFixtureMiddleware(rootDir), slowFixtureMiddleware(rootDir)],
   browsers,
   reporters: [defaultReporter(), summaryReporter(process.env.BVV_SUMMARY_FILE)],
 };

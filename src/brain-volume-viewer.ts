@@ -8,7 +8,7 @@ import type { LayerSource } from './element/layer-loader.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
 import { ViewerLayers, type TransformedLayer } from './element/viewer-layers.js';
 import type { BrainVolumeViewerEventMap, ErrorEventDetail, LayerName, RenderEventDetail } from './events.js';
-import { parseVolume } from './loaders/index.js';
+import { parseVolumeOffPage } from './parse-client.js';
 import { volumeFromMosaic } from './loaders/mosaic-image.js';
 import { decodePngGrey, isPng } from './loaders/png.js';
 import type { Network, Surface, Tractogram, Volume } from './loaders/types.js';
@@ -479,7 +479,7 @@ export class BrainVolumeViewer extends LitElement {
 
   /** NIfTI by content, or a mosaic image (PNG, JPEG) cut by mosaic-slices / mosaic-columns. */
   private async parseVolumeBytes(bytes: Uint8Array): Promise<Volume> {
-    if (!isPng(bytes) && !isJpeg(bytes)) return parseVolume(bytes);
+    if (!isPng(bytes) && !isJpeg(bytes)) return parseVolumeOffPage(bytes);
     const image = isPng(bytes) ? decodePngGrey(bytes) : await decodeImageGrey(bytes, 'image/jpeg');
     return volumeFromMosaic(image, { slices: this.mosaicSlices, columns: this.mosaicColumns });
   }

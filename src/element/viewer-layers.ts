@@ -1,7 +1,8 @@
 import type { mat4 } from 'gl-matrix';
 import type { ErrorEventDetail, LayerName } from '../events.js';
-import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork, parseTractogram } from '../loaders/index.js';
+import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork } from '../loaders/index.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
+import { parseTractsOffPage } from '../parse-client.js';
 import { buildFibreGeometry, type FibreGeometry } from '../render/fibre-geometry.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { SceneBounds } from '../scene/camera.js';
@@ -44,6 +45,8 @@ export class ViewerLayers {
   /** Parsed layer transforms (the last valid value of each attribute). */
   readonly transforms: Record<TransformedLayer, mat4 | null> = { volume: null, tracts: null, surfaces: null, network: null };
   private surfaceMeshCount = 0;
+  /** Tracts packed together with parsing (in the parse worker), for the style they were packed with. */
+  private readonly prepacked = new WeakMap<Tractogram, { geometry: FibreGeometry; problems: string[]; colour: string; groups: string }>();
   readonly loaders: {
     volume: LayerLoader<Volume>;
     tracts: LayerLoader<Tractogram>;
@@ -66,7 +69,13 @@ export class ViewerLayers {
       tracts: new LayerLoader<Tractogram>(host, loads, {
         layer: 'tracts',
         isParsed: isTractogram,
-        parse: ([bytes]) => parseTractogram(bytes!),
+        parse: async ([bytes]) => {
+          const colour = host.tractColor;
+          const groups = host.tractGroups;
+          const { tracts, geometry, problems } = await parseTractsOffPage(bytes!, colour, groups);
+          this.prepacked.set(tracts, { geometry, problems, colour, groups });
+          return tracts;
+        },
         apply: (tracts) => this.setTracts(tracts),
       }),
       surfaces: new LayerLoader<Surface[]>(host, loads, {
@@ -120,12 +129,22 @@ export class ViewerLayers {
   setTracts(tracts: Tractogram | null): void {
     let geometry: FibreGeometry | null = null;
     if (tracts) {
-      const style = resolveTractStyle(tracts, this.host.tractColor, this.host.tractGroups);
-      for (const message of style.problems) {
+      const colour = this.host.tractColor;
+      const groups = this.host.tractGroups;
+      const packed = this.prepacked.get(tracts);
+      this.prepacked.delete(tracts);
+      let problems: string[];
+      if (packed && packed.colour === colour && packed.groups === groups) {
+        ({ geometry, problems } = packed);
+      } else {
+        const style = resolveTractStyle(tracts, colour, groups);
+        geometry = buildFibreGeometry(tracts, style.options);
+        problems = style.problems;
+      }
+      for (const message of problems) {
         const detail: ErrorEventDetail = { layer: 'tracts', url: '', code: 'unsupported', message };
         this.host.dispatchEvent(new CustomEvent('error', { detail }));
       }
-      geometry = buildFibreGeometry(tracts, style.options);
     }
     this.host.slot?.setFibres(geometry);
     this.tracts = tracts;

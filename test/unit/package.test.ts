@@ -30,6 +30,7 @@ const REQUIRED = [
   'LICENSE',
   'custom-elements.json',
   'dist/brain-volume-viewer.js',
+  'dist/parse-worker.js',
   'dist/brain-volume-viewer.min.js',
   'dist/brain-volume-viewer.node.js',
   'dist/loaders.js',
@@ -45,7 +46,7 @@ const REQUIRED = [
 /** What may be in it at all: the bundles with their maps, the types, and the five files at the root. */
 function allowed(path: string): boolean {
   if (['package.json', 'README.md', 'CHANGELOG.md', 'LICENSE', 'custom-elements.json'].includes(path)) return true;
-  if (/^dist\/(brain-volume-viewer(\.min)?|loaders)\.js(\.map)?$/.test(path)) return true;
+  if (/^dist\/(brain-volume-viewer(\.min)?|loaders|parse-worker)\.js(\.map)?$/.test(path)) return true;
   // The Node / SSR build ships without a source map.
   if (path === 'dist/brain-volume-viewer.node.js') return true;
   return /^dist\/types\/[\w/-]+\.d\.ts$/.test(path);

@@ -1,0 +1,29 @@
+import type { LoaderErrorCode } from './loaders/errors.js';
+import type { Tractogram, Volume } from './loaders/types.js';
+import type { FibreGeometry } from './render/fibre-geometry.js';
+
+/** What the page asks the parse worker (src/parse-worker.ts). */
+export type ParseRequest =
+  | { id: number; kind: 'volume'; bytes: Uint8Array }
+  | { id: number; kind: 'tracts'; bytes: Uint8Array; tractColor: string; tractGroups: string };
+
+/** Tracts parsed and packed for the GPU in one go, with what `tract-color`/`tract-groups` could not honour. */
+export interface PackedTracts {
+  tracts: Tractogram;
+  geometry: FibreGeometry;
+  problems: string[];
+}
+
+/** What the worker answers: `{ready: true}` once after it started, then one reply per request. */
+export type ParseReply =
+  | { ready: true }
+  | { id: number; ok: true; volume: Volume }
+  | { id: number; ok: true; packed: PackedTracts }
+  | { id: number; ok: false; code: LoaderErrorCode | 'internal'; message: string };
+
+/** The ArrayBuffers under typed arrays, once each (a transfer list must not repeat one). */
+export function buffersOf(...views: (ArrayBufferView | null | undefined)[]): ArrayBuffer[] {
+  const buffers = new Set<ArrayBuffer>();
+  for (const view of views) if (view && view.buffer instanceof ArrayBuffer) buffers.add(view.buffer);
+  return [...buffers];
+}
