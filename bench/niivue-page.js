@@ -2,7 +2,7 @@
 // imports a CommonJS dependency (array-equal) that a browser cannot import without a bundler step,
 // so the page loads the package's own self-contained ESM bundle, dist/index.js, of the same version.
 import { Niivue } from '/node_modules/@niivue/niivue/dist/index.js';
-import { animationFrames, azimuthForFrame, glRendererName, heapPeakSampler, median, sleep } from './page-util.js';
+import { animationFrames, azimuthForFrame, glRendererName, heapPeakSampler, longTaskRecorder, median, sleep } from './page-util.js';
 
 /**
  * Our camera (src/scene/camera.ts, volume-space.ts): perspective, 30° vertical field of view, fitting
@@ -77,6 +77,7 @@ window.benchmark = async (p) => {
 
   const drawsBeforeLoad = draws;
   const heap = heapPeakSampler();
+  const longTasks = longTaskRecorder();
   const t0 = performance.now();
   const loads = [nv.loadVolumes([{ url: p.volumeUrl }])];
   if (p.tractsUrl) loads.push(nv.loadMeshes([{ url: p.tractsUrl }]));
@@ -103,6 +104,7 @@ window.benchmark = async (p) => {
   nv.drawScene();
   syncGpu();
   const loadToFirstFrameMs = performance.now() - t0;
+  const longestLoadTaskMs = longTasks.stop();
   const drawsDuringLoad = draws - drawsBeforeLoad;
   const fibres = nv.meshes.find((m) => m.offsetPt0);
 
@@ -139,6 +141,7 @@ window.benchmark = async (p) => {
     extraDraws,
     idleDraws,
     jsHeapBytes: peakJsHeapBytes,
+    longestLoadTaskMs,
     medianDraftMs: null,
     gpuBytes: null,
     volScaleMultiplier: volScale,

@@ -1,7 +1,7 @@
 // Benchmark page for <brain-volume-viewer> (the built bundle, as a user would load it).
 // run.mjs calls window.benchmark(params) once per fresh page and reads back the numbers.
 import '/dist/brain-volume-viewer.js';
-import { animationFrames, azimuthForFrame, glRendererName, heapPeakSampler, median, sleep } from './page-util.js';
+import { animationFrames, azimuthForFrame, glRendererName, heapPeakSampler, longTaskRecorder, median, sleep } from './page-util.js';
 
 window.benchmark = async (p) => {
   await customElements.whenDefined('brain-volume-viewer');
@@ -32,11 +32,13 @@ window.benchmark = async (p) => {
   v.addEventListener('load', () => (loadedAt = performance.now()));
   renders.length = 0;
   const heap = heapPeakSampler();
+  const longTasks = longTaskRecorder();
   const t0 = performance.now();
   v.src = p.volumeUrl;
   if (p.tractsUrl) v.tracts = p.tractsUrl;
   await v.renderComplete;
   const loadToFirstFrameMs = performance.now() - t0;
+  const longestLoadTaskMs = longTasks.stop();
   const drawsDuringLoad = renders.length;
 
   if (errors.length) return { ok: false, error: errors.join('; ') };
@@ -108,6 +110,7 @@ window.benchmark = async (p) => {
     extraDraws: extraRenders,
     idleDraws: idleRenders,
     jsHeapBytes: peakJsHeapBytes,
+    longestLoadTaskMs,
     draftWallMs,
     medianDraftMs: draftWallMs.length ? median(draftWallMs) : null,
     medianDraftRenderEventMs: draftRenderMs.length ? median(draftRenderMs) : null,

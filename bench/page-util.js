@@ -89,3 +89,24 @@ export async function psnr(aDataUrl, bDataUrl) {
   const mse = sum / ((a.length / 4) * 3);
   return mse === 0 ? Infinity : 10 * Math.log10((255 * 255) / mse);
 }
+
+/** Records main-thread long tasks (Chromium's longtask entries, 50 ms and more) until stop(): the longest, in ms. */
+export function longTaskRecorder() {
+  let longest = 0;
+  let observer = null;
+  try {
+    observer = new PerformanceObserver((list) => {
+      for (const entry of list.getEntries()) longest = Math.max(longest, entry.duration);
+    });
+    observer.observe({ type: 'longtask' });
+  } catch {
+    return { stop: () => null };
+  }
+  return {
+    stop() {
+      for (const entry of observer.takeRecords()) longest = Math.max(longest, entry.duration);
+      observer.disconnect();
+      return longest;
+    },
+  };
+}

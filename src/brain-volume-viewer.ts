@@ -251,7 +251,7 @@ export class BrainVolumeViewer extends LitElement {
         },
         dispatchEvent: (event) => this.dispatchEvent(event),
         requestFrame: () => this.scheduler.requestFrame(),
-        parseVolumeBytes: (bytes) => this.parseVolumeBytes(bytes),
+        parseVolumeBytes: (bytes, owned) => this.parseVolumeBytes(bytes, owned),
         get tractColor() {
           return viewer.tractColor;
         },
@@ -478,8 +478,8 @@ export class BrainVolumeViewer extends LitElement {
   }
 
   /** NIfTI by content, or a mosaic image (PNG, JPEG) cut by mosaic-slices / mosaic-columns. */
-  private async parseVolumeBytes(bytes: Uint8Array): Promise<Volume> {
-    if (!isPng(bytes) && !isJpeg(bytes)) return parseVolumeOffPage(bytes);
+  private async parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume> {
+    if (!isPng(bytes) && !isJpeg(bytes)) return parseVolumeOffPage(bytes, owned);
     const image = isPng(bytes) ? decodePngGrey(bytes) : await decodeImageGrey(bytes, 'image/jpeg');
     return volumeFromMosaic(image, { slices: this.mosaicSlices, columns: this.mosaicColumns });
   }

@@ -50,14 +50,16 @@ class ParseWorker {
   }
 
   /**
-   * Sends a request. The bytes are copied, not transferred: they may be a buffer the page handed to
-   * the element (`viewer.volume = arrayBuffer`), which must not be detached under it.
+   * Sends a request. The bytes are transferred only when `owned` (the element fetched them); a buffer
+   * the page handed to the element (`viewer.volume = arrayBuffer`) is copied, never detached under it.
    */
-  request(message: Unsent<ParseRequest>): Promise<ParseReply> {
+  request(message: Unsent<ParseRequest>, owned: boolean): Promise<ParseReply> {
     const id = this.nextId++;
+    const buffer = message.bytes.buffer;
+    const transfer = owned && buffer instanceof ArrayBuffer ? [buffer] : [];
     return new Promise((resolve, reject) => {
       this.pending.set(id, { resolve, reject });
-      this.worker.postMessage({ ...message, id });
+      this.worker.postMessage({ ...message, id }, transfer);
     });
   }
 
@@ -109,13 +111,13 @@ function errorFrom(reply: Extract<ParseReply, { ok: false }>): Error {
 }
 
 /** Parses a NIfTI/MGH volume (decompressed bytes) in the parse worker, or here when there is none. */
-export async function parseVolumeOffPage(bytes: Uint8Array): Promise<Volume> {
+export async function parseVolumeOffPage(bytes: Uint8Array, owned = false): Promise<Volume> {
   const worker = await parseWorker();
   if (!worker) {
     lastParseThread = 'page';
     return parseVolume(bytes);
   }
-  const reply = await worker.request({ kind: 'volume', bytes });
+  const reply = await worker.request({ kind: 'volume', bytes }, owned);
   lastParseThread = 'worker';
   if ('ready' in reply) throw new Error('unexpected reply');
   if (!reply.ok) throw errorFrom(reply);
@@ -124,7 +126,7 @@ export async function parseVolumeOffPage(bytes: Uint8Array): Promise<Volume> {
 }
 
 /** Parses a tractogram and packs it for the GPU in the parse worker, or here when there is none. */
-export async function parseTractsOffPage(bytes: Uint8Array, tractColor: string, tractGroups: string): Promise<PackedTracts> {
+export async function parseTractsOffPage(bytes: Uint8Array, tractColor: string, tractGroups: string, owned = false): Promise<PackedTracts> {
   const worker = await parseWorker();
   if (!worker) {
     lastParseThread = 'page';
@@ -132,7 +134,7 @@ export async function parseTractsOffPage(bytes: Uint8Array, tractColor: string, 
     const style = resolveTractStyle(tracts, tractColor, tractGroups);
     return { tracts, geometry: buildFibreGeometry(tracts, style.options), problems: style.problems };
   }
-  const reply = await worker.request({ kind: 'tracts', bytes, tractColor, tractGroups });
+  const reply = await worker.request({ kind: 'tracts', bytes, tractColor, tractGroups }, owned);
   lastParseThread = 'worker';
   if ('ready' in reply) throw new Error('unexpected reply');
   if (!reply.ok) throw errorFrom(reply);

@@ -23,7 +23,7 @@ export interface ViewerLayersHost extends LayerLoaderHost {
   /** The picture is out of date. */
   requestFrame(): void;
   /** Volume bytes to a Volume (NIfTI/MGH by content, or a mosaic image cut by the element's attributes). */
-  parseVolumeBytes(bytes: Uint8Array): Promise<Volume>;
+  parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume>;
   /** The `tract-color` and `tract-groups` attributes. */
   readonly tractColor: string;
   readonly tractGroups: string;
@@ -63,16 +63,16 @@ export class ViewerLayers {
       volume: new LayerLoader<Volume>(host, loads, {
         layer: 'volume',
         isParsed: isVolume,
-        parse: ([bytes]) => host.parseVolumeBytes(bytes!),
+        parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, this.ownsBytes(urls)),
         apply: (volume) => this.setVolume(volume),
       }),
       tracts: new LayerLoader<Tractogram>(host, loads, {
         layer: 'tracts',
         isParsed: isTractogram,
-        parse: async ([bytes]) => {
+        parse: async ([bytes], urls) => {
           const colour = host.tractColor;
           const groups = host.tractGroups;
-          const { tracts, geometry, problems } = await parseTractsOffPage(bytes!, colour, groups);
+          const { tracts, geometry, problems } = await parseTractsOffPage(bytes!, colour, groups, this.ownsBytes(urls));
           this.prepacked.set(tracts, { geometry, problems, colour, groups });
           return tracts;
         },
@@ -173,6 +173,14 @@ export class ViewerLayers {
     this.meshes.network = network;
     this.host.slot?.setMesh(MeshLayers.networkKey, this.meshes.networkMesh());
     this.host.requestFrame();
+  }
+
+  /**
+   * Bytes this element fetched itself are its own and may be handed to the parse worker outright;
+   * bytes from the page (data properties) or from its `fetchBytes` hook (which may keep them) are not.
+   */
+  private ownsBytes(urls: string[]): boolean {
+    return urls[0] !== '' && !this.host.fetchBytes;
   }
 
   /** `tract-color` or `tract-groups` changed: the tracts on show are packed again. */
