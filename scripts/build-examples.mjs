@@ -7,7 +7,7 @@
 //   node scripts/build-examples.mjs            # all examples
 //   node scripts/build-examples.mjs react vue  # some
 import { build } from 'esbuild';
-import { existsSync, readFileSync, rmSync } from 'node:fs';
+import { copyFileSync, existsSync, readFileSync, rmSync } from 'node:fs';
 import { basename, dirname, join, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -95,6 +95,10 @@ export async function buildExamples(names = Object.keys(EXAMPLES), { quiet = fal
       plugins: example.plugins,
       logLevel: quiet ? 'error' : 'warning',
     });
+    // The bundled element starts its parse worker from next to itself (new URL('./parse-worker.js',
+    // import.meta.url)), which a bundler that knows that pattern copies; esbuild does not, so copy it.
+    const worker = join(root, 'dist', 'parse-worker.js');
+    if (existsSync(worker)) copyFileSync(worker, join(outdir, 'parse-worker.js'));
     if (!quiet) console.log(`examples: ${relative(root, join(outdir, 'app.js'))} (${Date.now() - started} ms)`);
   }
 }
