@@ -146,11 +146,21 @@ export class ViewerLayers {
         this.host.dispatchEvent(new CustomEvent('error', { detail }));
       }
     }
-    this.host.slot?.setFibres(geometry);
+    this.host.slot?.setFibres(geometry, () => this.repackFibres());
     this.tracts = tracts;
-    this.fibres = geometry;
+    // The packed arrays live on the GPU; the CPU keeps the tracts and only the summary (box, lengths),
+    // and packs again when a new context or renderer needs them (155 MB less for 7M points).
+    this.fibres = geometry ? withoutPackedArrays(geometry) : null;
     this.host.requestFrame();
   }
+
+  /** The tracts on show packed again with the current style (no events: they fired when first packed). */
+  private repackFibres(): FibreGeometry | null {
+    const tracts = this.tracts;
+    if (!tracts) return null;
+    return buildFibreGeometry(tracts, resolveTractStyle(tracts, this.host.tractColor, this.host.tractGroups).options);
+  }
+
 
   setSurfaces(surfaces: Surface[], overlays: Float32Array[]): void {
     const meshes = this.meshes;
@@ -203,7 +213,7 @@ export class ViewerLayers {
   /** Puts every layer's data on a new GPU slot (a new renderer, or after the element came back). */
   uploadAll(slot: ViewerSlot): void {
     slot.setVolume(this.volume);
-    slot.setFibres(this.fibres);
+    slot.setFibres(this.repackFibres(), () => this.repackFibres());
     for (const [key, geometry] of this.meshes.surfaceMeshes(0)) slot.setMesh(key, geometry);
     slot.setMesh(MeshLayers.networkKey, this.meshes.networkMesh());
   }
@@ -228,4 +238,9 @@ function isVolume(value: unknown): value is Volume {
 
 function isTractogram(value: unknown): value is Tractogram {
   return typeof value === 'object' && value !== null && 'points' in value && 'offsets' in value;
+}
+
+/** The summary of packed tracts (box, counts, lengths) without the arrays that went to the GPU. */
+function withoutPackedArrays(geometry: FibreGeometry): FibreGeometry {
+  return { ...geometry, vertices: new Uint8Array(0), lineIndices: new Uint32Array(0), simplifiedLines: new Uint32Array(0) };
 }

@@ -28,7 +28,8 @@ export class ViewerSlot implements ContextClient {
   private readonly registry: GpuResourceRegistry;
   private readonly resources: ViewerResources = { volume: null, fibres: null, meshes: new Map() };
   private volume: Volume | null = null;
-  private fibres: FibreGeometry | null = null;
+  /** Packs the tracts again for a restored context (the packed arrays are not kept on the CPU). */
+  private repackFibres: (() => FibreGeometry | null) | null = null;
   private readonly meshes = new Map<string, MeshGeometry>();
   private released = false;
 
@@ -70,11 +71,15 @@ export class ViewerSlot implements ContextClient {
     this.volume = volume;
   }
 
-  setFibres(geometry: FibreGeometry | null): void {
+  /**
+   * Uploads packed tracts. `repack` gives them again after a lost context; without it the geometry is
+   * kept for that (the element passes one, so the packed arrays, as large as on the GPU, can go).
+   */
+  setFibres(geometry: FibreGeometry | null, repack: (() => FibreGeometry | null) | null = null): void {
     const pipeline = this.context.pipeline;
     this.resources.fibres?.dispose();
     this.resources.fibres = geometry && geometry.tractCount > 0 && pipeline ? pipeline.createFibres(geometry, this.registry) : null;
-    this.fibres = geometry;
+    this.repackFibres = repack ?? (geometry ? () => geometry : null);
   }
 
   /** Uploads (or with null removes) the mesh drawn for FrameState.meshes entries of this key. */
@@ -123,7 +128,7 @@ export class ViewerSlot implements ContextClient {
     this.context.release(this);
     this.canvas.remove();
     this.volume = null;
-    this.fibres = null;
+    this.repackFibres = null;
     this.meshes.clear();
   }
 
@@ -138,7 +143,7 @@ export class ViewerSlot implements ContextClient {
   onContextRestored(): void {
     if (this.released) return;
     this.setVolume(this.volume);
-    this.setFibres(this.fibres);
+    this.setFibres(this.repackFibres?.() ?? null, this.repackFibres);
     for (const [key, geometry] of [...this.meshes]) this.setMesh(key, geometry);
     this.events.onContextRestored();
   }
