@@ -31,6 +31,7 @@ scope.onmessage = (event) => {
       geometry.vertices,
       geometry.lineIndices,
       geometry.simplifiedLines,
+      geometry.draftLines,
       geometry.lengthsMm,
       geometry.sourceStreamline,
     );

@@ -242,5 +242,6 @@ function isTractogram(value: unknown): value is Tractogram {
 
 /** The summary of packed tracts (box, counts, lengths) without the arrays that went to the GPU. */
 function withoutPackedArrays(geometry: FibreGeometry): FibreGeometry {
-  return { ...geometry, vertices: new Uint8Array(0), lineIndices: new Uint32Array(0), simplifiedLines: new Uint32Array(0) };
+  const none = new Uint32Array(0);
+  return { ...geometry, vertices: new Uint8Array(0), lineIndices: none, simplifiedLines: none, draftLines: none };
 }

@@ -5,6 +5,11 @@ export const FIBRE_VERTEX_BYTES = 12;
 /** Largest value of a normalised uint16. */
 const UINT16_MAX = 65535;
 /**
+ * Segments drawn in an interactive draft (while the user drags): the fibre pass costs per segment
+ * (about 0.5 µs on SwiftShader), so a draft shows every n-th tract, simplified, within this budget.
+ */
+export const DRAFT_SEGMENT_BUDGET = 50_000;
+/**
  * Most a simplified tract strays from the full one, in mm (Douglas-Peucker on the tract's points): the
  * simplified index buffer is drawn only where a pixel spans at least 2 × this, so it moves no line by
  * more than half a pixel.
@@ -24,6 +29,8 @@ export interface FibreGeometry {
   lineIndices: Uint32Array;
   /** LINES indices of the tracts simplified to FIBRE_SIMPLIFY_MM, over the same vertices. */
   simplifiedLines: Uint32Array;
+  /** Interactive drafts: the simplified segments of every n-th tract, at most DRAFT_SEGMENT_BUDGET of them. */
+  draftLines: Uint32Array;
   /** RAS+ mm corner and size of the quantisation box. */
   boxMin: [number, number, number];
   boxSize: [number, number, number];
@@ -158,6 +165,7 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
     vertexCount,
     lineIndices,
     simplifiedLines: simplifier.lines(),
+    draftLines: simplifier.draftLines(DRAFT_SEGMENT_BUDGET),
     boxMin,
     boxSize,
     maxLengthMm,
@@ -233,6 +241,8 @@ class PolylineSimplifier {
   private count = 0;
   private out: Uint32Array = new Uint32Array(1024);
   private length = 0;
+  /** Where each tract's segments start in `out` (in indices), and the end. */
+  private starts: number[] = [0];
 
   constructor(
     private readonly points: Float32Array,
@@ -260,10 +270,31 @@ class PolylineSimplifier {
       previous = k;
     }
     this.count = 0;
+    this.starts.push(this.length);
   }
 
   lines(): Uint32Array {
     return this.out.slice(0, this.length);
+  }
+
+  /** The simplified segments of every stride-th tract, the stride keeping them within `budget` segments. */
+  draftLines(budget: number): Uint32Array {
+    const stride = Math.max(1, Math.ceil(this.length / 2 / budget));
+    if (stride === 1) return this.lines();
+    const parts: Uint32Array[] = [];
+    let total = 0;
+    for (let t = 0; t + 1 < this.starts.length; t += stride) {
+      const part = this.out.subarray(this.starts[t]!, this.starts[t + 1]!);
+      parts.push(part);
+      total += part.length;
+    }
+    const draft = new Uint32Array(total);
+    let at = 0;
+    for (const part of parts) {
+      draft.set(part, at);
+      at += part.length;
+    }
+    return draft;
   }
 
   private push(a: number, b: number): void {

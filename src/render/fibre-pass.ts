@@ -36,6 +36,8 @@ export class FibreBuffers {
   readonly indexCount: number;
   /** LINES of the simplified tracts (32-bit), drawn when pixels are large; null with 16-bit chunks. */
   readonly simplified: { indices: WebGLBuffer; count: number } | null;
+  /** LINES of every n-th simplified tract, for interactive drafts; null with 16-bit chunks. */
+  readonly draft: { indices: WebGLBuffer; count: number } | null;
   /** 16-bit chunks (WebGL1 without 32-bit indices), else null. */
   readonly chunks: IndexChunk[] | null;
   readonly geometry: Pick<FibreGeometry, 'boxMin' | 'boxSize' | 'maxLengthMm'>;
@@ -53,8 +55,10 @@ export class FibreBuffers {
     this.indices = trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, indexData);
     this.indexCount = indexData.length;
     this.chunks = chunks;
-    this.simplified =
-      mode === 'lines16' ? null : { indices: trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, geometry.simplifiedLines), count: geometry.simplifiedLines.length };
+    const lines32 = (indices: Uint32Array) =>
+      mode === 'lines16' ? null : { indices: trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, indices), count: indices.length };
+    this.simplified = lines32(geometry.simplifiedLines);
+    this.draft = lines32(geometry.draftLines);
     this.geometry = { boxMin: geometry.boxMin, boxSize: geometry.boxSize, maxLengthMm: geometry.maxLengthMm };
   }
 
@@ -62,6 +66,7 @@ export class FibreBuffers {
     this.registry.release(this.vertices);
     this.registry.release(this.indices);
     if (this.simplified) this.registry.release(this.simplified.indices);
+    if (this.draft) this.registry.release(this.draft.indices);
   }
 }
 
@@ -133,7 +138,7 @@ export class FibrePass {
   private drawWith(program: twgl.ProgramInfo, buffers: FibreBuffers, worldToClip: mat4, tracts: TractFrameState, simplified: boolean): void {
     const gl = this.gl;
     const { vertices, chunks, geometry } = buffers;
-    const lod = simplified ? buffers.simplified : null;
+    const lod = tracts.draft && buffers.draft ? buffers.draft : simplified ? buffers.simplified : null;
     const indices = lod ? lod.indices : buffers.indices;
     const indexCount = lod ? lod.count : buffers.indexCount;
     gl.useProgram(program.program);

@@ -43,6 +43,8 @@ export interface TractFrameState {
   offsetMm: [number, number, number];
   /** `tract-detail="full"`: never the simplified tracts. */
   fullDetail?: boolean;
+  /** An interactive draft: every n-th tract only (FibreGeometry.draftLines). */
+  draft?: boolean;
   /** `tracts-transform`: tract mm -> world RAS+ mm, before the offset is added (identity when absent). */
   transform?: mat4;
 }

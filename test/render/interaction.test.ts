@@ -56,6 +56,24 @@ describe('interactive drafts and refinement', function () {
     });
   }
 
+  it('with a large tractogram the refined frame, not the draft (every n-th tract), is what stays', async () => {
+    const attributes = { src: '/test/fixtures/mni152_brain_mask_2mm.nii.gz', tracts: '/shared-data/tracts/synthetic_10k.trk', opacity: '1' };
+    const viewer = mountViewer(attributes);
+    await viewer.renderComplete;
+    let draft: Uint8ClampedArray | null = null;
+    viewer.addEventListener('render', (e) => {
+      if (e.detail.quality === 'interactive') draft = canvasPixels(viewer);
+    });
+    viewer.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowUp', bubbles: true, composed: true }));
+    const refined = await viewerPixels(viewer);
+    const untouched = mountViewer({ ...attributes, elevation: '5' });
+    const expected = await viewerPixels(untouched);
+    await saveImage('interaction-tracts-draft', draft!);
+    await saveImage('interaction-tracts-refined', refined);
+    expect(difference(refined, expected).maxAbs, 'refined frame vs untouched viewer').to.be.at.most(REFINED_MAX_LEVELS);
+    expect(difference(draft!, expected).maxAbs, 'the draft differs from the full picture').to.be.greaterThan(REFINED_MAX_LEVELS);
+  });
+
   it('interaction-scale="1" draws every frame in full', async () => {
     const viewer = mountViewer({ ...ATTRIBUTES, 'interaction-scale': '1' });
     viewer.volume = syntheticVolume('uint8');

@@ -1,6 +1,6 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, buildFibreGeometry, keptPoints, lineChunks16 } from '../../../src/render/fibre-geometry.js';
+import { DRAFT_SEGMENT_BUDGET, FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, buildFibreGeometry, keptPoints, lineChunks16 } from '../../../src/render/fibre-geometry.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import type { Tractogram } from '../../../src/loaders/types.js';
 import { readShared } from '../../helpers/shared-data.js';
@@ -162,4 +162,24 @@ test('TRX styling: dps colours from blue (shortest) to red (longest), groups sel
   // TRK has none of these: a dps request is reported, nothing breaks.
   const trk = parseTrk(readShared('tracts/synthetic_10k.trk'));
   assert.match(resolveTractStyle(trk, 'dpv:arc_mm', '').problems[0]!, /no dps or dpv arrays/);
+});
+
+test('drafts: the simplified segments of every n-th tract, within the segment budget', () => {
+  const t = parseTrk(readShared('tracts/synthetic_10k.trk'));
+  const g = buildFibreGeometry(t);
+  const segments = g.draftLines.length / 2;
+  assert.ok(segments <= DRAFT_SEGMENT_BUDGET * 1.01, `${segments} draft segments`);
+  const stride = Math.ceil(g.simplifiedLines.length / 2 / DRAFT_SEGMENT_BUDGET);
+  assert.ok(stride > 1 && segments > DRAFT_SEGMENT_BUDGET / 2, `stride ${stride}`);
+  // Group the simplified segments by tract (a tract starts where a segment does not continue the last).
+  const tracts: number[][] = [];
+  for (let i = 0; i < g.simplifiedLines.length; i += 2) {
+    if (i === 0 || g.simplifiedLines[i] !== g.simplifiedLines[i - 1]) tracts.push([]);
+    tracts[tracts.length - 1]!.push(g.simplifiedLines[i]!, g.simplifiedLines[i + 1]!);
+  }
+  const expected = tracts.filter((_, i) => i % stride === 0).flat();
+  assert.deepEqual(Array.from(g.draftLines), expected);
+  // A small tractogram is drawn whole in drafts.
+  const small = buildFibreGeometry(parseTrk(readShared('tracts/tracks300.trk')));
+  assert.deepEqual(Array.from(small.draftLines), Array.from(small.simplifiedLines));
 });
