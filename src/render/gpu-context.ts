@@ -44,6 +44,8 @@ let webgl2Impossible = false;
  * exactly its memory, and the last one to leave frees the context itself.
  */
 export class GpuContext {
+  /** The frame in flight, if any (see exclusive). */
+  private queue: Promise<unknown> = Promise.resolve();
   readonly canvas: HTMLCanvasElement;
   readonly gl: GL;
   readonly kind: RendererKind;
@@ -101,6 +103,19 @@ export class GpuContext {
     return new GpuContext(kind, canvas, gl, new Webgl1Pipeline(gl, webgl1Capabilities(gl)));
   }
 
+  /**
+   * Runs `frame` (draw, wait for the GPU, copy out) when no other viewer's frame is in flight: the
+   * viewers share the canvas's corner, so one frame's copy must come before the next one's draw.
+   */
+  exclusive<T>(frame: () => Promise<T>): Promise<T> {
+    const run = this.queue.then(frame, frame);
+    this.queue = run.then(
+      () => undefined,
+      () => undefined,
+    );
+    return run;
+  }
+
   get isLost(): boolean {
     return this.lost || this.gl.isContextLost();
   }
@@ -111,7 +126,6 @@ export class GpuContext {
     if (this.canvas.height < height) this.canvas.height = height;
   }
 
-  /** Copies the width x height corner the last viewer drew into its own canvas. */
   /** Copies the width x height corner into the whole of `output` (scaled up when the frame was a reduced draft). */
   present(output: CanvasRenderingContext2D, width: number, height: number): void {
     // The GL corner (0, 0) is bottom-left; as an image the canvas's top row comes first.

@@ -99,17 +99,24 @@ export class ViewerSlot implements ContextClient {
     if (this.canvas.height !== heightPx) this.canvas.height = heightPx;
   }
 
-  /** Draws a frame, copies it into this viewer's canvas, and resolves once the GPU finished it. False if nothing was drawn. */
+  /**
+   * Draws a frame, waits until the GPU finished it, then copies it into this viewer's canvas; false if
+   * nothing was drawn. NOTE: copying right after the draw calls made drawImage wait for the GPU on the
+   * main thread (a whole frame long: 1 s for the 100k tracts here); after the fence the copy is quick
+   * and the page handles input while the GPU works. Frames of viewers sharing the context take turns.
+   */
   draw(frame: FrameState, decorate?: (output: CanvasRenderingContext2D) => void): Promise<boolean> {
     const { context } = this;
-    const pipeline = context.pipeline;
-    if (this.released || !pipeline || context.isLost) return Promise.resolve(false);
-    context.ensureCanvasSize(frame.widthPx, frame.heightPx);
-    pipeline.draw(this.resources, frame);
-    // Copy at once: the next viewer sharing the context draws over the same corner.
-    context.present(this.output, frame.widthPx, frame.heightPx);
-    decorate?.(this.output);
-    return context.finished();
+    return context.exclusive(async () => {
+      const pipeline = context.pipeline;
+      if (this.released || !pipeline || context.isLost) return false;
+      context.ensureCanvasSize(frame.widthPx, frame.heightPx);
+      pipeline.draw(this.resources, frame);
+      if (!(await context.finished()) || this.released || context.isLost) return false;
+      context.present(this.output, frame.widthPx, frame.heightPx);
+      decorate?.(this.output);
+      return true;
+    });
   }
 
   /** This viewer's GPU objects (its data; the shared programs and targets are the context's). */
