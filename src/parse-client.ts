@@ -1,8 +1,7 @@
 import { LoaderError } from './loaders/errors.js';
 import { parseTractogram, parseVolume } from './loaders/index.js';
 import type { Volume } from './loaders/types.js';
-import { resolveTractStyle } from './element/tract-style.js';
-import { buildFibreGeometry } from './render/fibre-geometry.js';
+import { packTracts } from './element/tract-style.js';
 import type { PackedTracts, ParseReply, ParseRequest } from './parse-protocol.js';
 
 /** A worker that has not said it is ready by then is given up (the page parses itself). */
@@ -131,8 +130,7 @@ export async function parseTractsOffPage(bytes: Uint8Array, tractColor: string, 
   if (!worker) {
     lastParseThread = 'page';
     const tracts = parseTractogram(bytes);
-    const style = resolveTractStyle(tracts, tractColor, tractGroups);
-    return { tracts, geometry: buildFibreGeometry(tracts, style.options), problems: style.problems };
+    return { tracts, ...packTracts(tracts, tractColor, tractGroups) };
   }
   const reply = await worker.request({ kind: 'tracts', bytes, tractColor, tractGroups }, owned);
   lastParseThread = 'worker';

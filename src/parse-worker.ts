@@ -4,8 +4,7 @@
 // dist/parse-worker.js; src/parse-client.ts starts it next to the element's bundle.
 import { LoaderError } from './loaders/errors.js';
 import { parseTractogram, parseVolume } from './loaders/index.js';
-import { resolveTractStyle } from './element/tract-style.js';
-import { buildFibreGeometry } from './render/fibre-geometry.js';
+import { packTracts } from './element/tract-style.js';
 import { buffersOf, type ParseReply, type ParseRequest } from './parse-protocol.js';
 
 interface WorkerScope {
@@ -23,8 +22,7 @@ scope.onmessage = (event) => {
       return;
     }
     const tracts = parseTractogram(request.bytes);
-    const style = resolveTractStyle(tracts, request.tractColor, request.tractGroups);
-    const geometry = buildFibreGeometry(tracts, style.options);
+    const { geometry, problems } = packTracts(tracts, request.tractColor, request.tractGroups);
     const transfer = buffersOf(
       tracts.points,
       tracts.offsets,
@@ -35,7 +33,7 @@ scope.onmessage = (event) => {
       geometry.lengthsMm,
       geometry.sourceStreamline,
     );
-    scope.postMessage({ id: request.id, ok: true, packed: { tracts, geometry, problems: style.problems } }, transfer);
+    scope.postMessage({ id: request.id, ok: true, packed: { tracts, geometry, problems } }, transfer);
   } catch (error) {
     const code = error instanceof LoaderError ? error.code : 'internal';
     scope.postMessage({ id: request.id, ok: false, code, message: error instanceof Error ? error.message : String(error) });

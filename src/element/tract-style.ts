@@ -1,5 +1,5 @@
 import type { Tractogram, TrxArray, TrxTractogram } from '../loaders/types.js';
-import type { FibreGeometryOptions, TractColouring } from '../render/fibre-geometry.js';
+import { buildFibreGeometry, type FibreGeometry, type FibreGeometryOptions, type TractColouring } from '../render/fibre-geometry.js';
 
 /** What `tract-color` and `tract-groups` ask for, resolved against the tracts on show. */
 export interface TractStyle {
@@ -59,6 +59,12 @@ export function resolveTractStyle(tracts: Tractogram, colour: string, groups: st
     }
   }
   return { options: { colouring, include }, problems };
+}
+
+/** The tracts packed for the GPU in the style `tract-color` and `tract-groups` ask for, and what could not be honoured. */
+export function packTracts(tracts: Tractogram, colour: string, groups: string): { geometry: FibreGeometry; problems: string[] } {
+  const style = resolveTractStyle(tracts, colour, groups);
+  return { geometry: buildFibreGeometry(tracts, style.options), problems: style.problems };
 }
 
 function firstComponentRange(array: TrxArray): { min: number; max: number } {

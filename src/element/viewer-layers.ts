@@ -3,7 +3,7 @@ import type { ErrorEventDetail, LayerName } from '../events.js';
 import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork } from '../loaders/index.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
 import { parseTractsOffPage } from '../parse-client.js';
-import { buildFibreGeometry, type FibreGeometry } from '../render/fibre-geometry.js';
+import type { FibreGeometry } from '../render/fibre-geometry.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { SceneBounds } from '../scene/camera.js';
 import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
@@ -11,7 +11,7 @@ import { boundsOfBox, volumeSpace, type VolumeSpace } from '../scene/volume-spac
 import { intensityStats, type IntensityStats } from '../volume/intensity-window.js';
 import { LayerLoader, parseEach, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
-import { resolveTractStyle } from './tract-style.js';
+import { packTracts } from './tract-style.js';
 
 /** Layers that take a `*-transform` attribute. */
 export type TransformedLayer = 'volume' | 'tracts' | 'surfaces' | 'network';
@@ -133,15 +133,9 @@ export class ViewerLayers {
       const groups = this.host.tractGroups;
       const packed = this.prepacked.get(tracts);
       this.prepacked.delete(tracts);
-      let problems: string[];
-      if (packed && packed.colour === colour && packed.groups === groups) {
-        ({ geometry, problems } = packed);
-      } else {
-        const style = resolveTractStyle(tracts, colour, groups);
-        geometry = buildFibreGeometry(tracts, style.options);
-        problems = style.problems;
-      }
-      for (const message of problems) {
+      const packing = packed && packed.colour === colour && packed.groups === groups ? packed : packTracts(tracts, colour, groups);
+      geometry = packing.geometry;
+      for (const message of packing.problems) {
         const detail: ErrorEventDetail = { layer: 'tracts', url: '', code: 'unsupported', message };
         this.host.dispatchEvent(new CustomEvent('error', { detail }));
       }
@@ -158,9 +152,8 @@ export class ViewerLayers {
   private repackFibres(): FibreGeometry | null {
     const tracts = this.tracts;
     if (!tracts) return null;
-    return buildFibreGeometry(tracts, resolveTractStyle(tracts, this.host.tractColor, this.host.tractGroups).options);
+    return packTracts(tracts, this.host.tractColor, this.host.tractGroups).geometry;
   }
-
 
   setSurfaces(surfaces: Surface[], overlays: Float32Array[]): void {
     const meshes = this.meshes;
