@@ -545,9 +545,8 @@ export class BrainVolumeViewer extends LitElement {
     if (!gpu) return 'unavailable';
     const scale = this.draftScale();
     const draftPx: [number, number] = [Math.max(1, Math.round(this.sizePx[0] * scale)), Math.max(1, Math.round(this.sizePx[1] * scale))];
-    const frame = buildFrameState(this, this.layers, scale < 1 ? draftPx : this.sizePx);
+    const frame = buildFrameState(this, this.layers, scale < 1 ? draftPx : this.sizePx, scale < 1);
     if (!frame || gpu.contextLost) return 'deferred';
-    if (scale < 1 && frame.tracts) frame.tracts.draft = true;
     gpu.resize(this.sizePx[0], this.sizePx[1]);
     const start = performance.now();
     const meshes = this.layers.meshes;

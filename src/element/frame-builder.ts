@@ -54,8 +54,8 @@ export function meshSettings(view: ViewSettings, layers: ViewerLayers): MeshLaye
   };
 }
 
-/** The whole state of the next frame at `sizePx` (device pixels), or null when there is nothing to draw into. */
-export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx: [number, number]): FrameState | null {
+/** The whole state of the next frame at `sizePx` (device pixels; `draft`: an interactive draft), or null when there is nothing to draw into. */
+export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx: [number, number], draft = false): FrameState | null {
   const [widthPx, heightPx] = sizePx;
   if (widthPx === 0 || heightPx === 0) return null;
   const meshes = meshSettings(view, layers);
@@ -86,6 +86,7 @@ export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx
             minLengthMm: finiteOr(view.minTractLength, 0),
             offsetMm: parseVector3(view.tractOffset, [0, 0, 0]),
             fullDetail: view.tractDetail === 'full',
+            draft,
             ...(layers.transforms.tracts ? { transform: layers.transforms.tracts } : {}),
           }
         : null,

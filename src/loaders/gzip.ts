@@ -77,6 +77,11 @@ export function gunzipIfNeeded(bytes: Uint8Array, options?: LoaderOptions, what 
       `${what} is gzip-compressed but its trailer does not match the data (${actual} bytes inflated, the trailer says ${expected}): the file is truncated or damaged.`,
     );
   }
+  return concatChunks(chunks, total);
+}
+
+/** Inflated chunks one after another in one array of `total` bytes (the chunk itself when there is one). */
+export function concatChunks(chunks: Uint8Array[], total: number): Uint8Array {
   if (chunks.length === 1) return chunks[0]!;
   const out = new Uint8Array(total);
   let offset = 0;

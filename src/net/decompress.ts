@@ -1,5 +1,5 @@
 import { LoaderError, checkSize } from '../loaders/errors.js';
-import { gunzipIfNeeded, isGzip } from '../loaders/gzip.js';
+import { concatChunks, gunzipIfNeeded, isGzip } from '../loaders/gzip.js';
 
 /**
  * Largest decoded file the element accepts: 1 GiB. A browser tab holding more than that for one
@@ -49,14 +49,7 @@ export async function decompressIfGzip(bytes: Uint8Array, maxBytes = ELEMENT_MAX
   }
   // A complete stream under the cap whose last four bytes are not its length (concatenated members).
   if (!keep) return gunzipIfNeeded(bytes, { maxBytes }, what);
-  if (chunks.length === 1) return chunks[0]!;
-  const out = new Uint8Array(total);
-  let offset = 0;
-  for (const chunk of chunks) {
-    out.set(chunk, offset);
-    offset += chunk.length;
-  }
-  return out;
+  return concatChunks(chunks, total);
 }
 
 /** The decompressed chunks of a gzip stream, fed to DecompressionStream a little at a time. */

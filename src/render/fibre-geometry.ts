@@ -237,7 +237,7 @@ export function lineChunks16(lines: Uint32Array): { indices: Uint16Array; chunks
  * k of a tract is vertex firstVertex + k.
  */
 class PolylineSimplifier {
-  private tract = new Uint32Array(256);
+  private tract: Uint32Array = new Uint32Array(256);
   private count = 0;
   private out: Uint32Array = new Uint32Array(1024);
   private length = 0;
@@ -251,11 +251,7 @@ class PolylineSimplifier {
 
   /** Adds source point `p` to the current tract. */
   add(p: number): void {
-    if (this.count === this.tract.length) {
-      const grown = new Uint32Array(this.tract.length * 2);
-      grown.set(this.tract);
-      this.tract = grown;
-    }
+    this.tract = roomFor(this.tract, this.count + 1);
     this.tract[this.count++] = p;
   }
 
@@ -298,14 +294,18 @@ class PolylineSimplifier {
   }
 
   private push(a: number, b: number): void {
-    if (this.length + 2 > this.out.length) {
-      const grown = new Uint32Array(this.out.length * 2);
-      grown.set(this.out);
-      this.out = grown;
-    }
+    this.out = roomFor(this.out, this.length + 2);
     this.out[this.length++] = a;
     this.out[this.length++] = b;
   }
+}
+
+/** `array`, or a copy twice as long (or more) when it has fewer than `needed` entries. */
+function roomFor(array: Uint32Array, needed: number): Uint32Array {
+  if (needed <= array.length) return array;
+  const grown = new Uint32Array(Math.max(needed, array.length * 2));
+  grown.set(array);
+  return grown;
 }
 
 /** Which points of a polyline (indices into `points`, x y z per point) Douglas-Peucker keeps at a squared tolerance. */
