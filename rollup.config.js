@@ -23,8 +23,8 @@ export default [
     plugins: [glslRollup(), nodeResolve({ exportConditions: ['node'] }), esbuild({ target: 'es2022', tsconfig: 'tsconfig.json' })],
   },
   {
-    // The parse worker (src/parse-client.ts starts it from next to the element's bundle).
-    input: 'src/parse-worker.ts',
+    // The parse worker (src/parse/client.ts starts it from next to the element's bundle).
+    input: 'src/parse/parse-worker.ts',
     output: { file: 'dist/parse-worker.js', format: 'es', sourcemap: true, plugins: [terser({ module: true, ecma: 2020 })] },
     plugins: plugins(),
   },

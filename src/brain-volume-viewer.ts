@@ -8,7 +8,7 @@ import type { LayerSource } from './element/layer-loader.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
 import { ViewerLayers, type TransformedLayer } from './element/viewer-layers.js';
 import type { BrainVolumeViewerEventMap, ErrorEventDetail, LayerName, RenderEventDetail } from './events.js';
-import { parseVolumeOffPage } from './parse-client.js';
+import { parseVolumeOffPage } from './parse/client.js';
 import { volumeFromMosaic } from './loaders/mosaic-image.js';
 import { decodePngGrey, isPng } from './loaders/png.js';
 import type { Network, Surface, Tractogram, Volume } from './loaders/types.js';
@@ -20,7 +20,7 @@ import type { Colormap } from './render/mesh-pass.js';
 import { ViewerSlot } from './render/viewer-slot.js';
 import { AutoRotate } from './scene/auto-rotate.js';
 import { OrbitControls } from './scene/orbit-controls.js';
-import { tractGroupNames } from './element/tract-style.js';
+import { tractGroupNames } from './tracts/tract-style.js';
 import type { MosaicLayout } from './volume/mosaic.js';
 
 export type * from './events.js';

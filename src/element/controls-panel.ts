@@ -1,7 +1,7 @@
 import { css, html, nothing, type TemplateResult } from 'lit';
 import { parseWindow, type IntensityWindow } from '../volume/intensity-window.js';
 import { parseVector3 } from './attributes.js';
-import { parseGroupList } from './tract-style.js';
+import { parseGroupList } from '../tracts/tract-style.js';
 
 /** The properties the panel moves, and what it needs to know about the data on show. */
 export interface ControlsHost {

@@ -2,8 +2,8 @@ import type { mat4 } from 'gl-matrix';
 import type { ErrorEventDetail, LayerName } from '../events.js';
 import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork } from '../loaders/index.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
-import { parseTractsOffPage } from '../parse-client.js';
-import type { FibreGeometry } from '../render/fibre-geometry.js';
+import { parseTractsOffPage } from '../parse/client.js';
+import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { SceneBounds } from '../scene/camera.js';
 import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
@@ -11,7 +11,7 @@ import { boundsOfBox, volumeSpace, type VolumeSpace } from '../scene/volume-spac
 import { intensityStats, type IntensityStats } from '../volume/intensity-window.js';
 import { LayerLoader, parseEach, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
-import { packTracts } from './tract-style.js';
+import { packTracts } from '../tracts/tract-style.js';
 
 /** Layers that take a `*-transform` attribute. */
 export type TransformedLayer = 'volume' | 'tracts' | 'surfaces' | 'network';

@@ -32,7 +32,7 @@
  */
 import { LoaderError, checkSize, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded } from './gzip.js';
-import { HOST_IS_LITTLE_ENDIAN } from './tract-bytes.js';
+import { hostOrderCopy } from './byte-order.js';
 import type { FreeSurferVolumeInfo, Surface } from './types.js';
 
 /** Magic numbers (first 3 bytes, big-endian) from nibabel.freesurfer.io. */
@@ -119,9 +119,9 @@ export function parseFreeSurferSurface(input: ArrayBuffer | ArrayBufferView, opt
     );
   }
 
-  const positions = new Float32Array(bigEndianWords(bytes, pos, vertexBytes));
+  const positions = new Float32Array(hostOrderCopy(bytes, pos, vertexBytes, 4, false));
   pos += vertexBytes;
-  const indices = new Uint32Array(bigEndianWords(bytes, pos, faceBytes));
+  const indices = new Uint32Array(hostOrderCopy(bytes, pos, faceBytes, 4, false));
   pos += faceBytes;
   // The words were int32: a negative index shows up as >= 2^31, so one comparison covers both.
   for (let i = 0; i < indices.length; i++) {
@@ -221,7 +221,7 @@ export function parseFreeSurferCurv(input: ArrayBuffer | ArrayBufferView, option
         `The FreeSurfer curv header gives ${nVertices} values (${dataBytes} bytes) but only ${length - NEW_CURV_HEADER_BYTES} bytes follow the header: the file is truncated.`,
       );
     }
-    return new Float32Array(bigEndianWords(bytes, NEW_CURV_HEADER_BYTES, dataBytes));
+    return new Float32Array(hostOrderCopy(bytes, NEW_CURV_HEADER_BYTES, dataBytes, 4, false));
   }
   // Old format: the magic bytes are the vertex count.
   if (length < OLD_CURV_HEADER_BYTES) {
@@ -243,19 +243,3 @@ export function parseFreeSurferCurv(input: ArrayBuffer | ArrayBufferView, option
   return out;
 }
 
-/** A fresh ArrayBuffer holding `byteLength` bytes of big-endian 4-byte words from `start`, in host order. */
-function bigEndianWords(bytes: Uint8Array, start: number, byteLength: number): ArrayBuffer {
-  const out = new Uint8Array(byteLength);
-  out.set(bytes.subarray(start, start + byteLength));
-  if (HOST_IS_LITTLE_ENDIAN) {
-    for (let at = 0; at < byteLength; at += 4) {
-      const b0 = out[at]!;
-      const b1 = out[at + 1]!;
-      out[at] = out[at + 3]!;
-      out[at + 1] = out[at + 2]!;
-      out[at + 2] = b1;
-      out[at + 3] = b0;
-    }
-  }
-  return out.buffer;
-}

@@ -1,4 +1,5 @@
 import { Gunzip } from 'fflate';
+import { concatChunks } from './concat.js';
 import { DEFAULT_MAX_BYTES, LoaderError, checkSize, type LoaderOptions } from './errors.js';
 
 /** Deflate's largest expansion (a run of one byte): output bytes per input byte. */
@@ -80,14 +81,3 @@ export function gunzipIfNeeded(bytes: Uint8Array, options?: LoaderOptions, what 
   return concatChunks(chunks, total);
 }
 
-/** Inflated chunks one after another in one array of `total` bytes (the chunk itself when there is one). */
-export function concatChunks(chunks: Uint8Array[], total: number): Uint8Array {
-  if (chunks.length === 1) return chunks[0]!;
-  const out = new Uint8Array(total);
-  let offset = 0;
-  for (const chunk of chunks) {
-    out.set(chunk, offset);
-    offset += chunk.length;
-  }
-  return out;
-}

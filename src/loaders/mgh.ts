@@ -29,7 +29,7 @@
  */
 import { LoaderError, checkSize, formatBytes, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded, isGzip } from './gzip.js';
-import { HOST_IS_LITTLE_ENDIAN } from './tract-bytes.js';
+import { hostOrderCopy } from './byte-order.js';
 import type { VoxelArray, VoxelType, Volume } from './types.js';
 
 /** Byte where the voxels start (fixed by the format). */
@@ -340,23 +340,5 @@ function readTags(bytes: Uint8Array, start: number): MghTag[] {
 
 /** Copies the voxels into a fresh, aligned buffer in host byte order (the file is big-endian). */
 function copyVoxels(bytes: Uint8Array, byteLength: number, format: MghVoxelFormat): VoxelArray {
-  const out = new Uint8Array(byteLength);
-  out.set(bytes.subarray(MGH_DATA_OFFSET, MGH_DATA_OFFSET + byteLength));
-  if (HOST_IS_LITTLE_ENDIAN && format.bytes === 2) {
-    for (let at = 0; at < byteLength; at += 2) {
-      const b0 = out[at]!;
-      out[at] = out[at + 1]!;
-      out[at + 1] = b0;
-    }
-  } else if (HOST_IS_LITTLE_ENDIAN && format.bytes === 4) {
-    for (let at = 0; at < byteLength; at += 4) {
-      const b0 = out[at]!;
-      const b1 = out[at + 1]!;
-      out[at] = out[at + 3]!;
-      out[at + 1] = out[at + 2]!;
-      out[at + 2] = b1;
-      out[at + 3] = b0;
-    }
-  }
-  return format.make(out.buffer);
+  return format.make(hostOrderCopy(bytes, MGH_DATA_OFFSET, byteLength, format.bytes, false));
 }

@@ -36,7 +36,7 @@
  */
 import { LoaderError, checkSize, type LoaderOptions } from './errors.js';
 import { asBytes } from './gzip.js';
-import { setField } from './tract-bytes.js';
+import { setField } from './fields.js';
 import type { Network, NetworkEdge, NetworkNode } from './types.js';
 
 /** Most nodes accepted (a whole-brain voxel-wise network is larger than any renderer shows). */

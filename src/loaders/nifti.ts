@@ -2,6 +2,7 @@ import { LoaderError, checkSize, formatBytes, type LoaderOptions } from './error
 import { asBytes, gunzipIfNeeded } from './gzip.js';
 import { chooseNiftiAffine, niftiZooms } from './nifti-affine.js';
 import { readNiftiHeader, type NiftiHeader } from './nifti-header.js';
+import { hostOrderCopy } from './byte-order.js';
 import type { VoxelArray, VoxelType, Volume } from './types.js';
 
 /** Largest voxel payload ever accepted, whatever maxBytes says (2^31 bytes: one ArrayBuffer everywhere). */
@@ -48,7 +49,6 @@ const UNSUPPORTED_DATATYPES: ReadonlyMap<number, string> = new Map([
 ]);
 
 /** Typed arrays use the platform's byte order; every current platform is little-endian, but checking costs nothing. */
-const HOST_IS_LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
 
 /** Parses a NIfTI-1 or NIfTI-2 single-file image (raw or gzip) into a Volume, with the affine and scaling nibabel would use. */
 export function parseNifti(bytes: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Volume {
@@ -188,23 +188,7 @@ function dataOffset(header: NiftiHeader, fileBytes: number, dataBytes: number): 
 
 /** Copies the voxels into a fresh, aligned buffer in host byte order. */
 function copyVoxels(file: Uint8Array, offset: number, byteLength: number, format: VoxelFormat, endianness: 'little' | 'big'): VoxelArray {
-  const out = new Uint8Array(byteLength);
-  out.set(file.subarray(offset, offset + byteLength));
-  if (format.bytes > 1 && (endianness === 'little') !== HOST_IS_LITTLE_ENDIAN) swapBytes(out, format.bytes);
-  return format.make(out.buffer);
-}
-
-function swapBytes(bytes: Uint8Array, itemSize: number): void {
-  const half = itemSize >> 1;
-  for (let at = 0; at < bytes.length; at += itemSize) {
-    for (let n = 0; n < half; n++) {
-      const low = at + n;
-      const high = at + itemSize - 1 - n;
-      const kept = bytes[low]!;
-      bytes[low] = bytes[high]!;
-      bytes[high] = kept;
-    }
-  }
+  return format.make(hostOrderCopy(file, offset, byteLength, format.bytes, endianness === 'little'));
 }
 
 /** nibabel's effective scaling: scl_slope 0 or non-finite means none (1, 0); a valid slope needs a finite intercept. */

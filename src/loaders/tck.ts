@@ -21,7 +21,8 @@
  */
 import { LoaderError, checkSize, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded } from './gzip.js';
-import { hostOrderWords, setField } from './tract-bytes.js';
+import { hostOrderWords } from './byte-order.js';
+import { setField } from './fields.js';
 import type { Tractogram } from './types.js';
 
 /** First line of every TCK file (without its newline). */

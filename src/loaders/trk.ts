@@ -19,7 +19,7 @@
 import { LoaderError, checkSize, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded } from './gzip.js';
 import { aff2axcodes, axcodesToOrnt, invOrntAff, mul4, orntTransform } from './orientation.js';
-import { hostOrderWords } from './tract-bytes.js';
+import { hostOrderWords } from './byte-order.js';
 import type { Tractogram } from './types.js';
 
 /** Size of the fixed TRK header in bytes; also the value its hdr_size field must hold. */

@@ -42,40 +42,16 @@
  *  - NB_STREAMLINES or NB_VERTICES 0 with no positions/offsets members: an empty tractogram
  *    with NB_STREAMLINES empty streamlines (trx-python returns an empty TrxFile).
  */
-import { inflateSync } from 'fflate';
 import { LoaderError, checkSize, formatBytes, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded } from './gzip.js';
-import { HOST_IS_LITTLE_ENDIAN, setField } from './tract-bytes.js';
+import { HOST_IS_LITTLE_ENDIAN, swapBytes } from './byte-order.js';
+import { setField } from './fields.js';
+import { END_RECORD_BYTES, METHOD_DEFLATE, METHOD_STORED, checkReadable, hex32, dataOffsetOf, extract, readCentralDirectory, type ZipEntry } from './zip.js';
+
+/** The file kind the zip reader names in its messages. */
+const FORMAT = 'TRX';
 import type { TrxArray, TrxTractogram } from './types.js';
 
-/** Zip record signatures (little-endian uint32). */
-const SIG_LOCAL = 0x04034b50;
-const SIG_CENTRAL = 0x02014b50;
-const SIG_END = 0x06054b50;
-const SIG_ZIP64_END = 0x06064b50;
-const SIG_ZIP64_LOCATOR = 0x07064b50;
-/** Fixed sizes of the zip records, bytes. */
-const LOCAL_HEADER_BYTES = 30;
-const CENTRAL_HEADER_BYTES = 46;
-const END_RECORD_BYTES = 22;
-const ZIP64_LOCATOR_BYTES = 20;
-const ZIP64_END_BYTES = 56;
-/** Longest zip comment, so the end record is within this many bytes of the end. */
-const MAX_ZIP_COMMENT_BYTES = 0xffff;
-/** Extra-field id of the Zip64 sizes. */
-const ZIP64_EXTRA_ID = 0x0001;
-/** General-purpose flag bit 0: the member is encrypted. */
-const FLAG_ENCRYPTED = 0x0001;
-const METHOD_STORED = 0;
-const METHOD_DEFLATE = 8;
-/** Names of other zip compression methods, for messages. */
-const METHOD_NAMES: ReadonlyMap<number, string> = new Map([
-  [9, 'Deflate64'],
-  [12, 'bzip2'],
-  [14, 'LZMA'],
-  [93, 'Zstandard'],
-  [95, 'xz'],
-]);
 /** Largest header.json read, bytes (real ones are a few hundred). */
 const MAX_HEADER_JSON_BYTES = 16 * 2 ** 20;
 /** Largest array ever returned, whatever maxBytes says (2^31 bytes: one ArrayBuffer everywhere). */
@@ -114,212 +90,6 @@ type TrxErrorCode = 'bad-magic' | 'truncated' | 'unsupported' | 'corrupt' | 'too
 
 function fail(code: TrxErrorCode, message: string): never {
   throw new LoaderError(code, message);
-}
-
-// ------------------------------------------------------------------ zip
-
-/** One member as the central directory describes it. */
-interface ZipEntry {
-  name: string;
-  method: number;
-  flags: number;
-  crc32: number;
-  compressedSize: number;
-  size: number;
-  localHeaderOffset: number;
-}
-
-/** The central directory's entries, found from the end-of-central-directory record. */
-function readCentralDirectory(bytes: Uint8Array): ZipEntry[] {
-  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  const length = bytes.length;
-  let end = -1;
-  const lowest = Math.max(0, length - END_RECORD_BYTES - MAX_ZIP_COMMENT_BYTES);
-  for (let p = length - END_RECORD_BYTES; p >= lowest; p--) {
-    if (view.getUint32(p, true) === SIG_END && p + END_RECORD_BYTES + view.getUint16(p + 20, true) <= length) {
-      end = p;
-      break;
-    }
-  }
-  if (end < 0) {
-    fail('truncated', `The TRX file starts like a zip but has no end-of-central-directory record (${length} bytes): the file is truncated or not a complete zip.`);
-  }
-  const disk = view.getUint16(end + 4, true);
-  const directoryDisk = view.getUint16(end + 6, true);
-  let count = view.getUint16(end + 10, true);
-  let directoryBytes = view.getUint32(end + 12, true);
-  let directoryOffset = view.getUint32(end + 16, true);
-  let directoryLimit = end;
-  if (count === 0xffff || directoryBytes === 0xffffffff || directoryOffset === 0xffffffff) {
-    const locator = end - ZIP64_LOCATOR_BYTES;
-    if (locator >= 0 && view.getUint32(locator, true) === SIG_ZIP64_LOCATOR) {
-      const record = Number(view.getBigUint64(locator + 8, true));
-      if (!(record + ZIP64_END_BYTES <= locator) || view.getUint32(record, true) !== SIG_ZIP64_END) {
-        fail('corrupt', 'The TRX zip has a Zip64 locator that does not point at a Zip64 end record: the zip is damaged.');
-      }
-      count = Number(view.getBigUint64(record + 32, true));
-      directoryBytes = Number(view.getBigUint64(record + 40, true));
-      directoryOffset = Number(view.getBigUint64(record + 48, true));
-      directoryLimit = record;
-    }
-  }
-  if ((disk !== 0 && disk !== 0xffff) || (directoryDisk !== 0 && directoryDisk !== 0xffff)) {
-    fail('unsupported', 'The TRX file is one part of a multi-disk (split) zip; join the parts into one zip first.');
-  }
-  if (!(directoryOffset + directoryBytes <= directoryLimit) || count * CENTRAL_HEADER_BYTES > directoryBytes) {
-    fail(
-      'corrupt',
-      `The TRX zip's central directory (${count} entries, ${directoryBytes} bytes at byte ${directoryOffset}) does not fit before its end record at byte ${directoryLimit}: the zip is damaged.`,
-    );
-  }
-  const decoder = new TextDecoder('utf-8');
-  const entries: ZipEntry[] = [];
-  let p = directoryOffset;
-  const directoryEnd = directoryOffset + directoryBytes;
-  for (let k = 0; k < count; k++) {
-    if (p + CENTRAL_HEADER_BYTES > directoryEnd || view.getUint32(p, true) !== SIG_CENTRAL) {
-      fail('corrupt', `The TRX zip's central directory entry ${k} (byte ${p}) is damaged.`);
-    }
-    const nameBytes = view.getUint16(p + 28, true);
-    const extraBytes = view.getUint16(p + 30, true);
-    const commentBytes = view.getUint16(p + 32, true);
-    const next = p + CENTRAL_HEADER_BYTES + nameBytes + extraBytes + commentBytes;
-    if (next > directoryEnd) fail('corrupt', `The TRX zip's central directory entry ${k} (byte ${p}) runs past the directory: the zip is damaged.`);
-    const entry: ZipEntry = {
-      name: decoder.decode(bytes.subarray(p + CENTRAL_HEADER_BYTES, p + CENTRAL_HEADER_BYTES + nameBytes)),
-      flags: view.getUint16(p + 8, true),
-      method: view.getUint16(p + 10, true),
-      crc32: view.getUint32(p + 16, true),
-      compressedSize: view.getUint32(p + 20, true),
-      size: view.getUint32(p + 24, true),
-      localHeaderOffset: view.getUint32(p + 42, true),
-    };
-    readZip64Extra(view, p + CENTRAL_HEADER_BYTES + nameBytes, extraBytes, entry);
-    entries.push(entry);
-    p = next;
-  }
-  return entries;
-}
-
-/** Replaces the 0xffffffff size/offset fields of `entry` by their Zip64 extra-field values. */
-function readZip64Extra(view: DataView, start: number, length: number, entry: ZipEntry): void {
-  const wanted = [entry.size, entry.compressedSize, entry.localHeaderOffset].some((v) => v === 0xffffffff);
-  if (!wanted) return;
-  for (let p = start; p + 4 <= start + length; ) {
-    const id = view.getUint16(p, true);
-    const size = view.getUint16(p + 2, true);
-    if (id === ZIP64_EXTRA_ID) {
-      let q = p + 4;
-      const take = () => {
-        if (q + 8 > p + 4 + size) fail('corrupt', `The Zip64 sizes of TRX member "${entry.name}" are missing from its extra field: the zip is damaged.`);
-        const value = Number(view.getBigUint64(q, true));
-        q += 8;
-        return value;
-      };
-      if (entry.size === 0xffffffff) entry.size = take();
-      if (entry.compressedSize === 0xffffffff) entry.compressedSize = take();
-      if (entry.localHeaderOffset === 0xffffffff) entry.localHeaderOffset = take();
-      return;
-    }
-    p += 4 + size;
-  }
-  fail('corrupt', `TRX member "${entry.name}" needs Zip64 sizes but has no Zip64 extra field: the zip is damaged.`);
-}
-
-/** Where `entry`'s stored bytes start, from its local header; checks they are all in the file. */
-function dataOffsetOf(bytes: Uint8Array, entry: ZipEntry): number {
-  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  const at = entry.localHeaderOffset;
-  if (at + LOCAL_HEADER_BYTES > bytes.length) {
-    fail('truncated', `The TRX file ends before the local header of member "${entry.name}" (byte ${at}): the file is truncated.`);
-  }
-  if (view.getUint32(at, true) !== SIG_LOCAL) {
-    fail('corrupt', `The TRX zip's member "${entry.name}" has no local header at byte ${at}, where the central directory puts it: the zip is damaged.`);
-  }
-  const start = at + LOCAL_HEADER_BYTES + view.getUint16(at + 26, true) + view.getUint16(at + 28, true);
-  if (start + entry.compressedSize > bytes.length) {
-    fail(
-      'truncated',
-      `TRX member "${entry.name}" needs ${entry.compressedSize} bytes from byte ${start}, but the file ends at byte ${bytes.length}: the file is truncated.`,
-    );
-  }
-  return start;
-}
-
-/** Throws 'unsupported' for encrypted members and compression methods other than stored and deflate. */
-function checkReadable(entry: ZipEntry): void {
-  if (entry.flags & FLAG_ENCRYPTED) fail('unsupported', `TRX member "${entry.name}" is encrypted; decrypt the archive first.`);
-  if (entry.method !== METHOD_STORED && entry.method !== METHOD_DEFLATE) {
-    const name = METHOD_NAMES.get(entry.method);
-    fail(
-      'unsupported',
-      `TRX member "${entry.name}" uses zip compression method ${entry.method}${name ? ` (${name})` : ''}; only stored and deflate members can be read. ` +
-        'Re-zip the TRX with plain deflate or without compression.',
-    );
-  }
-}
-
-/** `entry`'s uncompressed bytes in a fresh buffer (offset 0, so any typed view is aligned), CRC-checked. */
-function extract(bytes: Uint8Array, entry: ZipEntry): Uint8Array {
-  const start = dataOffsetOf(bytes, entry);
-  const stored = bytes.subarray(start, start + entry.compressedSize);
-  let out: Uint8Array;
-  if (entry.method === METHOD_STORED) {
-    if (entry.compressedSize !== entry.size) {
-      fail('corrupt', `TRX member "${entry.name}" is stored (not compressed) but its sizes differ (${entry.compressedSize} vs ${entry.size} bytes): the zip is damaged.`);
-    }
-    out = new Uint8Array(entry.size);
-    out.set(stored);
-  } else {
-    // One spare byte: a stream that fills it inflates to more than the directory declares.
-    let inflated: Uint8Array;
-    try {
-      inflated = inflateSync(stored, { out: new Uint8Array(entry.size + 1) });
-    } catch (error) {
-      const message = error instanceof Error ? error.message : String(error);
-      if (/unexpected EOF/i.test(message)) {
-        fail('truncated', `TRX member "${entry.name}" is deflate-compressed but its compressed data end early (${message}): the file is truncated or damaged.`);
-      }
-      fail('corrupt', `TRX member "${entry.name}" is deflate-compressed but could not be inflated (${message}): the file is damaged.`);
-    }
-    if (inflated.length !== entry.size) {
-      fail(
-        'corrupt',
-        `TRX member "${entry.name}" inflates to ${inflated.length > entry.size ? `more than ${entry.size}` : inflated.length} bytes, but the zip directory declares ${entry.size}: the zip is damaged.`,
-      );
-    }
-    out = inflated;
-  }
-  const actual = crc32(out);
-  if (actual !== entry.crc32) {
-    fail(
-      'corrupt',
-      `TRX member "${entry.name}" fails its CRC-32 check (${hex32(actual)}, the zip says ${hex32(entry.crc32)}): the file is damaged.`,
-    );
-  }
-  return out;
-}
-
-let crcTable: Uint32Array | null = null;
-
-/** CRC-32 (zip / IEEE 802.3) of `data`. */
-function crc32(data: Uint8Array): number {
-  if (crcTable === null) {
-    crcTable = new Uint32Array(256);
-    for (let n = 0; n < 256; n++) {
-      let c = n;
-      for (let k = 0; k < 8; k++) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
-      crcTable[n] = c >>> 0;
-    }
-  }
-  const table = crcTable;
-  let crc = 0xffffffff;
-  for (let i = 0; i < data.length; i++) crc = table[(crc ^ data[i]!) & 0xff]! ^ (crc >>> 8);
-  return (crc ^ 0xffffffff) >>> 0;
-}
-
-function hex32(value: number): string {
-  return value.toString(16).padStart(8, '0');
 }
 
 // ------------------------------------------------------------------ float16
@@ -454,7 +224,7 @@ function classify(entries: ZipEntry[]): Layout {
 function numbersOf(bytes: Uint8Array, dtype: TrxDtype): ArrayLike<number> | BigInt64Array | BigUint64Array {
   const n = bytes.length / dtype.bytes;
   if (!HOST_IS_LITTLE_ENDIAN && dtype.bytes > 1) {
-    for (let at = 0; at < bytes.length; at += dtype.bytes) bytes.subarray(at, at + dtype.bytes).reverse();
+    swapBytes(bytes, dtype.bytes);
   }
   const buffer = bytes.buffer;
   switch (dtype.name) {
@@ -546,7 +316,7 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     fail('truncated', length === 0 ? 'The file is empty: there is no TRX archive to read.' : `The TRX file has only ${length} bytes, less than the smallest zip: the file is truncated.`);
   }
 
-  const entries = readCentralDirectory(bytes);
+  const entries = readCentralDirectory(bytes, FORMAT);
   const layout = classify(entries);
   if (layout.header === null) fail('corrupt', 'The TRX archive has no header.json, which every TRX file must have.');
   const reading = [layout.positions, layout.offsets, ...layout.arrays].filter((m): m is ArrayMember => m !== null);
@@ -562,8 +332,8 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   if (layout.header.size > MAX_HEADER_JSON_BYTES) {
     fail('too-large', `The TRX header.json is ${formatBytes(layout.header.size)}, far larger than any real header (at most ${formatBytes(MAX_HEADER_JSON_BYTES)} is read): the file is damaged.`);
   }
-  checkReadable(layout.header);
-  const header = readHeaderJson(extract(bytes, layout.header));
+  checkReadable(layout.header, FORMAT);
+  const header = readHeaderJson(extract(bytes, layout.header, FORMAT));
   const nStreamlines = header.NB_STREAMLINES;
   const nVertices = header.NB_VERTICES;
 
@@ -580,7 +350,7 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     checkSize(bytesNeeded, options, what);
   }
 
-  for (const member of reading) checkReadable(member.entry);
+  for (const member of reading) checkReadable(member.entry, FORMAT);
   let outputBytes = pointBytes + offsetBytes;
   for (const member of reading) {
     const { entry, dtype } = member;
@@ -598,14 +368,14 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     }
   }
   // Every byte range is in the file before the first large copy.
-  for (const member of reading) dataOffsetOf(bytes, member.entry);
+  for (const member of reading) dataOffsetOf(bytes, member.entry, FORMAT);
 
   // Positions.
   let points: Float32Array;
   let positionsDtype: string | null = null;
   if (layout.positions) {
     positionsDtype = layout.positions.dtype.name;
-    points = toFloat32(numbersOf(extract(bytes, layout.positions.entry), layout.positions.dtype));
+    points = toFloat32(numbersOf(extract(bytes, layout.positions.entry, FORMAT), layout.positions.dtype));
   } else {
     points = new Float32Array(0);
   }
@@ -624,7 +394,7 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   if (layout.offsets) {
     const member = layout.offsets;
     offsetsDtype = member.dtype.name;
-    const values = numbersOf(extract(bytes, member.entry), member.dtype);
+    const values = numbersOf(extract(bytes, member.entry, FORMAT), member.dtype);
     storedOffsets = values.length;
     let previous = 0;
     for (let s = 0; s < values.length; s++) {
@@ -664,7 +434,7 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     if (member.dtype.kind !== 'int' && member.dtype.kind !== 'uint') {
       fail('corrupt', `TRX group member "${member.entry.name}" is ${member.dtype.name}; group members are streamline indices and need an integer dtype (uint32).`);
     }
-    const values = numbersOf(extract(bytes, member.entry), member.dtype);
+    const values = numbersOf(extract(bytes, member.entry, FORMAT), member.dtype);
     const indices = values instanceof Uint32Array ? values : new Uint32Array(values.length);
     for (let i = 0; i < values.length; i++) {
       const value = Number(values[i]!);
@@ -676,7 +446,7 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     setField(groups, member.base, indices);
   }
   for (const member of layout.arrays.filter((m) => m.folder !== 'groups')) {
-    const values = toFloat32(numbersOf(extract(bytes, member.entry), member.dtype));
+    const values = toFloat32(numbersOf(extract(bytes, member.entry, FORMAT), member.dtype));
     const array: TrxArray = { components: member.columns, values, dtype: member.dtype.name };
     if (member.folder === 'dps') setField(dps, member.base, array);
     else if (member.folder === 'dpv') setField(dpv, member.base, array);

@@ -1,5 +1,6 @@
 import { LoaderError, checkSize } from '../loaders/errors.js';
-import { concatChunks, gunzipIfNeeded, isGzip } from '../loaders/gzip.js';
+import { concatChunks } from '../loaders/concat.js';
+import { gunzipIfNeeded, isGzip } from '../loaders/gzip.js';
 
 /**
  * Largest decoded file the element accepts: 1 GiB. A browser tab holding more than that for one

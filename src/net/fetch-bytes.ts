@@ -1,3 +1,5 @@
+import { concatChunks } from '../loaders/concat.js';
+
 /** Codes of a failed download: `http-<status>`, `network`, or `aborted` (a newer load replaced it). */
 export type FetchErrorCode = `http-${number}` | 'network' | 'aborted';
 
@@ -80,15 +82,8 @@ async function readWithProgress(
     loaded += value.length;
     onProgress?.(loaded, Math.max(total, loaded));
   }
-  if (chunks.length === 1) return chunks[0]!;
-  const bytes = new Uint8Array(loaded);
-  let offset = 0;
-  for (const chunk of chunks) {
-    bytes.set(chunk, offset);
-    offset += chunk.length;
-  }
   onProgress?.(loaded, loaded);
-  return bytes;
+  return concatChunks(chunks, loaded);
 }
 
 /** Bytes of anything a caller may hand over directly. */

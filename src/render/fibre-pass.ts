@@ -7,7 +7,7 @@ import fibreVert1 from '../../glsl/webgl1/fibre.vert';
 import fibreFrag1 from '../../glsl/webgl1/fibre.frag';
 import fibreDepthFrag1 from '../../glsl/webgl1/fibre-depth.frag';
 import type { GL } from './capabilities.js';
-import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, lineChunks16, type FibreGeometry, type IndexChunk } from './fibre-geometry.js';
+import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, lineChunks16, type FibreGeometry, type IndexChunk } from '../tracts/fibre-geometry.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { ColourDepthTargets } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';

@@ -11,7 +11,7 @@ import type { Volume } from '../loaders/types.js';
 import { DEFAULT_MAX_MOSAIC_SIZE } from '../volume/mosaic.js';
 import { MEDIUMP_MAX_MOSAIC_SIZE, type GL, type RendererKind, type Webgl1Capabilities, type Webgl2Capabilities } from './capabilities.js';
 import { CubePass } from './cube-pass.js';
-import type { FibreGeometry } from './fibre-geometry.js';
+import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 import { FibreBuffers, FibrePass, tractPixelMm } from './fibre-pass.js';
 import type { FrameState } from './frame-state.js';
 import { GpuResourceRegistry } from './gpu-resources.js';

@@ -1,7 +1,7 @@
 import type { Volume } from '../loaders/types.js';
 import type { MosaicLayout } from '../volume/mosaic.js';
 import type { RendererKind, RendererRequest } from './capabilities.js';
-import type { FibreGeometry } from './fibre-geometry.js';
+import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 import type { FrameState } from './frame-state.js';
 import { GpuContext, type ContextClient } from './gpu-context.js';
 import { GpuResourceRegistry, type GpuResourceCounts } from './gpu-resources.js';

@@ -1,5 +1,5 @@
 import type { Tractogram, TrxArray, TrxTractogram } from '../loaders/types.js';
-import { buildFibreGeometry, type FibreGeometry, type FibreGeometryOptions, type TractColouring } from '../render/fibre-geometry.js';
+import { buildFibreGeometry, type FibreGeometry, type FibreGeometryOptions, type TractColouring } from './fibre-geometry.js';
 
 /** What `tract-color` and `tract-groups` ask for, resolved against the tracts on show. */
 export interface TractStyle {

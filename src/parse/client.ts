@@ -1,14 +1,14 @@
-import { LoaderError } from './loaders/errors.js';
-import { parseTractogram, parseVolume } from './loaders/index.js';
-import type { Volume } from './loaders/types.js';
-import { packTracts } from './element/tract-style.js';
-import type { PackedTracts, ParseReply, ParseRequest } from './parse-protocol.js';
+import { LoaderError } from '../loaders/errors.js';
+import { parseTractogram, parseVolume } from '../loaders/index.js';
+import type { Volume } from '../loaders/types.js';
+import { packTracts } from '../tracts/tract-style.js';
+import type { PackedTracts, ParseReply, ParseRequest } from './protocol.js';
 
 /** A worker that has not said it is ready by then is given up (the page parses itself). */
 const WORKER_START_TIMEOUT_MS = 5000;
 
 /**
- * dist/parse-worker.js next to this bundle (src/parse-worker.ts in development). Bundlers that know
+ * dist/parse-worker.js next to this bundle (src/parse/parse-worker.ts in development). Bundlers that know
  * `new URL(..., import.meta.url)` (Vite, webpack 5, esbuild with a plugin) copy it along.
  */
 function workerUrl(): URL {

@@ -1,3 +1,4 @@
+import { concatChunks } from '../loaders/concat.js';
 import type { Tractogram } from '../loaders/types.js';
 
 /** Bytes per fibre vertex: uint16 x, y, z, length (normalised) + uint8 r, g, b, pad. */
@@ -278,19 +279,8 @@ class PolylineSimplifier {
     const stride = Math.max(1, Math.ceil(this.length / 2 / budget));
     if (stride === 1) return this.lines();
     const parts: Uint32Array[] = [];
-    let total = 0;
-    for (let t = 0; t + 1 < this.starts.length; t += stride) {
-      const part = this.out.subarray(this.starts[t]!, this.starts[t + 1]!);
-      parts.push(part);
-      total += part.length;
-    }
-    const draft = new Uint32Array(total);
-    let at = 0;
-    for (const part of parts) {
-      draft.set(part, at);
-      at += part.length;
-    }
-    return draft;
+    for (let t = 0; t + 1 < this.starts.length; t += stride) parts.push(this.out.subarray(this.starts[t]!, this.starts[t + 1]!));
+    return parts.length > 0 ? concatChunks(parts) : new Uint32Array(0);
   }
 
   private push(a: number, b: number): void {

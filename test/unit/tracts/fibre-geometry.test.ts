@@ -1,6 +1,6 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { DRAFT_SEGMENT_BUDGET, FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, buildFibreGeometry, keptPoints, lineChunks16 } from '../../../src/render/fibre-geometry.js';
+import { DRAFT_SEGMENT_BUDGET, FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, buildFibreGeometry, keptPoints, lineChunks16 } from '../../../src/tracts/fibre-geometry.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import type { Tractogram } from '../../../src/loaders/types.js';
 import { readShared } from '../../helpers/shared-data.js';
@@ -127,7 +127,7 @@ test('simplification of the 10k tracts: no dropped point strays more than FIBRE_
 
 test('TRX styling: dps colours from blue (shortest) to red (longest), groups select streamlines, unknown names are reported', async () => {
   const { parseTrx } = await import('../../../src/loaders/trx.js');
-  const { resolveTractStyle } = await import('../../../src/element/tract-style.js');
+  const { resolveTractStyle } = await import('../../../src/tracts/tract-style.js');
   const trx = parseTrx(readShared('tracts/synthetic_10k.trx'));
   const byLength = resolveTractStyle(trx, 'dps:length_mm', '');
   assert.deepEqual(byLength.problems, []);

@@ -1,11 +1,11 @@
 // The parse worker: NIfTI/MGH volumes and TRK/TCK/TRX tracts are parsed here, and tracts also packed
 // for the GPU (quantised vertices, line and simplified indices), so the page stays responsive while a
 // large file is read. The results' buffers are transferred back, not copied. Built as
-// dist/parse-worker.js; src/parse-client.ts starts it next to the element's bundle.
-import { LoaderError } from './loaders/errors.js';
-import { parseTractogram, parseVolume } from './loaders/index.js';
-import { packTracts } from './element/tract-style.js';
-import { buffersOf, type ParseReply, type ParseRequest } from './parse-protocol.js';
+// dist/parse-worker.js; src/parse/client.ts starts it next to the element's bundle.
+import { LoaderError } from '../loaders/errors.js';
+import { parseTractogram, parseVolume } from '../loaders/index.js';
+import { packTracts } from '../tracts/tract-style.js';
+import { buffersOf, type ParseReply, type ParseRequest } from './protocol.js';
 
 interface WorkerScope {
   onmessage: ((event: MessageEvent<ParseRequest>) => void) | null;

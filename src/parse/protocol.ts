@@ -1,8 +1,8 @@
-import type { LoaderErrorCode } from './loaders/errors.js';
-import type { Tractogram, Volume } from './loaders/types.js';
-import type { FibreGeometry } from './render/fibre-geometry.js';
+import type { LoaderErrorCode } from '../loaders/errors.js';
+import type { Tractogram, Volume } from '../loaders/types.js';
+import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 
-/** What the page asks the parse worker (src/parse-worker.ts). */
+/** What the page asks the parse worker (src/parse/parse-worker.ts). */
 export type ParseRequest =
   | { id: number; kind: 'volume'; bytes: Uint8Array }
   | { id: number; kind: 'tracts'; bytes: Uint8Array; tractColor: string; tractGroups: string };
