@@ -105,7 +105,10 @@ process.on('exit', () => {
 const suites = [];
 
 // --- 1. Unit tests in Node (loaders, mosaic, camera, geometry) -----------------------------------
-{
+// BVV_UNIT=0 leaves them out (to rerun a few render files quickly); the summary then says so.
+if (process.env.BVV_UNIT === '0') {
+  suites.push({ name: 'unit (node)', passed: 0, failed: 0, skipped: 0, details: ['not run: BVV_UNIT=0'] });
+} else {
   const tap = join(work, 'unit.tap');
   const files = testFiles(join(root, 'test', 'unit'));
   const { code } = await run(process.execPath, [
