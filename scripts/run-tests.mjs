@@ -112,7 +112,8 @@ if (process.env.BVV_UNIT === '0') {
   const tap = join(work, 'unit.tap');
   const files = testFiles(join(root, 'test', 'unit'));
   const { code } = await run(process.execPath, [
-    '--import', 'tsx', '--test',
+    // A test that hangs fails after 5 minutes instead of holding the run (no test asserts on time).
+    '--import', 'tsx', '--test', '--test-timeout=300000',
     '--test-reporter=spec', '--test-reporter-destination=stdout',
     '--test-reporter=tap', `--test-reporter-destination=${tap}`,
     ...files,

@@ -1,50 +1,50 @@
 import { LitElement, css, html, type PropertyValues } from 'lit';
 import { property, state } from 'lit/decorators.js';
+import type { ColormapName } from './colour/colormaps.js';
 import { controlsPanel, controlsStyles } from './element/controls-panel.js';
-import { decodeImageGrey, isJpeg } from './element/decode-image.js';
+import { DraftPolicy } from './element/drafts.js';
+import { DrawingSize } from './element/drawing-size.js';
 import { DEFAULT_OPACITY, DEFAULT_STEPS, buildFrameState } from './element/frame-builder.js';
 import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
-import type { LayerSource } from './element/layer-loader.js';
+import { splitUrls } from './element/layer-loader.js';
+import { canvasPng } from './element/snapshot.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
+import { parseVolumeBytes } from './element/volume-bytes.js';
 import { ViewerLayers, type TransformedLayer } from './element/viewer-layers.js';
 import type { BrainVolumeViewerEventMap, ErrorEventDetail, LayerName, RenderEventDetail } from './events.js';
-import { parseVolumeOffPage } from './parse/client.js';
-import { volumeFromMosaic } from './loaders/mosaic-image.js';
-import { decodePngGrey, isPng } from './loaders/png.js';
-import type { Network, Surface, Tractogram, Volume } from './loaders/types.js';
-import type { FetchBytesHook } from './net/fetch-bytes.js';
-import type { RendererKind, RendererRequest } from './render/capabilities.js';
 import { RendererUnavailableError } from './render/gpu-context.js';
-import { pageGpuResources, type GpuResourceCounts } from './render/gpu-resources.js';
-import type { Colormap } from './render/mesh-pass.js';
+import { pageGpuResources } from './render/gpu-resources.js';
 import { ViewerSlot } from './render/viewer-slot.js';
 import { AutoRotate } from './scene/auto-rotate.js';
 import { OrbitControls } from './scene/orbit-controls.js';
 import { tractGroupNames } from './tracts/tract-style.js';
-import type { MosaicLayout } from './volume/mosaic.js';
+import type {
+  FetchBytesHook,
+  GpuResourceCounts,
+  LayerSource,
+  MosaicLayout,
+  Network,
+  RendererKind,
+  RendererRequest,
+  Surface,
+  Tractogram,
+  Volume,
+} from './types.js';
 
-export type * from './events.js';
-export type { RendererKind, RendererRequest } from './render/capabilities.js';
-export type { GpuResourceCounts } from './render/gpu-resources.js';
-export type { Network, Surface, Tractogram, Volume } from './loaders/types.js';
-export type { FetchBytesHook } from './net/fetch-bytes.js';
-export type { MosaicLayout } from './volume/mosaic.js';
+export type * from './types.js';
 export { DEFAULT_OPACITY, DEFAULT_STEPS, MAX_STEPS } from './element/frame-builder.js';
+export { IDLE_REFINE_DELAY_MS, MIN_INTERACTION_SCALE } from './element/drafts.js';
+export { MAX_DRAWING_BUFFER_PIXELS, MAX_PIXEL_RATIO } from './element/drawing-size.js';
+export { SnapshotError, type SnapshotErrorCode } from './element/snapshot.js';
+export { MAX_ZOOM, MIN_ZOOM } from './scene/camera.js';
 
-/** Largest devicePixelRatio honoured, so a phone at DPR 3 keeps a drawing buffer the GPU can fill. */
-export const MAX_PIXEL_RATIO = 2;
-/** Largest drawing buffer, in device pixels: the ratio is lowered further for a larger element. */
-export const MAX_DRAWING_BUFFER_PIXELS = 2_400_000;
-/** Frames stay drafts (at `interaction-scale`) until the user has not moved the camera for this long. */
-export const IDLE_REFINE_DELAY_MS = 150;
-/** Smallest `interaction-scale` honoured. */
-export const MIN_INTERACTION_SCALE = 0.25;
 /** Mosaic side when `renderer="auto"` falls back to WebGL1 on a touch device: the paper's mobile size. */
 export const MOBILE_MOSAIC_SIZE = 1024;
 /** Properties that change only the shadow DOM around the canvas, never the picture. */
 const DOM_ONLY_PROPERTIES: ReadonlySet<PropertyKey> = new Set([
   'notice',
   'statusVersion',
+  'controlsCollapsed',
   'controls',
   'hideProgress',
   'hideErrors',
@@ -145,7 +145,7 @@ export class BrainVolumeViewer extends LitElement {
   /** Overlay values with |v| below this keep the surface's base colour. */
   @property({ type: Number, attribute: 'overlay-threshold' }) overlayThreshold = 0;
   /** `grey`, `red-blue` or `hot`. */
-  @property({ attribute: 'overlay-colormap' }) overlayColormap: Colormap = 'grey';
+  @property({ attribute: 'overlay-colormap' }) overlayColormap: ColormapName = 'grey';
   /** Connectome network: one JSON URL, or the paper's nodes.json and edges.json (two URLs). */
   @property({ hasChanged: alwaysChanged }) network = '';
   /** Edges lighter than this weight are hidden (in the vertex shader). */
@@ -209,27 +209,27 @@ export class BrainVolumeViewer extends LitElement {
   /** Bumped when load status changes, so the overlay re-renders. */
   @state() private statusVersion = 0;
 
+  /** Whether the controls panel is folded away (its toggle button stays); kept while the viewer lives. */
+  @state() private controlsCollapsed = false;
+
   private readonly status = new LoadStatus();
   private gpu: ViewerSlot | null = null;
   private stage: HTMLElement | null = null;
-  private sizePx: [number, number] = [0, 0];
-  private resizeObserver: ResizeObserver | null = null;
-  /** Until then, frames drawn are drafts: the user is dragging, pinching or turning with keys. */
-  private interactionEndsAt = 0;
   private readonly scheduler = new FrameScheduler(this, { drawFrame: () => this.drawFrame() });
+  private readonly size = new DrawingSize(this, () => this.scheduler.requestFrame());
+  private readonly drafts = new DraftPolicy();
   private readonly layers = this.createLayers();
 
   constructor() {
     super();
     // The controllers register themselves with the element (addController) and live as long as it.
-    new OrbitControls(this, () => {
-      this.interactionEndsAt = performance.now() + IDLE_REFINE_DELAY_MS;
-    });
+    new OrbitControls(this, () => this.drafts.interacted());
     new AutoRotate(this);
     // The element's own events feed the progress and error display.
     this.addEventListener('progress', (e) => this.onStatus(() => this.status.progress(e.detail)));
     this.addEventListener('load', (e) => this.onStatus(() => this.status.loaded(e.detail.layer)));
     this.addEventListener('error', (e) => this.onStatus(() => this.status.failed(e.detail)));
+    this.addEventListener('abort', (e) => this.onStatus(() => this.status.cancelled(e.detail.layer)));
   }
 
   /** The layers, reading the fetch settings and the GPU slot from this element when they load. */
@@ -251,7 +251,7 @@ export class BrainVolumeViewer extends LitElement {
         },
         dispatchEvent: (event) => this.dispatchEvent(event),
         requestFrame: () => this.scheduler.requestFrame(),
-        parseVolumeBytes: (bytes, owned) => this.parseVolumeBytes(bytes, owned),
+        parseVolumeBytes: (bytes, owned) => parseVolumeBytes(bytes, owned, { slices: this.mosaicSlices, columns: this.mosaicColumns }),
         get tractColor() {
           return viewer.tractColor;
         },
@@ -321,9 +321,22 @@ export class BrainVolumeViewer extends LitElement {
     return this.gpu?.mosaicLayout ?? null;
   }
 
-  /** Resolves once every requested load has finished or failed and the current state is drawn and finished on the GPU. */
+  /**
+   * Resolves once every requested load has finished or failed and a full frame showing the state
+   * at the time of the call (or later) is drawn and finished on the GPU; at once when nothing can be
+   * drawn (no size, no WebGL). Under `auto-rotate` that is the first finished frame of a camera at
+   * least as recent as the call.
+   */
   get renderComplete(): Promise<void> {
-    return this.updateComplete.then(() => this.scheduler.whenComplete());
+    return this.updateComplete.then(() => {
+      this.size.measureNow();
+      return this.scheduler.whenComplete();
+    });
+  }
+
+  /** Full frames this viewer has drawn and finished (for tests that count work rather than time). */
+  get framesDrawn(): number {
+    return this.scheduler.framesDrawn;
   }
 
   /**
@@ -339,16 +352,14 @@ export class BrainVolumeViewer extends LitElement {
     return pageGpuResources();
   }
 
-  /** A PNG of the current view at the drawing buffer's size (device pixels), once renderComplete resolved. */
+  /**
+   * A PNG of the current view at the drawing buffer's size (device pixels), once renderComplete
+   * resolved. Rejects with a SnapshotError (`code` 'no-size', 'no-renderer' or 'encoding-failed')
+   * when there is nothing to encode.
+   */
   async snapshot(): Promise<Blob> {
     await this.renderComplete;
-    const canvas = this.gpu?.canvas;
-    if (!canvas || !this.gpu?.kind || canvas.width === 0 || canvas.height === 0) {
-      throw new Error('snapshot: nothing is drawn (no WebGL context, or the element has no size)');
-    }
-    return new Promise((resolve, reject) =>
-      canvas.toBlob((blob) => (blob ? resolve(blob) : reject(new Error('snapshot: PNG encoding failed'))), 'image/png'),
-    );
+    return canvasPng(this.gpu?.canvas ?? null, this.gpu?.kind != null, this.size.sizePx);
   }
 
   override addEventListener<K extends keyof BrainVolumeViewerEventMap>(
@@ -392,8 +403,6 @@ export class BrainVolumeViewer extends LitElement {
       this.addEventListener('focus', this.onFocusRole);
       this.addEventListener('blur', this.onFocusRole);
     }
-    this.resizeObserver = new ResizeObserver((entries) => this.onResize(entries));
-    this.resizeObserver.observe(this);
     if (this.stage) this.createRenderer();
   }
 
@@ -405,8 +414,6 @@ export class BrainVolumeViewer extends LitElement {
     super.disconnectedCallback();
     this.removeEventListener('focus', this.onFocusRole);
     this.removeEventListener('blur', this.onFocusRole);
-    this.resizeObserver?.disconnect();
-    this.resizeObserver = null;
     this.gpu?.dispose();
     this.gpu = null;
   }
@@ -438,7 +445,7 @@ export class BrainVolumeViewer extends LitElement {
             window: layers.volumeStats?.robust ?? null,
             longestTractMm: layers.fibres?.maxLengthMm ?? 0,
             tractGroups: tractGroupNames(layers.tracts),
-          })
+          }, { collapsed: this.controlsCollapsed, setCollapsed: (collapsed) => (this.controlsCollapsed = collapsed) })
         : null}
       ${statusOverlay(this.status, {
         showProgress: !this.hideProgress,
@@ -452,7 +459,8 @@ export class BrainVolumeViewer extends LitElement {
     if (changed.has('alt') && this.alt && !this.hasAttribute('aria-label')) this.setAttribute('aria-label', this.alt);
   }
 
-  protected override firstUpdated(): void {
+  protected override firstUpdated(changed: PropertyValues<this>): void {
+    super.firstUpdated(changed);
     this.stage = this.renderRoot.querySelector('.stage');
     if (this.isConnected) this.createRenderer();
   }
@@ -463,8 +471,14 @@ export class BrainVolumeViewer extends LitElement {
     if (rendererChanged) this.createRenderer();
     for (const [property, layer] of Object.entries(URL_ATTRIBUTES) as [keyof typeof URL_ATTRIBUTES, LayerName][]) {
       if (!changed.has(property)) continue;
-      // Removing the attribute stops a running load and keeps what is on screen.
-      if (this[property]) this.layers.load(layer as keyof ViewerLayers['loaders'], this[property]);
+      const value = this[property];
+      if (property === 'tracts' && value && splitUrls(value).length > 1) {
+        this.refuseAttribute('tracts', 'tracts', `tracts takes one URL; give each further tractogram its own <bvv-tracts> child`);
+        continue;
+      }
+      // Removing (or emptying) the attribute stops its running load (its progress bar goes: `abort`)
+      // and keeps what is on screen; data set through a property is not the attribute's to stop.
+      if (value) this.layers.load(layer as keyof ViewerLayers['loaders'], value);
       else if (changed.get(property)) this.layers.loaders[layer as keyof ViewerLayers['loaders']].abort();
     }
     for (const [property, layer] of Object.entries(TRANSFORM_ATTRIBUTES) as [keyof typeof TRANSFORM_ATTRIBUTES, TransformedLayer][]) {
@@ -475,13 +489,6 @@ export class BrainVolumeViewer extends LitElement {
     // Progress, notices and the panel are DOM: redrawing the brain for each progress event of a
     // large download cost a whole frame each (8 frames while the 100k tracts loaded).
     if ([...changed.keys()].some((key) => !DOM_ONLY_PROPERTIES.has(key))) this.scheduler.requestFrame();
-  }
-
-  /** NIfTI by content, or a mosaic image (PNG, JPEG) cut by mosaic-slices / mosaic-columns. */
-  private async parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume> {
-    if (!isPng(bytes) && !isJpeg(bytes)) return parseVolumeOffPage(bytes, owned);
-    const image = isPng(bytes) ? decodePngGrey(bytes) : await decodeImageGrey(bytes, 'image/jpeg');
-    return volumeFromMosaic(image, { slices: this.mosaicSlices, columns: this.mosaicColumns });
   }
 
   private createRenderer(): void {
@@ -525,51 +532,37 @@ export class BrainVolumeViewer extends LitElement {
     return this.renderer === 'auto' && touch ? MOBILE_MOSAIC_SIZE : null;
   }
 
-  private onResize(entries: ResizeObserverEntry[]): void {
-    const entry = entries[entries.length - 1];
-    if (!entry) return;
-    const box = entry.contentBoxSize?.[0];
-    const width = box ? box.inlineSize : entry.contentRect.width;
-    const height = box ? box.blockSize : entry.contentRect.height;
-    // The ratio is capped, then lowered until the buffer fits the pixel budget.
-    const budgetRatio = Math.sqrt(MAX_DRAWING_BUFFER_PIXELS / Math.max(1, width * height));
-    const ratio = Math.min(window.devicePixelRatio || 1, MAX_PIXEL_RATIO, budgetRatio);
-    const size: [number, number] = [Math.max(0, Math.round(width * ratio)), Math.max(0, Math.round(height * ratio))];
-    if (size[0] === this.sizePx[0] && size[1] === this.sizePx[1]) return;
-    this.sizePx = size;
-    this.scheduler.requestFrame();
-  }
-
   private async drawFrame(): Promise<FrameOutcome> {
     const gpu = this.gpu;
     if (!gpu) return 'unavailable';
-    const scale = this.draftScale();
-    const draftPx: [number, number] = [Math.max(1, Math.round(this.sizePx[0] * scale)), Math.max(1, Math.round(this.sizePx[1] * scale))];
-    const frame = buildFrameState(this, this.layers, scale < 1 ? draftPx : this.sizePx, scale < 1);
+    const size = this.size;
+    // Before the first measurement a zero size means "not known yet", after it "no size".
+    if (size.sizePx[0] === 0 || size.sizePx[1] === 0) return size.measured ? 'empty' : 'deferred';
+    const scale = this.drafts.scale(this.interactionScale);
+    const sizePx = size.sizePx.map((n) => Math.max(1, Math.round(n * scale))) as [number, number];
+    const frame = buildFrameState(this, this.layers, sizePx, scale < 1);
     if (!frame || gpu.contextLost) return 'deferred';
-    gpu.resize(this.sizePx[0], this.sizePx[1]);
+    gpu.resize(size.sizePx[0], size.sizePx[1]);
     const start = performance.now();
     const meshes = this.layers.meshes;
     const labels = this.networkLabels && !this.hideNetwork && meshes.network;
-    const ratio = this.sizePx[0] / Math.max(1, this.clientWidth);
+    const ratio = size.ratio;
     const drawn = await gpu.draw(
       frame,
       labels ? (output) => meshes.drawLabels(output, frame.camera.worldToClip, this.layers.transforms.network, ratio) : undefined,
     );
-    if (!drawn) return 'deferred';
-    if (!gpu.kind) return 'deferred';
+    if (!drawn || !gpu.kind) return 'deferred';
     const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind, quality: scale < 1 ? 'interactive' : 'full', scale };
     // A draft is followed by the full picture once the user stops (renderComplete waits for it).
-    if (scale < 1) this.scheduler.requestFrameAfter(Math.max(0, this.interactionEndsAt - performance.now()));
+    if (scale < 1) this.scheduler.requestFrameAfter(this.drafts.refineDelayMs());
     this.dispatchEvent(new CustomEvent('render', { detail }));
-    return 'drawn';
+    return scale < 1 ? 'draft' : 'drawn';
   }
 
-  /** Resolution scale of the next frame: `interaction-scale` while the user moves the camera, else 1. */
-  private draftScale(): number {
-    const scale = this.interactionScale;
-    if (!(scale > 0 && scale < 1) || performance.now() >= this.interactionEndsAt) return 1;
-    return Math.max(MIN_INTERACTION_SCALE, scale);
+  /** Fires `error` with code `bad-attribute` for a refused attribute value; the previous state stays. */
+  private refuseAttribute(attribute: string, layer: LayerName, message: string): void {
+    const detail: ErrorEventDetail = { layer, url: '', code: 'bad-attribute', attribute, message: `${message}; the previous state stays.` };
+    this.dispatchEvent(new CustomEvent('error', { detail }));
   }
 }
 

@@ -1,4 +1,4 @@
-import type { RendererKind } from './render/capabilities.js';
+import type { RendererKind } from './types.js';
 
 /** Layers that load data. */
 export type LayerName = 'volume' | 'tracts' | 'surfaces' | 'overlays' | 'network';
@@ -12,6 +12,8 @@ export type ViewerErrorCode =
   | 'corrupt'
   | 'network'
   | `http-${number}`
+  | 'mismatch'
+  | 'bad-attribute'
   | 'webgl-unavailable'
   | 'internal';
 
@@ -29,11 +31,21 @@ export interface ProgressEventDetail {
 }
 
 export interface ErrorEventDetail {
-  /** The layer that failed, or 'renderer' when no WebGL context could be had. */
+  /** The layer that failed (or whose attribute was refused), or 'renderer' when no WebGL context could be had. */
   layer: LayerName | 'renderer';
   url: string;
   code: ViewerErrorCode;
   message: string;
+  /** `bad-attribute`: the attribute whose value was refused (its previous value stays in effect). */
+  attribute?: string;
+  /** A gzip stream refused while inflating (`too-large`, `corrupt`): the bytes inflated when it was stopped. */
+  inflatedBytes?: number;
+}
+
+/** A load that was cancelled before it finished: its attribute was removed or emptied, or a newer load replaced it. */
+export interface AbortEventDetail {
+  layer: LayerName;
+  url: string;
 }
 
 /** 'interactive': a draft at reduced resolution while the user drags; 'full': the final picture. */
@@ -53,5 +65,6 @@ export interface BrainVolumeViewerEventMap {
   load: CustomEvent<LoadEventDetail>;
   progress: CustomEvent<ProgressEventDetail>;
   error: CustomEvent<ErrorEventDetail>;
+  abort: CustomEvent<AbortEventDetail>;
   render: CustomEvent<RenderEventDetail>;
 }

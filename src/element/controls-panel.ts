@@ -58,12 +58,19 @@ function toggle(label: string, id: string, shown: boolean, set: (shown: boolean)
   >`;
 }
 
+/** Whether the panel is folded away, and how to fold or unfold it. */
+export interface ControlsFold {
+  collapsed: boolean;
+  setCollapsed(collapsed: boolean): void;
+}
+
 /**
  * The paper's slider panel inside the element (the `controls` attribute): opacity, steps, minimum
  * tract length, the tract offsets, the intensity window, surface opacity and a toggle per layer.
- * Native inputs, so it is keyboard operable; styled through ::part() and custom properties.
+ * Native inputs, so it is keyboard operable; styled through ::part() and custom properties. A
+ * button at its top folds it away to that button alone (the viewer keeps the state while it lives).
  */
-export function controlsPanel(host: ControlsHost, data: ControlsData): TemplateResult {
+export function controlsPanel(host: ControlsHost, data: ControlsData, fold: ControlsFold): TemplateResult {
   const offset = parseVector3(host.tractOffset, [0, 0, 0]);
   const setOffset = (axis: number, value: number) => {
     const next = [...offset];
@@ -79,7 +86,24 @@ export function controlsPanel(host: ControlsHost, data: ControlsData): TemplateR
     if (next.max <= next.min) return;
     host.window = `${next.min} ${next.max}`;
   };
+  const foldButton = html`<button
+    type="button"
+    class="fold"
+    part="controls-toggle"
+    aria-controls="bvv-controls-body"
+    aria-expanded=${fold.collapsed ? 'false' : 'true'}
+    @click=${() => fold.setCollapsed(!fold.collapsed)}
+  >
+    ${fold.collapsed ? 'Controls ▸' : 'Controls ▾'}
+  </button>`;
+  if (fold.collapsed) {
+    return html`<form class="controls collapsed" part="controls" aria-label="Rendering controls" @submit=${(e: Event) => e.preventDefault()}>
+      ${foldButton}
+    </form>`;
+  }
   return html`<form class="controls" part="controls" aria-label="Rendering controls" @submit=${(e: Event) => e.preventDefault()}>
+    ${foldButton}
+    <div id="bvv-controls-body" class="body">
     ${data.volume
       ? html`${slider('Opacity', 'bvv-opacity', host.opacity, 0, OPACITY_MAX, 0.1, (v) => (host.opacity = v))}
         ${slider('Steps', 'bvv-steps', host.steps, STEPS_MIN, STEPS_MAX, 1, (v) => (host.steps = v))}
@@ -103,6 +127,7 @@ export function controlsPanel(host: ControlsHost, data: ControlsData): TemplateR
       ${data.network ? toggle('Network', 'bvv-show-network', !host.hideNetwork, (v) => (host.hideNetwork = !v)) : nothing}
       ${groupToggles(host, data.tractGroups)}
     </fieldset>
+    </div>
   </form>`;
 }
 
@@ -138,6 +163,26 @@ export const controlsStyles = css`
     background: var(--bvv-controls-background, rgba(20, 20, 20, 0.75));
     border-radius: 6px;
     accent-color: var(--bvv-accent-color, #4c9ffe);
+  }
+  .controls.collapsed {
+    width: auto;
+  }
+  .controls .body {
+    display: flex;
+    flex-direction: column;
+    gap: 0.35em;
+  }
+  .controls .fold {
+    align-self: flex-end;
+    font: inherit;
+    color: inherit;
+    background: none;
+    border: 0;
+    padding: 0 0.2em;
+    cursor: pointer;
+  }
+  .controls .fold:focus-visible {
+    outline: 2px solid var(--bvv-focus-color, #4c9ffe);
   }
   .controls label {
     display: grid;

@@ -1,11 +1,6 @@
 import { LoaderError } from '../loaders/errors.js';
 import type { GreyImage } from '../loaders/png.js';
 
-/** True if `bytes` start with a JPEG SOI marker and a marker byte. */
-export function isJpeg(bytes: Uint8Array): boolean {
-  return bytes.length > 3 && bytes[0] === 0xff && bytes[1] === 0xd8 && bytes[2] === 0xff;
-}
-
 /**
  * Decodes an image the browser can read (JPEG mosaics) into one 8-bit channel: red, which is the
  * grey value of a grey image saved in colour.

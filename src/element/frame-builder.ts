@@ -1,5 +1,5 @@
 import type { FrameState } from '../render/frame-state.js';
-import type { Colormap } from '../render/mesh-pass.js';
+import { colormapByName, type ColormapName } from '../colour/colormaps.js';
 import { cameraMatrices, type SceneBounds } from '../scene/camera.js';
 import { parseWindow } from '../volume/intensity-window.js';
 import { finiteOr, parseHexColour, parsePair, parseVector3 } from './attributes.js';
@@ -15,7 +15,6 @@ export const MAX_STEPS = 2048;
 /** Scene shown before any data arrives: a 200 mm sphere around the origin. */
 const EMPTY_SCENE: SceneBounds = { center: [0, 0, 0], radius: 100, fitRadius: 100 };
 const BLACK: [number, number, number] = [0, 0, 0];
-const COLORMAPS: readonly Colormap[] = ['grey', 'red-blue', 'hot'];
 
 /** The element's attributes a frame reads (as the element's properties hold them). */
 export interface ViewSettings {
@@ -37,7 +36,7 @@ export interface ViewSettings {
   surfaceOpacity: number;
   overlayRange: string;
   overlayThreshold: number;
-  overlayColormap: Colormap;
+  overlayColormap: ColormapName;
   networkMinWeight: number;
 }
 
@@ -47,7 +46,7 @@ export function meshSettings(view: ViewSettings, layers: ViewerLayers): MeshLaye
     surfaceOpacity: finiteOr(view.surfaceOpacity, 1),
     overlayRange: parsePair(view.overlayRange),
     overlayThreshold: finiteOr(view.overlayThreshold, 0),
-    overlayColormap: COLORMAPS.includes(view.overlayColormap) ? view.overlayColormap : 'grey',
+    overlayColormap: colormapByName(view.overlayColormap) ?? 'grey',
     surfacesTransform: layers.transforms.surfaces,
     networkTransform: layers.transforms.network,
     networkMinWeight: finiteOr(view.networkMinWeight, 0),

@@ -1,22 +1,37 @@
 import type { ReactiveController, ReactiveControllerHost } from 'lit';
 
-/** What became of a frame the scheduler asked for. */
-export type FrameOutcome = 'drawn' | 'deferred' | 'unavailable';
+/**
+ * What became of a frame the scheduler asked for:
+ * - 'drawn': the current state is on screen, finished on the GPU;
+ * - 'draft': an interactive draft is on screen; the host asks for its refinement (requestFrameAfter);
+ * - 'empty': there is nothing to draw into (the element has no size): nothing to wait for until it gets one;
+ * - 'deferred': it cannot draw yet (the size is not measured yet, the context is lost): the host
+ *   requests a frame again when that changes, and renderComplete waits for it;
+ * - 'unavailable': it never will (no WebGL): renderComplete does not wait for it.
+ */
+export type FrameOutcome = 'drawn' | 'draft' | 'empty' | 'deferred' | 'unavailable';
 
 /** What the scheduler asks its host to do once per animation frame with changes. */
 export interface FrameSource {
-  /**
-   * Draws the current state and resolves once the GPU finished it: 'drawn'; 'deferred' when it cannot
-   * draw yet (zero size, context lost: the caller requests a frame again when that changes);
-   * 'unavailable' when it never will (no WebGL), which renderComplete does not wait for.
-   */
+  /** Draws the current state and resolves once the GPU finished it (see FrameOutcome). */
   drawFrame(): Promise<FrameOutcome>;
+}
+
+interface Waiter {
+  /** The change this waiter must see on screen. */
+  generation: number;
+  resolve(): void;
 }
 
 /**
  * Render on demand: a dirty flag and one coalesced requestAnimationFrame; nothing is drawn while
- * nothing changed or while the element is off screen. Also answers `renderComplete`: resolved once
- * no load is pending and the latest state is drawn and finished on the GPU.
+ * nothing changed, or while the element is off screen unless someone awaits `renderComplete`.
+ *
+ * Also answers `renderComplete`. Every change has a generation number; a waiter resolves once no
+ * load is pending and a full (not draft) frame of its generation or a later one is finished on the
+ * GPU (or there is nothing to draw: no size, no WebGL). So a caller waits for the changes made before
+ * it asked, not for changes that keep coming after: under `auto-rotate`, renderComplete is the first
+ * finished frame of a camera at least as recent as the call.
  */
 export class FrameScheduler implements ReactiveController {
   private dirty = true;
@@ -25,10 +40,16 @@ export class FrameScheduler implements ReactiveController {
   private visible = false;
   private connected = false;
   private pendingLoads = 0;
-  private waiters: (() => void)[] = [];
+  private waiters: Waiter[] = [];
   private observer: IntersectionObserver | null = null;
   /** A refinement waits for this timer (requestFrameAfter); requestFrame draws at once instead. */
   private refineTimer: ReturnType<typeof setTimeout> | 0 = 0;
+  /** Generation of the latest change. */
+  private requested = 0;
+  /** Generation the last full frame (or the last "nothing to draw") showed. */
+  private completed = -1;
+  /** Frames drawn to completion (full quality), for tests that count work instead of time. */
+  framesDrawn = 0;
 
   constructor(
     private readonly host: ReactiveControllerHost & HTMLElement,
@@ -39,7 +60,7 @@ export class FrameScheduler implements ReactiveController {
 
   hostConnected(): void {
     this.connected = true;
-    this.dirty = true;
+    this.requestFrame();
     // NOTE: IntersectionObserver reports once right after observe(), so off-screen viewers never draw.
     this.observer = new IntersectionObserver((entries) => {
       const entry = entries[entries.length - 1];
@@ -61,6 +82,7 @@ export class FrameScheduler implements ReactiveController {
   /** Marks the picture out of date; one frame is drawn at the next animation frame. */
   requestFrame(): void {
     this.cancelRefine();
+    this.requested++;
     this.dirty = true;
     this.schedule();
   }
@@ -91,19 +113,25 @@ export class FrameScheduler implements ReactiveController {
   /** A layer finished or failed loading. */
   endLoad(): void {
     this.pendingLoads = Math.max(0, this.pendingLoads - 1);
+    // What the load brought (or its failure, which changes nothing) must be on screen for those who
+    // waited for it: a frame of the state as it is now.
+    for (const waiter of this.waiters) waiter.generation = Math.max(waiter.generation, this.requested);
     this.settle();
   }
 
-  /** Resolves once nothing is loading and the current state is on screen, finished on the GPU. */
+  /** Resolves once nothing is loading and the changes made so far are on screen (see the class). */
   whenComplete(): Promise<void> {
     return new Promise((resolve) => {
-      this.waiters.push(resolve);
+      this.waiters.push({ generation: this.requested, resolve });
+      // An off-screen viewer draws for someone who waits (a snapshot of a viewer below the fold).
+      this.schedule();
       this.settle();
     });
   }
 
   private schedule(): void {
-    if (!this.dirty || this.frameRequest || this.refineTimer || this.drawing || !this.connected || !this.visible) return;
+    if (!this.dirty || this.frameRequest || this.refineTimer || this.drawing || !this.connected) return;
+    if (!this.visible && this.waiters.length === 0) return;
     this.frameRequest = requestAnimationFrame(() => void this.tick());
   }
 
@@ -112,6 +140,7 @@ export class FrameScheduler implements ReactiveController {
     if (!this.dirty) return;
     this.dirty = false;
     this.drawing = true;
+    const generation = this.requested;
     let outcome: FrameOutcome = 'deferred';
     try {
       outcome = await this.source.drawFrame();
@@ -119,17 +148,22 @@ export class FrameScheduler implements ReactiveController {
       this.drawing = false;
     }
     if (outcome === 'deferred') {
+      // Drawn again when the host asks (resize, restored context); until then renderComplete waits.
       this.dirty = true;
       return;
     }
-    if (this.dirty) this.schedule();
-    else this.settle();
+    if (outcome === 'drawn') this.framesDrawn++;
+    if (outcome === 'empty') this.dirty = true; // drawn once the element gets a size (requestFrame)
+    if (outcome !== 'draft') this.completed = Math.max(this.completed, generation);
+    if (this.dirty && outcome !== 'empty') this.schedule();
+    this.settle();
   }
 
   private settle(): void {
-    if (this.dirty || this.drawing || this.frameRequest || this.refineTimer || this.pendingLoads > 0) return;
-    const waiters = this.waiters;
-    this.waiters = [];
-    for (const resolve of waiters) resolve();
+    if (this.pendingLoads > 0) return;
+    const done = this.waiters.filter((w) => w.generation <= this.completed);
+    if (done.length === 0) return;
+    this.waiters = this.waiters.filter((w) => w.generation > this.completed);
+    for (const waiter of done) waiter.resolve();
   }
 }

@@ -1,13 +1,11 @@
 import { LoaderError } from '../loaders/errors.js';
+import { SIZE_GUARDS } from '../loaders/sniff.js';
 import { decompressIfGzip } from '../net/decompress.js';
-import { FetchError, fetchBytes, toBytes, type FetchBytesHook } from '../net/fetch-bytes.js';
+import { FetchError, fetchBytes, toBytes } from '../net/fetch-bytes.js';
+import type { FetchBytesHook, LayerSource } from '../types.js';
 import type { ErrorEventDetail, LayerName, ViewerErrorCode } from '../events.js';
 
-/**
- * Where a layer's data comes from: a URL (or several, space separated, for layers made of several
- * files), the bytes of a file, a File/Blob, or data already parsed.
- */
-export type LayerSource<T> = string | ArrayBuffer | ArrayBufferView | Blob | T;
+export type { LayerSource } from '../types.js';
 
 /** What a loader reads from the element at the start of each load, and where it fires events. */
 export interface LayerLoaderHost {
@@ -28,8 +26,13 @@ export interface LayerSpec<T> {
   layer: LayerName;
   /** True for data that is already parsed (set through a property). */
   isParsed: (value: unknown) => value is T;
-  /** Parses the bytes of every file of the layer (one for most layers), in the order given. */
+  /**
+   * Parses the bytes of every file of the layer (one for most layers), in the order given: inflated
+   * already, or with `inflatesItself` still gzip-compressed (the parse worker inflates them).
+   */
   parse: (files: Uint8Array[], urls: string[]) => T | Promise<T>;
+  /** The parse step inflates gzip itself (off the page); otherwise the loader inflates first. */
+  inflatesItself?: boolean;
   /** Puts the data on screen; throwing keeps the previous data and reports the error. */
   apply: (value: T) => void;
 }
@@ -52,6 +55,8 @@ export function splitUrls(value: string): string[] {
  */
 export class LayerLoader<T> {
   private controller: AbortController | null = null;
+  /** The URL of the load running (empty for data handed over directly). */
+  private url = '';
 
   constructor(
     private readonly host: LayerLoaderHost,
@@ -61,10 +66,11 @@ export class LayerLoader<T> {
 
   /** Starts loading `source`; resolves when it is applied, failed or replaced (never rejects). */
   async load(source: LayerSource<T>): Promise<void> {
-    this.controller?.abort();
+    this.abort();
     const controller = new AbortController();
     this.controller = controller;
     const url = typeof source === 'string' ? source : '';
+    this.url = url;
     this.loads.beginLoad();
     try {
       let value: T;
@@ -73,21 +79,23 @@ export class LayerLoader<T> {
       } else if (typeof source === 'string') {
         const urls = splitUrls(source);
         const files = await this.fetchAll(urls, controller.signal);
-        value = await this.spec.parse(await Promise.all(files.map((f) => decompressIfGzip(f))), urls);
+        value = await this.spec.parse(await Promise.all(files.map((f) => this.inflate(f))), urls);
       } else {
-        value = await this.spec.parse([await decompressIfGzip(await toBytes(source as ArrayBuffer | ArrayBufferView | Blob))], ['']);
+        value = await this.spec.parse([await this.inflate(await toBytes(source as ArrayBuffer | ArrayBufferView | Blob))], ['']);
       }
       if (controller.signal.aborted) return;
       this.spec.apply(value);
       this.emit('load', { layer: this.spec.layer, url });
     } catch (error) {
       if (controller.signal.aborted || (error instanceof FetchError && error.code === 'aborted')) return;
+      const cause = error instanceof UrlError ? error.cause : error;
       const detail: ErrorEventDetail = {
         layer: this.spec.layer,
         url: error instanceof UrlError ? error.url : url,
-        code: errorCode(error instanceof UrlError ? error.cause : error),
+        code: errorCode(cause),
         message: error instanceof Error ? error.message : String(error),
       };
+      if (cause instanceof LoaderError && cause.inflatedBytes !== undefined) detail.inflatedBytes = cause.inflatedBytes;
       this.emit('error', detail);
     } finally {
       if (this.controller === controller) this.controller = null;
@@ -95,10 +103,19 @@ export class LayerLoader<T> {
     }
   }
 
-  /** Stops a running load without applying anything. */
+  /** Stops a running load without applying anything; `abort` fires when one was running. */
   abort(): void {
-    this.controller?.abort();
+    if (!this.controller) return;
+    this.controller.abort();
     this.controller = null;
+    this.emit('abort', { layer: this.spec.layer, url: this.url });
+  }
+
+  /** The bytes of a file inflated here, bounded by its header, unless the parse step inflates them itself. */
+  private inflate(bytes: Uint8Array): Promise<Uint8Array> | Uint8Array {
+    if (this.spec.inflatesItself) return bytes;
+    const layer = this.spec.layer;
+    return decompressIfGzip(bytes, { guard: SIZE_GUARDS[layer], what: `the ${layer} file` });
   }
 
   /** Downloads every URL in parallel; progress adds the bytes of all of them. */

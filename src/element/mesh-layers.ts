@@ -2,7 +2,7 @@ import { vec4, type mat4 } from 'gl-matrix';
 import type { Network, Surface } from '../loaders/types.js';
 import type { MeshFrameState } from '../render/frame-state.js';
 import { buildNetworkMesh, buildSurfaceMesh, type MeshGeometry } from '../render/mesh-geometry.js';
-import type { Colormap } from '../render/mesh-pass.js';
+import type { ColormapName } from '../colour/colormaps.js';
 import { surfaceTransform } from '../scene/layer-transforms.js';
 import { boundsOfBox } from '../scene/volume-space.js';
 import type { SceneBounds } from '../scene/camera.js';
@@ -18,7 +18,7 @@ export interface MeshLayerSettings {
   surfaceOpacity: number;
   overlayRange: [number, number] | null;
   overlayThreshold: number;
-  overlayColormap: Colormap;
+  overlayColormap: ColormapName;
   surfacesTransform: mat4 | null;
   networkTransform: mat4 | null;
   networkMinWeight: number;

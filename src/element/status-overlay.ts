@@ -40,6 +40,11 @@ export class LoadStatus {
     this.layers.set(layer, { layer, state: 'error', loaded: 0, total: 0, code, message });
   }
 
+  /** The layer's load was cancelled: its progress bar goes (an error shown for it stays). */
+  cancelled(layer: LayerName): void {
+    if (this.layers.get(layer)?.state === 'loading') this.layers.delete(layer);
+  }
+
   dismiss(layer: LayerStatus['layer']): void {
     this.layers.delete(layer);
   }

@@ -9,7 +9,7 @@ import type { SceneBounds } from '../scene/camera.js';
 import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
 import { boundsOfBox, volumeSpace, type VolumeSpace } from '../scene/volume-space.js';
 import { intensityStats, type IntensityStats } from '../volume/intensity-window.js';
-import { LayerLoader, parseEach, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
+import { LayerLoader, errorCode, parseEach, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import { packTracts } from '../tracts/tract-style.js';
 
@@ -62,12 +62,14 @@ export class ViewerLayers {
     this.loaders = {
       volume: new LayerLoader<Volume>(host, loads, {
         layer: 'volume',
+        inflatesItself: true,
         isParsed: isVolume,
         parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, this.ownsBytes(urls)),
         apply: (volume) => this.setVolume(volume),
       }),
       tracts: new LayerLoader<Tractogram>(host, loads, {
         layer: 'tracts',
+        inflatesItself: true,
         isParsed: isTractogram,
         parse: async ([bytes], urls) => {
           const colour = host.tractColor;
@@ -191,24 +193,48 @@ export class ViewerLayers {
     if (this.tracts) this.setTracts(this.tracts);
   }
 
-  /** Parses a `*-transform` attribute; a malformed one fires `error` and keeps the last good one. */
+  /**
+   * Parses a `*-transform` attribute; a malformed or singular one fires `error` (code
+   * `bad-attribute`) and keeps the last good one.
+   */
   setTransform(layer: TransformedLayer, text: string): void {
     try {
       this.transforms[layer] = parseTransform(text);
     } catch (error) {
-      const detail: ErrorEventDetail = { layer: layer as LayerName, url: '', code: 'corrupt', message: (error as Error).message };
+      const detail: ErrorEventDetail = {
+        layer: layer as LayerName,
+        url: '',
+        code: 'bad-attribute',
+        attribute: `${layer}-transform`,
+        message: `${layer}-transform: ${(error as Error).message}; the previous transform stays.`,
+      };
       this.host.dispatchEvent(new CustomEvent('error', { detail }));
     }
     if (layer === 'volume') this.placeVolume();
     this.host.requestFrame();
   }
 
-  /** Puts every layer's data on a new GPU slot (a new renderer, or after the element came back). */
+  /**
+   * Puts every layer's data on a new GPU slot (a new renderer, or after the element came back). A
+   * layer the new slot cannot hold (a volume larger than a lowered `max-mosaic-size`) fires `error`
+   * on its layer and is left off the GPU; the data stays, and the rest of the scene is drawn.
+   */
   uploadAll(slot: ViewerSlot): void {
-    slot.setVolume(this.volume);
-    slot.setFibres(this.repackFibres(), () => this.repackFibres());
-    for (const [key, geometry] of this.meshes.surfaceMeshes(0)) slot.setMesh(key, geometry);
-    slot.setMesh(MeshLayers.networkKey, this.meshes.networkMesh());
+    this.uploadOrReport('volume', () => slot.setVolume(this.volume));
+    this.uploadOrReport('tracts', () => slot.setFibres(this.repackFibres(), () => this.repackFibres()));
+    this.uploadOrReport('surfaces', () => {
+      for (const [key, geometry] of this.meshes.surfaceMeshes(0)) slot.setMesh(key, geometry);
+    });
+    this.uploadOrReport('network', () => slot.setMesh(MeshLayers.networkKey, this.meshes.networkMesh()));
+  }
+
+  private uploadOrReport(layer: LayerName, upload: () => void): void {
+    try {
+      upload();
+    } catch (error) {
+      const detail: ErrorEventDetail = { layer, url: '', code: errorCode(error), message: error instanceof Error ? error.message : String(error) };
+      this.host.dispatchEvent(new CustomEvent('error', { detail }));
+    }
   }
 
   /** What the camera frames: the volume, else the tracts, else the surfaces and network, else `empty`. */

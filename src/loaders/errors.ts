@@ -4,11 +4,14 @@ export type LoaderErrorCode = 'bad-magic' | 'truncated' | 'unsupported' | 'too-l
 /** The one error every loader throws for bad input: `code` says what kind, `message` what to do. */
 export class LoaderError extends Error {
   readonly code: LoaderErrorCode;
+  /** A gzip stream refused while inflating: the bytes inflated when it was stopped. */
+  readonly inflatedBytes?: number;
 
-  constructor(code: LoaderErrorCode, message: string) {
+  constructor(code: LoaderErrorCode, message: string, details: { inflatedBytes?: number } = {}) {
     super(message);
     this.name = 'LoaderError';
     this.code = code;
+    if (details.inflatedBytes !== undefined) this.inflatedBytes = details.inflatedBytes;
   }
 }
 
@@ -21,14 +24,18 @@ export interface LoaderOptions {
   maxBytes?: number;
 }
 
-/** Throws `too-large` unless `bytes` fits under the cap; `what` names the thing in the message. */
-export function checkSize(bytes: number, options: LoaderOptions | undefined, what: string): void {
+/**
+ * Throws `too-large` unless `bytes` fits under the cap; `what` names the thing in the message.
+ * `inflatedBytes`: the check stops an inflating stream, which had given that many bytes.
+ */
+export function checkSize(bytes: number, options: LoaderOptions | undefined, what: string, inflatedBytes?: number): void {
   const cap = options?.maxBytes ?? DEFAULT_MAX_BYTES;
   if (!Number.isFinite(bytes) || bytes > cap) {
     throw new LoaderError(
       'too-large',
       `${what} needs ${formatBytes(bytes)}, more than the ${formatBytes(cap)} this viewer accepts; ` +
         'check the header or pass a larger maxBytes.',
+      inflatedBytes === undefined ? {} : { inflatedBytes },
     );
   }
 }

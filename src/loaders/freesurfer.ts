@@ -33,6 +33,7 @@
 import { LoaderError, checkSize, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded } from './gzip.js';
 import { hostOrderCopy } from './byte-order.js';
+import { headerGuard, type DeclaredSize } from './size-guard.js';
 import type { FreeSurferVolumeInfo, Surface } from './types.js';
 
 /** Magic numbers (first 3 bytes, big-endian) from nibabel.freesurfer.io. */
@@ -67,9 +68,8 @@ function magicOf(bytes: Uint8Array): number {
   return (bytes[0]! << 16) | (bytes[1]! << 8) | bytes[2]!;
 }
 
-/** Parses a FreeSurfer triangle surface (raw or gzip) into vertex positions, triangle indices and its header. */
-export function parseFreeSurferSurface(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Surface {
-  const bytes = gunzipIfNeeded(asBytes(input), options, 'the FreeSurfer surface');
+/** Throws bad-magic (or unsupported, for quad surfaces) unless `bytes` start like a triangle surface (as far as they go). */
+function checkSurfaceMagic(bytes: Uint8Array): void {
   const length = bytes.length;
   const triangle = [0xff, 0xff, 0xfe];
   for (let i = 0; i < Math.min(length, MAGIC_BYTES); i++) {
@@ -86,6 +86,49 @@ export function parseFreeSurferSurface(input: ArrayBuffer | ArrayBufferView, opt
     }
     fail('bad-magic', 'This is not a FreeSurfer triangle surface: it must start with the bytes ff ff fe.');
   }
+}
+
+/** Longest create-stamp text read while looking for the surface's counts (real ones are one short line). */
+const MAX_STAMP_BYTES = 1 << 16;
+
+/**
+ * What a FreeSurfer surface header declares of its file's length (magic, the two stamp lines, the
+ * counts, then 12 bytes a vertex and a face; the volume-info footer falls in the slack), for the gzip guard.
+ */
+export function surfaceDeclaredSize(head: Uint8Array): DeclaredSize {
+  if (head.length < MAGIC_BYTES) return { need: MAGIC_BYTES };
+  checkSurfaceMagic(head);
+  const stampEnd = head.indexOf(LINE_FEED, MAGIC_BYTES);
+  const secondEnd = stampEnd < 0 ? -1 : head.indexOf(LINE_FEED, stampEnd + 1);
+  if (secondEnd < 0) return head.length < MAX_STAMP_BYTES ? { need: Math.min(MAX_STAMP_BYTES, head.length * 2 + 64) } : null;
+  const counts = secondEnd + 1;
+  if (head.length < counts + SURFACE_COUNTS_BYTES) return { need: counts + SURFACE_COUNTS_BYTES };
+  const view = new DataView(head.buffer, head.byteOffset, head.byteLength);
+  const vertices = view.getInt32(counts, false);
+  const faces = view.getInt32(counts + 4, false);
+  if (vertices < 0 || faces < 0) return null;
+  return { bytes: counts + SURFACE_COUNTS_BYTES + vertices * VERTEX_BYTES + faces * FACE_BYTES, what: `the surface header: ${vertices} vertices, ${faces} faces` };
+}
+
+/** What a FreeSurfer curv header declares of its file's length (new format: 15 + 4 bytes a value; old: 6 + 2), for the gzip guard. */
+export function curvDeclaredSize(head: Uint8Array): DeclaredSize {
+  if (head.length < MAGIC_BYTES) return { need: MAGIC_BYTES };
+  const magic = magicOf(head);
+  if (magic === NEW_CURV_MAGIC) {
+    if (head.length < NEW_CURV_HEADER_BYTES) return { need: NEW_CURV_HEADER_BYTES };
+    const view = new DataView(head.buffer, head.byteOffset, head.byteLength);
+    const values = view.getInt32(3, false) * Math.max(1, view.getInt32(11, false));
+    return values >= 0 ? { bytes: NEW_CURV_HEADER_BYTES + values * 4, what: `the curv header: ${values} values` } : null;
+  }
+  if (magic === TRIANGLE_MAGIC || magic === NEW_QUAD_MAGIC) return null;
+  return { bytes: OLD_CURV_HEADER_BYTES + magic * 2, what: `the old-format curv header: ${magic} values` };
+}
+
+/** Parses a FreeSurfer triangle surface (raw or gzip) into vertex positions, triangle indices and its header. */
+export function parseFreeSurferSurface(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Surface {
+  const bytes = gunzipIfNeeded(asBytes(input), options, 'the FreeSurfer surface', headerGuard(surfaceDeclaredSize));
+  const length = bytes.length;
+  checkSurfaceMagic(bytes);
   if (length < MAGIC_BYTES) {
     fail('truncated', length === 0 ? 'The file is empty: there is no FreeSurfer surface to read.' : `The FreeSurfer surface has only ${length} bytes: the file is truncated.`);
   }
@@ -193,7 +236,7 @@ function readVolumeInfo(bytes: Uint8Array, start: number): { info: FreeSurferVol
 
 /** Parses a FreeSurfer per-vertex file (curv, sulc, thickness, area...; new or old format, raw or gzip) into one value per vertex. */
 export function parseFreeSurferCurv(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Float32Array {
-  const bytes = gunzipIfNeeded(asBytes(input), options, 'the FreeSurfer curv file');
+  const bytes = gunzipIfNeeded(asBytes(input), options, 'the FreeSurfer curv file', headerGuard(curvDeclaredSize));
   const length = bytes.length;
   if (length < MAGIC_BYTES) {
     fail('truncated', length === 0 ? 'The file is empty: there are no per-vertex values to read.' : `The FreeSurfer curv file has only ${length} bytes: the file is truncated.`);

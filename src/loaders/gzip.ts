@@ -1,12 +1,8 @@
 import { Gunzip } from 'fflate';
 import { concatChunks } from './concat.js';
 import { DEFAULT_MAX_BYTES, LoaderError, checkSize, type LoaderOptions } from './errors.js';
+import { TRAILING_SLACK_BYTES, UNBOUNDED, beyondDeclaredSize, inflateStepBytes, type SizeGuard } from './size-guard.js';
 
-/** Deflate's largest expansion (a run of one byte): output bytes per input byte. */
-const DEFLATE_MAX_RATIO = 1032;
-/** Bounds of the compressed bytes fed to the inflater per call. */
-const MIN_INFLATE_CHUNK_BYTES = 256;
-const MAX_INFLATE_CHUNK_BYTES = 1 << 20;
 /** Smallest complete gzip member: 10-byte header, an empty deflate block, 8-byte trailer (CRC32, ISIZE). */
 const MIN_GZIP_BYTES = 20;
 const TRAILER_BYTES = 8;
@@ -25,25 +21,29 @@ export function asBytes(input: ArrayBuffer | ArrayBufferView): Uint8Array {
 
 /**
  * Returns the decompressed bytes when `bytes` is gzip (detected by magic, never by name), else `bytes`.
- * Stops with `too-large` as soon as the output passes the cap, so a bomb never allocates past it.
+ * Stops with `too-large` as soon as the output passes the cap, or what the file's header declares
+ * (`guard`, see size-guard.ts), so a bomb never allocates far past either: the input is inflated in
+ * steps too small to overshoot by more than about one MiB.
  */
-export function gunzipIfNeeded(bytes: Uint8Array, options?: LoaderOptions, what = 'the file'): Uint8Array {
+export function gunzipIfNeeded(bytes: Uint8Array, options?: LoaderOptions, what = 'the file', guard: SizeGuard = UNBOUNDED): Uint8Array {
   if (!isGzip(bytes)) return bytes;
   if (bytes.length < MIN_GZIP_BYTES) {
     throw new LoaderError('truncated', `${what} starts like gzip but has only ${bytes.length} bytes: the file is truncated.`);
   }
-  // NOTE: fflate inflates a whole push before reporting it, so the push size bounds how far past
-  // the cap a bomb gets: one push inflates to at most 1/64 of the cap (deflate expands at most
-  // 1032:1), and fflate's growing output buffer for it stays small.
+  // NOTE: fflate inflates a whole push before reporting it, so the push size bounds how far past a
+  // limit a bomb gets (inflateStepBytes).
   const cap = options?.maxBytes ?? DEFAULT_MAX_BYTES;
-  const pushBytes = Math.min(MAX_INFLATE_CHUNK_BYTES, Math.max(MIN_INFLATE_CHUNK_BYTES, Math.floor(cap / DEFLATE_MAX_RATIO / 64)));
   const chunks: Uint8Array[] = [];
   let total = 0;
+  let limit = cap;
   let lastMemberStart = 0;
   let ended = false;
   const inflater = new Gunzip((chunk, final) => {
     total += chunk.length;
-    checkSize(total, options, `Decompressing ${what}`);
+    checkSize(total, options, `Decompressing ${what}`, total);
+    const declared = guard.push(chunk);
+    if (total > declared) throw beyondDeclaredSize(what, guard, declared - TRAILING_SLACK_BYTES, total);
+    limit = Math.min(cap, declared);
     chunks.push(chunk);
     if (final) ended = true;
   });
@@ -52,9 +52,10 @@ export function gunzipIfNeeded(bytes: Uint8Array, options?: LoaderOptions, what 
     lastMemberStart = total;
   };
   try {
-    for (let at = 0; at < bytes.length; at += pushBytes) {
-      const end = Math.min(bytes.length, at + pushBytes);
+    for (let at = 0; at < bytes.length; ) {
+      const end = Math.min(bytes.length, at + inflateStepBytes(guard, limit, total));
       inflater.push(bytes.subarray(at, end), end === bytes.length);
+      at = end;
     }
   } catch (error) {
     if (error instanceof LoaderError) throw error;

@@ -30,6 +30,7 @@
 import { LoaderError, checkSize, formatBytes, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded, isGzip } from './gzip.js';
 import { hostOrderCopy } from './byte-order.js';
+import { headerGuard, type DeclaredSize, type SizeGuard } from './size-guard.js';
 import type { VoxelArray, VoxelType, Volume } from './types.js';
 
 /** Byte where the voxels start (fixed by the format). */
@@ -141,16 +142,9 @@ function fail(code: 'bad-magic' | 'truncated' | 'unsupported' | 'corrupt' | 'too
   throw new LoaderError(code, message);
 }
 
-/** Parses a FreeSurfer .mgh or .mgz (gzip detected by content) into a Volume with nibabel's shape and affine. */
-export function parseMgh(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Volume {
-  const raw = asBytes(input);
-  const gzipped = isGzip(raw);
-  const bytes = gunzipIfNeeded(raw, options, 'the MGZ file');
+/** The MGH header fields, validated as parseMgh needs them (bad-magic, truncated, corrupt, unsupported). */
+function readMghHeader(bytes: Uint8Array) {
   const length = bytes.length;
-
-  if (length === 1 && raw[0] === GZIP_FIRST_BYTE) {
-    fail('truncated', 'The file has 1 byte, the start of a gzip stream (an .mgz): the file is truncated.');
-  }
   // Version: check the bytes that are there before complaining about length.
   const versionBytes = [0, 0, 0, MGH_VERSION];
   for (let i = 0; i < Math.min(length, 4); i++) {
@@ -206,8 +200,33 @@ export function parseMgh(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     fail('corrupt', `MGH voxel type code ${typeCode} is not defined by FreeSurfer: the header is damaged.`);
   }
 
-  const voxelCount = dims[0]! * dims[1]! * dims[2]! * dims[3]!;
-  const dataBytes = voxelCount * format.bytes;
+  const dataBytes = dims[0]! * dims[1]! * dims[2]! * dims[3]! * format.bytes;
+  return { view, dims, typeCode, dof, goodRASFlag, delta, mdc, pxyzC, format, dataBytes };
+}
+
+/** What an MGH header declares of its file's length (header + voxels + footer), for the gzip guard. */
+export function mghDeclaredSize(head: Uint8Array): DeclaredSize {
+  if (head.length < MGH_HEADER_FIELDS_BYTES) return { need: MGH_HEADER_FIELDS_BYTES };
+  const { dims, format, dataBytes } = readMghHeader(head);
+  return { bytes: MGH_DATA_OFFSET + dataBytes + MGH_FOOTER_BYTES, what: `the MGH header: ${dims.join('×')} ${format.type} voxels` };
+}
+
+/** Bounds a gzip-compressed MGH (.mgz) file by its header (see size-guard.ts). */
+export function mghSizeGuard(): SizeGuard {
+  return headerGuard(mghDeclaredSize);
+}
+
+/** Parses a FreeSurfer .mgh or .mgz (gzip detected by content) into a Volume with nibabel's shape and affine. */
+export function parseMgh(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Volume {
+  const raw = asBytes(input);
+  const gzipped = isGzip(raw);
+  const bytes = gunzipIfNeeded(raw, options, 'the MGZ file', mghSizeGuard());
+  const length = bytes.length;
+
+  if (length === 1 && raw[0] === GZIP_FIRST_BYTE) {
+    fail('truncated', 'The file has 1 byte, the start of a gzip stream (an .mgz): the file is truncated.');
+  }
+  const { view, dims, typeCode, dof, goodRASFlag, delta, mdc, pxyzC, format, dataBytes } = readMghHeader(bytes);
   const what = `MGH volume of ${dims.join('×')} ${format.type} voxels`;
   if (!(dataBytes <= HARD_MAX_VOXEL_BYTES)) {
     fail(

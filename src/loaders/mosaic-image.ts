@@ -71,3 +71,8 @@ export function volumeFromMosaic(image: GreyImage, options: MosaicImageOptions):
 export function parseMosaicPng(bytes: ArrayBuffer | ArrayBufferView, options: MosaicImageOptions): Volume {
   return volumeFromMosaic(decodePngGrey(bytes, options), options);
 }
+
+/** True if `bytes` start with a JPEG SOI marker and a marker byte. */
+export function isJpeg(bytes: Uint8Array): boolean {
+  return bytes.length > 3 && bytes[0] === 0xff && bytes[1] === 0xd8 && bytes[2] === 0xff;
+}

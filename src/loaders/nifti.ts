@@ -1,7 +1,8 @@
 import { LoaderError, checkSize, formatBytes, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded } from './gzip.js';
 import { chooseNiftiAffine, niftiZooms } from './nifti-affine.js';
-import { readNiftiHeader, type NiftiHeader } from './nifti-header.js';
+import { NIFTI1_HEADER_BYTES, NIFTI2_HEADER_BYTES, readNiftiHeader, type NiftiHeader } from './nifti-header.js';
+import { headerGuard, type DeclaredSize, type SizeGuard } from './size-guard.js';
 import { hostOrderCopy } from './byte-order.js';
 import type { VoxelArray, VoxelType, Volume } from './types.js';
 
@@ -53,7 +54,7 @@ const UNSUPPORTED_DATATYPES: ReadonlyMap<number, string> = new Map([
 /** Parses a NIfTI-1 or NIfTI-2 single-file image (raw or gzip) into a Volume, with the affine and scaling nibabel would use. */
 export function parseNifti(bytes: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Volume {
   const input = asBytes(bytes);
-  const file = gunzipIfNeeded(input, options, 'the NIfTI file');
+  const file = gunzipIfNeeded(input, options, 'the NIfTI file', niftiSizeGuard());
   const header = readNiftiHeader(file);
   const format = voxelFormat(header);
   const shape = dataShape(header);
@@ -98,6 +99,28 @@ export function parseNifti(bytes: ArrayBuffer | ArrayBufferView, options?: Loade
       dataOffset: offset,
     },
   };
+}
+
+/**
+ * What a NIfTI header declares of its file's length (vox_offset + the voxels), from the first bytes
+ * of the file, for the gzip guard; throws what parseNifti would throw for a header that cannot be valid.
+ */
+export function niftiDeclaredSize(head: Uint8Array): DeclaredSize {
+  const view = new DataView(head.buffer, head.byteOffset, head.byteLength);
+  const sizes: number[] = [NIFTI1_HEADER_BYTES, NIFTI2_HEADER_BYTES];
+  const size = [view.getInt32(0, true), view.getInt32(0, false)].find((n) => sizes.includes(n));
+  if (size !== undefined && head.length < size) return { need: size };
+  const header = readNiftiHeader(head);
+  const format = voxelFormat(header);
+  const shape = dataShape(header);
+  const dataBytes = shape.reduce((product, n) => product * n, 1) * format.bytes;
+  const offset = Number.isFinite(header.vox_offset) ? Math.max(Math.trunc(header.vox_offset), header.sizeof_hdr) : header.sizeof_hdr;
+  return { bytes: offset + dataBytes, what: `the NIfTI header: ${shape.join('×')} ${format.type} voxels from byte ${offset}` };
+}
+
+/** Bounds a gzip-compressed NIfTI file by its header (see size-guard.ts). */
+export function niftiSizeGuard(): SizeGuard {
+  return headerGuard(niftiDeclaredSize);
 }
 
 function voxelFormat(header: NiftiHeader): VoxelFormat {

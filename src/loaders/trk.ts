@@ -20,6 +20,7 @@ import { LoaderError, checkSize, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded } from './gzip.js';
 import { aff2axcodes, axcodesToOrnt, invOrntAff, mul4, orntTransform } from './orientation.js';
 import { hostOrderWords } from './byte-order.js';
+import { TRAILING_SLACK_BYTES, type SizeGuard } from './size-guard.js';
 import type { Tractogram } from './types.js';
 
 /** Size of the fixed TRK header in bytes; also the value its hdr_size field must hold. */
@@ -114,11 +115,112 @@ function namedColumns(storedNames: string[], total: number, field: string, rest:
   return [...byName.values()].filter((c) => c.components > 0);
 }
 
+/**
+ * Bounds a gzip-compressed TRK file by its header: with n_count > 0 the file holds n_count records
+ * (int32 point count, the points with their scalars, the properties), so the guard walks the record
+ * lengths as the bytes come out and, past the last one, knows the file's length. With n_count 0
+ * ("read to the end") nothing is declared. A header that is no TRK header throws as parseTrk would.
+ */
+export function trkSizeGuard(): SizeGuard {
+  return new TrkRecordGuard();
+}
+
+class TrkRecordGuard implements SizeGuard {
+  private readonly chunks: Uint8Array[] = [];
+  /** Stream offset of chunks[0]. */
+  private firstAt = 0;
+  private total = 0;
+  private limit = Infinity;
+  private little = true;
+  private records = 0;
+  private pointBytes = 0;
+  private propertyBytes = 0;
+  /** Stream offset of the next record's point count, and how many records were walked. */
+  private next = TRK_HEADER_BYTES;
+  private walked = 0;
+  private state: 'header' | 'records' | 'done' = 'header';
+  basis = '';
+
+  get decided(): boolean {
+    return this.state !== 'header';
+  }
+
+  push(chunk: Uint8Array): number {
+    if (this.state === 'done') return this.limit;
+    this.chunks.push(chunk);
+    this.total += chunk.length;
+    if (this.state === 'header' && this.total >= TRK_HEADER_BYTES) this.readHeader(this.bytesAt(0, TRK_HEADER_BYTES));
+    while (this.state === 'records' && this.next + WORD_BYTES <= this.total) {
+      const word = this.bytesAt(this.next, WORD_BYTES);
+      const points = new DataView(word.buffer, word.byteOffset, WORD_BYTES).getInt32(0, this.little);
+      if (points < 0) {
+        // parseTrk says what is wrong with the record; no bound from here on.
+        this.finish(Infinity);
+        break;
+      }
+      this.next += WORD_BYTES + points * this.pointBytes + this.propertyBytes;
+      if (++this.walked === this.records) {
+        this.basis = `the TRK header: ${this.records} streamline records`;
+        this.finish(this.next + TRAILING_SLACK_BYTES);
+      }
+    }
+    this.dropBefore(Math.min(this.next, this.total));
+    return this.limit;
+  }
+
+  private readHeader(header: Uint8Array): void {
+    for (let i = 0; i < TRK_MAGIC.length; i++) {
+      if (header[i] !== TRK_MAGIC.charCodeAt(i)) fail('bad-magic', `This is not a TrackVis .trk file: it does not start with "${TRK_MAGIC}".`);
+    }
+    const view = new DataView(header.buffer, header.byteOffset, TRK_HEADER_BYTES);
+    this.little = view.getInt32(OFFSET.hdrSize, true) === TRK_HEADER_BYTES;
+    const scalars = view.getInt16(OFFSET.nScalars, this.little);
+    const properties = view.getInt16(OFFSET.nProperties, this.little);
+    this.records = view.getInt32(OFFSET.nCount, this.little);
+    if (this.records <= 0 || scalars < 0 || properties < 0) {
+      this.finish(Infinity);
+      return;
+    }
+    this.pointBytes = (COORDS_PER_POINT + scalars) * WORD_BYTES;
+    this.propertyBytes = properties * WORD_BYTES;
+    this.state = 'records';
+  }
+
+  private finish(limit: number): void {
+    this.limit = limit;
+    this.state = 'done';
+    this.chunks.length = 0;
+  }
+
+  /** `n` bytes from stream offset `at` (all of them already pushed and kept). */
+  private bytesAt(at: number, n: number): Uint8Array {
+    let offset = this.firstAt;
+    const out = new Uint8Array(n);
+    let filled = 0;
+    for (const chunk of this.chunks) {
+      const from = Math.max(0, at + filled - offset);
+      if (from < chunk.length) {
+        const take = chunk.subarray(from, Math.min(chunk.length, from + n - filled));
+        out.set(take, filled);
+        filled += take.length;
+        if (filled === n) break;
+      }
+      offset += chunk.length;
+    }
+    return out;
+  }
+
+  /** Forgets the chunks that end before stream offset `at`: records are walked forwards only. */
+  private dropBefore(at: number): void {
+    while (this.chunks.length > 0 && this.firstAt + this.chunks[0]!.length <= at) this.firstAt += this.chunks.shift()!.length;
+  }
+}
+
 /** Parses a TrackVis .trk file (gzip allowed) into streamlines in RAS+ mm, with nibabel's scalars/properties. */
 export function parseTrk(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Tractogram {
   const raw = asBytes(input);
   checkSize(raw.length, options, 'The TRK file');
-  const bytes = gunzipIfNeeded(raw, options, 'the TRK file');
+  const bytes = gunzipIfNeeded(raw, options, 'the TRK file', trkSizeGuard());
   const length = bytes.length;
 
   const magicSeen = Math.min(length, TRK_MAGIC.length);

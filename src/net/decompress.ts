@@ -1,19 +1,14 @@
-import { LoaderError, checkSize } from '../loaders/errors.js';
 import { concatChunks } from '../loaders/concat.js';
+import { LoaderError, checkSize } from '../loaders/errors.js';
 import { gunzipIfNeeded, isGzip } from '../loaders/gzip.js';
+import { TRAILING_SLACK_BYTES, UNBOUNDED, beyondDeclaredSize, inflateStepBytes, type SizeGuard } from '../loaders/size-guard.js';
 
 /**
  * Largest decoded file the element accepts: 1 GiB. A browser tab holding more than that for one
- * layer (plus its GPU copy) is unlikely to survive, and a gzip bomb is refused in a couple of
- * seconds instead of after inflating 2 GiB.
+ * layer (plus its GPU copy) is unlikely to survive. Formats whose header declares their length are
+ * stopped much earlier, just past that length (src/loaders/size-guard.ts).
  */
 export const ELEMENT_MAX_BYTES = 2 ** 30;
-/**
- * Compressed bytes handed to the stream at a time. NOTE: Chromium inflates each input chunk in one
- * task, so one 2 MB chunk of a bomb is 2 GB of work without a break; small chunks let the page run
- * between them and let the cap stop the stream early.
- */
-const INPUT_CHUNK_BYTES = 16 << 10;
 /**
  * Longest stretch of decompression without giving the page a turn. NOTE: a stream read that is
  * already satisfied resolves as a microtask, so a fast stream never lets timers or input run unless
@@ -21,51 +16,82 @@ const INPUT_CHUNK_BYTES = 16 << 10;
  */
 const YIELD_EVERY_MS = 30;
 
+export interface DecompressOptions {
+  /** Refuse more decoded bytes than this (`too-large`); ELEMENT_MAX_BYTES by default. */
+  maxBytes?: number;
+  /** Names the file in messages ("the volume"). */
+  what?: string;
+  /** Makes the guard that bounds the stream by what the file's header declares (see size-guard.ts); none by default. */
+  guard?: () => SizeGuard;
+}
+
 /**
  * Decompresses gzip bytes with the browser's DecompressionStream (native zlib, streamed, so the
- * page keeps running while it works), stopping as soon as the output passes `maxBytes`. Other bytes
- * come back unchanged. Where there is no DecompressionStream, or it fails (a truncated or damaged
- * stream, concatenated members), the loaders' own inflater runs and reports the exact error.
+ * thread keeps running while it works), stopping as soon as the output passes `maxBytes` or what the
+ * file's header declares; the input goes in in steps too small to overshoot either by more than a
+ * few hundred KB. Other bytes come back unchanged. Where there is no DecompressionStream, or it fails
+ * (a truncated or damaged stream, concatenated members), the loaders' own inflater runs with the same
+ * limits and reports the exact error. Works on the page and in the parse worker.
  */
-export async function decompressIfGzip(bytes: Uint8Array, maxBytes = ELEMENT_MAX_BYTES, what = 'the file'): Promise<Uint8Array> {
+export async function decompressIfGzip(bytes: Uint8Array, options: DecompressOptions = {}): Promise<Uint8Array> {
   if (!isGzip(bytes)) return bytes;
-  if (typeof DecompressionStream === 'undefined') return gunzipIfNeeded(bytes, { maxBytes }, what);
-  // The trailer's length (ISIZE). When it is over the cap the stream is a bomb, or truncated so
-  // that these bytes are not a trailer at all: inflate without keeping anything, so a bomb is
-  // refused without holding (and then collecting) a gigabyte of output.
-  const isize = bytes.length >= 4 ? new DataView(bytes.buffer, bytes.byteOffset + bytes.length - 4, 4).getUint32(0, true) : 0;
+  const maxBytes = options.maxBytes ?? ELEMENT_MAX_BYTES;
+  const what = options.what ?? 'the file';
+  const newGuard = options.guard ?? (() => UNBOUNDED);
+  // The loaders' inflater, with a guard of its own (guards keep state).
+  const fallback = () => gunzipIfNeeded(bytes, { maxBytes }, what, newGuard());
+  if (typeof DecompressionStream === 'undefined') return fallback();
+  const guard = newGuard();
+  const state = { inflated: 0, limit: maxBytes };
+  // The trailer's length (ISIZE). When it is over the cap the stream is a bomb of a format that
+  // declares no length, or truncated so that these bytes are not a trailer at all: inflate without
+  // keeping anything, so it is refused without holding (and then collecting) a gigabyte of output.
+  const isize = new DataView(bytes.buffer, bytes.byteOffset + bytes.length - 4, 4).getUint32(0, true);
   const keep = isize <= maxBytes;
   const chunks: Uint8Array[] = [];
-  let total = 0;
   try {
-    for await (const chunk of inflated(bytes)) {
-      total += chunk.length;
-      checkSize(total, { maxBytes }, `Decompressing ${what}`);
+    for await (const chunk of inflated(bytes, () => inflateStepBytes(guard, state.limit, state.inflated))) {
+      state.inflated += chunk.length;
+      checkSize(state.inflated, { maxBytes }, `Decompressing ${what}`, state.inflated);
+      const declared = guard.push(chunk);
+      if (state.inflated > declared) throw beyondDeclaredSize(what, guard, declared - TRAILING_SLACK_BYTES, state.inflated);
+      state.limit = Math.min(maxBytes, declared);
       if (keep) chunks.push(chunk);
     }
   } catch (error) {
     if (error instanceof LoaderError) throw error;
     // The loaders' inflater tells truncated from corrupt, and reads concatenated members.
-    return gunzipIfNeeded(bytes, { maxBytes }, what);
+    return fallback();
   }
-  // A complete stream under the cap whose last four bytes are not its length (concatenated members).
-  if (!keep) return gunzipIfNeeded(bytes, { maxBytes }, what);
-  return concatChunks(chunks, total);
+  // NOTE: DecompressionStream reads one gzip member; a complete stream whose last four bytes are
+  // not its length holds concatenated members (bgzip), which the loaders' inflater reads.
+  if (!keep || isize !== state.inflated % 2 ** 32) return fallback();
+  return concatChunks(chunks, state.inflated);
 }
 
-/** The decompressed chunks of a gzip stream, fed to DecompressionStream a little at a time. */
-async function* inflated(bytes: Uint8Array): AsyncGenerator<Uint8Array> {
+/**
+ * The decompressed chunks of a gzip stream, fed to DecompressionStream `step()` compressed bytes at
+ * a time. NOTE: Chromium inflates each input chunk in one task, so a large chunk of a bomb is a
+ * long stretch of work without a break and a large overshoot; small steps let the thread run and
+ * the limits stop the stream early.
+ */
+async function* inflated(bytes: Uint8Array, step: () => number): AsyncGenerator<Uint8Array> {
   let at = 0;
-  const input = new ReadableStream<BufferSource>({
-    pull(controller) {
-      if (at >= bytes.length) {
-        controller.close();
-        return;
-      }
-      controller.enqueue(bytes.slice(at, at + INPUT_CHUNK_BYTES));
-      at += INPUT_CHUNK_BYTES;
+  const input = new ReadableStream<BufferSource>(
+    {
+      pull(controller) {
+        if (at >= bytes.length) {
+          controller.close();
+          return;
+        }
+        const end = Math.min(bytes.length, at + step());
+        controller.enqueue(bytes.slice(at, end));
+        at = end;
+      },
     },
-  });
+    // No read-ahead: each step is sized from what came out of the previous ones.
+    { highWaterMark: 0 },
+  );
   const reader = input.pipeThrough<Uint8Array>(new DecompressionStream('gzip')).getReader();
   let lastYield = performance.now();
   try {

@@ -1,4 +1,5 @@
 import { concatChunks } from '../loaders/concat.js';
+import type { FetchBytesHook } from '../types.js';
 
 /** Codes of a failed download: `http-<status>`, `network`, or `aborted` (a newer load replaced it). */
 export type FetchErrorCode = `http-${number}` | 'network' | 'aborted';
@@ -14,8 +15,7 @@ export class FetchError extends Error {
   }
 }
 
-/** A portal's own loader: gets the URL and an abort signal, returns the bytes. */
-export type FetchBytesHook = (url: string, init: { signal: AbortSignal }) => Promise<ArrayBuffer | ArrayBufferView | Blob>;
+export type { FetchBytesHook } from '../types.js';
 
 export interface FetchOptions {
   signal: AbortSignal;

@@ -1,8 +1,8 @@
 import { LoaderError } from '../loaders/errors.js';
-import { parseTractogram, parseVolume } from '../loaders/index.js';
 import type { Volume } from '../loaders/types.js';
-import { packTracts } from '../tracts/tract-style.js';
-import type { PackedTracts, ParseReply, ParseRequest } from './protocol.js';
+import { testHooks } from '../test-hooks.js';
+import { parseTractsFile, parseVolumeFile } from './parse-files.js';
+import type { MosaicCut, PackedTracts, ParseReply, ParseRequest } from './protocol.js';
 
 /** A worker that has not said it is ready by then is given up (the page parses itself). */
 const WORKER_START_TIMEOUT_MS = 5000;
@@ -13,14 +13,6 @@ const WORKER_START_TIMEOUT_MS = 5000;
  */
 function workerUrl(): URL {
   return new URL('./parse-worker.js', import.meta.url);
-}
-
-let workerEnabled = true;
-
-/** Tests only: parse on the page's own thread, as when no worker can be started. */
-export function setParseWorkerForTesting(enabled: boolean): void {
-  workerEnabled = enabled;
-  started = null;
 }
 
 /** What the last parse ran on: tests read it to know both paths were taken. */
@@ -70,6 +62,7 @@ class ParseWorker {
 }
 
 let started: Promise<ParseWorker | null> | null = null;
+let startedWith = testHooks.parseWorker;
 
 /**
  * The page's one parse worker, or null when none can run: no Worker, a bundle served from another
@@ -77,8 +70,11 @@ let started: Promise<ParseWorker | null> | null = null;
  * without 'self' in worker-src, a missing file) or does not start in time.
  */
 function parseWorker(): Promise<ParseWorker | null> {
+  // A test that switched the worker off (or on again) gets a fresh decision.
+  if (startedWith !== testHooks.parseWorker) started = null;
+  startedWith = testHooks.parseWorker;
   started ??= new Promise((resolve) => {
-    if (!workerEnabled || typeof Worker === 'undefined' || typeof location === 'undefined') return resolve(null);
+    if (!testHooks.parseWorker || typeof Worker === 'undefined' || typeof location === 'undefined') return resolve(null);
     let worker: Worker;
     try {
       const url = workerUrl();
@@ -106,17 +102,18 @@ function parseWorker(): Promise<ParseWorker | null> {
 }
 
 function errorFrom(reply: Extract<ParseReply, { ok: false }>): Error {
-  return reply.code === 'internal' ? new Error(reply.message) : new LoaderError(reply.code, reply.message);
+  if (reply.code === 'internal') return new Error(reply.message);
+  return new LoaderError(reply.code, reply.message, reply.inflatedBytes === undefined ? {} : { inflatedBytes: reply.inflatedBytes });
 }
 
-/** Parses a NIfTI/MGH volume (decompressed bytes) in the parse worker, or here when there is none. */
-export async function parseVolumeOffPage(bytes: Uint8Array, owned = false): Promise<Volume> {
+/** Inflates and parses a NIfTI/MGH volume (a file's bytes, gzip or not) in the parse worker, or here when there is none. */
+export async function parseVolumeOffPage(bytes: Uint8Array, owned: boolean, cut: MosaicCut): Promise<Volume> {
   const worker = await parseWorker();
   if (!worker) {
     lastParseThread = 'page';
-    return parseVolume(bytes);
+    return parseVolumeFile(bytes, cut);
   }
-  const reply = await worker.request({ kind: 'volume', bytes }, owned);
+  const reply = await worker.request({ kind: 'volume', bytes, cut }, owned);
   lastParseThread = 'worker';
   if ('ready' in reply) throw new Error('unexpected reply');
   if (!reply.ok) throw errorFrom(reply);
@@ -124,13 +121,12 @@ export async function parseVolumeOffPage(bytes: Uint8Array, owned = false): Prom
   return reply.volume;
 }
 
-/** Parses a tractogram and packs it for the GPU in the parse worker, or here when there is none. */
+/** Inflates, parses and packs a tractogram (a file's bytes, gzip or not) for the GPU in the parse worker, or here when there is none. */
 export async function parseTractsOffPage(bytes: Uint8Array, tractColor: string, tractGroups: string, owned = false): Promise<PackedTracts> {
   const worker = await parseWorker();
   if (!worker) {
     lastParseThread = 'page';
-    const tracts = parseTractogram(bytes);
-    return { tracts, ...packTracts(tracts, tractColor, tractGroups) };
+    return parseTractsFile(bytes, tractColor, tractGroups);
   }
   const reply = await worker.request({ kind: 'tracts', bytes, tractColor, tractGroups }, owned);
   lastParseThread = 'worker';

@@ -1,10 +1,9 @@
-// The parse worker: NIfTI/MGH volumes and TRK/TCK/TRX tracts are parsed here, and tracts also packed
-// for the GPU (quantised vertices, line and simplified indices), so the page stays responsive while a
-// large file is read. The results' buffers are transferred back, not copied. Built as
-// dist/parse-worker.js; src/parse/client.ts starts it next to the element's bundle.
+// The parse worker: NIfTI/MGH volumes and TRK/TCK/TRX tracts are inflated and parsed here, and tracts
+// also packed for the GPU (quantised vertices, line and simplified indices), so the page stays
+// responsive while a large file is read. The results' buffers are transferred back, not copied.
+// Built as dist/parse-worker.js; src/parse/client.ts starts it next to the element's bundle.
 import { LoaderError } from '../loaders/errors.js';
-import { parseTractogram, parseVolume } from '../loaders/index.js';
-import { packTracts } from '../tracts/tract-style.js';
+import { parseTractsFile, parseVolumeFile } from './parse-files.js';
 import { buffersOf, type ParseReply, type ParseRequest } from './protocol.js';
 
 interface WorkerScope {
@@ -13,16 +12,15 @@ interface WorkerScope {
 }
 const scope = globalThis as unknown as WorkerScope;
 
-scope.onmessage = (event) => {
-  const request = event.data;
+async function answer(request: ParseRequest): Promise<void> {
   try {
     if (request.kind === 'volume') {
-      const volume = parseVolume(request.bytes);
+      const volume = await parseVolumeFile(request.bytes, request.cut);
       scope.postMessage({ id: request.id, ok: true, volume }, buffersOf(volume.data));
       return;
     }
-    const tracts = parseTractogram(request.bytes);
-    const { geometry, problems } = packTracts(tracts, request.tractColor, request.tractGroups);
+    const packed = await parseTractsFile(request.bytes, request.tractColor, request.tractGroups);
+    const { tracts, geometry } = packed;
     const transfer = buffersOf(
       tracts.points,
       tracts.offsets,
@@ -33,11 +31,19 @@ scope.onmessage = (event) => {
       geometry.lengthsMm,
       geometry.sourceStreamline,
     );
-    scope.postMessage({ id: request.id, ok: true, packed: { tracts, geometry, problems } }, transfer);
+    scope.postMessage({ id: request.id, ok: true, packed }, transfer);
   } catch (error) {
-    const code = error instanceof LoaderError ? error.code : 'internal';
-    scope.postMessage({ id: request.id, ok: false, code, message: error instanceof Error ? error.message : String(error) });
+    const reply: ParseReply = {
+      id: request.id,
+      ok: false,
+      code: error instanceof LoaderError ? error.code : 'internal',
+      message: error instanceof Error ? error.message : String(error),
+    };
+    if (error instanceof LoaderError && error.inflatedBytes !== undefined) reply.inflatedBytes = error.inflatedBytes;
+    scope.postMessage(reply);
   }
-};
+}
+
+scope.onmessage = (event) => void answer(event.data);
 
 scope.postMessage({ ready: true });

@@ -2,9 +2,15 @@ import type { LoaderErrorCode } from '../loaders/errors.js';
 import type { Tractogram, Volume } from '../loaders/types.js';
 import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 
-/** What the page asks the parse worker (src/parse/parse-worker.ts). */
+/** How a mosaic image given as `src` is cut into slices (`mosaic-slices`, `mosaic-columns`). */
+export interface MosaicCut {
+  slices: number;
+  columns: number;
+}
+
+/** What the page asks the parse worker (src/parse/parse-worker.ts): the bytes of a file, gzip or not. */
 export type ParseRequest =
-  | { id: number; kind: 'volume'; bytes: Uint8Array }
+  | { id: number; kind: 'volume'; bytes: Uint8Array; cut: MosaicCut }
   | { id: number; kind: 'tracts'; bytes: Uint8Array; tractColor: string; tractGroups: string };
 
 /** Tracts parsed and packed for the GPU in one go, with what `tract-color`/`tract-groups` could not honour. */
@@ -19,7 +25,7 @@ export type ParseReply =
   | { ready: true }
   | { id: number; ok: true; volume: Volume }
   | { id: number; ok: true; packed: PackedTracts }
-  | { id: number; ok: false; code: LoaderErrorCode | 'internal'; message: string };
+  | { id: number; ok: false; code: LoaderErrorCode | 'internal'; message: string; inflatedBytes?: number };
 
 /** The ArrayBuffers under typed arrays, once each (a transfer list must not repeat one). */
 export function buffersOf(...views: (ArrayBufferView | null | undefined)[]): ArrayBuffer[] {

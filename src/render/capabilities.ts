@@ -1,7 +1,6 @@
-/** Which rendering path a viewer uses. */
-export type RendererKind = 'webgl2' | 'webgl1';
-/** What the `renderer` attribute asks for. */
-export type RendererRequest = 'auto' | RendererKind;
+import { testHooks } from '../test-hooks.js';
+
+export type { RendererKind, RendererRequest } from '../types.js';
 
 /** Either WebGL context. */
 export type GL = WebGLRenderingContext | WebGL2RenderingContext;
@@ -47,25 +46,14 @@ export interface Webgl1Capabilities {
 
 export type Capabilities = Webgl2Capabilities | Webgl1Capabilities;
 
-/**
- * Extensions treated as missing, so tests can exercise the fallbacks of devices that lack them on
- * a machine that has them ("webgl2" makes WebGL2 contexts unavailable). Not part of the public API.
- */
-let disabledExtensions = new Set<string>();
-
-/** Makes the next contexts behave as if these extensions did not exist (tests only). */
-export function setDisabledExtensionsForTesting(names: readonly string[]): void {
-  disabledExtensions = new Set(names);
-}
-
 /** True when a test made `name` (an extension, or "webgl2" / "highp") unavailable. */
 export function disabledForTesting(name: string): boolean {
-  return disabledExtensions.has(name);
+  return testHooks.disabledExtensions.has(name);
 }
 
-/** gl.getExtension, honouring setDisabledExtensionsForTesting. */
+/** gl.getExtension, honouring the extensions a test disabled (src/test-hooks.ts). */
 export function extension<T = unknown>(gl: GL, name: string): T | null {
-  return disabledExtensions.has(name) ? null : (gl.getExtension(name) as T | null);
+  return testHooks.disabledExtensions.has(name) ? null : (gl.getExtension(name) as T | null);
 }
 
 /** Reads the limits and turns on the extensions the WebGL2 path uses; null if a needed one is missing. */
@@ -86,7 +74,7 @@ export function webgl2Capabilities(gl: WebGL2RenderingContext): Webgl2Capabiliti
 /** Reads the limits and turns on the optional extensions of the WebGL1 path (it needs none). */
 export function webgl1Capabilities(gl: WebGLRenderingContext): Webgl1Capabilities {
   const high = gl.getShaderPrecisionFormat(gl.FRAGMENT_SHADER, gl.HIGH_FLOAT);
-  const forcedMediump = disabledExtensions.has('highp');
+  const forcedMediump = testHooks.disabledExtensions.has('highp');
   let exitFormat: Webgl1Capabilities['exitFormat'] = null;
   if (extension(gl, 'OES_texture_float') && extension(gl, 'WEBGL_color_buffer_float')) exitFormat = 'float';
   else if (extension(gl, 'OES_texture_half_float') && extension(gl, 'EXT_color_buffer_half_float')) exitFormat = 'half-float';

@@ -6,6 +6,7 @@ import fibreFrag2 from '../../glsl/fibre.frag';
 import fibreVert1 from '../../glsl/webgl1/fibre.vert';
 import fibreFrag1 from '../../glsl/webgl1/fibre.frag';
 import fibreDepthFrag1 from '../../glsl/webgl1/fibre-depth.frag';
+import { testHooks } from '../test-hooks.js';
 import type { GL } from './capabilities.js';
 import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, lineChunks16, type FibreGeometry, type IndexChunk } from '../tracts/fibre-geometry.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
@@ -21,13 +22,6 @@ export type FibreIndexMode = 'lines32' | 'lines16';
 
 /** The simplified tracts are drawn where a pixel spans at least this many times FIBRE_SIMPLIFY_MM. */
 const SIMPLIFIED_MIN_PIXEL_TOLERANCES = 2;
-
-let fibreSimplification = true;
-
-/** Tests only: always draws the full tracts (the picture must stay within the tolerance). */
-export function setFibreSimplificationForTesting(enabled: boolean): void {
-  fibreSimplification = enabled;
-}
 
 /** One viewer's tracts on the GPU: one vertex buffer and one index buffer, in that viewer's registry. */
 export class FibreBuffers {
@@ -122,7 +116,7 @@ export class FibrePass {
     else mat4.identity(this.tractsToWorld);
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
-    const simplified = fibreSimplification && !tracts.fullDetail && pixelMm >= SIMPLIFIED_MIN_PIXEL_TOLERANCES * FIBRE_SIMPLIFY_MM;
+    const simplified = testHooks.fibreSimplification && !tracts.fullDetail && pixelMm >= SIMPLIFIED_MIN_PIXEL_TOLERANCES * FIBRE_SIMPLIFY_MM;
     this.drawWith(this.program, buffers, worldToClip, tracts, simplified);
     if (depthTarget && this.depthProgram) {
       // Same geometry, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.

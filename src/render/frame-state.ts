@@ -1,4 +1,5 @@
 import type { mat4 } from 'gl-matrix';
+import type { ColormapName } from '../colour/colormaps.js';
 import type { CameraMatrices } from '../scene/camera.js';
 import type { VolumeSpace } from '../scene/volume-space.js';
 import type { IntensityWindow } from '../volume/intensity-window.js';
@@ -24,7 +25,7 @@ export interface MeshFrameState {
   /** Layer mm -> world RAS+ mm (e.g. FreeSurfer tkr-RAS -> scanner RAS); identity when absent. */
   transform?: mat4;
   /** Overlay colour map on the per-vertex scalar, or null for the base colour. */
-  overlay: { min: number; max: number; threshold: number; colormap: 'grey' | 'red-blue' | 'hot' } | null;
+  overlay: { min: number; max: number; threshold: number; colormap: ColormapName } | null;
   /** Vertices whose scalar is below this are hidden (minimum edge weight); -Infinity shows all. */
   minScalar: number;
 }

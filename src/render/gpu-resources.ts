@@ -1,17 +1,8 @@
+import type { GpuResourceCounts } from '../types.js';
+
+export type { GpuResourceCounts } from '../types.js';
 /** Kinds of GPU object the pipeline creates. */
 export type GpuResourceKind = 'texture' | 'buffer' | 'framebuffer' | 'renderbuffer' | 'program' | 'vertexArray';
-
-/** Live GPU objects and the bytes they hold, for tests and the benchmark. */
-export interface GpuResourceCounts {
-  textures: number;
-  buffers: number;
-  framebuffers: number;
-  renderbuffers: number;
-  programs: number;
-  vertexArrays: number;
-  /** Bytes of texture and buffer storage allocated (as requested, not as the driver pads it). */
-  bytes: number;
-}
 
 type GL = WebGLRenderingContext | WebGL2RenderingContext;
 type GpuObject = WebGLTexture | WebGLBuffer | WebGLFramebuffer | WebGLRenderbuffer | WebGLProgram | WebGLVertexArrayObject;

@@ -4,6 +4,7 @@ import meshVert2 from '../../glsl/mesh.vert';
 import meshFrag2 from '../../glsl/mesh.frag';
 import meshVert1 from '../../glsl/webgl1/mesh.vert';
 import meshFrag1 from '../../glsl/webgl1/mesh.frag';
+import { colormapShaderIndex } from '../colour/colormaps.js';
 import type { GL } from './capabilities.js';
 import type { MeshFrameState } from './frame-state.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
@@ -13,8 +14,6 @@ import { withDefines } from './shader-source.js';
 import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-tracking.js';
 
 /** Colour maps the mesh shader knows, by their uniform value. */
-export const COLORMAPS = { grey: 0, 'red-blue': 1, hot: 2 } as const;
-export type Colormap = keyof typeof COLORMAPS;
 
 /** One viewer's mesh on the GPU: an interleaved vertex buffer and 32-bit indices. */
 export class MeshBuffers {
@@ -145,7 +144,7 @@ export class MeshPass {
         u_overlay: state.overlay !== null,
         u_overlayRange: state.overlay ? [state.overlay.min, state.overlay.max] : [0, 1],
         u_overlayThreshold: state.overlay?.threshold ?? 0,
-        u_colormap: COLORMAPS[state.overlay?.colormap ?? 'grey'],
+        u_colormap: colormapShaderIndex(state.overlay?.colormap ?? 'grey'),
       });
       twgl.setBuffersAndAttributes(gl, program, {
         numElements: buffers.indexCount,

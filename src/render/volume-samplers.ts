@@ -4,6 +4,7 @@ import { BRICK_VOXELS, buildBrickGrid, type BrickGrid } from '../volume/brick-gr
 import { intensityStats, type IntensityWindow } from '../volume/intensity-window.js';
 import { buildMosaic, planMosaic, type MosaicLayout } from '../volume/mosaic.js';
 import { volumeTextureData, type VolumeTextureFormat } from '../volume/volume-texture.js';
+import { testHooks } from '../test-hooks.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 
 /** A volume on the GPU as the ray caster samples it. */
@@ -15,15 +16,6 @@ export interface VolumeSampler {
 
 /** Relative margin that keeps a brick's range around its voxels once they are rounded to half floats (2^-11). */
 const HALF_FLOAT_MARGIN = 2 ** -10;
-
-/** 'skip-everything' marks every brick empty (a defect that shows the grid is read). */
-export type EmptySpaceSkipping = 'on' | 'off' | 'skip-everything';
-let emptySpaceSkipping: EmptySpaceSkipping = 'on';
-
-/** Tests only: turns empty-space skipping off (the pictures must not change), or breaks it on purpose. */
-export function setEmptySpaceSkippingForTesting(mode: EmptySpaceSkipping): void {
-  emptySpaceSkipping = mode;
-}
 
 /** Bytes per texel of each 3D texture format. */
 const TEXEL_BYTES: Record<VolumeTextureFormat, number> = { r8: 1, r16f: 2, r32f: 4 };
@@ -79,7 +71,7 @@ export class Texture3dSampler implements VolumeSampler {
     this.rawPerTexel = data.rawPerTexel;
     const dims: [number, number, number] = [data.width, data.height, data.depth];
     const grid = brickRangesAsSampled(buildBrickGrid(data.texels, dims), data.format);
-    if (emptySpaceSkipping === 'skip-everything') grid.ranges.fill(-1e30);
+    if (testHooks.emptySpaceSkipping === 'skip-everything') grid.ranges.fill(-1e30);
     this.brickCount = grid.counts;
     this.brickCells = [dims[0] / BRICK_VOXELS, dims[1] / BRICK_VOXELS, dims[2] / BRICK_VOXELS];
     this.bricks = twgl.createTexture(gl, {
@@ -106,7 +98,7 @@ export class Texture3dSampler implements VolumeSampler {
       u_bricks: this.bricks,
       u_brickCells: this.brickCells,
       u_brickCount: this.brickCount,
-      u_skipEmpty: emptySpaceSkipping !== 'off',
+      u_skipEmpty: testHooks.emptySpaceSkipping !== 'off',
     };
   }
 

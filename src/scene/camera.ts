@@ -6,6 +6,14 @@ export const FIELD_OF_VIEW_DEG = 30;
 const MIN_NEAR_FRACTION = 0.01;
 /** Margin around the bounding sphere so nothing touches the near or far plane. */
 const CLIP_MARGIN = 1.02;
+/** The zoom range: `zoom` outside it (0, negative, tiny, huge) is clamped to it; a non-number is 1. */
+export const MIN_ZOOM = 0.2;
+export const MAX_ZOOM = 20;
+
+/** `zoom` within MIN_ZOOM..MAX_ZOOM (1 for NaN). */
+export function clampZoom(zoom: number): number {
+  return Number.isNaN(zoom) ? 1 : Math.min(MAX_ZOOM, Math.max(MIN_ZOOM, zoom));
+}
 
 /** Where the user looks from: degrees around the superior axis and above the axial plane, and a zoom factor. */
 export interface CameraPose {
@@ -46,7 +54,7 @@ export function cameraMatrices(pose: CameraPose, bounds: SceneBounds, aspect: nu
   // Fit the bounding sphere in the narrower of the two directions.
   const halfFov = aspect >= 1 ? fovY / 2 : Math.atan(Math.tan(fovY / 2) * aspect);
   const fitRadius = Math.max(bounds.fitRadius, 1e-6);
-  const distance = fitRadius / Math.sin(halfFov) / Math.max(pose.zoom, 1e-3);
+  const distance = fitRadius / Math.sin(halfFov) / clampZoom(pose.zoom);
 
   const toEye = vec3.fromValues(Math.sin(az) * Math.cos(el), Math.cos(az) * Math.cos(el), Math.sin(el));
   const up = vec3.fromValues(-Math.sin(az) * Math.sin(el), -Math.cos(az) * Math.sin(el), Math.cos(el));

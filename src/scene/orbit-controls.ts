@@ -1,4 +1,5 @@
 import type { ReactiveController, ReactiveControllerHost } from 'lit';
+import { clampZoom } from './camera.js';
 
 /** Degrees of orbit per CSS pixel of drag. */
 const DRAG_DEG_PER_PX = 0.4;
@@ -6,9 +7,6 @@ const DRAG_DEG_PER_PX = 0.4;
 const KEY_ORBIT_DEG = 5;
 /** Zoom factor per +/- key press and per 100 px of wheel delta. */
 const ZOOM_STEP = 1.1;
-/** Allowed zoom range. */
-export const MIN_ZOOM = 0.2;
-export const MAX_ZOOM = 20;
 /** Elevation stops short of the poles, where azimuth loses meaning. */
 const MAX_ELEVATION_DEG = 89;
 
@@ -66,7 +64,7 @@ export class OrbitControls implements ReactiveController {
 
   zoomBy(factor: number): void {
     this.onInput();
-    this.host.zoom = Math.max(MIN_ZOOM, Math.min(MAX_ZOOM, this.host.zoom * factor));
+    this.host.zoom = clampZoom(this.host.zoom * factor);
   }
 
   private readonly onPointerDown = (event: PointerEvent) => {

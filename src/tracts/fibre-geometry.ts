@@ -1,6 +1,9 @@
+import { colormapRgb, type ColormapName } from '../colour/colormaps.js';
 import { concatChunks } from '../loaders/concat.js';
 import type { Tractogram } from '../loaders/types.js';
 
+/** Scalar tract colours: blue (min) through white to red (max), as the surfaces' red-blue scale. */
+const TRACT_SCALAR_COLORMAP: ColormapName = 'red-blue';
 /** Bytes per fibre vertex: uint16 x, y, z, length (normalised) + uint8 r, g, b, pad. */
 export const FIBRE_VERTEX_BYTES = 12;
 /** Largest value of a normalised uint16. */
@@ -184,15 +187,10 @@ function scalarColour(colouring: Extract<TractColouring, { kind: 'scalar' }>, ro
     return;
   }
   const span = colouring.max - colouring.min;
-  const t = span > 0 ? Math.min(1, Math.max(0, (value - colouring.min) / span)) : 0.5;
-  // The surfaces' red-blue scale (glsl/mesh-frag-main.glsl), so both read the same.
-  const [from, to, f] = t < 0.5 ? [BLUE, WHITE, t * 2] : [WHITE, RED, t * 2 - 1];
-  for (let c = 0; c < 3; c++) rgb[c] = Math.round((from[c]! + (to[c]! - from[c]!) * f) * 255);
+  const t = span > 0 ? (value - colouring.min) / span : 0.5;
+  const mapped = colormapRgb(TRACT_SCALAR_COLORMAP, t);
+  for (let c = 0; c < 3; c++) rgb[c] = Math.round(mapped[c]! * 255);
 }
-
-const BLUE = [0.15, 0.3, 0.9];
-const WHITE = [0.95, 0.95, 0.95];
-const RED = [0.9, 0.15, 0.1];
 
 /** The paper's tract colour: |end - start| / ‖end - start‖ as 8-bit RGB; grey for a closed loop. */
 export function tractColour(points: Float32Array, first: number, last: number): [number, number, number] {

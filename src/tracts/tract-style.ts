@@ -1,4 +1,4 @@
-import type { Tractogram, TrxArray, TrxTractogram } from '../loaders/types.js';
+import type { Tractogram, TrxTractogram } from '../loaders/types.js';
 import { buildFibreGeometry, type FibreGeometry, type FibreGeometryOptions, type TractColouring } from './fibre-geometry.js';
 
 /** What `tract-color` and `tract-groups` ask for, resolved against the tracts on show. */
@@ -8,15 +8,14 @@ export interface TractStyle {
   problems: string[];
 }
 
-/** TRX per-streamline and per-point arrays and groups, empty for TRK/TCK. */
-function trxParts(tracts: Tractogram): Pick<TrxTractogram, 'dps' | 'dpv' | 'groups'> {
-  const trx = tracts as Partial<TrxTractogram>;
-  return { dps: trx.dps ?? {}, dpv: trx.dpv ?? {}, groups: trx.groups ?? {} };
+/** The tracts' groups (TRX; other formats have none). */
+function groupsOf(tracts: Tractogram): Record<string, Uint32Array> {
+  return (tracts as Partial<TrxTractogram>).groups ?? {};
 }
 
 /** Names of the tracts' groups (TRX), for the controls panel's toggles. */
 export function tractGroupNames(tracts: Tractogram | null): string[] {
-  return tracts ? Object.keys(trxParts(tracts).groups) : [];
+  return tracts ? Object.keys(groupsOf(tracts)) : [];
 }
 
 /** The names in a `tract-groups` value (space separated; empty = every group). */
@@ -25,24 +24,29 @@ export function parseGroupList(text: string): string[] {
 }
 
 /**
- * Geometry options for `tract-color` ("direction", "dps:NAME", "dpv:NAME") and `tract-groups`
- * (names of TRX groups to show; empty shows every tract). Unknown names fall back to the direction
- * colour and to every tract, and are reported.
+ * Geometry options for `tract-color` ("direction", "dps:NAME", "dpv:NAME": a per-streamline or
+ * per-point array of any format, TRX dps/dpv or TRK properties/scalars) and `tract-groups` (names of
+ * TRX groups to show; empty shows every tract). Unknown names fall back to the direction colour and
+ * to every tract, and are reported.
  */
 export function resolveTractStyle(tracts: Tractogram, colour: string, groups: string): TractStyle {
-  const { dps, dpv, groups: known } = trxParts(tracts);
+  const dps = tracts.dataPerStreamline ?? {};
+  const dpv = tracts.dataPerPoint ?? {};
+  const known = groupsOf(tracts);
   const problems: string[] = [];
   let colouring: TractColouring = { kind: 'direction' };
   const request = colour.trim();
   if (request && request !== 'direction') {
     const match = /^(dps|dpv):(.+)$/.exec(request);
     const arrays = match ? (match[1] === 'dps' ? dps : dpv) : null;
-    const array: TrxArray | undefined = match && arrays ? arrays[match[2]!] : undefined;
+    const array = match && arrays && Object.prototype.hasOwnProperty.call(arrays, match[2]!) ? arrays[match[2]!] : undefined;
     if (array) {
       colouring = { kind: 'scalar', values: array.values, components: array.components, perPoint: match![1] === 'dpv', ...firstComponentRange(array) };
     } else {
       const offered = [...Object.keys(dps).map((n) => `dps:${n}`), ...Object.keys(dpv).map((n) => `dpv:${n}`)];
-      problems.push(`tract-color="${request}": expected "direction"${offered.length ? ` or one of ${offered.map((o) => `"${o}"`).join(', ')}` : ' (these tracts carry no dps or dpv arrays)'}`);
+      problems.push(
+        `tract-color="${request}": expected "direction"${offered.length ? ` or one of ${offered.map((o) => `"${o}"`).join(', ')}` : ' (these tracts carry no per-streamline or per-point values)'}`,
+      );
     }
   }
   let include: Uint8Array | null = null;
@@ -67,7 +71,7 @@ export function packTracts(tracts: Tractogram, colour: string, groups: string): 
   return { geometry: buildFibreGeometry(tracts, style.options), problems: style.problems };
 }
 
-function firstComponentRange(array: TrxArray): { min: number; max: number } {
+function firstComponentRange(array: { components: number; values: Float32Array }): { min: number; max: number } {
   let min = Infinity;
   let max = -Infinity;
   for (let i = 0; i < array.values.length; i += array.components) {

@@ -1,5 +1,8 @@
 import type { Volume } from '../loaders/types.js';
+import type { MosaicLayout } from '../types.js';
 import type { IntensityWindow } from './intensity-window.js';
+
+export type { MosaicLayout } from '../types.js';
 
 /** Largest mosaic side used when the device allows more (the paper's 4096 for desktops). */
 export const DEFAULT_MAX_MOSAIC_SIZE = 4096;
@@ -7,35 +10,6 @@ export const DEFAULT_MAX_MOSAIC_SIZE = 4096;
 const MAX_DOWNSAMPLE = 32;
 /** Largest ratio between the box-filter factors of two axes that still counts as balanced. */
 const MAX_FACTOR_RATIO = 2;
-
-/**
- * Where each slice sits in a mosaic and how a shader finds it. Slice k is the tile at row
- * floor(k / columns), column k mod columns, counted from texel (0, 0); inside a tile, voxel (i, j)
- * is texel (i, j). Tiles have no gutter: the shader clamps samples to half a texel inside the
- * tile, which is exactly what CLAMP_TO_EDGE does for a 3D texture, so filtering never bleeds.
- */
-export interface MosaicLayout {
-  columns: number;
-  rows: number;
-  /** Tile size in texels = the (downsampled) volume's nx, ny. */
-  tileWidth: number;
-  tileHeight: number;
-  /** Slices = the (downsampled) volume's nz. */
-  slices: number;
-  textureWidth: number;
-  textureHeight: number;
-  /** Texels between tiles (0: samples are clamped instead). */
-  padding: number;
-  /** Box-filter factors applied per axis (1 = none). */
-  downsample: [number, number, number];
-  /** Source volume dims (x, y, z). */
-  sourceDims: [number, number, number];
-  /**
-   * Texture coordinate p of the source cube (0..1) maps to p * scale of the downsampled grid: a
-   * partial last block makes the downsampled grid cover slightly more than the source.
-   */
-  scale: [number, number, number];
-}
 
 /** A mosaic: one 8-bit luminance texel per voxel, rows of `textureWidth`. */
 export interface Mosaic {

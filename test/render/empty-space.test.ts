@@ -4,7 +4,7 @@
 // A grid that marks every brick empty must blank the volume, which shows the grid is really read.
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
-import { setEmptySpaceSkippingForTesting, type EmptySpaceSkipping } from '../../src/render/volume-samplers.js';
+import { setEmptySpaceSkippingForTesting, type EmptySpaceSkipping } from '../../src/test-hooks.js';
 import { difference, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
 import { SCENES } from './support/scenes.js';
 

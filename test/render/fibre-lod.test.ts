@@ -6,7 +6,7 @@
 // 1.2 % of pixels differ, mean 0.73 levels). `tract-detail="full"` turns simplification off.
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
-import { setFibreSimplificationForTesting } from '../../src/render/fibre-pass.js';
+import { setFibreSimplificationForTesting } from '../../src/test-hooks.js';
 import { difference, expectMismatch, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
 import { PIXEL_TOLERANCE } from './support/tolerance.js';
 

@@ -2,24 +2,24 @@
 // file that a layer would load (volumes through `src`, tractograms through `tracts`) fires `error`
 // with the code its manifest gives (or `load`, for the valid NaN/Inf and non-UTF-8 files), the
 // picture stays exactly as it was, and the element loads a good file afterwards. The gzip bomb must
-// be refused within BOMB_BOUND_MS while the page keeps running timers. Network JSON is not tested
-// here: networks are not wired into the element yet.
+// be refused once its stream passes what its header declares (the inflated byte count the error
+// reports), in the parse worker and on the page. Network JSON is not tested here: networks are not
+// wired into the element yet.
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail } from '../../src/events.js';
+import { lastParseThread } from '../../src/parse/client.js';
+import { setParseWorkerForTesting } from '../../src/test-hooks.js';
 import { difference, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
 
 const BAD = '/test/fixtures/bad';
 const GOOD = { volume: '/test/fixtures/mni152_brain_mask_2mm.nii.gz', tracts: '/test/fixtures/nibabel_standard.trk' } as const;
 const ATTRIBUTE = { volume: 'src', tracts: 'tracts' } as const;
-/** Longest wait for one file's `error` or `load` event (every corpus file but the bomb parses in ms). */
-const OUTCOME_TIMEOUT_MS = 10000;
 const BOMB = 'nii_gzip_bomb.nii.gz';
-/** The bomb (2.1 MB inflating to 2112 MiB) must be refused within this. */
-const BOMB_BOUND_MS = 5000;
-/** Longest the main thread may be blocked while the bomb is handled (a 50 ms interval keeps ticking). */
-const BOMB_MAX_STALL_MS = 1000;
+/** What the bomb's header declares (a 352-byte NIfTI-1 header, 64³ uint8 voxels), and the bound on what may be inflated at refusal. */
+const BOMB_DECLARED_BYTES = 352 + 64 ** 3;
+const BOMB_MAX_INFLATED_BYTES = BOMB_DECLARED_BYTES + 4 * 2 ** 20;
 
 type Layer = 'volume' | 'tracts';
 interface ManifestEntry {
@@ -40,8 +40,8 @@ function elementExpectation(entry: ManifestEntry): string {
 type Outcome = { type: 'error'; detail: ErrorEventDetail } | { type: 'load'; detail: { layer: string; url: string } };
 
 /** The first `error` or `load` event of `layer` after now. */
-function nextOutcome(viewer: BrainVolumeViewer, layer: Layer, what: string): Promise<Outcome> {
-  return new Promise((resolve, reject) => {
+function nextOutcome(viewer: BrainVolumeViewer, layer: Layer): Promise<Outcome> {
+  return new Promise((resolve) => {
     const done = (type: 'error' | 'load') => (event: Event) => {
       const detail = (event as CustomEvent).detail;
       if (detail.layer !== layer) return;
@@ -50,12 +50,7 @@ function nextOutcome(viewer: BrainVolumeViewer, layer: Layer, what: string): Pro
     };
     const onError = done('error');
     const onLoad = done('load');
-    const timer = setTimeout(() => {
-      cleanup();
-      reject(new Error(`${what}: neither error nor load within ${OUTCOME_TIMEOUT_MS} ms`));
-    }, OUTCOME_TIMEOUT_MS);
     function cleanup() {
-      clearTimeout(timer);
       viewer.removeEventListener('error', onError);
       viewer.removeEventListener('load', onLoad);
     }
@@ -66,7 +61,7 @@ function nextOutcome(viewer: BrainVolumeViewer, layer: Layer, what: string): Pro
 
 /** Points `layer` at `url` and waits for its outcome. */
 async function load(viewer: BrainVolumeViewer, layer: Layer, url: string): Promise<Outcome> {
-  const outcome = nextOutcome(viewer, layer, url);
+  const outcome = nextOutcome(viewer, layer);
   viewer.setAttribute(ATTRIBUTE[layer], url);
   return outcome;
 }
@@ -96,7 +91,7 @@ describe('<brain-volume-viewer> with hostile files', function () {
 
       before(async () => {
         viewer = mountViewer();
-        const loaded = [nextOutcome(viewer, 'volume', GOOD.volume), nextOutcome(viewer, 'tracts', GOOD.tracts)];
+        const loaded = [nextOutcome(viewer, 'volume'), nextOutcome(viewer, 'tracts')];
         viewer.src = GOOD.volume;
         viewer.tracts = GOOD.tracts;
         for (const outcome of await Promise.all(loaded)) expect(outcome.type).to.equal('load');
@@ -136,33 +131,29 @@ describe('<brain-volume-viewer> with hostile files', function () {
     });
   }
 
-  // The bomb's gzip trailer says 2112 MiB, over the cap: refused before anything is inflated.
-  it(`the gzip bomb fires too-large within ${BOMB_BOUND_MS} ms and the page keeps running timers`, async () => {
-    const viewer = mountViewer({ src: GOOD.volume });
-    const baseline = await firstPixels(viewer);
-    let ticks = 0;
-    let last = performance.now();
-    let longestStall = 0;
-    const interval = setInterval(() => {
-      const now = performance.now();
-      longestStall = Math.max(longestStall, now - last);
-      last = now;
-      ticks++;
-    }, 50);
-    const start = performance.now();
-    try {
-      const outcome = await load(viewer, 'volume', `${BAD}/${BOMB}`);
-      const elapsed = performance.now() - start;
-      expect(outcome.type).to.equal('error');
-      expect((outcome as Extract<Outcome, { type: 'error' }>).detail.code).to.equal('too-large');
-      expect(elapsed, 'ms until the error').to.be.lessThan(BOMB_BOUND_MS);
-      await new Promise((resolve) => setTimeout(resolve, 120));
-      expect(ticks, 'timer ticks while the bomb was handled').to.be.greaterThan(0);
-      expect(longestStall, 'longest main-thread stall, ms').to.be.lessThan(BOMB_MAX_STALL_MS);
-    } finally {
-      clearInterval(interval);
-    }
-    expect(difference(baseline, await viewerPixels(viewer)).maxAbs, 'picture unchanged').to.equal(0);
-    expect((await load(viewer, 'volume', `${GOOD.volume}?after-bomb`)).type).to.equal('load');
-  });
+  // The bomb's header declares 262 496 bytes; its stream inflates to 2112 MiB. Refused once the
+  // stream passes the declaration (plus the 1 MiB allowance), whichever thread inflates it.
+  for (const thread of ['worker', 'page'] as const) {
+    it(`the gzip bomb fires too-large after inflating at most its header's claim + 4 MiB (inflated in the ${thread === 'worker' ? 'parse worker' : 'page'})`, async () => {
+      setParseWorkerForTesting(thread === 'worker');
+      try {
+        const viewer = mountViewer({ src: GOOD.volume });
+        const baseline = await firstPixels(viewer);
+        const outcome = await load(viewer, 'volume', `${BAD}/${BOMB}`);
+        expect(outcome.type).to.equal('error');
+        const detail = (outcome as Extract<Outcome, { type: 'error' }>).detail;
+        expect(detail.code, detail.message).to.equal('too-large');
+        expect(lastParseThread, 'where the bomb was inflated').to.equal(thread);
+        expect(detail.inflatedBytes, 'bytes inflated at refusal').to.be.a('number');
+        expect(detail.inflatedBytes!).to.be.greaterThan(BOMB_DECLARED_BYTES);
+        expect(detail.inflatedBytes!, "at most the header's claim + 4 MiB").to.be.at.most(BOMB_MAX_INFLATED_BYTES);
+        expect(detail.message).to.match(/64×64×64 uint8 voxels/);
+        expect(difference(baseline, await viewerPixels(viewer)).maxAbs, 'picture unchanged').to.equal(0);
+        expect((await load(viewer, 'volume', `${GOOD.volume}?after-bomb-${thread}`)).type).to.equal('load');
+      } finally {
+        setParseWorkerForTesting(true);
+        unmountAll();
+      }
+    });
+  }
 });

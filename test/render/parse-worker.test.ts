@@ -4,7 +4,8 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail } from '../../src/events.js';
-import { lastParseThread, setParseWorkerForTesting } from '../../src/parse/client.js';
+import { lastParseThread } from '../../src/parse/client.js';
+import { setParseWorkerForTesting } from '../../src/test-hooks.js';
 import { difference, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
 
 const VOLUME = '/test/fixtures/mni152_brain_mask_2mm.nii.gz';

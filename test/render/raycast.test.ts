@@ -4,7 +4,7 @@ import '../../src/brain-volume-viewer.js';
 import { expectMatch, expectMismatch, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { referenceRender, type ReferenceDefects, type ReferenceScene } from './support/reference-raycaster.js';
 import { boxFiltered, edgeVolume, straight, syntheticVolume, tractsFrom, uniformVolume } from './support/synthetic.js';
-import { setDisabledExtensionsForTesting } from '../../src/render/capabilities.js';
+import { setDisabledExtensionsForTesting } from '../../src/test-hooks.js';
 import { SCENES, type Scene } from './support/scenes.js';
 
 const DEFAULTS = { opacity: 6, light: 1, steps: 50 };

@@ -5,7 +5,7 @@ import { expect } from '@esm-bundle/chai';
 import { executeServerCommand } from '@web/test-runner-commands';
 import '../../../src/brain-volume-viewer.js';
 import { MAX_PIXEL_RATIO, MOBILE_MOSAIC_SIZE } from '../../../src/brain-volume-viewer.js';
-import { setDisabledExtensionsForTesting } from '../../../src/render/capabilities.js';
+import { setDisabledExtensionsForTesting } from '../../../src/test-hooks.js';
 import { expectNotBlank, unmountAll, viewerPixels } from '../support/images.js';
 import { syntheticVolume } from '../support/synthetic.js';
 

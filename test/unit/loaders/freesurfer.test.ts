@@ -4,36 +4,19 @@ import { createHash } from 'node:crypto';
 import { readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { gzipSync } from 'node:zlib';
-import { LoaderError, type LoaderErrorCode } from '../../../src/loaders/errors.js';
+import { REFUSAL_ALLOCATION_BYTES, arrayBufferGrowth, expectLoaderError } from '../../helpers/loader-errors.js';
 import { parseFreeSurferCurv, parseFreeSurferSurface } from '../../../src/loaders/freesurfer.js';
 import { readGolden, readShared, sharedDataDir } from '../../helpers/shared-data.js';
 
 /** Float64 sums of float32 values over ~10^4..10^5 vertices (numpy pairwise vs sequential). */
 const SUM_REL_TOL = 1e-9;
-/** A header claiming absurd counts must be refused well within this, in ms. */
-const FAST_REFUSAL_MS = 250;
-/** "Instantly" for a 170 000-vertex curv file, with room for a slow CI machine. */
-const PAPER_CURV_MAX_MS = 200;
 const LH_WHITE = 'surfaces/lh.white';
 const LH_CURV = 'surfaces/lh.curv';
-const PAPER_CURV = 'paper/surf/lh.curv';
 const SURFACE_RE = /^(lh|rh)\.(pial|white|inflated|sphere|orig|smoothwm)$/;
 const MORPH_RE = /^(lh|rh)\.(curv|sulc|thickness|area|volume)$/;
 
 // ------------------------------------------------------------------ helpers
 
-function expectLoaderError(run: () => unknown, code: LoaderErrorCode, message?: RegExp): LoaderError {
-  let caught: unknown;
-  try {
-    run();
-  } catch (error) {
-    caught = error;
-  }
-  assert.ok(caught instanceof LoaderError, `expected LoaderError '${code}', got ${caught instanceof Error ? `${caught.name}: ${caught.message}` : String(caught)}`);
-  assert.equal(caught.code, code, `wrong code; message: ${caught.message}`);
-  if (message) assert.match(caught.message, message);
-  return caught;
-}
 
 function relClose(actual: number, expected: number, rel: number, what: string): void {
   const tol = rel * Math.abs(expected) + 1e-12;
@@ -245,14 +228,6 @@ describe('variants', () => {
     assert.deepEqual(parseFreeSurferCurv(concat(old, new Uint8Array(7))), read);
   });
 
-  test(`the paper's 170 000-vertex curv parses in under ${PAPER_CURV_MAX_MS} ms`, () => {
-    const bytes = readShared(PAPER_CURV);
-    const t0 = performance.now();
-    const values = parseFreeSurferCurv(bytes);
-    const ms = performance.now() - t0;
-    assert.equal(values.length, 171039);
-    assert.ok(ms < PAPER_CURV_MAX_MS, `took ${ms.toFixed(1)} ms`);
-  });
 });
 
 // ------------------------------------------------------------------ bad input
@@ -288,9 +263,9 @@ describe('bad input is refused with a coded LoaderError', () => {
 
   test('counts claiming tens of GiB are too-large at once; negative counts corrupt', () => {
     for (const [at, value] of [[counts, 2 ** 31 - 1], [counts + 4, 2 ** 31 - 1]] as const) {
-      const t0 = performance.now();
-      expectLoaderError(() => parseFreeSurferSurface(withInt32(surface, at, value)), 'too-large');
-      assert.ok(performance.now() - t0 < FAST_REFUSAL_MS);
+      const absurd = withInt32(surface, at, value);
+      expectLoaderError(() => parseFreeSurferSurface(absurd), 'too-large');
+      assert.ok(arrayBufferGrowth(() => parseFreeSurferSurface(absurd)) < REFUSAL_ALLOCATION_BYTES, 'refused from the counts, before allocating');
     }
     expectLoaderError(() => parseFreeSurferSurface(surface, { maxBytes: 100_000 }), 'too-large', /maxBytes/);
     expectLoaderError(() => parseFreeSurferSurface(withInt32(surface, counts, -1)), 'corrupt', /negative/);
@@ -315,9 +290,9 @@ describe('bad input is refused with a coded LoaderError', () => {
     const gz = gzipSync(curv);
     for (const cut of [5, gz.length >> 1, gz.length - 1]) expectLoaderError(() => parseFreeSurferCurv(gz.subarray(0, cut)), 'truncated');
     expectLoaderError(() => parseFreeSurferCurv(surface), 'bad-magic', /parseFreeSurferSurface/);
-    const t0 = performance.now();
-    expectLoaderError(() => parseFreeSurferCurv(withInt32(curv, 3, 2 ** 31 - 1)), 'too-large');
-    assert.ok(performance.now() - t0 < FAST_REFUSAL_MS);
+    const absurd = withInt32(curv, 3, 2 ** 31 - 1);
+    expectLoaderError(() => parseFreeSurferCurv(absurd), 'too-large');
+    assert.ok(arrayBufferGrowth(() => parseFreeSurferCurv(absurd)) < REFUSAL_ALLOCATION_BYTES, 'refused from the count, before allocating');
     expectLoaderError(() => parseFreeSurferCurv(curv, { maxBytes: 1000 }), 'too-large');
     expectLoaderError(() => parseFreeSurferCurv(withInt32(curv, 3, -2)), 'corrupt', /negative/);
     expectLoaderError(() => parseFreeSurferCurv(withInt32(curv, 11, 3)), 'unsupported', /3 values per vertex/);

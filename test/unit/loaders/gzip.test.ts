@@ -3,6 +3,7 @@ import { test } from 'node:test';
 import { gzipSync } from 'fflate';
 import { LoaderError } from '../../../src/loaders/errors.js';
 import { gunzipIfNeeded, isGzip } from '../../../src/loaders/gzip.js';
+import { DEFLATE_MAX_RATIO, MIN_INFLATE_STEP_BYTES } from '../../../src/loaders/size-guard.js';
 
 const payload = new Uint8Array(200_000).map((_, i) => (i * 7919) % 251);
 
@@ -50,9 +51,16 @@ test('garbage after the gzip header is corrupt', () => {
   assert.match(code(() => gunzipIfNeeded(broken)), /corrupt|truncated/);
 });
 
-test('a gzip bomb stops at the cap without inflating the rest', () => {
+test('a gzip bomb stops at the cap without inflating the rest: the inflated bytes at refusal say so', () => {
   const bomb = gzipSync(new Uint8Array(64 * 1024 * 1024));
-  const start = performance.now();
-  assert.equal(code(() => gunzipIfNeeded(bomb, { maxBytes: 4 * 1024 * 1024 })), 'too-large');
-  assert.ok(performance.now() - start < 2000, 'the cap is checked while inflating, not after');
+  const cap = 4 * 1024 * 1024;
+  let inflated = NaN;
+  try {
+    gunzipIfNeeded(bomb, { maxBytes: cap });
+  } catch (error) {
+    assert.equal((error as LoaderError).code, 'too-large');
+    inflated = (error as LoaderError).inflatedBytes ?? NaN;
+  }
+  // One inflate step (at most 256 bytes in, 264 KB out, once the cap is near) past the cap, not 64 MiB.
+  assert.ok(inflated > cap && inflated <= cap + MIN_INFLATE_STEP_BYTES * DEFLATE_MAX_RATIO, `inflated ${inflated} bytes with a ${cap}-byte cap`);
 });

@@ -1,13 +1,14 @@
 // The hostile-file corpus (test/fixtures/bad/, built by make-bad-files.mjs) through every loader its
 // manifest names, and through the sniffing parseVolume / parseTractogram where they apply: each call
 // ends in the expected LoaderError code, or in a valid result for the files marked "ok" (NaN/Inf
-// voxels and points, non-UTF-8 names, script strings in network names), within PER_FILE_MS, and
-// never in any other exception.
+// voxels and points, non-UTF-8 names, script strings in network names), allocating at most
+// PER_FILE_ALLOCATION_BYTES, and never in any other exception. (No wall-clock bound: machines are
+// shared; what the loaders do is bounded by the bytes they may allocate.)
 import assert from 'node:assert/strict';
 import { readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, test } from 'node:test';
-import { gunzipSync } from 'fflate';
+import { gunzipSync, gzipSync } from 'fflate';
 import {
   LoaderError,
   decodePngGrey,
@@ -27,15 +28,18 @@ import {
   type Tractogram,
   type Volume,
 } from '../../../src/loaders/index.js';
+import { TRAILING_SLACK_BYTES } from '../../../src/loaders/size-guard.js';
 import { REPO_ROOT, readShared } from '../../helpers/shared-data.js';
 
-/** Wall-clock bound for one file through one loader (generous: no file here needs more than a few ms). */
-const PER_FILE_MS = 2000;
+/** Most ArrayBuffer memory one corpus file (each under 200 KB, the bomb aside) may leave allocated through one loader. */
+const PER_FILE_ALLOCATION_BYTES = 64 * 2 ** 20;
 const BAD = join(REPO_ROOT, 'test', 'fixtures', 'bad');
-/** The gzip bomb: see the skipped test at the end (known loader bug). */
+/** The gzip bomb: tested on its own below. */
 const BOMB = 'nii_gzip_bomb.nii.gz';
-/** Streams a bomb may inflate before it is refused: the cap plus one inflate step of slack. */
-const BOMB_ALLOCATION_SLACK_BYTES = 64 * 2 ** 20;
+/** What the bomb's header declares: a 352-byte NIfTI-1 header and 64³ uint8 voxels. */
+const BOMB_DECLARED_BYTES = 352 + 64 ** 3;
+/** The issue's bound: refused after inflating at most the header's claim plus 4 MiB. */
+const BOMB_MAX_INFLATED_BYTES = BOMB_DECLARED_BYTES + 4 * 2 ** 20;
 
 type Expected = 'ok' | LoaderError['code'];
 interface ManifestEntry {
@@ -70,18 +74,21 @@ function sameBytes(a: Uint8Array, b: Uint8Array): boolean {
   return a.length === b.length && a.every((x, i) => x === b[i]);
 }
 
-/** Runs `load`, returning the result or the LoaderError; any other exception fails the test. */
-function outcome(load: () => unknown, what: string): { value?: unknown; error?: LoaderError; ms: number } {
-  const start = performance.now();
+/**
+ * Runs `load`, returning the result or the LoaderError and how much ArrayBuffer memory it left
+ * allocated (its result, or what it failed to free); any other exception fails the test.
+ */
+function outcome(load: () => unknown, what: string): { value?: unknown; error?: LoaderError; grownBytes: number } {
+  const before = process.memoryUsage().arrayBuffers;
+  const grown = () => process.memoryUsage().arrayBuffers - before;
   try {
     const value = load();
-    return { value, ms: performance.now() - start };
+    return { value, grownBytes: grown() };
   } catch (error) {
-    const ms = performance.now() - start;
     if (!(error instanceof LoaderError)) {
       assert.fail(`${what}: threw ${error instanceof Error ? `${error.name}: ${error.message}` : String(error)}, not a LoaderError`);
     }
-    return { error, ms };
+    return { error, grownBytes: grown() };
   }
 }
 
@@ -233,15 +240,15 @@ test('the manifest lists every corpus file and every listed file exists', () => 
   assert.ok(manifest.files.length >= 100, `a corpus of ${manifest.files.length} files`);
 });
 
-describe(`hostile corpus: expected code or valid result within ${PER_FILE_MS} ms`, () => {
+describe('hostile corpus: expected code or valid result, within the allocation bound', () => {
   for (const entry of manifest.files) {
-    if (entry.file === BOMB) continue; // see the skipped test below
+    if (entry.file === BOMB) continue; // tested on its own below
     for (const [loader, expected] of Object.entries(entry.expect)) {
       test(`${entry.file} → ${loader}: ${expected}`, () => {
         const bytes = read(entry.file);
         const what = `${entry.file} through ${loader}`;
         const result = outcome(() => LOADERS[loader]!(bytes, entry.file), what);
-        assert.ok(result.ms < PER_FILE_MS, `${what} took ${result.ms.toFixed(0)} ms (bound ${PER_FILE_MS} ms)`);
+        assert.ok(result.grownBytes < PER_FILE_ALLOCATION_BYTES, `${what} left ${result.grownBytes} bytes allocated (bound ${PER_FILE_ALLOCATION_BYTES})`);
         if (expected === 'ok') {
           assert.equal(result.error, undefined, `${what}: refused with ${result.error?.code}: ${result.error?.message}`);
           checkValid(loader, result.value, what);
@@ -270,23 +277,29 @@ describe('the gzip bomb', () => {
     assert.ok(isize > 2 ** 31, `ISIZE ${isize}`);
   });
 
-  // With a 64 MiB cap the bomb stops after about 80 MiB of output. (With the default 2 GiB cap
-  // inflating it takes ~16 s in Node: the element decompresses with the browser's
-  // DecompressionStream and a 1 GiB cap instead, tested in test/render/hostile.test.ts.)
+  // Default options (the 2 GiB cap): the header declares 262 496 bytes, so the stream is stopped
+  // just past that plus the 1 MiB trailing allowance, long before the cap.
   for (const loader of ['parseNifti', 'parseVolume'] as const) {
-    test(`${loader}(bomb) is refused with too-large within ${PER_FILE_MS} ms without allocating past the cap`, () => {
+    test(`${loader}(bomb) is refused with too-large once the stream passes what its header declares`, () => {
       const bomb = read(BOMB);
-      for (const options of [{ maxBytes: 64 * 2 ** 20 }]) {
-        const cap = options.maxBytes;
-        const before = process.memoryUsage().arrayBuffers;
-        const result = outcome(() => (loader === 'parseNifti' ? parseNifti : parseVolume)(bomb, options), `${loader}(bomb)`);
-        const grown = process.memoryUsage().arrayBuffers - before;
-        assert.equal(result.error?.code, 'too-large');
-        assert.ok(result.ms < PER_FILE_MS, `took ${result.ms.toFixed(0)} ms`);
-        assert.ok(grown < Math.min(cap, 2 ** 27) + BOMB_ALLOCATION_SLACK_BYTES, `arrayBuffers grew by ${(grown / 2 ** 20).toFixed(0)} MiB`);
-      }
+      const result = outcome(() => (loader === 'parseNifti' ? parseNifti : parseVolume)(bomb), `${loader}(bomb)`);
+      assert.equal(result.error?.code, 'too-large', result.error?.message);
+      const inflated = result.error?.inflatedBytes ?? NaN;
+      assert.ok(inflated > BOMB_DECLARED_BYTES + TRAILING_SLACK_BYTES, `stopped only past the allowance (${inflated} bytes)`);
+      assert.ok(inflated <= BOMB_MAX_INFLATED_BYTES, `inflated ${inflated} bytes, more than the header's ${BOMB_DECLARED_BYTES} + 4 MiB`);
+      assert.match(result.error!.message, /64×64×64 uint8 voxels/);
+      // Inflated chunks and the inflater's buffers not collected yet count too: a few times the bound, not 2 GiB.
+      assert.ok(result.grownBytes < 4 * BOMB_MAX_INFLATED_BYTES, `left ${result.grownBytes} bytes allocated`);
     });
   }
+
+  test('a bomb whose first bytes are no volume header is refused as bad-magic after its first bytes', () => {
+    const zeros = gzipSync(new Uint8Array(256 * 2 ** 20), { level: 1, mtime: 0 });
+    for (const parse of [parseNifti, parseVolume]) {
+      const result = outcome(() => parse(zeros), 'zeros');
+      assert.equal(result.error?.code, 'bad-magic', result.error?.message);
+    }
+  });
 });
 
 test('the corpus generator rebuilt the three original bad files unchanged', () => {

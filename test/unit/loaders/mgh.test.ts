@@ -4,7 +4,7 @@ import { createHash } from 'node:crypto';
 import { readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { gunzipSync, gzipSync } from 'node:zlib';
-import { LoaderError, type LoaderErrorCode } from '../../../src/loaders/errors.js';
+import { REFUSAL_ALLOCATION_BYTES, arrayBufferGrowth, expectLoaderError } from '../../helpers/loader-errors.js';
 import { parseMgh } from '../../../src/loaders/mgh.js';
 import { aff2axcodes } from '../../../src/loaders/orientation.js';
 import type { Volume } from '../../../src/loaders/types.js';
@@ -17,8 +17,6 @@ const AFFINE_ABS_TOL = 1e-6;
 const WORLD_ABS_TOL = 1e-4;
 /** Float64 sums and means (numpy's pairwise order vs ours). */
 const STATS_REL_TOL = 1e-9;
-/** A header claiming terabytes must be refused well within this, in ms. */
-const FAST_REFUSAL_MS = 250;
 /** MGH layout (big-endian), independent of the loader. */
 const DATA_OFFSET = 284;
 const OFF_DIMS = 4;
@@ -30,18 +28,6 @@ const MNI_MGZ = 'volumes/mni152_t1_1mm.mgz';
 
 // ------------------------------------------------------------------ helpers
 
-function expectLoaderError(run: () => unknown, code: LoaderErrorCode, message?: RegExp): LoaderError {
-  let caught: unknown;
-  try {
-    run();
-  } catch (error) {
-    caught = error;
-  }
-  assert.ok(caught instanceof LoaderError, `expected LoaderError '${code}', got ${caught instanceof Error ? `${caught.name}: ${caught.message}` : String(caught)}`);
-  assert.equal(caught.code, code, `wrong code; message: ${caught.message}`);
-  if (message) assert.match(caught.message, message);
-  return caught;
-}
 
 function close(actual: number, expected: number, rel: number, abs: number, what: string): void {
   const tol = Math.max(abs, rel * Math.abs(expected));
@@ -319,9 +305,8 @@ describe('bad input is refused with a coded LoaderError', () => {
     const headerOnly = edit(rawFile(SMALL_MGH).subarray(0, DATA_OFFSET), (dv) => {
       for (let k = 0; k < 4; k++) dv.setInt32(OFF_DIMS + 4 * k, 2 ** 31 - 1, false);
     });
-    const started = performance.now();
     expectLoaderError(() => parseMgh(headerOnly), 'too-large', /2147483647×2147483647/);
-    assert.ok(performance.now() - started < FAST_REFUSAL_MS, 'refusal took too long');
+    assert.ok(arrayBufferGrowth(() => parseMgh(headerOnly)) < REFUSAL_ALLOCATION_BYTES, 'refused from the header, before allocating');
     const fourGiB = edit(rawFile(SMALL_MGH).subarray(0, DATA_OFFSET), (dv) => {
       [1024, 1024, 1024, 1].forEach((n, k) => dv.setInt32(OFF_DIMS + 4 * k, n, false));
       dv.setInt32(OFF_TYPE, 3, false);

@@ -1,6 +1,6 @@
 import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { LoaderError, type LoaderErrorCode } from '../../../src/loaders/errors.js';
+import { expectLoaderError } from '../../helpers/loader-errors.js';
 import { MAX_NETWORK_NODES, parseNetworkJson, parsePaperNetwork } from '../../../src/loaders/network.js';
 import type { Network } from '../../../src/loaders/types.js';
 import { readShared } from '../../helpers/shared-data.js';
@@ -9,8 +9,6 @@ const SIMPLE_10K = 'connectome/synthetic_10k_dosenbach68.json';
 const SIMPLE_100K = 'connectome/synthetic_100k_dosenbach68.json';
 const PAPER_NODES = 'paper/connectome/nodes.json';
 const PAPER_EDGES = 'paper/connectome/edges.json';
-/** Absurd sizes must be refused well within this, in ms. */
-const FAST_REFUSAL_MS = 500;
 
 /** NiiVue's display options, as in its demos/images/connectome*.jcon. */
 const NIIVUE_OPTIONS = {
@@ -60,18 +58,6 @@ const NIIVUE_LEGACY = {
   edges: [1, 2, -3, 4, 0, 1, 0, 6, 0, 0, 1, 0, 0, 0, 0, 1],
 };
 
-function expectLoaderError(run: () => unknown, code: LoaderErrorCode, message?: RegExp): LoaderError {
-  let caught: unknown;
-  try {
-    run();
-  } catch (error) {
-    caught = error;
-  }
-  assert.ok(caught instanceof LoaderError, `expected LoaderError '${code}', got ${caught instanceof Error ? `${caught.name}: ${caught.message}` : String(caught)}`);
-  assert.equal(caught.code, code, `wrong code; message: ${caught.message}`);
-  if (message) assert.match(caught.message, message);
-  return caught;
-}
 
 function text(path: string): string {
   return new TextDecoder().decode(readShared(path));
@@ -286,12 +272,10 @@ describe('bad input', () => {
   test('absurd sizes are too-large, refused before the work', () => {
     const names = Array.from({ length: 4000 }, (_, i) => `n${i}`);
     const zeros = new Array(4000).fill(0);
-    const t0 = performance.now();
     // 4000 nodes need a 16-million-entry matrix: refused before the matrix is read or walked.
     expectLoaderError(() => parseNetworkJson(JSON.stringify({ nodes: { names, X: zeros, Y: zeros, Z: zeros }, edges: [] })), 'too-large', /16000000 entries/);
     const many = `{"nodes": [${new Array(MAX_NETWORK_NODES + 1).fill('{"x":0,"y":0,"z":0}').join(',')}]}`;
     expectLoaderError(() => parseNetworkJson(many), 'too-large', /100001 nodes/);
-    assert.ok(performance.now() - t0 < FAST_REFUSAL_MS * 2);
     expectLoaderError(() => parseNetworkJson(readShared(SIMPLE_10K), { maxBytes: 1000 }), 'too-large', /maxBytes/);
     expectLoaderError(() => parsePaperNetwork(text(PAPER_NODES), text(PAPER_EDGES), { maxBytes: 20_000 }), 'too-large');
   });

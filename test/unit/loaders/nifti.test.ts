@@ -4,7 +4,8 @@ import { createHash } from 'node:crypto';
 import { readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { gunzipSync, gzipSync } from 'node:zlib';
-import { LoaderError, type LoaderErrorCode } from '../../../src/loaders/errors.js';
+import { LoaderError } from '../../../src/loaders/errors.js';
+import { REFUSAL_ALLOCATION_BYTES, arrayBufferGrowth, expectLoaderError } from '../../helpers/loader-errors.js';
 import { parseNifti } from '../../../src/loaders/nifti.js';
 import type { Volume } from '../../../src/loaders/types.js';
 import { readGolden, readShared, sharedDataDir } from '../../helpers/shared-data.js';
@@ -19,8 +20,6 @@ const INTEGER_STATS_REL_TOL = 1e-9;
 const FLOAT_STATS_REL_TOL = 1e-6;
 /** Header floats in the golden files are exact float64 widenings of the stored float32. */
 const HEADER_REL_TOL = 1e-7;
-/** A header that claims terabytes must be refused before any allocation: well under this, in ms. */
-const FAST_REFUSAL_MS = 250;
 
 const PLAIN_NII = 'volumes/small_64D.nii';
 const GZIP_NII = 'volumes/mni152_brain_mask_2mm.nii.gz';
@@ -194,18 +193,6 @@ function makeNifti2(littleEndian: boolean, fields: Record<string, number | bigin
 
 // ------------------------------------------------------------------ assertion helpers
 
-function expectLoaderError(run: () => unknown, code: LoaderErrorCode, message?: RegExp): LoaderError {
-  let caught: unknown;
-  try {
-    run();
-  } catch (error) {
-    caught = error;
-  }
-  assert.ok(caught instanceof LoaderError, `expected LoaderError '${code}', got ${caught instanceof Error ? `${caught.name}: ${caught.message}` : String(caught)}`);
-  assert.equal(caught.code, code, `wrong code; message: ${caught.message}`);
-  if (message) assert.match(caught.message, message);
-  return caught;
-}
 
 function close(actual: number, expected: number | null, rel: number, abs: number, what: string): void {
   if (expected === null) {
@@ -679,9 +666,8 @@ describe('bad input is refused with a coded LoaderError', () => {
       setField(view, N1.dim!, 7, 0);
       for (let n = 1; n <= 7; n++) setField(view, N1.dim!, 32767, n);
     });
-    const started = performance.now();
     expectLoaderError(() => parseNifti(headerOnly), 'too-large', /32767×32767/);
-    assert.ok(performance.now() - started < FAST_REFUSAL_MS, 'refusal took too long');
+    assert.ok(arrayBufferGrowth(() => parseNifti(headerOnly)) < REFUSAL_ALLOCATION_BYTES, 'refused from the header, before allocating');
     // Even with a huge maxBytes, one volume never exceeds 2^31 bytes.
     const fourGiB = editN1(rawFile(PLAIN_NII).subarray(0, 352), (view) => {
       setField(view, N1.dim!, 3, 0);

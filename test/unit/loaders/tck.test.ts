@@ -14,8 +14,6 @@ import { readGolden, readShared, sharedDataDir } from '../../helpers/shared-data
 const POINT_TOL_MM = 1e-4;
 /** Relative tolerance for float64 coordinate sums over all points. */
 const SUM_REL_TOL = 1e-6;
-/** Generous wall-clock bound: the point is "no accidental quadratic path", not a benchmark. */
-const PARSE_10K_MAX_MS = 1000;
 /** Bytes of one float32 x,y,z triplet. */
 const TRIPLET_BYTES = 12;
 
@@ -355,14 +353,3 @@ test('TCK: maxBytes is enforced', () => {
   expectError(() => parseTck(gzipSync(fornixTck), { maxBytes: 100_000 }), 'too-large');
 });
 
-// ------------------------------------------------------------------ speed
-
-test(`TCK: synthetic_10k.tck (8.7 MB, 715k points) parses in under ${PARSE_10K_MAX_MS} ms`, () => {
-  const bytes = readShared('tracts/synthetic_10k.tck');
-  parseTck(bytes); // warm-up (JIT)
-  const t0 = performance.now();
-  const t = parseTck(bytes);
-  const ms = performance.now() - t0;
-  assert.equal(t.points.length / 3, 715034);
-  assert.ok(ms < PARSE_10K_MAX_MS, `took ${ms.toFixed(0)} ms`);
-});

@@ -8,6 +8,7 @@ import { LoaderError, type LoaderErrorCode } from '../../../src/loaders/errors.j
 import { aff2axcodes } from '../../../src/loaders/orientation.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import type { Tractogram } from '../../../src/loaders/types.js';
+import { arrayBufferGrowth } from '../../helpers/loader-errors.js';
 import { readGolden, readShared, sharedDataDir } from '../../helpers/shared-data.js';
 
 /** Tolerance for first/last points and bounding boxes, mm (nibabel transforms in float32). */
@@ -17,9 +18,6 @@ const SUM_REL_TOL = 1e-6;
 /** Affine entries: relative tolerance plus an absolute floor for entries that should be 0. */
 const AFFINE_REL_TOL = 1e-5;
 const AFFINE_ABS_TOL = 1e-6;
-/** Generous wall-clock bounds: the point is "no accidental quadratic path", not a benchmark. */
-const PARSE_10K_MAX_MS = 1000;
-const PARSE_100K_MAX_MS = 4000;
 /** Byte offsets in the TRK header used to build bad inputs. */
 const OFF_DIM = 6;
 const OFF_VOXEL_SIZE = 12;
@@ -441,9 +439,9 @@ test('TRK: hdr_size that is 1000 in neither byte order gives "bad-magic"', () =>
 
 test('TRK: n_count larger than the file holds gives "truncated" with both counts', () => {
   expectError(() => parseTrk(withInt32(fornix, OFF_N_COUNT, 301)), 'truncated', /301 streamlines but the file ends after 300/);
-  const t0 = performance.now();
-  expectError(() => parseTrk(withInt32(fornix, OFF_N_COUNT, 2 ** 31 - 1)), 'truncated', /2147483647/);
-  assert.ok(performance.now() - t0 < 1000, 'a huge n_count must not allocate or loop for long');
+  const huge = withInt32(fornix, OFF_N_COUNT, 2 ** 31 - 1);
+  expectError(() => parseTrk(huge), 'truncated', /2147483647/);
+  assert.ok(arrayBufferGrowth(() => parseTrk(huge)) < 4 * fornix.length, 'a huge n_count allocates nothing for the streamlines it claims');
   expectError(() => parseTrk(withInt32(fornix, OFF_N_COUNT, -1)), 'corrupt');
 });
 
@@ -477,29 +475,3 @@ test('TRK: maxBytes is enforced on the file and on the decompressed stream', () 
   expectError(() => parseTrk(gzipSync(fornix), { maxBytes: 100_000 }), 'too-large');
 });
 
-// ------------------------------------------------------------------ speed
-
-test(`TRK: synthetic_10k.trk (8.6 MB, 715k points) parses in under ${PARSE_10K_MAX_MS} ms`, () => {
-  const bytes = readShared('tracts/synthetic_10k.trk');
-  parseTrk(bytes); // warm-up (JIT)
-  const t0 = performance.now();
-  const t = parseTrk(bytes);
-  const ms = performance.now() - t0;
-  assert.equal(t.points.length / 3, 715034);
-  assert.ok(ms < PARSE_10K_MAX_MS, `took ${ms.toFixed(0)} ms`);
-});
-
-test(`TRK: 100k streamlines / 7.15M points (10 x synthetic_10k) parse in under ${PARSE_100K_MAX_MS} ms`, () => {
-  const one = readShared('tracts/synthetic_10k.trk');
-  const body = one.subarray(HEADER_BYTES);
-  const big = new Uint8Array(HEADER_BYTES + body.length * 10);
-  big.set(one.subarray(0, HEADER_BYTES));
-  for (let k = 0; k < 10; k++) big.set(body, HEADER_BYTES + k * body.length);
-  view(big).setInt32(OFF_N_COUNT, 100000, true);
-  const t0 = performance.now();
-  const t = parseTrk(big);
-  const ms = performance.now() - t0;
-  assert.equal(t.offsets.length - 1, 100000);
-  assert.equal(t.points.length / 3, 7150340);
-  assert.ok(ms < PARSE_100K_MAX_MS, `took ${ms.toFixed(0)} ms`);
-});

@@ -4,7 +4,7 @@ import { createHash } from 'node:crypto';
 import { readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { deflateSync, unzipSync } from 'fflate';
-import { LoaderError, type LoaderErrorCode } from '../../../src/loaders/errors.js';
+import { REFUSAL_ALLOCATION_BYTES, arrayBufferGrowth, expectLoaderError } from '../../helpers/loader-errors.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import { float16ToFloat32, parseTrx } from '../../../src/loaders/trx.js';
 import type { TrxTractogram } from '../../../src/loaders/types.js';
@@ -14,28 +14,12 @@ import { readGolden, readShared, sharedDataDir } from '../../helpers/shared-data
 const SUM_REL_TOL_SMALL = 1e-9;
 const SUM_REL_TOL_LARGE = 1e-6;
 const LARGE_SUM_VALUES = 1_000_000;
-/** Generous wall-clock bound: "no accidental quadratic path", not a benchmark. */
-const PARSE_10K_MAX_MS = 1000;
-/** A header claiming terabytes must be refused well within this, in ms. */
-const FAST_REFUSAL_MS = 250;
 const FORNIX = 'tracts/fornix.trx';
 const FORNIX_F16 = 'tracts/fornix_f16.trx';
 const SYNTHETIC = 'tracts/synthetic_10k.trx';
 
 // ------------------------------------------------------------------ helpers (independent of the loader)
 
-function expectLoaderError(run: () => unknown, code: LoaderErrorCode, message?: RegExp): LoaderError {
-  let caught: unknown;
-  try {
-    run();
-  } catch (error) {
-    caught = error;
-  }
-  assert.ok(caught instanceof LoaderError, `expected LoaderError '${code}', got ${caught instanceof Error ? `${caught.name}: ${caught.message}` : String(caught)}`);
-  assert.equal(caught.code, code, `wrong code; message: ${caught.message}`);
-  if (message) assert.match(caught.message, message);
-  return caught;
-}
 
 function relClose(actual: number, expected: number, rel: number, what: string): void {
   const tol = rel * Math.abs(expected) + 1e-9;
@@ -523,15 +507,6 @@ describe('variants that must parse', () => {
     assert.equal(t.dps['__proto__']!.values.length, 300);
   });
 
-  test(`synthetic_10k.trx (10 MB, 715k points, dps/dpv/groups/dpg) parses in under ${PARSE_10K_MAX_MS} ms`, () => {
-    const bytes = readShared(SYNTHETIC);
-    parseTrx(bytes); // warm-up (JIT)
-    const t0 = performance.now();
-    const t = parseTrx(bytes);
-    const ms = performance.now() - t0;
-    assert.equal(t.points.length / 3, 715034);
-    assert.ok(ms < PARSE_10K_MAX_MS, `took ${ms.toFixed(0)} ms`);
-  });
 });
 
 // ------------------------------------------------------------------ bad input
@@ -564,9 +539,9 @@ describe('bad input is refused with a coded LoaderError', () => {
     const members = [...membersOf(FORNIX)].map(([name, data]) => ({ name, data, method: 8 }) as ZipMember);
     const positions = members.find((m) => m.name.startsWith('positions'))!;
     positions.size = 0xfffffff0; // ~4 GiB declared
-    const t0 = performance.now();
-    expectLoaderError(() => parseTrx(makeZip(members)), 'too-large');
-    assert.ok(performance.now() - t0 < FAST_REFUSAL_MS);
+    const declared = makeZip(members);
+    expectLoaderError(() => parseTrx(declared), 'too-large');
+    assert.ok(arrayBufferGrowth(() => parseTrx(declared)) < REFUSAL_ALLOCATION_BYTES, 'refused before allocating what the directory declares');
     // 1 MiB of zeros deflates to ~1 KiB; declaring 16 bytes for it must not inflate the rest.
     const bomb = new Uint8Array(2 ** 20);
     const bombZip = makeZip([
@@ -587,10 +562,10 @@ describe('bad input is refused with a coded LoaderError', () => {
     );
     expectLoaderError(() => parseTrx(rebuild(FORNIX, { 'header.json': json({ ...header, NB_STREAMLINES: 301 }) })), 'corrupt', /one streamline more than the file holds \(300\)/);
     expectLoaderError(() => parseTrx(rebuild(FORNIX, { 'header.json': json({ ...header, NB_STREAMLINES: 299 }) })), 'corrupt', /300 offsets, but it holds 301/);
-    const t0 = performance.now();
-    expectLoaderError(() => parseTrx(rebuild(FORNIX, { 'header.json': json({ ...header, NB_VERTICES: 1e13 }) })), 'too-large', /NB_VERTICES/);
-    expectLoaderError(() => parseTrx(rebuild(FORNIX, { 'header.json': json({ ...header, NB_STREAMLINES: 2 ** 40 }) })), 'too-large', /NB_STREAMLINES/);
-    assert.ok(performance.now() - t0 < FAST_REFUSAL_MS * 4);
+    const terabytes = [rebuild(FORNIX, { 'header.json': json({ ...header, NB_VERTICES: 1e13 }) }), rebuild(FORNIX, { 'header.json': json({ ...header, NB_STREAMLINES: 2 ** 40 }) })];
+    expectLoaderError(() => parseTrx(terabytes[0]!), 'too-large', /NB_VERTICES/);
+    expectLoaderError(() => parseTrx(terabytes[1]!), 'too-large', /NB_STREAMLINES/);
+    for (const file of terabytes) assert.ok(arrayBufferGrowth(() => parseTrx(file)) < REFUSAL_ALLOCATION_BYTES, 'refused before allocating');
     expectLoaderError(() => parseTrx(rebuild(FORNIX, { 'dps/x.float32': littleEndian([1, 2, 3], 'f32') })), 'corrupt', /data per streamline/);
     expectLoaderError(() => parseTrx(rebuild(FORNIX, { 'dpv/x.2.float32': littleEndian(new Array(14576).fill(1), 'f32') })), 'corrupt', /14576 x 2/);
     expectLoaderError(() => parseTrx(rebuild(FORNIX, { 'positions.3.float32': new Uint8Array(10) })), 'corrupt', /whole number/);

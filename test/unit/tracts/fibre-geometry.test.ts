@@ -161,7 +161,7 @@ test('TRX styling: dps colours from blue (shortest) to red (longest), groups sel
   assert.deepEqual(wrong.options.colouring, { kind: 'direction' });
   // TRK has none of these: a dps request is reported, nothing breaks.
   const trk = parseTrk(readShared('tracts/synthetic_10k.trk'));
-  assert.match(resolveTractStyle(trk, 'dpv:arc_mm', '').problems[0]!, /no dps or dpv arrays/);
+  assert.match(resolveTractStyle(trk, 'dpv:arc_mm', '').problems[0]!, /no per-streamline or per-point values/);
 });
 
 test('drafts: the simplified segments of every n-th tract, within the segment budget', () => {

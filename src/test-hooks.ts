@@ -1,0 +1,37 @@
+// Page-wide switches that tests flip to force a code path a machine would not take by itself (a
+// device without an extension, no parse worker, ...). Nothing in the library sets them; they are
+// not part of the public API. One place, so a reader sees every such switch at once.
+
+/** 'skip-everything' marks every brick empty (a defect that shows the brick grid is read). */
+export type EmptySpaceSkipping = 'on' | 'off' | 'skip-everything';
+
+export const testHooks = {
+  /** Extensions treated as missing ("webgl2" makes WebGL2 contexts unavailable, "highp" mediump-only). */
+  disabledExtensions: new Set<string>() as ReadonlySet<string>,
+  /** False: always draw the full tracts (the simplified ones must look the same). */
+  fibreSimplification: true,
+  /** Empty-space skipping of the WebGL2 ray caster. */
+  emptySpaceSkipping: 'on' as EmptySpaceSkipping,
+  /** False: parse on the page's own thread, as when no worker can be started. */
+  parseWorker: true,
+};
+
+/** Makes the next contexts behave as if these extensions did not exist. */
+export function setDisabledExtensionsForTesting(names: readonly string[]): void {
+  testHooks.disabledExtensions = new Set(names);
+}
+
+/** Always draws the full tracts (false), or lets the level of detail choose (true). */
+export function setFibreSimplificationForTesting(enabled: boolean): void {
+  testHooks.fibreSimplification = enabled;
+}
+
+/** Turns empty-space skipping off (the pictures must not change), or breaks it on purpose. */
+export function setEmptySpaceSkippingForTesting(mode: EmptySpaceSkipping): void {
+  testHooks.emptySpaceSkipping = mode;
+}
+
+/** Parses on the page's own thread (false), as when no worker can be started. */
+export function setParseWorkerForTesting(enabled: boolean): void {
+  testHooks.parseWorker = enabled;
+}
