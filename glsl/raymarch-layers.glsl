@@ -1,8 +1,7 @@
 // Translucent surface layers peeled in depth order (BVV_LAYERS of them at most): each has a
-// premultiplied colour and a window depth packed into RGBA8. The including shader defines BVV_LAYERS
+// premultiplied colour and a window depth, always packed into RGBA8 (see MeshPass). The including shader defines BVV_LAYERS
 // and TEXTURE2D, declares v_nearH / v_farH, and includes depth-packing.glsl first.
 uniform int u_layerCount;
-uniform bool u_layersPacked;       // layer depths are packed RGBA8
 #if BVV_LAYERS > 0
 uniform sampler2D u_layerColour0;
 uniform sampler2D u_layerDepth0;
@@ -26,19 +25,19 @@ float layerDepth[BVV_LAYERS + 1];
 void readLayers(vec2 uv) {
 #if BVV_LAYERS > 0
   layerColour[0] = TEXTURE2D(u_layerColour0, uv);
-  layerDepth[0] = depthFromTexel(TEXTURE2D(u_layerDepth0, uv), u_layersPacked);
+  layerDepth[0] = depthFromTexel(TEXTURE2D(u_layerDepth0, uv), true);
 #endif
 #if BVV_LAYERS > 1
   layerColour[1] = TEXTURE2D(u_layerColour1, uv);
-  layerDepth[1] = depthFromTexel(TEXTURE2D(u_layerDepth1, uv), u_layersPacked);
+  layerDepth[1] = depthFromTexel(TEXTURE2D(u_layerDepth1, uv), true);
 #endif
 #if BVV_LAYERS > 2
   layerColour[2] = TEXTURE2D(u_layerColour2, uv);
-  layerDepth[2] = depthFromTexel(TEXTURE2D(u_layerDepth2, uv), u_layersPacked);
+  layerDepth[2] = depthFromTexel(TEXTURE2D(u_layerDepth2, uv), true);
 #endif
 #if BVV_LAYERS > 3
   layerColour[3] = TEXTURE2D(u_layerColour3, uv);
-  layerDepth[3] = depthFromTexel(TEXTURE2D(u_layerDepth3, uv), u_layersPacked);
+  layerDepth[3] = depthFromTexel(TEXTURE2D(u_layerDepth3, uv), true);
 #endif
   layerColour[BVV_LAYERS] = vec4(0.0);
   layerDepth[BVV_LAYERS] = 1.0;
@@ -80,10 +79,12 @@ void composeLayer(inout vec4 accumulated, vec4 colour) {
   accumulated.a = a + (1.0 - a) * colour.a;
 }
 
-// Ray parameter of a layer's surface at window `depth` on this pixel's ray (past every sample if
-// the layer is empty).
+// A ray parameter past every sample (samples lie at s <= 1): a layer that is empty, or none left.
+const float S_NEVER = 2.0;
+
+// Ray parameter of a layer's surface at window `depth` on this pixel's ray (S_NEVER if the layer is empty).
 float layerParameter(Ray ray, float depth) {
-  if (depth >= 1.0) return 2.0;
+  if (depth >= 1.0) return S_NEVER;
   vec4 hitH = mix(v_nearH, v_farH, depth);
   return rayParameter(ray, hitH.xyz / hitH.w);
 }

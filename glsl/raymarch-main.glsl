@@ -3,12 +3,13 @@
 // (a 3D texture or the mosaic), and declares the varyings v_nearH / v_farH: the pixel ray's near
 // and far points in texture space, homogeneous, from the vertex shader.
 //
-// A ray stops at early termination (A_a >= 1), at the cube's exit, or at the depth of the geometry
-// drawn before it; what the ray did not cover shows that geometry, then the background.
+// A ray stops at early termination (A_a >= 1), at the cube's exit, or at the depth of the opaque
+// geometry drawn before it (fibres and opaque meshes); what the ray did not cover shows that
+// geometry, then the background.
 
 uniform sampler2D u_exitTexture;     // back faces: exit point (texture space), alpha = covered
-uniform sampler2D u_geometryColour;  // fibres' colour, alpha = covered
-uniform sampler2D u_geometryDepth;   // fibres' window depth: a depth texture, or packed RGBA8
+uniform sampler2D u_geometryColour;  // opaque geometry's colour (fibres, opaque meshes), alpha = covered
+uniform sampler2D u_geometryDepth;   // its window depth: a depth texture, or packed RGBA8
 uniform vec2 u_targetPx;          // size of the exit and geometry targets (they grow to the largest viewer)
 uniform vec3 u_background;
 uniform bool u_hasVolume;
@@ -82,7 +83,7 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
   // some GLSL compilers unroll into very large shaders.
 #if BVV_LAYERS > 0
   int layer = 0;
-  float nextS = u_layerCount > 0 ? layerParameter(ray, layerDepthAt(0)) : 3.0;
+  float nextS = u_layerCount > 0 ? layerParameter(ray, layerDepthAt(0)) : S_NEVER;
 #endif
   float k = 0.0;
 #ifdef BVV_BRICKS
@@ -96,7 +97,7 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
     if (layer < u_layerCount && (nextS <= s || marchDone)) {
       composeLayer(accumulated, layerColourAt(layer));
       layer++;
-      nextS = layer < u_layerCount ? layerParameter(ray, layerDepthAt(layer)) : 3.0;
+      nextS = layer < u_layerCount ? layerParameter(ray, layerDepthAt(layer)) : S_NEVER;
       continue;
     }
 #endif

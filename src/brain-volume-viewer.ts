@@ -4,7 +4,8 @@ import type { ColormapName } from './colour/colormaps.js';
 import { controlsPanel, controlsStyles } from './element/controls-panel.js';
 import { DraftPolicy } from './element/drafts.js';
 import { DrawingSize } from './element/drawing-size.js';
-import { DEFAULT_OPACITY, DEFAULT_STEPS, buildFrameState } from './element/frame-builder.js';
+import { buildFrameState } from './element/frame-builder.js';
+import { DEFAULT_OPACITY, DEFAULT_STEPS } from './limits.js';
 import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
 import { splitUrls } from './element/layer-loader.js';
 import { canvasPng } from './element/snapshot.js';
@@ -32,7 +33,7 @@ import type {
 } from './types.js';
 
 export type * from './types.js';
-export { DEFAULT_OPACITY, DEFAULT_STEPS, MAX_STEPS } from './element/frame-builder.js';
+export { DEFAULT_OPACITY, DEFAULT_STEPS, MAX_STEPS } from './limits.js';
 export { IDLE_REFINE_DELAY_MS, MIN_INTERACTION_SCALE } from './element/drafts.js';
 export { MAX_DRAWING_BUFFER_PIXELS, MAX_PIXEL_RATIO } from './element/drawing-size.js';
 export { SnapshotError, type SnapshotErrorCode } from './element/snapshot.js';

@@ -14,6 +14,8 @@ export const testHooks = {
   emptySpaceSkipping: 'on' as EmptySpaceSkipping,
   /** False: parse on the page's own thread, as when no worker can be started. */
   parseWorker: true,
+  /** The clock the draft policy reads (ms): a test replaces it to control when an interaction counts as over. */
+  now: () => performance.now(),
 };
 
 /** Makes the next contexts behave as if these extensions did not exist. */
@@ -34,4 +36,9 @@ export function setEmptySpaceSkippingForTesting(mode: EmptySpaceSkipping): void 
 /** Parses on the page's own thread (false), as when no worker can be started. */
 export function setParseWorkerForTesting(enabled: boolean): void {
   testHooks.parseWorker = enabled;
+}
+
+/** Replaces the clock of the draft policy (null: the real one), so a test decides when the user "stopped". */
+export function setClockForTesting(now: (() => number) | null): void {
+  testHooks.now = now ?? (() => performance.now());
 }

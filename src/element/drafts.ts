@@ -1,3 +1,5 @@
+import { testHooks } from '../test-hooks.js';
+
 /** Frames stay drafts (at `interaction-scale`) until the user has not moved the camera for this long. */
 export const IDLE_REFINE_DELAY_MS = 150;
 /** Smallest `interaction-scale` honoured. */
@@ -13,17 +15,17 @@ export class DraftPolicy {
 
   /** The user moved the camera now. */
   interacted(): void {
-    this.interactionEndsAt = performance.now() + IDLE_REFINE_DELAY_MS;
+    this.interactionEndsAt = testHooks.now() + IDLE_REFINE_DELAY_MS;
   }
 
   /** Resolution scale of the next frame: `interactionScale` (at least MIN_INTERACTION_SCALE) while the user interacts, else 1. */
   scale(interactionScale: number): number {
-    if (!(interactionScale > 0 && interactionScale < 1) || performance.now() >= this.interactionEndsAt) return 1;
+    if (!(interactionScale > 0 && interactionScale < 1) || testHooks.now() >= this.interactionEndsAt) return 1;
     return Math.max(MIN_INTERACTION_SCALE, interactionScale);
   }
 
   /** Milliseconds until the interaction counts as over (0 when it is). */
   refineDelayMs(): number {
-    return Math.max(0, this.interactionEndsAt - performance.now());
+    return Math.max(0, this.interactionEndsAt - testHooks.now());
   }
 }

@@ -1,3 +1,4 @@
+import { DEFAULT_OPACITY, DEFAULT_STEPS, MAX_STEPS } from '../limits.js';
 import type { FrameState } from '../render/frame-state.js';
 import { colormapByName, type ColormapName } from '../colour/colormaps.js';
 import { cameraMatrices, type SceneBounds } from '../scene/camera.js';
@@ -6,12 +7,6 @@ import { finiteOr, parseHexColour, parsePair, parseVector3 } from './attributes.
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import type { ViewerLayers } from './viewer-layers.js';
 
-/** The paper's original opacity factor Of. */
-export const DEFAULT_OPACITY = 6;
-/** The paper's 50 samples along the volume's longest edge. */
-export const DEFAULT_STEPS = 50;
-/** Most samples per longest edge a caller may ask for. */
-export const MAX_STEPS = 2048;
 /** Scene shown before any data arrives: a 200 mm sphere around the origin. */
 const EMPTY_SCENE: SceneBounds = { center: [0, 0, 0], radius: 100, fitRadius: 100 };
 const BLACK: [number, number, number] = [0, 0, 0];

@@ -36,7 +36,7 @@ export interface Webgl1Capabilities {
   maxTextureSize: number;
   /** The fragment shader has highp floats; without them the mosaic is capped at MEDIUMP_MAX_MOSAIC_SIZE. */
   highp: boolean;
-  /** WEBGL_depth_texture: the fibres' depth is a texture; else it is packed into an RGBA8 target. */
+  /** WEBGL_depth_texture: the opaque geometry's depth is a texture; else it is packed into an RGBA8 target. */
   depthTexture: boolean;
   /** OES_element_index_uint: one 32-bit index buffer; else 16-bit indices drawn in chunks. */
   uintIndices: boolean;

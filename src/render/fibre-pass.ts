@@ -23,6 +23,20 @@ export type FibreIndexMode = 'lines32' | 'lines16';
 /** The simplified tracts are drawn where a pixel spans at least this many times FIBRE_SIMPLIFY_MM. */
 const SIMPLIFIED_MIN_PIXEL_TOLERANCES = 2;
 
+/** One FibrePass.draw. */
+export interface FibrePassDraw {
+  targets: ColourDepthTargets;
+  /** The corner of the targets drawn into, device pixels. */
+  widthPx: number;
+  heightPx: number;
+  /** The viewer's tracts, or null to clear only. */
+  buffers: FibreBuffers | null;
+  worldToClip: mat4;
+  tracts: TractFrameState | null;
+  /** Smallest mm a pixel spans anywhere on the tracts (their box's nearest point to the eye): picks the level of detail. */
+  pixelMm: number;
+}
+
 /** One viewer's tracts on the GPU: one vertex buffer and one index buffer, in that viewer's registry. */
 export class FibreBuffers {
   readonly vertices: WebGLBuffer;
@@ -87,19 +101,10 @@ export class FibrePass {
   }
 
   /**
-   * Clears the width x height corner of the targets to "nothing here" (alpha 0, depth 1) and draws
-   * the tracts when there are any; without depth textures a second draw packs their depth.
+   * Clears the corner of the targets to "nothing here" (alpha 0, depth 1) and draws the tracts when
+   * there are any; without depth textures a second draw packs their depth.
    */
-  draw(
-    targets: ColourDepthTargets,
-    width: number,
-    height: number,
-    buffers: FibreBuffers | null,
-    worldToClip: mat4,
-    tracts: TractFrameState | null,
-    /** Smallest mm a pixel spans anywhere on the tracts (their box's nearest point to the eye). */
-    pixelMm = 0,
-  ): void {
+  draw({ targets, widthPx: width, heightPx: height, buffers, worldToClip, tracts, pixelMm }: FibrePassDraw): void {
     const gl = this.gl;
     const depthTarget = targets.packed;
     gl.clearColor(0, 0, 0, 0);

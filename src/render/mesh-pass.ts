@@ -51,6 +51,20 @@ export interface PeelInputs {
   targetSize: [number, number];
 }
 
+/** One MeshPass.draw: which meshes, into which target's corner, seen from where. */
+export interface MeshPassDraw {
+  targets: ColourDepthTargets;
+  /** The corner of the targets drawn into, device pixels. */
+  widthPx: number;
+  heightPx: number;
+  meshes: MeshDraw[];
+  worldToClip: mat4;
+  /** The camera's position (world mm), for the headlight. */
+  eyeWorld: ArrayLike<number>;
+  /** Depth peeling of translucent meshes; null for opaque ones. */
+  peel: PeelInputs | null;
+}
+
 /**
  * Surfaces and the network as lit triangle meshes. Opaque meshes go into the same colour + depth
  * target as the fibres, so the raymarch stops at them exactly as at the fibres. Translucent ones are
@@ -72,6 +86,8 @@ export class MeshPass {
     private readonly gl: GL,
     registry: GpuResourceRegistry,
     webgl2: boolean,
+    /** A 1x1 texture bound to the peel's depth samplers when there is nothing to peel against. */
+    private readonly emptyTexture2d: WebGLTexture,
   ) {
     const [vertex, fragment] = webgl2 ? [meshVert2, meshFrag2] : [meshVert1, meshFrag1];
     this.program = trackedProgram(gl, registry, vertex, fragment);
@@ -79,55 +95,41 @@ export class MeshPass {
   }
 
   /**
-   * Draws `meshes` into the width x height corner of `targets` with depth test and depth writes
-   * (then, without depth textures, once more to pack their depth). With `peel`, only fragments
-   * between the previous layer and the opaque depth survive.
+   * Draws the meshes into the corner of the targets with depth test and depth writes (then, without
+   * depth textures, once more to pack their depth). With `peel`, only fragments between the previous
+   * layer and the opaque depth survive.
    */
-  draw(
-    targets: ColourDepthTargets,
-    width: number,
-    height: number,
-    meshes: MeshDraw[],
-    worldToClip: mat4,
-    eyeWorld: ArrayLike<number>,
-    peel: PeelInputs | null,
-    placeholder: WebGLTexture,
-  ): void {
+  draw(request: MeshPassDraw): void {
+    const { targets, widthPx, heightPx, meshes } = request;
     if (meshes.length === 0) return;
     const gl = this.gl;
     gl.enable(gl.DEPTH_TEST);
     gl.depthMask(true);
     gl.depthFunc(gl.LESS);
-    targets.colour.bind(width, height);
-    this.drawWith(this.program, meshes, worldToClip, eyeWorld, peel, placeholder);
+    targets.colour.bind(widthPx, heightPx);
+    this.drawWith(this.program, request);
     if (targets.packed) {
       // Same meshes, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
-      targets.packed.bind(width, height);
+      targets.packed.bind(widthPx, heightPx);
       gl.depthFunc(gl.LEQUAL);
       gl.depthMask(false);
-      this.drawWith(this.depthProgram, meshes, worldToClip, eyeWorld, peel, placeholder);
+      this.drawWith(this.depthProgram, request);
       gl.depthMask(true);
     }
     gl.disable(gl.DEPTH_TEST);
   }
 
-  private drawWith(
-    program: twgl.ProgramInfo,
-    meshes: MeshDraw[],
-    worldToClip: mat4,
-    eyeWorld: ArrayLike<number>,
-    peel: PeelInputs | null,
-    placeholder: WebGLTexture,
-  ): void {
+  private drawWith(program: twgl.ProgramInfo, { meshes, worldToClip, eyeWorld, peel }: MeshPassDraw): void {
     const gl = this.gl;
+    const empty = this.emptyTexture2d;
     gl.useProgram(program.program);
     twgl.setUniforms(program, {
       u_worldToClip: worldToClip,
       u_eyeWorld: eyeWorld,
       u_peel: peel !== null,
       u_hasPrevious: (peel?.previousDepth ?? null) !== null,
-      u_previousDepth: peel?.previousDepth ?? placeholder,
-      u_opaqueDepth: peel?.opaqueDepth ?? placeholder,
+      u_previousDepth: peel?.previousDepth ?? empty,
+      u_opaqueDepth: peel?.opaqueDepth ?? empty,
       u_previousPacked: true,
       u_opaquePacked: peel?.opaquePacked ?? false,
       u_targetPx: peel?.targetSize ?? [1, 1],

@@ -7,6 +7,7 @@ import cubeVert1 from '../../glsl/webgl1/cube.vert';
 import cubeFrag1 from '../../glsl/webgl1/cube.frag';
 import raymarchVert1 from '../../glsl/webgl1/raymarch.vert';
 import raymarchFrag1 from '../../glsl/webgl1/raymarch.frag';
+import { MAX_PEELED_LAYERS, WEBGL1_MAX_STEPS, WEBGL2_MAX_STEPS } from '../limits.js';
 import type { Volume } from '../loaders/types.js';
 import { DEFAULT_MAX_MOSAIC_SIZE } from '../volume/mosaic.js';
 import { MEDIUMP_MAX_MOSAIC_SIZE, type GL, type RendererKind, type Webgl1Capabilities, type Webgl2Capabilities } from './capabilities.js';
@@ -21,13 +22,7 @@ import { RaymarchPass } from './raymarch-pass.js';
 import { ColourDepthTargets, exitTarget, webgl1ExitTarget, type RenderTarget } from './render-targets.js';
 import { MosaicSampler, Texture3dSampler, type VolumeSampler } from './volume-samplers.js';
 
-/** Most samples per longest edge on WebGL1, whose loops need a constant bound. */
-export const WEBGL1_MAX_STEPS = 1024;
-/** Most samples per longest edge on WebGL2. */
-export const WEBGL2_MAX_STEPS = 2048;
-/** Translucent surface layers depth-peeled per frame: the front and back of both hemispheres. */
-export const MAX_PEELED_LAYERS = 4;
-/** Texture units the raymarch needs besides the layers: exit, fibre colour, fibre depth, volume. */
+/** Texture units the raymarch needs besides the layers: exit, geometry colour, geometry depth, volume. */
 const RAYMARCH_BASE_UNITS = 4;
 
 /** One viewer's data on the GPU (in that viewer's registry), drawn by a shared pipeline. */
@@ -56,16 +51,16 @@ export abstract class Pipeline {
   protected abstract readonly meshPass: MeshPass;
   /** Colour + depth targets of the peeled translucent layers (empty where peeling is impossible). */
   protected layers: ColourDepthTargets[] = [];
-  /** 1x1 transparent texture: "depth 0" before the first peel, and a stand-in for unused samplers. */
-  protected placeholder!: WebGLTexture;
+  /** 1x1 transparent 2D texture: "depth 0" before the first peel, and a stand-in for unused 2D samplers. */
+  protected emptyTexture2d!: WebGLTexture;
 
   constructor(protected readonly gl: GL) {
     this.registry = new GpuResourceRegistry(gl);
   }
 
-  protected createPlaceholder(): void {
+  protected createEmptyTexture2d(): void {
     const gl = this.gl;
-    this.placeholder = this.registry.track(
+    this.emptyTexture2d = this.registry.track(
       'texture',
       twgl.createTexture(gl, { width: 1, height: 1, format: gl.RGBA, type: gl.UNSIGNED_BYTE, src: new Uint8Array(4), auto: false, minMag: gl.NEAREST }),
       4,
@@ -112,8 +107,8 @@ export abstract class Pipeline {
     const eye = frame.camera.eye;
     const fibres = frame.tracts ? resources.fibres : null;
     const pixelMm = fibres && frame.tracts ? tractPixelMm(fibres, frame.tracts, frame.camera, h) : 0;
-    this.fibres.draw(this.geometry, w, h, fibres, worldToClip, frame.tracts, pixelMm);
-    this.meshPass.draw(this.geometry, w, h, opaque, worldToClip, eye, null, this.placeholder);
+    this.fibres.draw({ targets: this.geometry, widthPx: w, heightPx: h, buffers: fibres, worldToClip, tracts: frame.tracts, pixelMm });
+    this.meshPass.draw({ targets: this.geometry, widthPx: w, heightPx: h, meshes: opaque, worldToClip, eyeWorld: eye, peel: null });
     layers.forEach((layer, i) => {
       clearTargets(gl, layer, w, h);
       const peel = {
@@ -122,7 +117,7 @@ export abstract class Pipeline {
         opaquePacked: this.geometry.packed !== null,
         targetSize: this.geometry.size,
       };
-      this.meshPass.draw(layer, w, h, translucent, worldToClip, eye, peel, this.placeholder);
+      this.meshPass.draw({ targets: layer, widthPx: w, heightPx: h, meshes: translucent, worldToClip, eyeWorld: eye, peel });
     });
     const volume = resources.volume && frame.volume ? resources.volume : null;
     if (this.cube && this.exit) this.cube.draw(this.exit, w, h, worldToClip, volume ? frame.volume!.space.textureToWorld : null);
@@ -157,23 +152,20 @@ export class Webgl2Pipeline extends Pipeline {
   ) {
     super(gl);
     try {
-      this.createPlaceholder();
+      this.createEmptyTexture2d();
       this.cube = new CubePass(gl, this.registry, { vertex: cubeVert2, fragment: cubeFrag2 });
       // NOTE: LINES with 32-bit indices draw 715k points 20 % faster than LINE_STRIP with primitive
       // restart on SwiftShader (bench mni-t1-10k: 402 vs 504 ms a frame), for twice the index bytes.
       this.fibres = new FibrePass(gl, this.registry, 'lines32');
-      this.meshPass = new MeshPass(gl, this.registry, true);
+      this.meshPass = new MeshPass(gl, this.registry, true, this.emptyTexture2d);
       const emptyVolume = this.emptyVolumeTexture();
-      this.raymarch = new RaymarchPass(
-        gl,
-        this.registry,
-        { vertex: raymarchVert2, fragment: raymarchFrag2 },
-        WEBGL2_MAX_STEPS,
-        MAX_PEELED_LAYERS,
-        this.placeholder,
-        {},
-        { u_volume: emptyVolume, u_bricks: emptyVolume, u_skipEmpty: false },
-      );
+      this.raymarch = new RaymarchPass(gl, this.registry, {
+        shaders: { vertex: raymarchVert2, fragment: raymarchFrag2 },
+        maxSteps: WEBGL2_MAX_STEPS,
+        maxLayers: MAX_PEELED_LAYERS,
+        emptyTexture2d: this.emptyTexture2d,
+        emptyVolumeUniforms: { u_volume: emptyVolume, u_bricks: emptyVolume, u_skipEmpty: false },
+      });
       this.exit = exitTarget(gl, this.registry, capabilities.exitFormat);
       this.geometry = ColourDepthTargets.create(gl, this.registry, false);
       this.createLayers(MAX_PEELED_LAYERS);
@@ -209,7 +201,7 @@ export class Webgl2Pipeline extends Pipeline {
 /**
  * The same passes on WebGL1 (GLSL ES 1.00): the volume in a 2D mosaic with manual slice
  * interpolation, exit points in a float target when the device renders to float (else by the slab
- * test), the fibres' depth in a depth texture or packed into RGBA8, 32-bit or chunked 16-bit indices.
+ * test), the opaque geometry's depth in a depth texture or packed into RGBA8, 32-bit or chunked 16-bit indices.
  */
 export class Webgl1Pipeline extends Pipeline {
   readonly kind = 'webgl1';
@@ -229,7 +221,7 @@ export class Webgl1Pipeline extends Pipeline {
     super(gl);
     this.deviceMaxMosaicSize = Math.min(capabilities.maxTextureSize, capabilities.highp ? Infinity : MEDIUMP_MAX_MOSAIC_SIZE);
     try {
-      this.createPlaceholder();
+      this.createEmptyTexture2d();
       let exit: RenderTarget | null = null;
       if (capabilities.exitFormat) {
         try {
@@ -244,13 +236,17 @@ export class Webgl1Pipeline extends Pipeline {
       const packed = !capabilities.depthTexture;
       this.fibres = new FibrePass(gl, this.registry, capabilities.uintIndices ? 'lines32' : 'lines16', packed);
       this.geometry = ColourDepthTargets.create(gl, this.registry, packed);
-      this.meshPass = new MeshPass(gl, this.registry, false);
+      this.meshPass = new MeshPass(gl, this.registry, false, this.emptyTexture2d);
       // Each peeled layer takes two of the fragment shader's texture units.
       const units = gl.getParameter(gl.MAX_TEXTURE_IMAGE_UNITS) as number;
       const layers = Math.max(0, Math.min(MAX_PEELED_LAYERS, Math.floor((units - RAYMARCH_BASE_UNITS) / 2)));
       this.createLayers(layers);
-      this.raymarch = new RaymarchPass(gl, this.registry, { vertex: raymarchVert1, fragment: raymarchFrag1 }, WEBGL1_MAX_STEPS, layers, this.placeholder, {
-        BVV_FORCE_MEDIUMP: !capabilities.highp,
+      this.raymarch = new RaymarchPass(gl, this.registry, {
+        shaders: { vertex: raymarchVert1, fragment: raymarchFrag1 },
+        maxSteps: WEBGL1_MAX_STEPS,
+        maxLayers: layers,
+        emptyTexture2d: this.emptyTexture2d,
+        defines: { BVV_FORCE_MEDIUMP: !capabilities.highp },
       });
     } catch (error) {
       this.registry.releaseAll();

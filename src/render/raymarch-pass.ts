@@ -16,6 +16,20 @@ export function maxSamplesFor(steps: number): number {
   return Math.ceil(steps * DIAGONAL_FACTOR) + 1;
 }
 
+/** How a RaymarchPass is built. */
+export interface RaymarchOptions {
+  shaders: ShaderPair;
+  /** Most samples per longest edge (the loop bound is sized from it). */
+  maxSteps: number;
+  /** Most translucent layers the shader composes (each takes two texture units). */
+  maxLayers: number;
+  /** A 1x1 2D texture bound to the layer samplers unused this frame. */
+  emptyTexture2d: WebGLTexture;
+  defines?: Record<string, string | number | boolean>;
+  /** Bound when there is no volume (a sampler3D must not fall back to a unit holding a 2D texture). */
+  emptyVolumeUniforms?: Record<string, unknown>;
+}
+
 /** The targets the raymarch reads (all of the same size, drawn in their width x height corner). */
 export interface RaymarchInputs {
   targetSize: [number, number];
@@ -32,7 +46,8 @@ export interface RaymarchInputs {
 /**
  * Pass (c): one full-screen triangle. Where the cube covers the pixel, the ray runs from the front
  * face (or the near plane) to the exit point, composing the paper's equations 1-4, and stops at
- * the fibres' depth; the rest of the pixel shows the fibres and then the background.
+ * the depth of the opaque geometry (fibres, opaque meshes); the rest of the pixel shows that
+ * geometry and then the background.
  */
 export class RaymarchPass {
   /** Without translucent layers: the march loop has no layer logic at all (a quarter faster on SwiftShader). */
@@ -47,19 +62,21 @@ export class RaymarchPass {
 
   private readonly vertexSource: string;
 
+  readonly maxSteps: number;
+  readonly maxLayers: number;
+  private readonly emptyTexture2d: WebGLTexture;
+  private readonly emptyVolumeUniforms: Record<string, unknown>;
+
   constructor(
     private readonly gl: GL,
     private readonly registry: GpuResourceRegistry,
-    shaders: ShaderPair,
-    readonly maxSteps: number,
-    /** Most translucent layers the shader composes (each takes two texture units). */
-    readonly maxLayers: number,
-    /** A 2D texture bound to the layer samplers that are unused this frame. */
-    private readonly placeholder2d: WebGLTexture,
-    defines: Record<string, string | number | boolean> = {},
-    /** Bound when there is no volume (a sampler3D must not fall back to a unit holding a 2D texture). */
-    private readonly placeholder: Record<string, unknown> = {},
+    options: RaymarchOptions,
   ) {
+    const { shaders, maxSteps, maxLayers, defines = {} } = options;
+    this.maxSteps = maxSteps;
+    this.maxLayers = maxLayers;
+    this.emptyTexture2d = options.emptyTexture2d;
+    this.emptyVolumeUniforms = options.emptyVolumeUniforms ?? {};
     const fragment = (layers: number) => withDefines(shaders.fragment, { BVV_MAX_SAMPLES: maxSamplesFor(maxSteps), BVV_LAYERS: layers, ...defines });
     this.plain = trackedProgram(gl, registry, shaders.vertex, fragment(0));
     this.layeredFragment = fragment(maxLayers);
@@ -88,15 +105,14 @@ export class RaymarchPass {
       u_hasVolume: false,
       u_clipToTexture: this.clipToTexture,
       u_layerCount: inputs.layers.length,
-      u_layersPacked: true,
-      ...this.placeholder,
+      ...this.emptyVolumeUniforms,
     };
     // NOTE: every sampler gets a texture even when unused: an unset one stays on unit 0, and if a
     // sampler of another type (the 3D volume) sits there too, Firefox refuses the draw call.
     for (let i = 0; i < this.maxLayers; i++) {
       const layer = inputs.layers[i];
-      uniforms[`u_layerColour${i}`] = layer?.colour ?? this.placeholder2d;
-      uniforms[`u_layerDepth${i}`] = layer?.depth ?? this.placeholder2d;
+      uniforms[`u_layerColour${i}`] = layer?.colour ?? this.emptyTexture2d;
+      uniforms[`u_layerDepth${i}`] = layer?.depth ?? this.emptyTexture2d;
     }
     // A sampler must never share a texture unit with one of another type: bind the 2D inputs to
     // the exit slot even when it is unused.

@@ -5,7 +5,7 @@ import { sendKeys } from '@web/test-runner-commands';
 import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail } from '../../src/events.js';
-import { difference, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { animationFrames, difference, mountViewer, unmountAll, viewerPixels } from './support/images.js';
 import { straight, syntheticVolume, tractsFrom } from './support/synthetic.js';
 
 /** The token scripts/test-server-routes.mjs wants for /secure. */
@@ -125,14 +125,17 @@ describe('controls, status display, accessibility, portals', function () {
 
     it('auto-rotates, except when the user asked for reduced motion', async () => {
       const spin = mountViewer({ 'auto-rotate': '90' });
-      await new Promise((r) => setTimeout(r, 600));
-      expect(Math.abs(spin.azimuth), 'turned by itself').to.be.greaterThan(10);
+      // Each renderComplete waits for a frame of a newer camera (docs/api.md, renderComplete).
+      for (let i = 0; i < 3; i++) await spin.renderComplete;
+      await animationFrames(3);
+      expect(Math.abs(spin.azimuth), 'turned by itself').to.be.greaterThan(0);
       spin.remove();
       const original = window.matchMedia;
       window.matchMedia = ((query: string) => ({ ...original.call(window, query), matches: query.includes('reduce') })) as typeof window.matchMedia;
       try {
         const still = mountViewer({ 'auto-rotate': '90' });
-        await new Promise((r) => setTimeout(r, 600));
+        await still.renderComplete;
+        await animationFrames(30);
         expect(still.azimuth, 'prefers-reduced-motion: no auto-rotation').to.equal(0);
       } finally {
         window.matchMedia = original;

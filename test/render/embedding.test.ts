@@ -29,14 +29,16 @@ async function openFrame(url: string): Promise<Frame> {
   return { frame, win: frame.contentWindow as Frame['win'], doc: frame.contentDocument! };
 }
 
-/** Polls until `probe` returns something truthy (or throws with `what`). */
-async function waitFor<T>(what: string, probe: () => T | null | undefined | false | '', timeoutMs = 20000): Promise<T> {
-  const deadline = performance.now() + timeoutMs;
-  for (;;) {
+/**
+ * Polls (once an animation frame) until `probe` returns something truthy. A page that never gets
+ * there runs into the test's timeout (a hang guard, not a time bound); `what` is logged then.
+ */
+async function waitFor<T>(what: string, probe: () => T | null | undefined | false | ''): Promise<T> {
+  for (let polls = 1; ; polls++) {
     const value = probe();
     if (value) return value;
-    if (performance.now() > deadline) throw new Error(`timed out waiting for ${what}`);
-    await new Promise((resolve) => setTimeout(resolve, 20));
+    if (polls % 600 === 0) console.log(`still waiting for ${what} (${polls} frames)`);
+    await new Promise((resolve) => requestAnimationFrame(resolve));
   }
 }
 

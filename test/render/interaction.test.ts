@@ -3,7 +3,9 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { RenderEventDetail } from '../../src/events.js';
-import { difference, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { IDLE_REFINE_DELAY_MS } from '../../src/brain-volume-viewer.js';
+import { setClockForTesting } from '../../src/test-hooks.js';
+import { animationFrames, difference, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { syntheticVolume } from './support/synthetic.js';
 
 /** What refinement may change against an untouched viewer: nothing beyond float rounding. */
@@ -17,7 +19,10 @@ function canvasPixels(viewer: HTMLElement): Uint8ClampedArray {
 }
 
 describe('interactive drafts and refinement', function () {
-  afterEach(unmountAll);
+  afterEach(() => {
+    setClockForTesting(null);
+    unmountAll();
+  });
 
   for (const renderer of ['webgl2', 'webgl1']) {
     it(`turning with the keys draws half-resolution drafts, then the untouched viewer's picture (${renderer})`, async () => {
@@ -31,10 +36,16 @@ describe('interactive drafts and refinement', function () {
         renders.push(e.detail);
         if (e.detail.quality === 'interactive') draft = canvasPixels(viewer);
       });
+      // A fake clock that stands still while the keys are pressed and the drafts drawn, however slow
+      // the machine: the interaction is over only when the test moves the clock on.
+      let clock = 0;
+      setClockForTesting(() => clock);
       for (let i = 0; i < 6; i++) {
         viewer.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowRight', bubbles: true, composed: true }));
-        await new Promise((r) => setTimeout(r, 20));
+        await animationFrames(1);
       }
+      while (!renders.some((r) => r.quality === 'interactive' && viewer.azimuth === 30)) await animationFrames(1);
+      clock += 10 * IDLE_REFINE_DELAY_MS;
       const refined = await viewerPixels(viewer);
       expect(viewer.azimuth).to.equal(30);
       expect(renders.length, 'frames drawn').to.be.at.least(2);
@@ -64,7 +75,11 @@ describe('interactive drafts and refinement', function () {
     viewer.addEventListener('render', (e) => {
       if (e.detail.quality === 'interactive') draft = canvasPixels(viewer);
     });
+    let clock = 0;
+    setClockForTesting(() => clock);
     viewer.dispatchEvent(new KeyboardEvent('keydown', { key: 'ArrowUp', bubbles: true, composed: true }));
+    while (draft === null) await animationFrames(1);
+    clock += 10 * IDLE_REFINE_DELAY_MS;
     const refined = await viewerPixels(viewer);
     const untouched = mountViewer({ ...attributes, elevation: '5' });
     const expected = await viewerPixels(untouched);

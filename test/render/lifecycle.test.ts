@@ -3,7 +3,7 @@
 import { expect } from '@esm-bundle/chai';
 import { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import { GpuContext } from '../../src/render/gpu-context.js';
-import { decodePng, difference, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { animationFrames, decodePng, difference, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
 import { affineFor, straight, syntheticVolume, tractsFrom } from './support/synthetic.js';
 
 /** Many viewers: more than the ~16 live WebGL contexts a browser allows a page. */
@@ -108,8 +108,8 @@ describe('lifecycle', function () {
     let frames = 0;
     viewer.addEventListener('render', () => frames++);
     viewer.volume = syntheticVolume('uint8');
-    await sleep(600);
-    expect(frames, 'frames while off screen').to.equal(0);
+    await animationFrames(30);
+    expect(frames, 'frames while off screen (30 animation frames)').to.equal(0);
     viewer.scrollIntoView();
     await viewer.renderComplete;
     expect(frames).to.be.greaterThan(0);

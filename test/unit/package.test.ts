@@ -253,3 +253,85 @@ export const ok: boolean = el instanceof BrainVolumeViewer && TAG_NAME === 'brai
     }
   });
 });
+
+/**
+ * The tarball as a new project installs it (`npm pack`, unpacked into node_modules, its dependencies
+ * beside it as npm would put them), type-checked by the newest TypeScript (the `typescript-7`
+ * devDependency) and by the project's own, with skipLibCheck at its default (off): the element's
+ * public .d.ts must name only public types, never internal render modules that pull in twgl's
+ * declarations (TypeScript 7 rejects those with TS1540).
+ */
+describe('the packed tarball in a fresh TypeScript project', () => {
+  let project: string;
+
+  before(() => {
+    project = mkdtempSync(join(tmpdir(), 'bvv-consumer-'));
+    const out = execFileSync('npm', ['pack', '--json', '--ignore-scripts', '--pack-destination', project], { cwd: root, encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+    const tarball = join(project, JSON.parse(out)[0].filename as string);
+    const installed = join(project, 'node_modules', 'brain-volume-viewer');
+    mkdirSync(installed, { recursive: true });
+    execFileSync('tar', ['xzf', tarball, '-C', installed, '--strip-components', '1']);
+    // The dependencies (and theirs) as npm hoists them, from this repository's install.
+    for (const name of ['lit', 'lit-html', 'lit-element', '@lit/reactive-element', '@lit-labs/ssr-dom-shim', 'twgl.js', 'gl-matrix', 'fflate']) {
+      const from = join(root, 'node_modules', name);
+      if (!existsSync(from)) continue;
+      mkdirSync(dirname(join(project, 'node_modules', name)), { recursive: true });
+      symlinkSync(from, join(project, 'node_modules', name), 'dir');
+    }
+    writeFileSync(
+      join(project, 'tsconfig.json'),
+      JSON.stringify({
+        compilerOptions: { target: 'ES2022', module: 'ESNext', moduleResolution: 'Bundler', lib: ['ES2022', 'DOM', 'DOM.Iterable'], strict: true, noEmit: true, types: [] },
+        include: ['src/*.ts'],
+      }),
+    );
+    mkdirSync(join(project, 'src'));
+    writeFileSync(
+      join(project, 'src', 'main.ts'),
+      `import 'brain-volume-viewer';
+import { SnapshotError, type RendererKind } from 'brain-volume-viewer';
+import { parseNifti, parseTrk } from 'brain-volume-viewer/loaders';
+type Viewer = HTMLElementTagNameMap['brain-volume-viewer'];
+const viewer: Viewer = document.createElement('brain-volume-viewer');
+viewer.opacity = 4;
+viewer.addEventListener('error', (e) => console.log(e.detail.code, e.detail.inflatedBytes));
+viewer.addEventListener('abort', (e) => console.log(e.detail.layer));
+export const renderer: RendererKind | null = viewer.activeRenderer;
+export const picture: Promise<Blob> = viewer.snapshot().catch((error: unknown) => {
+  if (error instanceof SnapshotError) console.log(error.code);
+  throw error;
+});
+export const loaders = [parseNifti, parseTrk];
+// @ts-expect-error opacity is a number
+viewer.opacity = 'high';
+`,
+    );
+  });
+  after(() => rmSync(project, { recursive: true, force: true }));
+
+  const tscOf = (bin: string): string => {
+    try {
+      execFileSync(process.execPath, [bin, '-p', project], { encoding: 'utf8', stdio: 'pipe' });
+      return '';
+    } catch (error) {
+      const e = error as { stdout?: string; stderr?: string };
+      return `${e.stdout ?? ''}${e.stderr ?? ''}` || String(error);
+    }
+  };
+
+  test('the element .d.ts imports no internal render module', () => {
+    const dts = readFileSync(join(project, 'node_modules', 'brain-volume-viewer', 'dist', 'types', 'brain-volume-viewer.d.ts'), 'utf8');
+    const imports = [...dts.matchAll(/from '([^']+)'/g)].map((m) => m[1]!);
+    assert.deepEqual(imports.filter((from) => /\/render\/|twgl/.test(from)), [], `imports: ${imports.join(', ')}`);
+  });
+
+  for (const [name, bin] of [
+    ['TypeScript 7 (the newest)', join(root, 'node_modules', 'typescript-7', 'bin', 'tsc')],
+    ['TypeScript 5 (the project\'s)', join(root, 'node_modules', 'typescript', 'bin', 'tsc')],
+  ] as const) {
+    test(`${name} type-checks a consumer that uses HTMLElementTagNameMap, the events, SnapshotError and the loaders`, () => {
+      const version = execFileSync(process.execPath, [bin, '--version'], { encoding: 'utf8' }).trim();
+      assert.equal(tscOf(bin), '', version);
+    });
+  }
+});

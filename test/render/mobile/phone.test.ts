@@ -6,7 +6,7 @@ import { executeServerCommand } from '@web/test-runner-commands';
 import '../../../src/brain-volume-viewer.js';
 import { MAX_PIXEL_RATIO, MOBILE_MOSAIC_SIZE } from '../../../src/brain-volume-viewer.js';
 import { setDisabledExtensionsForTesting } from '../../../src/test-hooks.js';
-import { expectNotBlank, unmountAll, viewerPixels } from '../support/images.js';
+import { animationFrames, expectNotBlank, unmountAll, viewerPixels } from '../support/images.js';
 import { syntheticVolume } from '../support/synthetic.js';
 
 type Point = { x: number; y: number };
@@ -41,7 +41,7 @@ describe('on an emulated phone', function () {
     meta.name = 'viewport';
     meta.content = 'width=device-width, initial-scale=1';
     document.head.append(meta);
-    await new Promise((r) => setTimeout(r, 100));
+    await animationFrames(5);
   });
 
   afterEach(() => {
@@ -87,13 +87,16 @@ describe('on an emulated phone', function () {
     await viewer.updateComplete;
     const below = viewer.getBoundingClientRect().bottom + 100;
     await touch(gesture([{ x: 200, y: below + 200 }], [{ x: 200, y: below }], 10));
-    await new Promise((r) => setTimeout(r, 300));
+    // Scrolling settles within some frames; a page that never scrolls runs into the test's timeout.
+    while (window.scrollY <= 50) await animationFrames(1);
     expect(window.scrollY, 'the page scrolled').to.be.greaterThan(50);
     window.scrollTo(0, 0);
-    await new Promise((r) => setTimeout(r, 100));
+    await animationFrames(5);
     const box = viewer.getBoundingClientRect();
+    const azimuth = viewer.azimuth;
     await touch(gesture([{ x: 200, y: box.top + 250 }], [{ x: 200, y: box.top + 50 }], 10));
-    await new Promise((r) => setTimeout(r, 300));
+    await animationFrames(20);
+    expect(viewer.elevation !== 0 || viewer.azimuth !== azimuth, 'the drag orbited the camera').to.equal(true);
     expect(window.scrollY, 'a drag on the viewer orbits instead of scrolling').to.equal(0);
   });
 

@@ -16,6 +16,11 @@ export function mountViewer(attributes: Record<string, string> = {}, size = TEST
   return viewer;
 }
 
+/** Resolves after `count` animation frames: waits measured in frames drawn (work), not in milliseconds. */
+export async function animationFrames(count: number): Promise<void> {
+  for (let i = 0; i < count; i++) await new Promise((resolve) => requestAnimationFrame(resolve));
+}
+
 /** Removes every viewer the tests added. */
 export function unmountAll(): void {
   for (const viewer of document.querySelectorAll('brain-volume-viewer')) viewer.remove();
