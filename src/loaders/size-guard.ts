@@ -36,8 +36,14 @@ export interface SizeGuard {
   push(chunk: Uint8Array): number;
   /** How the bound was counted, for the refusal's message (empty while there is none). */
   readonly basis: string;
-  /** True once the header was read (or found to declare nothing): the bound no longer changes. */
+  /** True once the header was read (or found to declare nothing). */
   readonly decided: boolean;
+  /**
+   * True when the bound can no longer shrink. False while it is still being worked out from the
+   * stream (TRK records walked one by one): the inflater then keeps its steps small relative to what
+   * it has inflated, so a stream that ends its records and goes on is stopped soon after.
+   */
+  readonly final: boolean;
 }
 
 /** A guard that reads the file's header with `read` once enough bytes are out, then keeps that bound. */
@@ -46,7 +52,7 @@ export function headerGuard(read: DeclaredSizeReader): SizeGuard {
 }
 
 /** A guard for streams whose format declares nothing: no bound (the inflater's cap still holds). */
-export const UNBOUNDED: SizeGuard = { push: () => Infinity, basis: '', decided: true };
+export const UNBOUNDED: SizeGuard = { push: () => Infinity, basis: '', decided: true, final: true };
 
 class HeaderGuard implements SizeGuard {
   private chunks: Uint8Array[] = [];
@@ -56,6 +62,10 @@ class HeaderGuard implements SizeGuard {
   basis = '';
 
   get decided(): boolean {
+    return this.limit !== null;
+  }
+
+  get final(): boolean {
     return this.limit !== null;
   }
 
@@ -105,16 +115,23 @@ export const DEFLATE_MAX_RATIO = 1032;
 export const MIN_INFLATE_STEP_BYTES = 256;
 export const MAX_INFLATE_STEP_BYTES = 1 << 16;
 
+/** While a guard's bound is not final, one step may inflate at most this share of what was inflated so far. */
+const PROVISIONAL_STEP_SHARE = 1 / 4;
+
 /**
  * Compressed bytes to inflate next so that the output cannot pass `limit` (the header's bound, or
- * the inflater's cap) by more than 264 KB: each step inflates to at most DEFLATE_MAX_RATIO
- * times its input. Small (256 bytes, at most 264 KB out) until the guard has read the header, then
- * as large as the room left allows.
+ * the inflater's cap) by more than 264 KB: each step inflates to at most DEFLATE_MAX_RATIO times its
+ * input. Small (256 bytes, at most 264 KB out) until the guard has read the header, then as large as
+ * the room left allows; while the bound is not final (TRK records being walked), also at most a
+ * quarter of what came out so far, so the stream is stopped within that of where the records end.
+ * (Steps are not smaller still because each costs a stream round trip: 4 KiB steps inflated a 30 MB
+ * stream 3x slower than 64 KiB ones in Node's DecompressionStream.)
  */
 export function inflateStepBytes(guard: SizeGuard, limit: number, inflated: number): number {
   if (!guard.decided) return MIN_INFLATE_STEP_BYTES;
-  const room = Math.floor((limit - inflated) / DEFLATE_MAX_RATIO);
-  return Math.min(MAX_INFLATE_STEP_BYTES, Math.max(MIN_INFLATE_STEP_BYTES, room));
+  let bytes = Math.floor((limit - inflated) / DEFLATE_MAX_RATIO);
+  if (!guard.final) bytes = Math.min(bytes, Math.floor((inflated * PROVISIONAL_STEP_SHARE) / DEFLATE_MAX_RATIO));
+  return Math.min(MAX_INFLATE_STEP_BYTES, Math.max(MIN_INFLATE_STEP_BYTES, bytes));
 }
 
 /**
@@ -144,6 +161,9 @@ export function chosenGuard(headBytes: number, choose: (head: Uint8Array) => Siz
     },
     get decided() {
       return chosen?.decided ?? false;
+    },
+    get final() {
+      return chosen?.final ?? false;
     },
   };
 }

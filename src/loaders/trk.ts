@@ -145,6 +145,10 @@ class TrkRecordGuard implements SizeGuard {
     return this.state !== 'header';
   }
 
+  get final(): boolean {
+    return this.state === 'done';
+  }
+
   push(chunk: Uint8Array): number {
     if (this.state === 'done') return this.limit;
     this.chunks.push(chunk);
