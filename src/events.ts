@@ -10,6 +10,7 @@ export type ViewerErrorCode =
   | 'unsupported'
   | 'too-large'
   | 'corrupt'
+  | 'mismatch'
   | 'network'
   | `http-${number}`
   | 'webgl-unavailable'

@@ -1,6 +1,7 @@
 import type { mat4 } from 'gl-matrix';
 import type { ErrorEventDetail, LayerName } from '../events.js';
 import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork } from '../loaders/index.js';
+import { LoaderError } from '../loaders/errors.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
 import { parseTractsOffPage } from '../parse/client.js';
 import type { FibreGeometry } from '../tracts/fibre-geometry.js';
@@ -117,6 +118,14 @@ export class ViewerLayers {
   }
 
   setVolume(volume: Volume | null): void {
+    // The loaders read RGB24 colour volumes; the raymarcher draws one value per voxel. Until it
+    // draws colour, such a volume is refused here (an 'error' event; the previous volume stays).
+    if (volume && (volume.components ?? 1) !== 1) {
+      throw new LoaderError(
+        'unsupported',
+        `This ${volume.datatype} volume has ${volume.components} values per voxel (a colour volume); the viewer shows only single-value volumes so far.`,
+      );
+    }
     const stats = volume ? intensityStats(volume) : null;
     // Upload first: if the GPU refuses it, the previous volume stays on screen.
     this.host.slot?.setVolume(volume);

@@ -1,5 +1,9 @@
-/** Why a loader refused its input. Stable strings: events and tests rely on them. */
-export type LoaderErrorCode = 'bad-magic' | 'truncated' | 'unsupported' | 'too-large' | 'corrupt';
+/**
+ * Why a loader refused its input (or a writer its data). Stable strings: events and tests rely on
+ * them. `mismatch`: two inputs that must describe the same streamlines do not (a TSF or weights
+ * file against its tractogram, an array against the streamline or point count).
+ */
+export type LoaderErrorCode = 'bad-magic' | 'truncated' | 'unsupported' | 'too-large' | 'corrupt' | 'mismatch';
 
 /** The one error every loader throws for bad input: `code` says what kind, `message` what to do. */
 export class LoaderError extends Error {

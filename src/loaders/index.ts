@@ -15,17 +15,23 @@ export { parseMgh, type MghTag } from './mgh.js';
 export { parseTck } from './tck.js';
 export { parseTrk } from './trk.js';
 export { parseTrx, float16ToFloat32 } from './trx.js';
+export { parseTsf } from './tsf.js';
+export { parseStreamlineWeights } from './weights.js';
+export { checkPerPointCount, checkPerStreamlineCount } from './match.js';
+export { parseFreeSurferLut, findLabel, labelColourTexture, MAX_LABEL } from './lut.js';
 export { parseFreeSurferSurface, parseFreeSurferCurv } from './freesurfer.js';
 export { parseNetworkJson, parsePaperNetwork, MAX_NETWORK_NODES, MAX_NETWORK_EDGES } from './network.js';
 export { parseMosaicPng, volumeFromMosaic, type MosaicImageOptions } from './mosaic-image.js';
 export { decodePngGrey, isPng, type GreyImage } from './png.js';
 export type {
   FreeSurferVolumeInfo,
+  LabelColourTable,
   Network,
   NetworkEdge,
   NetworkNode,
   Surface,
   SurfaceHeader,
+  TrackScalars,
   Tractogram,
   TrxArray,
   TrxTractogram,

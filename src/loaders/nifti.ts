@@ -17,20 +17,27 @@ const FREESURFER_ICO7_VERTICES = 163842;
 
 interface VoxelFormat {
   type: VoxelType;
+  /** Bytes per voxel. */
   bytes: number;
+  /** Bytes of each word whose order the file's endianness decides (1 for RGB bytes, which are never swapped). */
+  wordBytes: number;
+  /** Values per voxel (3 for RGB24). */
+  components: number;
   make: (buffer: ArrayBuffer) => VoxelArray;
 }
 
 /** NIfTI datatype codes this loader reads. */
 const SUPPORTED_DATATYPES: ReadonlyMap<number, VoxelFormat> = new Map<number, VoxelFormat>([
-  [2, { type: 'uint8', bytes: 1, make: (b) => new Uint8Array(b) }],
-  [256, { type: 'int8', bytes: 1, make: (b) => new Int8Array(b) }],
-  [4, { type: 'int16', bytes: 2, make: (b) => new Int16Array(b) }],
-  [512, { type: 'uint16', bytes: 2, make: (b) => new Uint16Array(b) }],
-  [8, { type: 'int32', bytes: 4, make: (b) => new Int32Array(b) }],
-  [768, { type: 'uint32', bytes: 4, make: (b) => new Uint32Array(b) }],
-  [16, { type: 'float32', bytes: 4, make: (b) => new Float32Array(b) }],
-  [64, { type: 'float64', bytes: 8, make: (b) => new Float64Array(b) }],
+  [2, { type: 'uint8', bytes: 1, wordBytes: 1, components: 1, make: (b) => new Uint8Array(b) }],
+  [256, { type: 'int8', bytes: 1, wordBytes: 1, components: 1, make: (b) => new Int8Array(b) }],
+  [4, { type: 'int16', bytes: 2, wordBytes: 2, components: 1, make: (b) => new Int16Array(b) }],
+  [512, { type: 'uint16', bytes: 2, wordBytes: 2, components: 1, make: (b) => new Uint16Array(b) }],
+  [8, { type: 'int32', bytes: 4, wordBytes: 4, components: 1, make: (b) => new Int32Array(b) }],
+  [768, { type: 'uint32', bytes: 4, wordBytes: 4, components: 1, make: (b) => new Uint32Array(b) }],
+  [16, { type: 'float32', bytes: 4, wordBytes: 4, components: 1, make: (b) => new Float32Array(b) }],
+  [64, { type: 'float64', bytes: 8, wordBytes: 8, components: 1, make: (b) => new Float64Array(b) }],
+  // NIfTI-1: "RGB24 ... 3 bytes per voxel", R, G, B interleaved: bytes, so never byte-swapped.
+  [128, { type: 'rgb24', bytes: 3, wordBytes: 1, components: 3, make: (b) => new Uint8Array(b) }],
 ]);
 
 /** NIfTI datatype codes that exist but that a scalar volume renderer cannot show as is. */
@@ -38,7 +45,6 @@ const UNSUPPORTED_DATATYPES: ReadonlyMap<number, string> = new Map([
   [0, 'unknown (datatype 0)'],
   [1, 'binary (1 bit per voxel)'],
   [32, 'complex64'],
-  [128, 'RGB24 (colour)'],
   [255, 'DT_ALL'],
   [1024, 'int64'],
   [1280, 'uint64'],
@@ -79,10 +85,11 @@ export function parseNifti(bytes: ArrayBuffer | ArrayBufferView, options?: Loade
     );
   }
   // Header-only checks that can still fail go before the one large allocation.
-  const { slope, inter } = scaling(header);
+  // Colours are not scaled (nibabel cannot apply scl_slope to RGB either): slope 1, inter 0.
+  const { slope, inter } = format.components === 1 ? scaling(header) : { slope: 1, inter: 0 };
   const chosen = chooseNiftiAffine(header, shape);
   const data = copyVoxels(file, offset, dataBytes, format, header.endianness);
-  return {
+  const volume: Volume = {
     dims: shape,
     voxelSize: niftiZooms(header, shape.length),
     datatype: format.type,
@@ -98,6 +105,8 @@ export function parseNifti(bytes: ArrayBuffer | ArrayBufferView, options?: Loade
       dataOffset: offset,
     },
   };
+  if (format.components !== 1) volume.components = format.components;
+  return volume;
 }
 
 function voxelFormat(header: NiftiHeader): VoxelFormat {
@@ -109,7 +118,7 @@ function voxelFormat(header: NiftiHeader): VoxelFormat {
       throw new LoaderError(
         'unsupported',
         `NIfTI datatype ${code} = ${name} is not supported; this viewer reads scalar uint8, int8, int16, uint16, int32, uint32, float32 ` +
-          'and float64 volumes. Convert the image to one of these (e.g. float32) first.',
+          'and float64 volumes, and RGB24 colour volumes. Convert the image to one of these (e.g. float32) first.',
       );
     }
     throw new LoaderError('corrupt', `NIfTI datatype code ${code} is not defined by the NIfTI standard: the header is damaged.`);
@@ -188,7 +197,7 @@ function dataOffset(header: NiftiHeader, fileBytes: number, dataBytes: number): 
 
 /** Copies the voxels into a fresh, aligned buffer in host byte order. */
 function copyVoxels(file: Uint8Array, offset: number, byteLength: number, format: VoxelFormat, endianness: 'little' | 'big'): VoxelArray {
-  return format.make(hostOrderCopy(file, offset, byteLength, format.bytes, endianness === 'little'));
+  return format.make(hostOrderCopy(file, offset, byteLength, format.wordBytes, endianness === 'little'));
 }
 
 /** nibabel's effective scaling: scl_slope 0 or non-finite means none (1, 0); a valid slope needs a finite intercept. */

@@ -23,24 +23,17 @@ import { LoaderError, checkSize, type LoaderOptions } from './errors.js';
 import { asBytes, gunzipIfNeeded } from './gzip.js';
 import { hostOrderWords } from './byte-order.js';
 import { setField } from './fields.js';
+import { mrtrixDataOffset, readMrtrixHeader, type MrtrixFileKind } from './mrtrix-header.js';
 import type { Tractogram } from './types.js';
 
-/** First line of every TCK file (without its newline). */
-const TCK_MAGIC = 'mrtrix tracks';
-/** Line that closes the text header. */
-const END_LINE = 'END';
-/** Byte value of '\n', which ends header lines. */
-const LINE_FEED = 0x0a;
-/** A NUL byte: never in header text, always present in binary float data sooner or later. */
-const NUL = 0x00;
+/** The TCK header, for the shared MRtrix header reader. */
+const TCK_KIND: MrtrixFileKind = { magic: 'mrtrix tracks', label: 'TCK', description: 'an MRtrix .tck file' };
 /** nibabel's assumption when the header has no datatype. */
 const DEFAULT_DATATYPE = 'Float32LE';
 /** Values per stored point. */
 const COORDS_PER_POINT = 3;
-/** Longest header line quoted back in an error message, in characters. */
-const MAX_QUOTED_LINE_CHARS = 80;
 
-type TckErrorCode = 'bad-magic' | 'truncated' | 'unsupported' | 'corrupt';
+type TckErrorCode = 'truncated' | 'unsupported' | 'corrupt';
 
 /** Throws the LoaderError for `code`; typed `never` so control flow knows it does not return. */
 function fail(code: TckErrorCode, message: string): never {
@@ -56,84 +49,20 @@ function sampleFormat(datatype: string): { bytes: 4 | 8; little: boolean } | nul
   return null;
 }
 
-/** Parses the text header; returns the fields (multi-line values joined with "\n") and where it ends. */
-function readHeader(bytes: Uint8Array): { fields: Map<string, string>; afterEnd: number } {
-  const length = bytes.length;
-  const magicSeen = Math.min(length, TCK_MAGIC.length);
-  for (let i = 0; i < magicSeen; i++) {
-    if (bytes[i] !== TCK_MAGIC.charCodeAt(i)) {
-      fail('bad-magic', `This is not an MRtrix .tck file: it does not start with "${TCK_MAGIC}".`);
-    }
-  }
-  // nibabel skips exactly one byte after the magic (the newline), whatever it is.
-  let pos = TCK_MAGIC.length + 1;
-  const decoder = new TextDecoder('utf-8');
-  const values = new Map<string, string[]>();
-  let key: string | null = null;
-  let lineNumber = 0;
-  while (pos < length) {
-    const newline = bytes.indexOf(LINE_FEED, pos);
-    const lineEnd = newline < 0 ? length : newline;
-    const lineBytes = bytes.subarray(pos, lineEnd);
-    lineNumber++;
-    if (lineBytes.includes(NUL)) {
-      fail('corrupt', `The TCK header has no "${END_LINE}" line before binary data at byte ${pos}: the header is corrupt.`);
-    }
-    const line = decoder.decode(lineBytes).trim();
-    pos = newline < 0 ? length : newline + 1;
-    if (line === '') continue;
-    if (line === END_LINE) return { fields: joinValues(values), afterEnd: pos };
-    const colon = line.indexOf(':');
-    let value = line;
-    if (colon >= 0) {
-      key = line.slice(0, colon).trim();
-      value = line.slice(colon + 1).trim();
-    } else if (key === null) {
-      const quoted = line.length > MAX_QUOTED_LINE_CHARS ? `${line.slice(0, MAX_QUOTED_LINE_CHARS)}…` : line;
-      fail('corrupt', `TCK header line ${lineNumber} ("${quoted}") is not "key: value" and follows no key.`);
-    }
-    // A line without a colon continues the previous key (nibabel's multi-line fields).
-    let list = values.get(key);
-    if (list === undefined) values.set(key, (list = []));
-    list.push(value);
-  }
-  return fail('truncated', `The TCK header has no "${END_LINE}" line: the file ends inside the header (after ${length} bytes), so it is truncated.`);
-}
-
-/** Joins each key's lines the way nibabel does. */
-function joinValues(values: Map<string, string[]>): Map<string, string> {
-  return new Map([...values].map(([k, v]) => [k, v.join('\n')]));
-}
-
 /** Parses an MRtrix .tck file (gzip allowed) into streamlines in RAS+ mm (stored as-is, no transform). */
 export function parseTck(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Tractogram {
   const raw = asBytes(input);
   checkSize(raw.length, options, 'The TCK file');
   const bytes = gunzipIfNeeded(raw, options, 'the TCK file');
   const length = bytes.length;
-  const { fields, afterEnd } = readHeader(bytes);
+  const { fields, afterEnd } = readMrtrixHeader(bytes, TCK_KIND);
 
   const datatype = fields.get('datatype') ?? DEFAULT_DATATYPE;
   const format = sampleFormat(datatype);
   if (format === null) {
     fail('unsupported', `TCK datatype "${datatype}" is not supported; expected Float32LE, Float32BE, Float64LE or Float64BE.`);
   }
-  const file = fields.get('file') ?? `. ${afterEnd}`;
-  const tokens = file.split(/\s+/).filter((t) => t !== '');
-  if (tokens[0] !== '.') {
-    fail(
-      tokens.length === 0 ? 'corrupt' : 'unsupported',
-      `The TCK "file" field is "${file}"; only single-file tracks (". <offset>") are supported, not data stored in another file.`,
-    );
-  }
-  const offsetText = tokens[1] ?? '';
-  if (!/^\+?\d+$/.test(offsetText)) {
-    fail('corrupt', `The TCK "file" field "${file}" does not give a non-negative data offset in bytes.`);
-  }
-  const dataOffset = Number(offsetText);
-  if (dataOffset > length) {
-    fail('truncated', `The TCK header puts the data at byte ${dataOffset}, but the file has only ${length} bytes: the file is truncated.`);
-  }
+  const dataOffset = mrtrixDataOffset(fields, afterEnd, length, TCK_KIND);
 
   const tripletBytes = COORDS_PER_POINT * format.bytes;
   const triplets = Math.floor((length - dataOffset) / tripletBytes);
@@ -210,7 +139,7 @@ export function parseTck(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   for (const [k, v] of fields) setField(header, k, v);
   // Computed entries last: like nibabel's header dict, they win over same-named file keys.
   setField(header, 'format', 'tck');
-  setField(header, 'magic', TCK_MAGIC);
+  setField(header, 'magic', TCK_KIND.magic);
   setField(header, 'datatype', datatype);
   setField(header, 'dataOffset', dataOffset);
   setField(header, 'endianness', format.little ? 'little' : 'big');

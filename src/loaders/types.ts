@@ -9,8 +9,11 @@ export type VoxelArray =
   | Float32Array
   | Float64Array;
 
-/** Voxel storage types the loaders return (`datatype`). */
-export type VoxelType = 'uint8' | 'int8' | 'uint16' | 'int16' | 'uint32' | 'int32' | 'float32' | 'float64';
+/**
+ * Voxel storage types the loaders return (`datatype`). 'rgb24' (NIfTI datatype 128) is a colour
+ * volume: `data` is a Uint8Array of R, G, B bytes per voxel (`components` 3).
+ */
+export type VoxelType = 'uint8' | 'int8' | 'uint16' | 'int16' | 'uint32' | 'int32' | 'float32' | 'float64' | 'rgb24';
 
 /** A parsed scalar volume: voxel (i, j, k[, t]) with i fastest in `data`. */
 export interface Volume {
@@ -19,8 +22,13 @@ export interface Volume {
   /** Voxel size in mm along i, j, k (and the further axes' step, e.g. TR, when present). */
   voxelSize: number[];
   datatype: VoxelType;
-  /** Raw stored values in host byte order; value = raw * slope + inter. */
+  /**
+   * Raw stored values in host byte order; value = raw * slope + inter. With `components` > 1 the
+   * values of one voxel are next to each other (voxel v's component c at v * components + c).
+   */
   data: VoxelArray;
+  /** Values per voxel: 3 for 'rgb24' (R, G, B); absent means 1. */
+  components?: number;
   slope: number;
   inter: number;
   /** Voxel index -> RAS+ mm, 16 numbers, row-major (as nibabel's img.affine). */
@@ -39,6 +47,29 @@ export interface Tractogram {
   dataPerPoint?: Record<string, { components: number; values: Float32Array }>;
   /** Per-streamline values by name, `components` floats per streamline. */
   dataPerStreamline?: Record<string, { components: number; values: Float32Array }>;
+}
+
+/** Per-point values of an MRtrix track scalar file: streamline s has values offsets[s] .. offsets[s+1]-1. */
+export interface TrackScalars {
+  values: Float32Array;
+  /** n + 1 entries, in values. */
+  offsets: Uint32Array;
+  /** The header's "key: value" fields (strings) plus format, datatype, dataOffset, nb_streamlines, endMarker. */
+  header: Record<string, unknown>;
+}
+
+/**
+ * A label colour table (FreeSurferColorLUT.txt format), sorted by label: entry i is label
+ * labels[i], named names[i], with colour rgba[4i .. 4i+3].
+ */
+export interface LabelColourTable {
+  /** Label values, ascending, each at most 2^24 - 1. */
+  labels: Uint32Array;
+  names: string[];
+  /** R, G, B, A bytes per entry; A = 255 - the file's transparency column (FreeSurfer's rule), so 0 in the file is opaque. */
+  rgba: Uint8Array;
+  /** The optional 7th column (FreeSurfer's tissue type) per entry, -1 where a line has none; absent when no line has one. */
+  tissueTypes?: Int32Array;
 }
 
 /** The optional volume-info footer of a FreeSurfer surface, as nibabel's read_geometry(read_metadata=True) returns it. */
