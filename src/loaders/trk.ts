@@ -23,15 +23,15 @@ import { hostOrderWords } from './byte-order.js';
 import type { Tractogram } from './types.js';
 
 /** Size of the fixed TRK header in bytes; also the value its hdr_size field must hold. */
-const TRK_HEADER_BYTES = 1000;
+export const TRK_HEADER_BYTES = 1000;
 /** First bytes of every TRK file (id_string is "TRACK\0"; nibabel compares these 5). */
-const TRK_MAGIC = 'TRACK';
+export const TRK_MAGIC = 'TRACK';
 /** Bytes of each scalar_name / property_name entry. */
-const NAME_FIELD_BYTES = 20;
+export const NAME_FIELD_BYTES = 20;
 /** Number of scalar_name and of property_name entries in the header. */
-const MAX_NAMED_FIELDS = 10;
+export const MAX_NAMED_FIELDS = 10;
 /** Bytes of the voxel_order field. */
-const VOXEL_ORDER_BYTES = 4;
+export const VOXEL_ORDER_BYTES = 4;
 /** Bytes per int32 point count and per float32 value in a record. */
 const WORD_BYTES = 4;
 /** Float32 values per point before the scalars: x, y, z in voxmm. */
@@ -42,7 +42,7 @@ const DEFAULT_VOXEL_ORDER = 'LPS';
 const SUPPORTED_VERSIONS = [1, 2, 3];
 
 /** Byte offsets of the header fields (TrackVis format page / nibabel header_2_dtype). */
-const OFFSET = {
+export const OFFSET = {
   dim: 6, // 3 x int16
   voxelSize: 12, // 3 x float32, mm
   origin: 24, // 3 x float32
@@ -114,6 +114,43 @@ function namedColumns(storedNames: string[], total: number, field: string, rest:
   return [...byName.values()].filter((c) => c.components > 0);
 }
 
+/**
+ * nibabel's get_affine_trackvis_to_rasmm: the voxmm -> RAS+ mm matrix (16 numbers, row-major,
+ * rounded to float32 as nibabel returns it) of a TrackVis grid. Throws 'corrupt' (naming the
+ * matrix and the voxel order as `matrixName` / `orderName`) when vox_to_ras has an axis without a
+ * direction or `voxelOrder` is not an orientation.
+ */
+export function trackvisToRasmm(
+  voxToRas: readonly number[],
+  voxelSize: readonly number[],
+  voxelOrder: string,
+  dim: readonly number[],
+  matrixName: string,
+  orderName: string,
+): number[] {
+  const affineCodes = aff2axcodes(voxToRas);
+  if (affineCodes.includes(null)) {
+    fail('corrupt', `${matrixName} [${voxToRas.join(', ')}] is degenerate: the direction of a voxel axis cannot be determined.`);
+  }
+  let reorient: Float64Array;
+  try {
+    const headerOrnt = axcodesToOrnt(voxelOrder.toUpperCase());
+    const affineOrnt = axcodesToOrnt(affineCodes.join(''));
+    reorient = invOrntAff(orntTransform(headerOrnt, affineOrnt), dim);
+  } catch (error) {
+    const why = error instanceof Error ? error.message : String(error);
+    return fail('corrupt', `${orderName} "${voxelOrder}" is not a valid orientation (${why}); expected three of L/R, P/A, I/S such as "LPS".`);
+  }
+  // voxmm -> voxel (divide by voxel size), minus half a voxel (TrackVis puts 0 at the voxel
+  // corner), voxel_order -> vox_to_ras axis flips, then vox_to_ras.
+  const scale = [1 / voxelSize[0]!, 0, 0, 0, 0, 1 / voxelSize[1]!, 0, 0, 0, 0, 1 / voxelSize[2]!, 0, 0, 0, 0, 1];
+  const halfVoxel = [1, 0, 0, -0.5, 0, 1, 0, -0.5, 0, 0, 1, -0.5, 0, 0, 0, 1];
+  const affine64 = mul4(voxToRas, mul4(reorient, mul4(halfVoxel, scale)));
+  // nibabel returns this matrix as float32 and transforms with it; rounding it the same way
+  // keeps our points within float32 rounding of nibabel's.
+  return Array.from(affine64, (v) => Math.fround(v));
+}
+
 /** Parses a TrackVis .trk file (gzip allowed) into streamlines in RAS+ mm, with nibabel's scalars/properties. */
 export function parseTrk(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Tractogram {
   const raw = asBytes(input);
@@ -180,28 +217,7 @@ export function parseTrk(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   if (voxToRasUsed[15] === 0) voxToRasUsed = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
   const voxelOrderUsed = voxelOrder === '' ? DEFAULT_VOXEL_ORDER : voxelOrder;
 
-  const affineCodes = aff2axcodes(voxToRasUsed);
-  if (affineCodes.includes(null)) {
-    fail('corrupt', `The TRK vox_to_ras matrix [${voxToRasUsed.join(', ')}] is degenerate: the direction of a voxel axis cannot be determined.`);
-  }
-  let reorient: Float64Array;
-  try {
-    const headerOrnt = axcodesToOrnt(voxelOrderUsed.toUpperCase());
-    const affineOrnt = axcodesToOrnt(affineCodes.join(''));
-    reorient = invOrntAff(orntTransform(headerOrnt, affineOrnt), dim);
-  } catch (error) {
-    const why = error instanceof Error ? error.message : String(error);
-    return fail('corrupt', `The TRK voxel_order "${voxelOrderUsed}" is not a valid orientation (${why}); expected three of L/R, P/A, I/S such as "LPS".`);
-  }
-
-  // get_affine_trackvis_to_rasmm: voxmm -> voxel (divide by voxel size), minus half a voxel
-  // (TrackVis puts 0 at the voxel corner), voxel_order -> vox_to_ras axis flips, then vox_to_ras.
-  const scale = [1 / voxelSize[0]!, 0, 0, 0, 0, 1 / voxelSize[1]!, 0, 0, 0, 0, 1 / voxelSize[2]!, 0, 0, 0, 0, 1];
-  const halfVoxel = [1, 0, 0, -0.5, 0, 1, 0, -0.5, 0, 0, 1, -0.5, 0, 0, 0, 1];
-  const affine64 = mul4(voxToRasUsed, mul4(reorient, mul4(halfVoxel, scale)));
-  // nibabel returns this matrix as float32 and transforms with it; rounding it the same way
-  // keeps our points within float32 rounding of nibabel's.
-  const affine = Array.from(affine64, (v) => Math.fround(v));
+  const affine = trackvisToRasmm(voxToRasUsed, voxelSize, voxelOrderUsed, dim, 'The TRK vox_to_ras matrix', 'The TRK voxel_order');
 
   const pointScalars = nScalars > 0 ? namedColumns(scalarNames, nScalars, 'scalar_name', 'scalars') : [];
   const streamlineProps = nProperties > 0 ? namedColumns(propertyNames, nProperties, 'property_name', 'properties') : [];
