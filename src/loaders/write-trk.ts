@@ -91,6 +91,10 @@ function resolveGrid(options: TrkWriteOptions, header: Record<string, unknown>):
     fail('corrupt', `writeTrk: the affine must be 16 finite numbers (voxel index -> RAS+ mm, row-major); got [${affine.join(', ')}].`);
   }
   const voxToRas = affine.map((v) => Math.fround(v));
+  const codes = aff2axcodes(voxToRas);
+  if (codes.includes(null)) {
+    fail('corrupt', `writeTrk: the affine [${affine.join(', ')}] is degenerate: the direction of a voxel axis cannot be determined.`);
+  }
   const dims = Array.from(options.dims ?? fromHeader.dims ?? [1, 1, 1]).slice(0, 3);
   if (dims.length !== 3 || !dims.every((d) => Number.isInteger(d) && d >= 1 && d <= MAX_DIM)) {
     fail('unsupported', `writeTrk: the grid size must be 3 whole numbers from 1 to ${MAX_DIM} (TRK stores int16); got [${dims.join(', ')}].`);
@@ -99,10 +103,6 @@ function resolveGrid(options: TrkWriteOptions, header: Record<string, unknown>):
   const voxelSize = Array.from(options.voxelSize ?? fromHeader.voxelSize ?? columnLengths).slice(0, 3).map((v) => Math.fround(v));
   if (voxelSize.length !== 3 || !voxelSize.every((v) => Number.isFinite(v) && v !== 0)) {
     fail('corrupt', `writeTrk: the voxel size must be 3 finite, non-zero numbers in mm; got [${voxelSize.join(', ')}].`);
-  }
-  const codes = aff2axcodes(voxToRas);
-  if (codes.includes(null)) {
-    fail('corrupt', `writeTrk: the affine [${affine.join(', ')}] is degenerate: the direction of a voxel axis cannot be determined.`);
   }
   const voxelOrder = (options.voxelOrder ?? fromHeader.voxelOrder ?? codes.join('')).toUpperCase();
   if (!/^[LRAPIS]{3}$/.test(voxelOrder)) {
