@@ -704,13 +704,13 @@ describe('bad input is refused with a coded LoaderError', () => {
     assert.deepEqual(v.dims, [10, 10, 10, 65]);
   });
 
-  test('RGB24, RGBA32, complex, int64, float128 are unsupported and named; unknown codes corrupt', () => {
+  test('RGBA32, complex, int64, float128 are unsupported and named; unknown codes corrupt (RGB24: colour-volumes.test.ts)', () => {
     const withType = (datatype: number, bitpix: number) =>
       editN1(rawFile(PLAIN_NII), (view) => {
         setField(view, N1.datatype!, datatype);
         setField(view, N1.bitpix!, bitpix);
       });
-    for (const [code, bits, name] of [[128, 24, /RGB24/], [2304, 32, /RGBA32/], [32, 64, /complex64/], [1792, 128, /complex128/], [1024, 64, /int64/], [1280, 64, /uint64/], [1536, 128, /float128/]] as const) {
+    for (const [code, bits, name] of [[2304, 32, /RGBA32/], [32, 64, /complex64/], [1792, 128, /complex128/], [1024, 64, /int64/], [1280, 64, /uint64/], [1536, 128, /float128/]] as const) {
       expectLoaderError(() => parseNifti(withType(code, bits)), 'unsupported', name);
     }
     expectLoaderError(() => parseNifti(withType(17, 16)), 'corrupt', /17/);
