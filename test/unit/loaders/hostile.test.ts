@@ -12,18 +12,23 @@ import {
   LoaderError,
   decodePngGrey,
   parseFreeSurferCurv,
+  parseFreeSurferLut,
   parseFreeSurferSurface,
   parseMgh,
   parseNetworkJson,
   parseNifti,
   parsePaperNetwork,
+  parseStreamlineWeights,
   parseTck,
   parseTractogram,
   parseTrk,
   parseTrx,
+  parseTsf,
   parseVolume,
+  type LabelColourTable,
   type Network,
   type Surface,
+  type TrackScalars,
   type Tractogram,
   type Volume,
 } from '../../../src/loaders/index.js';
@@ -58,6 +63,9 @@ const LOADERS: Record<string, (bytes: Uint8Array, file: string) => unknown> = {
   parseTck: (b) => parseTck(b),
   parseTrx: (b) => parseTrx(b),
   parseTractogram: (b) => parseTractogram(b),
+  parseTsf: (b) => parseTsf(b),
+  parseStreamlineWeights: (b) => parseStreamlineWeights(b),
+  parseFreeSurferLut: (b) => parseFreeSurferLut(b),
   parseFreeSurferSurface: (b) => parseFreeSurferSurface(b),
   parseFreeSurferCurv: (b) => parseFreeSurferCurv(b),
   parseNetworkJson: (b) => parseNetworkJson(b),
@@ -89,7 +97,7 @@ function outcome(load: () => unknown, what: string): { value?: unknown; error?: 
 
 function checkVolume(v: Volume, what: string): void {
   assert.ok(v.dims.length >= 1 && v.dims.every((n) => Number.isSafeInteger(n) && n >= 1), `${what}: dims ${v.dims}`);
-  assert.equal(v.data.length, v.dims.reduce((a, b) => a * b, 1), `${what}: data length = product of dims`);
+  assert.equal(v.data.length, v.dims.reduce((a, b) => a * b, 1) * (v.components ?? 1), `${what}: data length = product of dims × components`);
   assert.equal(v.affine.length, 16, `${what}: affine has 16 entries`);
 }
 
@@ -107,6 +115,18 @@ function checkSurface(s: Surface, what: string): void {
   assert.ok(s.indices.every((i) => i < vertices), `${what}: every index < vertex count`);
 }
 
+function checkTrackScalars(t: TrackScalars, what: string): void {
+  assert.ok(t.offsets.length >= 1 && t.offsets[0] === 0, `${what}: offsets start at 0`);
+  for (let s = 1; s < t.offsets.length; s++) assert.ok(t.offsets[s]! >= t.offsets[s - 1]!, `${what}: offsets never decrease (at ${s})`);
+  assert.equal(t.values.length, t.offsets[t.offsets.length - 1], `${what}: values length = last offset`);
+}
+
+function checkLut(t: LabelColourTable, what: string): void {
+  assert.equal(t.rgba.length, 4 * t.labels.length, `${what}: 4 bytes per label`);
+  assert.equal(t.names.length, t.labels.length, `${what}: a name per label`);
+  for (let i = 1; i < t.labels.length; i++) assert.ok(t.labels[i]! > t.labels[i - 1]!, `${what}: labels ascending`);
+}
+
 function checkNetwork(n: Network, what: string): void {
   for (const e of n.edges) assert.ok(e.source < n.nodes.length && e.target < n.nodes.length, `${what}: edge indices < node count`);
   for (const node of n.nodes) assert.equal(typeof node.name, 'string', `${what}: node names are strings`);
@@ -117,6 +137,9 @@ function checkValid(loader: string, value: unknown, what: string): void {
   else if (loader === 'parseTrk' || loader === 'parseTck' || loader === 'parseTrx' || loader === 'parseTractogram') checkTractogram(value as Tractogram, what);
   else if (loader === 'parseFreeSurferSurface') checkSurface(value as Surface, what);
   else if (loader === 'parseNetworkJson' || loader === 'parsePaperNetwork') checkNetwork(value as Network, what);
+  else if (loader === 'parseTsf') checkTrackScalars(value as TrackScalars, what);
+  else if (loader === 'parseFreeSurferLut') checkLut(value as LabelColourTable, what);
+  else if (loader === 'parseStreamlineWeights') assert.ok(value instanceof Float32Array, `${what}: a Float32Array`);
 }
 
 /** Bit-exact float comparison (NaN equals NaN, -0 is not 0). */
@@ -198,6 +221,17 @@ const VALID_CHECKS: Record<string, (value: any, loader: string) => void> = {
     assert.deepEqual((n.meta as Record<string, unknown>)['__proto__'], { polluted: true });
     assert.equal(Object.getPrototypeOf(n.meta), Object.prototype, 'meta keeps its prototype');
     assert.equal(({} as Record<string, unknown>).polluted, undefined, 'Object.prototype is not polluted');
+  },
+  'tsf_empty_streamlines.tsf': (t: TrackScalars) => {
+    assert.deepEqual(Array.from(t.offsets), [0, 0, 2, 2, 3]);
+    sameFloats(t.values, [3.4028234663852886e38, -0, 1e-45], 'values');
+    assert.equal(t.header.endMarker, 'end of file');
+  },
+  'weights_comments_only.txt': (w: Float32Array) => assert.equal(w.length, 0),
+  'lut_script_names.txt': (t: LabelColourTable) => {
+    assert.deepEqual(t.names, ['Unknown', '<script>alert(1)</script>', '<img/src=x/onerror=alert(1)>', '__proto__']);
+    assert.deepEqual(Array.from(t.rgba.subarray(4, 12)), [255, 0, 0, 255, 0, 255, 0, 255]);
+    assert.equal(({} as Record<string, unknown>).polluted, undefined);
   },
   'paper_nodes_script.json': checkPaperPair,
   'paper_edges_script.json': checkPaperPair,
