@@ -117,10 +117,16 @@ export function parseTsf(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   const last = end >= 0 ? end : stored;
   let s = 0;
   let p = 0;
+  let overflowed = 0;
   for (let i = 0; i < last; i++) {
     const v = data[i]!;
-    if (v !== v) offsets[++s] = p;
-    else values[p++] = v;
+    if (v !== v) {
+      offsets[++s] = p;
+    } else {
+      const single = Math.fround(v);
+      if (single === Infinity || single === -Infinity) overflowed++;
+      values[p++] = single;
+    }
   }
 
   const header: Record<string, unknown> = {};
@@ -132,6 +138,7 @@ export function parseTsf(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   setField(header, 'endianness', format.little ? 'little' : 'big');
   setField(header, 'nb_streamlines', streamlines);
   setField(header, 'endMarker', end >= 0 ? 'inf' : 'end of file');
+  setField(header, 'overflowedValues', overflowed);
   setField(header, 'trailingBytes', end >= 0 ? length - dataOffset - (end + 1) * format.bytes : 0);
   return { values, offsets, header };
 }

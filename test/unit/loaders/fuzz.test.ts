@@ -392,6 +392,8 @@ const countsOffset = (s: Uint8Array) => s.indexOf(0x0a, s.indexOf(0x0a, 3) + 1) 
 const SEEDS = {
   nifti: [
     { name: 'small_64D.nii', bytes: readShared('volumes/small_64D.nii'), fields: NIFTI1_FIELDS },
+    // RGB24 (3 bytes per voxel, never byte-swapped), big-endian header: the same fields read big-endian.
+    { name: 'colour_fa_rgb24_be.nii (RGB24, big-endian)', bytes: fixture('colour/colour_fa_rgb24_be.nii'), fields: NIFTI1_FIELDS.map((f) => ({ ...f, little: false })) },
     { name: 'mni152_brain_mask_2mm.nii.gz, slices 40-51', bytes: croppedMaskGz(), fields: NIFTI1_FIELDS, gzip: true },
     { name: 'nii_nan_inf_voxels.nii', bytes: bad('nii_nan_inf_voxels.nii'), fields: NIFTI1_FIELDS },
     { name: 'nii2_dims_terabytes.nii (NIfTI-2)', bytes: bad('nii2_dims_terabytes.nii'), fields: NIFTI2_FIELDS },
@@ -411,6 +413,21 @@ const SEEDS = {
     { name: 'nibabel_simple.tck', bytes: readShared('tracts/nibabel_simple.tck'), fields: [le(-4, 'f32'), le(-16, 'f32')], textLimit: 80 },
     { name: 'tck_nan_inf_points.tck', bytes: bad('tck_nan_inf_points.tck'), fields: [le(-12, 'f32')], textLimit: 80 },
     { name: 'nibabel_simple.tck.gz', bytes: gzipSync(readShared('tracts/nibabel_simple.tck'), { mtime: 0 }), textLimit: 80, gzip: true },
+  ],
+  tsf: [
+    { name: 'fornix_arc_mm.tsf', bytes: fixture('tsf/fornix_arc_mm.tsf'), fields: [le(-4, 'f32'), le(-8, 'f32'), le(180, 'f32'), le(184, 'f32')], textLimit: 180 },
+    { name: 'standard_index_f64be.tsf (Float64BE, Inf end)', bytes: fixture('tsf/standard_index_f64be.tsf'), fields: [be(-8, 'f64'), be(-16, 'f64'), be(-24, 'f64')], textLimit: 120 },
+    { name: 'tsf_empty_streamlines.tsf', bytes: bad('tsf_empty_streamlines.tsf'), fields: [le(-4, 'f32'), le(-8, 'f32'), le(-12, 'f32')], textLimit: 100 },
+    { name: 'fornix_arc_mm.tsf.gz', bytes: gzipSync(fixture('tsf/fornix_arc_mm.tsf'), { mtime: 0 }), textLimit: 180, gzip: true },
+  ],
+  weights: [
+    { name: 'fornix_sift2_weights.txt', bytes: fixture('tsf/fornix_sift2_weights.txt'), textLimit: Infinity },
+    { name: 'one weight per line', bytes: utf8('# c: v\n0.5\n1.25\n2e-3\n\n7\n'), textLimit: Infinity },
+  ],
+  lut: [
+    { name: 'labels_lut.txt', bytes: fixture('colour/labels_lut.txt'), textLimit: Infinity },
+    { name: 'lut_script_names.txt', bytes: bad('lut_script_names.txt'), textLimit: Infinity },
+    { name: 'tissue-type columns, tabs, CRLF', bytes: utf8('# t\r\n17\tLeft-Hippocampus 220 216 20 0 3 # c\r\n16777215 Far 1 2 3 255 -1\r\n'), textLimit: Infinity },
   ],
   surface: [
     { name: 'lh.pial', bytes: readShared('surfaces/lh.pial'), fields: SURFACE_FIELDS(countsOffset(readShared('surfaces/lh.pial'))) },
@@ -475,7 +492,7 @@ function checkVolume(v: AnyResult): void {
   const dims = v.dims as number[];
   const data = v.data as ArrayLike<number>;
   assert.ok(Array.isArray(dims) && dims.length >= 1 && dims.every((n) => Number.isSafeInteger(n) && n >= 1), `dims ${dims}`);
-  assert.equal(data.length, dims.reduce((a, b) => a * b, 1), 'data length = product of dims');
+  assert.equal(data.length, dims.reduce((a, b) => a * b, 1) * ((v.components as number | undefined) ?? 1), 'data length = product of dims × components');
   assert.equal((v.affine as number[]).length, 16, 'affine has 16 entries');
   assert.ok(Number.isFinite(v.slope as number) && Number.isFinite(v.inter as number), 'finite scaling');
 }
@@ -525,6 +542,39 @@ function checkNetwork(n: AnyResult): void {
   assert.equal(({} as AnyResult).polluted, undefined, 'Object.prototype untouched');
 }
 
+function checkTrackScalars(t: AnyResult): void {
+  const offsets = t.offsets as Uint32Array;
+  const values = t.values as Float32Array;
+  assert.ok(offsets instanceof Uint32Array && values instanceof Float32Array, 'typed arrays');
+  assert.ok(offsets.length >= 1 && offsets[0] === 0, 'offsets start at 0');
+  for (let s = 1; s < offsets.length; s++) if (offsets[s]! < offsets[s - 1]!) assert.fail(`offsets decrease at ${s}`);
+  assert.equal(values.length, offsets[offsets.length - 1], 'values length = last offset');
+  // NaN closes a streamline in the file, so no value can be NaN (±Infinity only by rounding Float64 overflow, counted).
+  for (let i = 0; i < values.length; i++) if (Number.isNaN(values[i]!)) assert.fail(`value ${i} is NaN (a delimiter)`);
+  let infinite = 0;
+  for (const v of values) if (v === Infinity || v === -Infinity) infinite++;
+  assert.equal(infinite, (t.header as Record<string, unknown>).overflowedValues, 'infinite values are the counted overflows');
+}
+
+function checkWeights(r: AnyResult): void {
+  const values = r.values as Float32Array;
+  assert.ok(values instanceof Float32Array, 'a Float32Array');
+  for (let i = 0; i < values.length; i++) if (!Number.isFinite(values[i]!)) assert.fail(`weight ${i} is ${values[i]}`);
+}
+
+function checkLut(t: AnyResult): void {
+  const labels = t.labels as Uint32Array;
+  const rgba = t.rgba as Uint8Array;
+  assert.ok(labels instanceof Uint32Array && rgba instanceof Uint8Array, 'typed arrays');
+  assert.ok(labels.length >= 1, 'at least one entry');
+  assert.equal(rgba.length, 4 * labels.length, '4 bytes per label');
+  assert.equal((t.names as string[]).length, labels.length, 'a name per label');
+  for (let i = 0; i < labels.length; i++) {
+    if (i > 0 && labels[i]! <= labels[i - 1]!) assert.fail(`labels not ascending at ${i}`);
+    if (labels[i]! > 2 ** 24 - 1) assert.fail(`label ${labels[i]} above 2^24 - 1`);
+  }
+}
+
 function checkImage(image: AnyResult): void {
   const { width, height, pixels } = image as { width: number; height: number; pixels: Uint8Array };
   assert.ok(width >= 1 && height >= 1, 'a non-empty image');
@@ -555,6 +605,9 @@ const TARGETS: Record<string, Target> = {
     run: (b) => ({ values: loaders.parseFreeSurferCurv(b, opts) }),
     check: (r) => assert.ok(r.values instanceof Float32Array),
   },
+  parseTsf: { name: 'parseTsf', run: (b) => loaders.parseTsf(b, opts), check: checkTrackScalars },
+  parseStreamlineWeights: { name: 'parseStreamlineWeights', run: (b) => ({ values: loaders.parseStreamlineWeights(b, opts) }), check: checkWeights },
+  parseFreeSurferLut: { name: 'parseFreeSurferLut', run: (b) => loaders.parseFreeSurferLut(b, opts), check: checkLut },
   decodePngGrey: { name: 'decodePngGrey', run: (b) => loaders.decodePngGrey(b, opts), check: checkImage },
   parseMosaicPng: { name: 'parseMosaicPng', run: (b) => loaders.parseMosaicPng(b, { ...opts, slices: 1, columns: 1 }), check: checkVolume },
   parseNetworkJson: { name: 'parseNetworkJson', run: (b) => loaders.parseNetworkJson(b, opts), check: checkNetwork },
@@ -784,6 +837,9 @@ describe(`loader fuzzing (fast-check seed ${SEED}, ${RUNS_PER_LOADER} runs per l
   fuzz(TARGETS.parseTck!, mutatedSeedArb(SEEDS.tck));
   fuzz(TARGETS.parseTrx!, mutatedTrxArb());
   fuzz(TARGETS.parseTractogram!, fc.oneof(mutatedSeedArb([...SEEDS.trk, ...SEEDS.tck]), mutatedTrxArb()));
+  fuzz(TARGETS.parseTsf!, mutatedSeedArb(SEEDS.tsf));
+  fuzz(TARGETS.parseStreamlineWeights!, mutatedSeedArb(SEEDS.weights));
+  fuzz(TARGETS.parseFreeSurferLut!, mutatedSeedArb(SEEDS.lut));
   fuzz(TARGETS.parseFreeSurferSurface!, mutatedSeedArb(SEEDS.surface));
   fuzz(TARGETS.parseFreeSurferCurv!, mutatedSeedArb([...SEEDS.curv, SEEDS.surface[1]!]));
   fuzz(TARGETS.decodePngGrey!, mutatedSeedArb(SEEDS.png));
@@ -818,6 +874,9 @@ const WITH_CAP: Record<string, (bytes: Uint8Array, maxBytes: number) => unknown>
   parseTrk: (b, maxBytes) => loaders.parseTrk(b, { maxBytes }),
   parseTck: (b, maxBytes) => loaders.parseTck(b, { maxBytes }),
   parseTrx: (b, maxBytes) => loaders.parseTrx(b, { maxBytes }),
+  parseTsf: (b, maxBytes) => loaders.parseTsf(b, { maxBytes }),
+  parseStreamlineWeights: (b, maxBytes) => ({ values: loaders.parseStreamlineWeights(b, { maxBytes }) }),
+  parseFreeSurferLut: (b, maxBytes) => loaders.parseFreeSurferLut(b, { maxBytes }),
   parseFreeSurferSurface: (b, maxBytes) => loaders.parseFreeSurferSurface(b, { maxBytes }),
   parseFreeSurferCurv: (b, maxBytes) => ({ values: loaders.parseFreeSurferCurv(b, { maxBytes }) }),
   decodePngGrey: (b, maxBytes) => loaders.decodePngGrey(b, { maxBytes }),
@@ -840,6 +899,9 @@ describe(`small caps: a valid result never holds an array larger than maxBytes (
     parseMgh: SEEDS.mgh,
     parseTrk: SEEDS.trk,
     parseTck: SEEDS.tck,
+    parseTsf: SEEDS.tsf,
+    parseStreamlineWeights: SEEDS.weights,
+    parseFreeSurferLut: SEEDS.lut,
     parseFreeSurferSurface: SEEDS.surface,
     // NOT the old-format seed until the known bug below is fixed (it returns 2 × maxBytes).
     parseFreeSurferCurv: SEEDS.curv.filter((s) => !s.name.startsWith('old-format')),

@@ -131,6 +131,10 @@ describe('parseTsf: rules', () => {
       assert.equal(t.header.endianness, little ? 'little' : 'big');
     }
     assert.deepEqual(Array.from(parseTsf(buildTsf([], [4, NaN])).values), [4]);
+    const overflow = parseTsf(buildTsf(['datatype: Float64LE'], [1e300, -1e300, 2, NaN], { bytesPer: 8 }));
+    assert.deepEqual(Array.from(overflow.values), [Infinity, -Infinity, 2], 'beyond float32: ±Infinity');
+    assert.equal(overflow.header.overflowedValues, 2);
+    assert.equal(parseTsf(fixture('fornix_arc_mm.tsf')).header.overflowedValues, 0);
   });
 
   test('an Inf (either sign) ends the data; bytes after it are ignored and counted', () => {

@@ -5,6 +5,7 @@
 // themselves in writers-python.test.ts.
 import assert from 'node:assert/strict';
 import { describe, test } from 'node:test';
+import fc from 'fast-check';
 import { unzipSync } from 'fflate';
 import {
   LoaderError,
@@ -446,5 +447,76 @@ describe('selectStreamlines', () => {
     expectError(() => selectStreamlines(t, [2]), 'mismatch', /index 0 is 2/);
     expectError(() => selectStreamlines(t, [0.5]), 'mismatch');
     expectError(() => selectStreamlines(t, [-1]), 'mismatch');
+  });
+});
+
+// ------------------------------------------------------------------ properties over random tractograms
+
+describe('random tractograms round trip through every writer (fast-check)', () => {
+  const SEED = 20240611;
+  const RUNS = 150;
+  const coordinate = fc.float({ min: -250, max: 250, noNaN: true, noDefaultInfinity: true });
+  const tractogramArb = fc
+    .record({
+      streamlines: fc.array(fc.array(fc.tuple(coordinate, coordinate, coordinate), { minLength: 1, maxLength: 6 }), { maxLength: 8 }),
+      pointComponents: fc.integer({ min: 0, max: 3 }),
+      streamlineComponents: fc.integer({ min: 0, max: 2 }),
+      seed: fc.integer(),
+    })
+    .map(({ streamlines, pointComponents, streamlineComponents, seed }) => {
+      const t = tract(streamlines.map((s) => s.map((p) => [...p])));
+      const n = streamlines.length;
+      const points = t.points.length / 3;
+      const values = (count: number, salt: number) => Float32Array.from({ length: count }, (_, i) => Math.fround(Math.sin(seed + salt + i) * 100));
+      if (pointComponents > 0) t.dataPerPoint = { fa: { components: pointComponents, values: values(points * pointComponents, 1) } };
+      if (streamlineComponents > 0) t.dataPerStreamline = { w: { components: streamlineComponents, values: values(n * streamlineComponents, 2) } };
+      return t;
+    });
+  const GRIDS: { affine: number[]; dims: number[]; voxelOrder?: string }[] = [
+    { affine: IDENTITY, dims: [1, 1, 1] },
+    { affine: [1.5, 0, 0, -90, 0, 2, 0, -126, 0, 0, 3, -72, 0, 0, 0, 1], dims: [121, 145, 121] },
+    { affine: [-2, 0, 0, 90, 0, 2, 0, -126, 0, 0, 2, -72, 0, 0, 0, 1], dims: [91, 109, 91] },
+    { affine: [0, -2, 0, 20, -1.939743995666504, 0, -0.487230509519577, 25.170543670654297, -0.48723000288009644, 0, 1.9397438764572144, 12.320494651794434, 0, 0, 0, 1], dims: [10, 10, 10] },
+    { affine: IDENTITY, dims: [50, 60, 70], voxelOrder: 'LPS' },
+    { affine: [0, 0, 1, -5, 1, 0, 0, -6, 0, 1, 0, -7, 0, 0, 0, 1], dims: [30, 20, 10], voxelOrder: 'PIL' },
+  ];
+
+  test('writeTck and writeTrx: exact; writeTrk: within 1e-4 mm on any grid, arrays exact', () => {
+    fc.assert(
+      fc.property(tractogramArb, fc.nat({ max: GRIDS.length - 1 }), (t, g) => {
+        const tck = parseTck(writeTck(t));
+        sameFloats(tck.points, t.points, 'tck points');
+        assert.deepEqual(Array.from(tck.offsets), Array.from(t.offsets));
+        for (const compression of ['stored', 'deflate'] as const) {
+          const trx = parseTrx(writeTrx(t, { compression, affine: GRIDS[g]!.affine, dims: GRIDS[g]!.dims }));
+          sameFloats(trx.points, t.points, 'trx points');
+          assert.deepEqual(Array.from(trx.offsets), Array.from(t.offsets));
+          if (t.dataPerPoint) sameFloats(trx.dpv.fa!.values, t.dataPerPoint.fa!.values, 'trx dpv');
+          if (t.dataPerStreamline) sameFloats(trx.dps.w!.values, t.dataPerStreamline.w!.values, 'trx dps');
+        }
+        const trk = parseTrk(writeTrk(t, GRIDS[g]!));
+        assert.deepEqual(Array.from(trk.offsets), Array.from(t.offsets));
+        assert.ok(maxDifference(trk.points, t.points) <= TRK_TOLERANCE_MM, `grid ${g}: ${maxDifference(trk.points, t.points)} mm`);
+        // An empty TRK has no scalar or property names (as nibabel writes it), so nothing to compare.
+        const some = t.offsets.length > 1;
+        if (t.dataPerPoint && some) sameFloats(trk.dataPerPoint!.fa!.values, t.dataPerPoint.fa!.values, 'trk scalars');
+        if (t.dataPerStreamline && some) sameFloats(trk.dataPerStreamline!.w!.values, t.dataPerStreamline.w!.values, 'trk properties');
+      }),
+      { seed: SEED, numRuns: RUNS },
+    );
+  });
+
+  test('selectStreamlines then write equals writing the streamlines picked by hand', () => {
+    fc.assert(
+      fc.property(tractogramArb, fc.array(fc.nat(), { maxLength: 10 }), (t, picks) => {
+        const n = t.offsets.length - 1;
+        if (n === 0) return;
+        const indices = Uint32Array.from(picks, (p) => p % n);
+        const byHand = tract(Array.from(indices, (s) => Array.from({ length: t.offsets[s + 1]! - t.offsets[s]! }, (_, k) => Array.from(t.points.subarray(3 * (t.offsets[s]! + k), 3 * (t.offsets[s]! + k) + 3)))));
+        const selected = selectStreamlines({ ...t, dataPerPoint: undefined, dataPerStreamline: undefined }, indices);
+        assert.deepEqual(writeTck(selected), writeTck(byHand));
+      }),
+      { seed: SEED, numRuns: RUNS },
+    );
   });
 });
