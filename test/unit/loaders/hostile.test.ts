@@ -1,7 +1,7 @@
 // The hostile-file corpus (test/fixtures/bad/, built by make-bad-files.mjs) through every loader its
 // manifest names, and through the sniffing parseVolume / parseTractogram where they apply: each call
 // ends in the expected LoaderError code, or in a valid result for the files marked "ok" (NaN/Inf
-// voxels and points, non-UTF-8 names, script strings in network names), within PER_FILE_MS, and
+// voxels and points, non-UTF-8 names, script strings in network names), within PER_FILE_MS of CPU time, and
 // never in any other exception.
 import assert from 'node:assert/strict';
 import { readFileSync, readdirSync } from 'node:fs';
@@ -34,7 +34,11 @@ import {
 } from '../../../src/loaders/index.js';
 import { REPO_ROOT, readShared } from '../../helpers/shared-data.js';
 
-/** Wall-clock bound for one file through one loader (generous: no file here needs more than a few ms). */
+/**
+ * CPU-time bound for one file through one loader (generous: no file here needs more than a few ms). CPU
+ * time (process.cpuUsage), not wall-clock: the unit suites run in parallel on shared machines, where a
+ * wall-clock bound fails for reasons that have nothing to do with the loader.
+ */
 const PER_FILE_MS = 2000;
 const BAD = join(REPO_ROOT, 'test', 'fixtures', 'bad');
 /** The gzip bomb: see the skipped test at the end (known loader bug). */
@@ -80,12 +84,16 @@ function sameBytes(a: Uint8Array, b: Uint8Array): boolean {
 
 /** Runs `load`, returning the result or the LoaderError; any other exception fails the test. */
 function outcome(load: () => unknown, what: string): { value?: unknown; error?: LoaderError; ms: number } {
-  const start = performance.now();
+  const start = process.cpuUsage();
+  const cpuMs = () => {
+    const used = process.cpuUsage(start);
+    return (used.user + used.system) / 1000;
+  };
   try {
     const value = load();
-    return { value, ms: performance.now() - start };
+    return { value, ms: cpuMs() };
   } catch (error) {
-    const ms = performance.now() - start;
+    const ms = cpuMs();
     if (!(error instanceof LoaderError)) {
       assert.fail(`${what}: threw ${error instanceof Error ? `${error.name}: ${error.message}` : String(error)}, not a LoaderError`);
     }
@@ -267,7 +275,7 @@ test('the manifest lists every corpus file and every listed file exists', () => 
   assert.ok(manifest.files.length >= 100, `a corpus of ${manifest.files.length} files`);
 });
 
-describe(`hostile corpus: expected code or valid result within ${PER_FILE_MS} ms`, () => {
+describe(`hostile corpus: expected code or valid result within ${PER_FILE_MS} ms of CPU time`, () => {
   for (const entry of manifest.files) {
     if (entry.file === BOMB) continue; // see the skipped test below
     for (const [loader, expected] of Object.entries(entry.expect)) {
@@ -275,7 +283,7 @@ describe(`hostile corpus: expected code or valid result within ${PER_FILE_MS} ms
         const bytes = read(entry.file);
         const what = `${entry.file} through ${loader}`;
         const result = outcome(() => LOADERS[loader]!(bytes, entry.file), what);
-        assert.ok(result.ms < PER_FILE_MS, `${what} took ${result.ms.toFixed(0)} ms (bound ${PER_FILE_MS} ms)`);
+        assert.ok(result.ms < PER_FILE_MS, `${what} took ${result.ms.toFixed(0)} ms of CPU time (bound ${PER_FILE_MS} ms)`);
         if (expected === 'ok') {
           assert.equal(result.error, undefined, `${what}: refused with ${result.error?.code}: ${result.error?.message}`);
           checkValid(loader, result.value, what);
@@ -308,7 +316,7 @@ describe('the gzip bomb', () => {
   // inflating it takes ~16 s in Node: the element decompresses with the browser's
   // DecompressionStream and a 1 GiB cap instead, tested in test/render/hostile.test.ts.)
   for (const loader of ['parseNifti', 'parseVolume'] as const) {
-    test(`${loader}(bomb) is refused with too-large within ${PER_FILE_MS} ms without allocating past the cap`, () => {
+    test(`${loader}(bomb) is refused with too-large within ${PER_FILE_MS} ms of CPU time without allocating past the cap`, () => {
       const bomb = read(BOMB);
       for (const options of [{ maxBytes: 64 * 2 ** 20 }]) {
         const cap = options.maxBytes;
@@ -316,7 +324,7 @@ describe('the gzip bomb', () => {
         const result = outcome(() => (loader === 'parseNifti' ? parseNifti : parseVolume)(bomb, options), `${loader}(bomb)`);
         const grown = process.memoryUsage().arrayBuffers - before;
         assert.equal(result.error?.code, 'too-large');
-        assert.ok(result.ms < PER_FILE_MS, `took ${result.ms.toFixed(0)} ms`);
+        assert.ok(result.ms < PER_FILE_MS, `took ${result.ms.toFixed(0)} ms of CPU time`);
         assert.ok(grown < Math.min(cap, 2 ** 27) + BOMB_ALLOCATION_SLACK_BYTES, `arrayBuffers grew by ${(grown / 2 ** 20).toFixed(0)} MiB`);
       }
     });
