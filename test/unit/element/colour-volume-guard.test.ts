@@ -27,9 +27,11 @@ test('an RGB24 volume fires error "unsupported" and the previous volume stays; a
   };
   let loads = 0;
   const layers = new ViewerLayers(host, { beginLoad: () => loads++, endLoad: () => loads-- });
+  // Read through a function: assertions on the property would narrow its type for the rest of the test.
+  const current = () => layers.volume;
 
   await layers.loaders.volume.load(fixture('colour/colour_fa_rgb24.nii.gz'));
-  assert.equal(layers.volume, null);
+  assert.equal(current(), null);
   const first = events.pop();
   assert.equal(first?.type, 'error');
   assert.equal((first?.detail as ErrorEventDetail).code, 'unsupported');
@@ -37,11 +39,11 @@ test('an RGB24 volume fires error "unsupported" and the previous volume stays; a
 
   await layers.loaders.volume.load(fixture('colour/labels_int16.nii.gz'));
   assert.equal(events.pop()?.type, 'load');
-  const labels = layers.volume;
+  const labels = current();
   assert.equal(labels?.datatype, 'int16');
 
   await layers.loaders.volume.load(fixture('colour/colour_fa_rgb24_be.nii'));
   assert.equal(events.pop()?.type, 'error');
-  assert.equal(layers.volume, labels, 'the label volume stays');
+  assert.equal(current(), labels, 'the label volume stays');
   assert.equal(loads, 0);
 });
