@@ -96,8 +96,9 @@ function resolveGrid(options: TrkWriteOptions, header: Record<string, unknown>):
     fail('corrupt', `writeTrk: the affine [${affine.join(', ')}] is degenerate: the direction of a voxel axis cannot be determined.`);
   }
   const dims = Array.from(options.dims ?? fromHeader.dims ?? [1, 1, 1]).slice(0, 3);
-  if (dims.length !== 3 || !dims.every((d) => Number.isInteger(d) && d >= 1 && d <= MAX_DIM)) {
-    fail('unsupported', `writeTrk: the grid size must be 3 whole numbers from 1 to ${MAX_DIM} (TRK stores int16); got [${dims.join(', ')}].`);
+  // 0 is allowed: some TRK files have dim 0 0 0, and parseTrk reads them (the grid only matters for flips).
+  if (dims.length !== 3 || !dims.every((d) => Number.isInteger(d) && d >= 0 && d <= MAX_DIM)) {
+    fail('unsupported', `writeTrk: the grid size must be 3 whole numbers from 0 to ${MAX_DIM} (TRK stores int16); got [${dims.join(', ')}].`);
   }
   const columnLengths = [0, 1, 2].map((c) => Math.hypot(voxToRas[c]!, voxToRas[4 + c]!, voxToRas[8 + c]!));
   const voxelSize = Array.from(options.voxelSize ?? fromHeader.voxelSize ?? columnLengths).slice(0, 3).map((v) => Math.fround(v));

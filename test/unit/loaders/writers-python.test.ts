@@ -157,7 +157,22 @@ function trkCases(): void {
     },
     minChecks: 12,
   });
-  // 6. Empty.
+  // 6. The paper's real Diffusion Toolkit tractography (LPS, 2 mm grid), its own grid kept.
+  const paper = parseTrk(readShared('paper/streamline.trk'));
+  const paperGolden = readGolden('paper/streamline.trk');
+  cases.push({
+    ...baseCase('trk_paper_lps', 'trk', writeTrk(paper), paper),
+    tolerance_mm: TRK_TOLERANCE_MM,
+    header: {
+      dimensions: paperGolden.header.dim,
+      voxel_sizes: paperGolden.header.voxel_size,
+      vox_to_ras: flat(paper.header.vox_to_ras_used as number[][]),
+      voxel_order: paperGolden.header.voxel_order || 'LPS',
+      nb_streamlines: paperGolden.nb_streamlines,
+    },
+    minChecks: 12,
+  });
+  // 7. Empty.
   const empty: Tractogram = { points: new Float32Array(0), offsets: new Uint32Array([0]), header: {} };
   cases.push({
     ...baseCase('trk_empty', 'trk', writeTrk(empty), empty),
@@ -332,7 +347,7 @@ describe('files written by writeTrk / writeTck / writeTrx, read by nibabel 5.5.0
   });
 
   const names = [
-    'trk_fornix_scalars_own_grid', 'trk_oblique_reference', 'trk_lps_order_on_identity', 'trk_no_reference', 'trk_selection_anisotropic', 'trk_empty',
+    'trk_fornix_scalars_own_grid', 'trk_oblique_reference', 'trk_lps_order_on_identity', 'trk_no_reference', 'trk_selection_anisotropic', 'trk_paper_lps', 'trk_empty',
     'tck_fornix', 'tck_empty', 'trx_fornix_stored_all_arrays', 'trx_fornix_deflate_float16', 'trx_synthetic_selection', 'trx_empty',
   ];
   for (const name of names) {

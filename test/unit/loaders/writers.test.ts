@@ -151,6 +151,17 @@ describe('writeTrk', () => {
     assert.ok(differing.every((i) => i >= 952 && i < 980), `header bytes ${differing.join(', ')}`);
   });
 
+  test('the paper\'s Diffusion Toolkit TRK (LPS, 2 mm, 37 811 streamlines): the grid is kept and the points come back', () => {
+    const parsed = parseTrk(readShared('paper/streamline.trk'));
+    const back = parseTrk(writeTrk(parsed));
+    assert.equal(back.header.voxel_order, parsed.header.voxel_order_used);
+    assert.deepEqual(back.header.dim, parsed.header.dim);
+    assert.deepEqual(back.header.voxel_size, parsed.header.voxel_size);
+    assert.deepEqual(back.header.vox_to_ras_used, parsed.header.vox_to_ras_used);
+    assert.deepEqual(Array.from(back.offsets), Array.from(parsed.offsets));
+    assert.ok(maxDifference(back.points, parsed.points) <= TRK_TOLERANCE_MM, `${maxDifference(back.points, parsed.points)} mm`);
+  });
+
   test('fornix_scalars.trk: points within 1e-4 mm, scalars and properties exact, names and counts as nibabel encodes them', () => {
     const parsed = parseTrk(readShared('tracts/fornix_scalars.trk'));
     const written = writeTrk(parsed);
