@@ -19,7 +19,7 @@
  *    values in range, bool needs 0 or 1 ('corrupt' otherwise); float16 rounds to nearest even.
  *  - Names must be usable as member names: non-empty, no '/', no '.', not starting with '.'
  *    ('unsupported'). A group index must be a streamline ('mismatch'); dpg needs its group.
- *  - The reference grid: `affine` (16 numbers, voxel index -> RAS+ mm) and `dims` (3 positive
+ *  - The reference grid: `affine` (16 numbers, voxel index -> RAS+ mm) and `dims` (3 non-negative
  *    integers); not given: the tractogram's header (TRX: VOXEL_TO_RASMM, DIMENSIONS; TRK:
  *    vox_to_ras and dim as parseTrk used them), else identity and 1 1 1. The grid only describes
  *    the space: positions are RAS+ mm either way.
@@ -201,8 +201,8 @@ function referenceGrid(options: TrxWriteOptions, header: Record<string, unknown>
     fail('corrupt', `writeTrx: the affine must be 16 finite numbers (voxel index -> RAS+ mm, row-major); got [${affine.join(', ')}].`);
   }
   const dims = Array.from(options.dims ?? headerDims ?? [1, 1, 1]).slice(0, 3);
-  if (dims.length !== 3 || !dims.every((d) => Number.isSafeInteger(d) && d >= 1)) {
-    fail('corrupt', `writeTrx: the grid size must be 3 positive whole numbers; got [${dims.join(', ')}].`);
+  if (dims.length !== 3 || !dims.every((d) => Number.isSafeInteger(d) && d >= 0)) {
+    fail('corrupt', `writeTrx: the grid size must be 3 non-negative whole numbers (what parseTrx accepts); got [${dims.join(', ')}].`);
   }
   return { affine, dims };
 }

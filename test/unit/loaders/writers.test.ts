@@ -332,7 +332,8 @@ describe('writeTrx', () => {
     expectError(() => writeTrx(t, { groups: { g: [0, 2] } }), 'mismatch', /streamline 2/);
     expectError(() => writeTrx(t, { groups: { g: [0] }, dpg: { h: { x: { components: 1, values: [1] } } } }), 'mismatch', /no such group/);
     expectError(() => writeTrx(t, { affine: [1, 2, 3] }), 'corrupt', /affine/);
-    expectError(() => writeTrx(t, { dims: [0, 1, 1] }), 'corrupt', /grid size/);
+    expectError(() => writeTrx(t, { dims: [-1, 1, 1] }), 'corrupt', /grid size/);
+    expectError(() => writeTrx(t, { dims: [1.5, 1, 1] }), 'corrupt', /grid size/);
   });
 });
 
