@@ -127,7 +127,7 @@ export function parseEngines(list) {
     .split(',')
     .map((s) => s.trim().toLowerCase())
     .filter(Boolean)
-    .flatMap((s) => (s === 'all' ? ENGINE_IDS : [s]));
+    .flatMap((s) => (s === 'all' ? ENGINE_IDS : s === 'none' ? [] : [s]));
   const unknown = ids.filter((id) => !ENGINE_IDS.includes(id));
   if (unknown.length) throw new Error(`ENGINES: unknown engine ${unknown.join(', ')} (known: ${ENGINE_IDS.join(', ')})`);
   return ENGINE_IDS.filter((id) => ids.includes(id));

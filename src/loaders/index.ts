@@ -17,17 +17,27 @@ export { parseMgh, type MghTag } from './mgh.js';
 export { parseTck } from './tck.js';
 export { parseTrk } from './trk.js';
 export { parseTrx, float16ToFloat32 } from './trx.js';
+export { parseTsf } from './tsf.js';
+export { parseStreamlineWeights } from './weights.js';
+export { checkPerPointCount, checkPerStreamlineCount } from './match.js';
+export { parseFreeSurferLut, findLabel, labelColourTexture, MAX_LABEL } from './lut.js';
+export { writeTck, type TckWriteOptions } from './write-tck.js';
+export { writeTrk, type TrkWriteOptions } from './write-trk.js';
+export { writeTrx, float32ToFloat16, type TrxArrayInput, type TrxDtype, type TrxWriteOptions } from './write-trx.js';
+export { selectStreamlines } from './select.js';
 export { parseFreeSurferSurface, parseFreeSurferCurv } from './freesurfer.js';
 export { parseNetworkJson, parsePaperNetwork, MAX_NETWORK_NODES, MAX_NETWORK_EDGES } from './network.js';
 export { parseMosaicPng, volumeFromMosaic, type MosaicImageOptions } from './mosaic-image.js';
 export { decodePngGrey, isPng, type GreyImage } from './png.js';
 export type {
   FreeSurferVolumeInfo,
+  LabelColourTable,
   Network,
   NetworkEdge,
   NetworkNode,
   Surface,
   SurfaceHeader,
+  TrackScalars,
   Tractogram,
   TrxArray,
   TrxTractogram,

@@ -147,6 +147,7 @@ describe('<brain-volume-viewer> with hostile files', function () {
         expect(detail.inflatedBytes, 'bytes inflated at refusal').to.be.a('number');
         expect(detail.inflatedBytes!).to.be.greaterThan(BOMB_DECLARED_BYTES);
         expect(detail.inflatedBytes!, "at most the header's claim + 4 MiB").to.be.at.most(BOMB_MAX_INFLATED_BYTES);
+        console.log(`gzip bomb refused in the ${thread} after inflating ${detail.inflatedBytes} bytes (the header declares ${BOMB_DECLARED_BYTES})`);
         expect(detail.message).to.match(/64×64×64 uint8 voxels/);
         expect(difference(baseline, await viewerPixels(viewer)).maxAbs, 'picture unchanged').to.equal(0);
         expect((await load(viewer, 'volume', `${GOOD.volume}?after-bomb-${thread}`)).type).to.equal('load');

@@ -1,0 +1,80 @@
+// npm run bench:loaders (also the last step of npm run bench): how long the loaders take on the
+// reference files, and how fast they refuse hostile ones, in Node. These were wall-clock bounds in
+// the unit tests, which a busy machine fails for reasons that have nothing to do with the loaders;
+// here they are measured (median of RUNS after a warm-up) and written to bench/LOADERS.md.
+//
+//   node --import tsx bench/loaders.mjs [--runs=N]
+import { writeFileSync } from 'node:fs';
+import os from 'node:os';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { readFileSync } from 'node:fs';
+import { gzipSync } from 'fflate';
+
+const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
+const loaders = await import(join(ROOT, 'src', 'loaders', 'index.ts'));
+const { sharedDataDir } = await import(join(ROOT, 'scripts', 'shared-data-middleware.mjs'));
+const data = sharedDataDir(ROOT);
+const read = (path) => new Uint8Array(readFileSync(join(data, path)));
+const runsArg = process.argv.find((a) => a.startsWith('--runs='));
+const RUNS = runsArg ? Number(runsArg.slice(7)) : 5;
+
+/** 100k streamlines: the 10k TRK's records ten times under its header (n_count 100000). */
+function trk100k() {
+  const one = read('tracts/synthetic_10k.trk');
+  const body = one.subarray(1000);
+  const big = new Uint8Array(1000 + body.length * 10);
+  big.set(one.subarray(0, 1000));
+  for (let k = 0; k < 10; k++) big.set(body, 1000 + k * body.length);
+  new DataView(big.buffer).setInt32(988, 100000, true);
+  return big;
+}
+
+/** A NIfTI header claiming 32767³ int16 voxels. */
+function absurdNifti() {
+  const header = read('volumes/mni152_t1_2mm_float32.nii').slice(0, 352);
+  const view = new DataView(header.buffer);
+  for (let k = 1; k <= 3; k++) view.setInt16(40 + 2 * k, 32767, true);
+  return header;
+}
+
+const cases = [
+  ['parseTrk synthetic_10k.trk (8.6 MB, 715k points)', () => loaders.parseTrk(read('tracts/synthetic_10k.trk'))],
+  ['parseTck synthetic_10k.tck (8.7 MB)', () => loaders.parseTck(read('tracts/synthetic_10k.tck'))],
+  ['parseTrx synthetic_10k.trx (10 MB, dps/dpv/groups)', () => loaders.parseTrx(read('tracts/synthetic_10k.trx'))],
+  ['parseTrk 100k streamlines (86 MB, 7.15M points)', ((big) => () => loaders.parseTrk(big))(trk100k())],
+  ['parseNifti MNI T1 1 mm (.nii.gz, 1.6 MB)', () => loaders.parseNifti(read('volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz'))],
+  ['parseFreeSurferCurv paper lh.curv (171k values)', () => loaders.parseFreeSurferCurv(read('paper/surf/lh.curv'))],
+  ['refuse: NIfTI header claiming 32767³ int16', ((bytes) => () => loaders.parseNifti(bytes))(absurdNifti())],
+  ['refuse: the corpus gzip bomb (2112 MiB of zeros after a 64³ header)', ((bytes) => () => loaders.parseNifti(bytes))(new Uint8Array(readFileSync(join(ROOT, 'test', 'fixtures', 'bad', 'nii_gzip_bomb.nii.gz'))))],
+  ['refuse: 64 MiB of gzipped zeros given as a volume', ((bytes) => () => loaders.parseVolume(bytes))(gzipSync(new Uint8Array(64 * 2 ** 20), { level: 1 }))],
+];
+
+const rows = [];
+for (const [name, run] of cases) {
+  const time = () => {
+    const start = performance.now();
+    try {
+      run();
+    } catch {
+      // refusals are what is timed
+    }
+    return performance.now() - start;
+  };
+  time();
+  const times = Array.from({ length: RUNS }, time).sort((a, b) => a - b);
+  rows.push([name, times[Math.floor(RUNS / 2)], times[0]]);
+  console.log(`${name}: median ${times[Math.floor(RUNS / 2)].toFixed(1)} ms`);
+}
+
+const table = ['| case | median ms | best ms |', '|---|---:|---:|', ...rows.map(([n, m, b]) => `| ${n} | ${m.toFixed(1)} | ${b.toFixed(1)} |`)].join('\n');
+const text = `# Loader timings (Node)
+
+\`node --import tsx bench/loaders.mjs\` (part of \`npm run bench\`), ${new Date().toISOString().slice(0, 10)}, Node ${process.version},
+${os.cpus().length} × ${os.cpus()[0]?.model ?? 'CPU'}, load average ${os.loadavg()[0].toFixed(2)}; median of ${RUNS} runs after one warm-up.
+The unit tests check what these calls return and allocate, never how long they take.
+
+${table}
+`;
+writeFileSync(join(ROOT, 'bench', 'LOADERS.md'), text);
+console.log(`\nwrote bench/LOADERS.md`);
