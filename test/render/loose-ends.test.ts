@@ -5,7 +5,7 @@ import { sendKeys } from '@web/test-runner-commands';
 import '../../src/brain-volume-viewer.js';
 import { MIN_ZOOM, SnapshotError, type BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { AbortEventDetail, ErrorEventDetail } from '../../src/events.js';
-import { expectMatch, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { animationFrames, expectMatch, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
 import { syntheticVolume } from './support/synthetic.js';
 
 const MNI_1MM = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
@@ -110,13 +110,18 @@ describe('loose ends', function () {
       await viewer.renderComplete;
       const first = viewer.framesDrawn;
       const azimuth = viewer.azimuth;
+      // The camera turns at the next animation frames (a page that asks for reduced motion never turns).
+      expect(matchMedia('(prefers-reduced-motion: reduce)').matches, 'the test browser asks for reduced motion').to.equal(false);
+      while (viewer.azimuth === azimuth) await animationFrames(1);
+      // Changed since: each call waits for a frame of a camera at least as recent, and settles.
       const blob = await viewer.snapshot();
       expect(blob.type).to.equal('image/png');
+      expect(viewer.framesDrawn, 'a frame of the turned camera was drawn for the snapshot').to.be.greaterThan(first);
+      const turned = viewer.azimuth;
+      while (viewer.azimuth === turned) await animationFrames(1);
+      const before = viewer.framesDrawn;
       await viewer.renderComplete;
-      await viewer.renderComplete;
-      // Frames go on being drawn for the turning camera; each renderComplete waited for one.
-      expect(viewer.framesDrawn, 'frames drawn while rotating').to.be.greaterThan(first);
-      if (!matchMedia('(prefers-reduced-motion: reduce)').matches) expect(viewer.azimuth, 'the camera turned').to.not.equal(azimuth);
+      expect(viewer.framesDrawn, 'and again for renderComplete').to.be.greaterThan(before);
     });
   });
 

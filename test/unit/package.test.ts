@@ -15,12 +15,13 @@ const pkg = JSON.parse(readFileSync(join(root, 'package.json'), 'utf8'));
 const NEEDS_BUILD = 'run `npm run build` before the tests';
 
 /**
- * Upper bounds of the tarball. At 0.1.0 it is about 0.9 MB packed, 3.8 MB unpacked (the two element
- * bundles, the loaders, their source maps, the types): a bound well above that, so that ordinary growth
- * passes, and far below what a stray data file (the demo's 10 MB) or node_modules would add.
+ * Upper bounds of the tarball. With the writers and the new readers it is about 1.5 MB packed, 5.9 MB
+ * unpacked (the element bundles, the loaders, the parse worker, their source maps, the types): a bound
+ * well above that, so that the features still to come pass, and far below what a stray data file (the
+ * demo's 10 MB tractogram) or node_modules would add.
  */
-const MAX_PACKED_BYTES = 1_500_000;
-const MAX_UNPACKED_BYTES = 6_000_000;
+const MAX_PACKED_BYTES = 3_000_000;
+const MAX_UNPACKED_BYTES = 12_000_000;
 
 /** Files every tarball must hold. */
 const REQUIRED = [
