@@ -1,4 +1,5 @@
-// Bundles: the element (ESM with every dependency inside, and a minified copy) and the loaders (no DOM).
+// Bundles: the element (ESM with every dependency inside, and a minified copy), the loaders (no DOM),
+// and the Python widget's front-end module.
 import { nodeResolve } from '@rollup/plugin-node-resolve';
 import terser from '@rollup/plugin-terser';
 import esbuild from 'rollup-plugin-esbuild';
@@ -26,6 +27,13 @@ export default [
     // The parse worker (src/parse/client.ts starts it from next to the element's bundle).
     input: 'src/parse/parse-worker.ts',
     output: { file: 'dist/parse-worker.js', format: 'es', sourcemap: true, plugins: [terser({ module: true, ecma: 2020 })] },
+    plugins: plugins(),
+  },
+  {
+    // The Python widget's front-end module (python/js/widget.ts): the element and the widget glue in one
+    // self-contained ES module, which the wheel carries (anywidget imports it from a blob: URL).
+    input: 'python/js/widget.ts',
+    output: { file: 'python/src/brain_volume_viewer/static/widget.js', format: 'es', sourcemap: false, plugins: [terser({ module: true, ecma: 2020 })] },
     plugins: plugins(),
   },
   {

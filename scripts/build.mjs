@@ -1,9 +1,11 @@
 // npm run build: bundles with rollup, writes .d.ts types with tsc and custom-elements.json with the CEM analyzer,
-// then builds the framework examples under docs/examples/ (scripts/build-examples.mjs).
+// the Python package's static files (python/src/brain_volume_viewer/static/), then builds the framework
+// examples under docs/examples/ (scripts/build-examples.mjs).
 import { execFileSync } from 'node:child_process';
 import { readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { dirname, join } from 'node:path';
+import { dirname, join, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { STATIC_DIR, buildPythonStatic } from './build-python-static.mjs';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
 const bin = (name) => join(root, 'node_modules', '.bin', name);
@@ -14,6 +16,9 @@ run(bin('tsc'), ['-p', 'tsconfig.json', '--emitDeclarationOnly']);
 run(bin('rollup'), ['-c', 'rollup.config.js', '--silent']);
 run(bin('cem'), ['analyze', '--litelement', '--globs', 'src/brain-volume-viewer.ts', '--outdir', '.', '--quiet']);
 resolveTagNames(join(root, 'custom-elements.json'));
+// The Python widget's attribute table, from the manifest just written (rollup wrote its widget.js).
+const python = await buildPythonStatic();
+console.log(`python: widget.js and attributes.json (${python.attributes.length} attributes) in ${relative(root, STATIC_DIR)}/`);
 // The framework examples (docs/examples/<name>/dist/), bundled against the dist/ just written.
 run(process.execPath, [join(root, 'scripts', 'build-examples.mjs')]);
 
