@@ -1,0 +1,358 @@
+// The Python widget's tests (npm test runs this as the suite "python (pytest + JupyterLab)"):
+//  1. a virtual environment with the pinned requirements (python/requirements-test.txt with
+//     python/constraints-test.txt), cached between runs under node_modules/.cache/ and keyed by a
+//     hash of those files and the Python version;
+//  2. pytest on python/tests (argument conversion, traits against custom-elements.json, the build hook);
+//  3. a real JupyterLab on 127.0.0.1 with a token, driven by Playwright through a notebook that uses
+//     the package from the source tree (scripts/python-notebook.mjs has the checks);
+//  4. `python -m build` of the wheel, `pip install` of it into a fresh virtual environment, and the
+//     same notebook on that environment's kernel.
+// Without Python 3 the suite is skipped with the command that installs it; with CI=true it fails.
+// Writes {passed, failed, skipped, details} to $BVV_PYTHON_SUMMARY when set, and exits 1 on failure.
+import { spawn, spawnSync } from 'node:child_process';
+import { createHash } from 'node:crypto';
+import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, renameSync, rmSync, writeFileSync } from 'node:fs';
+import { createServer } from 'node:net';
+import { tmpdir } from 'node:os';
+import { dirname, join, relative } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { newToken, runNotebookChecks, writeNotebook } from './python-notebook.mjs';
+import { RENDER_OUT } from './save-render-plugin.mjs';
+
+const root = join(dirname(fileURLToPath(import.meta.url)), '..');
+const pythonDir = join(root, 'python');
+const CI = /^(1|true|yes)$/i.test(process.env.CI ?? '');
+const REQUIREMENTS = join(pythonDir, 'requirements-test.txt');
+const CONSTRAINTS = join(pythonDir, 'constraints-test.txt');
+const CACHE = process.env.BVV_PYTHON_CACHE || join(root, 'node_modules', '.cache', 'brain-volume-viewer');
+const STATIC = join(pythonDir, 'src', 'brain_volume_viewer', 'static');
+/** The notebook's data: the demo's MNI T1 and 10k synthetic tracts (both in the repository). */
+const VOLUME = join(root, 'demo', 'data', 'mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz');
+const TRACTS = join(root, 'demo', 'data', 'synthetic_10k.trk');
+/** Hang guards (never asserted on): pip from PyPI on a cold cache, JupyterLab's start. */
+const INSTALL_TIMEOUT_MS = 15 * 60_000;
+const SERVER_START_TIMEOUT_MS = 120_000;
+/** Notebook checks per run (for the skipped count when Python is missing). */
+const NOTEBOOK_CHECKS = { source: 7, wheel: 5 };
+
+const work = mkdtempSync(join(tmpdir(), 'bvv-python-'));
+const outDir = join(RENDER_OUT, 'python');
+const results = []; // {name, ok, message?, skipped?}
+const details = [];
+const timings = [];
+const log = (line) => console.log(line);
+
+function summary() {
+  const passed = results.filter((r) => r.ok === true).length;
+  const failed = results.filter((r) => r.ok === false).length;
+  const skipped = results.filter((r) => r.ok === null).length;
+  return { passed, failed, skipped, details: [...timings.length ? [timings.join('; ')] : [], ...details] };
+}
+
+function finish() {
+  const s = summary();
+  for (const r of results.filter((x) => x.ok === false)) s.details.push(`FAIL ${r.name}: ${(r.message ?? '').split('\n')[0]}`);
+  if (process.env.BVV_PYTHON_SUMMARY) writeFileSync(process.env.BVV_PYTHON_SUMMARY, JSON.stringify(s));
+  console.log(`\npython (pytest + JupyterLab): ${s.passed} passed, ${s.failed} failed, ${s.skipped} skipped`);
+  for (const line of s.details) console.log(`    ${line}`);
+  rmSync(work, { recursive: true, force: true });
+  process.exit(s.failed > 0 ? 1 : 0);
+}
+
+/** Runs a command to the end, its output prefixed; resolves {code, out}. */
+function run(command, args, { env = {}, cwd = root, timeoutMs = INSTALL_TIMEOUT_MS, quiet = false } = {}) {
+  return new Promise((resolve) => {
+    const child = spawn(command, args, { cwd, env: { ...process.env, ...env }, stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    const take = (chunk) => {
+      const text = chunk.toString();
+      out += text;
+      if (!quiet) process.stdout.write(text.replace(/^(?=.)/gm, '    '));
+    };
+    child.stdout.on('data', take);
+    child.stderr.on('data', take);
+    const timer = setTimeout(() => {
+      out += `\n(stopped after ${timeoutMs / 1000} s)`;
+      child.kill('SIGKILL');
+    }, timeoutMs);
+    child.on('error', (error) => {
+      out += String(error);
+    });
+    child.on('close', (code) => {
+      clearTimeout(timer);
+      resolve({ code: code ?? 1, out });
+    });
+  });
+}
+
+async function timed(label, body) {
+  const started = Date.now();
+  const value = await body();
+  timings.push(`${label} ${((Date.now() - started) / 1000).toFixed(1)} s`);
+  return value;
+}
+
+function record(name, ok, message) {
+  results.push({ name, ok, message });
+  log(`  ${ok ? 'ok  ' : 'FAIL'} ${name}${message && !ok ? `: ${message.split('\n').slice(-3).join(' | ')}` : ''}`);
+}
+
+// --- 0. Python 3 and the built static files ---------------------------------------------------------
+
+function findPython() {
+  const candidates = process.env.PYTHON ? [process.env.PYTHON] : ['python3'];
+  for (const python of candidates) {
+    const probe = spawnSync(python, ['-c', 'import sys, venv, ensurepip; print("%d.%d.%d" % sys.version_info[:3])'], { encoding: 'utf8' });
+    if (probe.status === 0) {
+      const version = probe.stdout.trim();
+      const [major, minor] = version.split('.').map(Number);
+      if (major === 3 && minor >= 9) return { python, version };
+    }
+  }
+  return null;
+}
+
+function countPytestTests() {
+  let n = 0;
+  for (const name of readdirSync(join(pythonDir, 'tests'))) {
+    if (name.startsWith('test_') && name.endsWith('.py')) n += (readFileSync(join(pythonDir, 'tests', name), 'utf8').match(/^def test_|^    def test_/gm) ?? []).length;
+  }
+  return n;
+}
+
+const found = findPython();
+if (!found) {
+  const count = countPytestTests() + NOTEBOOK_CHECKS.source + NOTEBOOK_CHECKS.wheel + 2;
+  const why = `no Python >= 3.9 with venv (${process.env.PYTHON ? `PYTHON=${process.env.PYTHON}` : 'python3 in PATH'}). Install: sudo apt-get install python3 python3-venv`;
+  for (let i = 0; i < count; i++) results.push({ name: `python test ${i + 1}`, ok: CI ? false : null, message: why });
+  details.push(CI ? `FAILED: ${why} (CI=true requires it)` : `skipped (at least ${count} tests): ${why}`);
+  finish();
+}
+const { python, version: pythonVersion } = found;
+log(`test-python: ${python} ${pythonVersion}`);
+for (const name of ['widget.js', 'attributes.json']) {
+  if (!existsSync(join(STATIC, name))) {
+    record(`python/src/brain_volume_viewer/static/${name} exists`, false, 'not built: run `npm run build` first (it writes the widget bundle and the attribute table)');
+    finish();
+  }
+}
+mkdirSync(outDir, { recursive: true });
+
+// --- 1. The cached test environment -----------------------------------------------------------------
+
+function venvPython(dir) {
+  return join(dir, 'bin', 'python');
+}
+
+/** The virtual environment for this requirements + constraints + Python version, made once. */
+async function testEnvironment() {
+  const key = createHash('sha256').update(readFileSync(REQUIREMENTS)).update(readFileSync(CONSTRAINTS)).update(pythonVersion).digest('hex').slice(0, 12);
+  const dir = join(CACHE, `python-venv-${key}`);
+  if (existsSync(join(dir, '.complete'))) return { dir, fresh: false };
+  mkdirSync(CACHE, { recursive: true });
+  // Made under another name and renamed when complete, so two runs at once never share a half-made one.
+  const building = `${dir}.building-${process.pid}`;
+  rmSync(building, { recursive: true, force: true });
+  const made = await run(python, ['-m', 'venv', building]);
+  if (made.code !== 0) throw new Error(`python -m venv failed:\n${made.out}`);
+  const pip = await run(venvPython(building), ['-m', 'pip', 'install', '--disable-pip-version-check', '-q', '-r', REQUIREMENTS, '-c', CONSTRAINTS]);
+  if (pip.code !== 0) {
+    rmSync(building, { recursive: true, force: true });
+    throw new Error(`pip install -r python/requirements-test.txt failed:\n${pip.out.slice(-2000)}`);
+  }
+  writeFileSync(join(building, '.complete'), `${new Date().toISOString()}\n`);
+  try {
+    renameSync(building, dir);
+  } catch {
+    rmSync(building, { recursive: true, force: true }); // another run finished first: use its environment
+  }
+  return { dir, fresh: true };
+}
+
+let env;
+try {
+  env = await timed('test venv', testEnvironment);
+  timings[timings.length - 1] += env.fresh ? ' (made)' : ' (cached)';
+  details.push(`venv: ${relative(root, env.dir)}`);
+} catch (error) {
+  record('the test virtual environment installs', false, error.message);
+  finish();
+}
+const py = venvPython(env.dir);
+
+// --- 2. pytest ----------------------------------------------------------------------------------------
+
+await timed('pytest', async () => {
+  const junit = join(work, 'pytest.xml');
+  const result = await run(py, ['-m', 'pytest', '-q', '-p', 'no:cacheprovider', `--junitxml=${junit}`, 'tests'], {
+    cwd: pythonDir,
+    env: { PYTHONPATH: join(pythonDir, 'src'), BVV_REPO_ROOT: root, BVV_SHARED_DATA: process.env.BVV_SHARED_DATA ?? join(root, '..', 'shared', 'data') },
+  });
+  const xml = existsSync(junit) ? readFileSync(junit, 'utf8') : '';
+  for (const match of xml.matchAll(/<testcase classname="([^"]*)" name="([^"]*)"[^>]*?(\/>|>([\s\S]*?)<\/testcase>)/g)) {
+    const body = match[4] ?? '';
+    const name = `pytest ${match[1]}.${match[2]}`;
+    if (/<skipped/.test(body)) results.push({ name, ok: null });
+    else if (/<(failure|error)/.test(body)) results.push({ name, ok: false, message: /message="([^"]*)"/.exec(body)?.[1] ?? 'failed' });
+    else results.push({ name, ok: true });
+  }
+  if (result.code !== 0 && !results.some((r) => r.ok === false)) record('pytest runs', false, result.out.slice(-1500));
+});
+
+// --- 3. JupyterLab ------------------------------------------------------------------------------------
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const server = createServer();
+    server.once('error', reject);
+    server.listen(0, '127.0.0.1', () => {
+      const { port } = server.address();
+      server.close(() => resolve(port));
+    });
+  });
+}
+
+function writeKernel(dataDir, name, pythonPath, extraEnv) {
+  const dir = join(dataDir, 'kernels', name);
+  mkdirSync(dir, { recursive: true });
+  writeFileSync(
+    join(dir, 'kernel.json'),
+    JSON.stringify({ argv: [pythonPath, '-m', 'ipykernel_launcher', '-f', '{connection_file}'], display_name: name, language: 'python', env: extraEnv }),
+  );
+}
+
+/** JupyterLab on 127.0.0.1 with a random token, every Jupyter folder under the temporary work folder. */
+async function startJupyterLab(notebookDir) {
+  const port = await freePort();
+  const token = newToken();
+  const home = join(work, 'jupyter');
+  const settings = join(home, 'lab-settings');
+  // No news notification over the notebook (and no request for it).
+  mkdirSync(join(settings, '@jupyterlab', 'apputils-extension'), { recursive: true });
+  writeFileSync(join(settings, '@jupyterlab', 'apputils-extension', 'notification.jupyterlab-settings'), JSON.stringify({ fetchNews: 'false', checkForUpdates: false }));
+  const jupyterEnv = {
+    JUPYTER_CONFIG_DIR: join(home, 'config'),
+    JUPYTER_DATA_DIR: join(home, 'data'),
+    JUPYTER_RUNTIME_DIR: join(home, 'runtime'),
+    JUPYTERLAB_SETTINGS_DIR: settings,
+    JUPYTERLAB_WORKSPACES_DIR: join(home, 'workspaces'),
+    IPYTHONDIR: join(home, 'ipython'),
+    JUPYTER_PLATFORM_DIRS: '1',
+    PYTHONPATH: '',
+  };
+  const args = [
+    '-m', 'jupyterlab', '--no-browser',
+    '--ServerApp.ip=127.0.0.1', `--ServerApp.port=${port}`, '--ServerApp.port_retries=0',
+    `--IdentityProvider.token=${token}`, `--ServerApp.root_dir=${notebookDir}`,
+    '--LabApp.expose_app_in_browser=True', '--ServerApp.disable_check_xsrf=False',
+  ];
+  const child = spawn(py, args, { cwd: notebookDir, env: { ...process.env, ...jupyterEnv }, stdio: ['ignore', 'pipe', 'pipe'], detached: true });
+  let logText = '';
+  child.stdout.on('data', (c) => (logText += c));
+  child.stderr.on('data', (c) => (logText += c));
+  const base = `http://127.0.0.1:${port}`;
+  const deadline = Date.now() + SERVER_START_TIMEOUT_MS;
+  while (Date.now() < deadline) {
+    if (child.exitCode !== null) throw new Error(`JupyterLab exited:\n${logText.slice(-2000)}`);
+    try {
+      const response = await fetch(`${base}/api/status?token=${token}`);
+      if (response.ok) break;
+    } catch {
+      // not listening yet
+    }
+    await new Promise((r) => setTimeout(r, 300));
+  }
+  if (Date.now() >= deadline) throw new Error(`JupyterLab did not answer within ${SERVER_START_TIMEOUT_MS / 1000} s:\n${logText.slice(-2000)}`);
+  const stop = async () => {
+    if (child.exitCode !== null) return;
+    process.kill(-child.pid, 'SIGTERM');
+    const exited = new Promise((r) => child.once('close', r));
+    const timer = setTimeout(() => process.kill(-child.pid, 'SIGKILL'), 10_000);
+    await exited;
+    clearTimeout(timer);
+  };
+  process.on('exit', () => {
+    try {
+      if (child.exitCode === null) process.kill(-child.pid, 'SIGKILL');
+    } catch {
+      // gone
+    }
+  });
+  return { base, token, dataDir: jupyterEnv.JUPYTER_DATA_DIR, stop, log: () => logText };
+}
+
+const notebookDir = join(work, 'notebooks');
+mkdirSync(notebookDir, { recursive: true });
+let server = null;
+try {
+  server = await timed('JupyterLab start', () => startJupyterLab(notebookDir));
+  log(`test-python: JupyterLab at ${server.base}`);
+} catch (error) {
+  record('JupyterLab starts', false, error.message);
+}
+
+if (server) {
+  writeKernel(server.dataDir, 'bvv-source', py, { PYTHONPATH: join(pythonDir, 'src') });
+  writeNotebook(join(notebookDir, 'source.ipynb'), { kernel: 'bvv-source', volume: VOLUME, tracts: TRACTS });
+  const screenshot = join(outDir, 'jupyterlab.png');
+  await timed('notebook (source)', async () => {
+    try {
+      const checks = await runNotebookChecks({ base: server.base, token: server.token, notebook: 'source.ipynb', prefix: 'source', outDir, full: true, screenshot, log });
+      results.push(...checks);
+      if (process.env.BVV_PYTHON_SCREENSHOT && existsSync(screenshot)) copyFileSync(screenshot, process.env.BVV_PYTHON_SCREENSHOT);
+      details.push(`images: ${outDir}`);
+    } catch (error) {
+      record('source: the notebook runs in JupyterLab', false, `${error.message}\n${server.log().slice(-1500)}`);
+    }
+  });
+}
+
+// --- 4. The wheel, installed into a fresh virtual environment -------------------------------------------
+
+let wheelEnv = null;
+await timed('wheel build', async () => {
+  const dist = join(work, 'dist');
+  // --no-isolation: the pinned hatchling of the test venv (`python -m build` alone fetches hatchling into an isolated env).
+  const built = await run(py, ['-m', 'build', '--wheel', '--no-isolation', '--outdir', dist, pythonDir], { quiet: true });
+  const wheel = existsSync(dist) ? readdirSync(dist).find((f) => f.endsWith('.whl')) : undefined;
+  if (built.code !== 0 || !wheel) {
+    record('python -m build builds the wheel', false, built.out.slice(-1500));
+    return;
+  }
+  const listing = await run(py, ['-m', 'zipfile', '-l', join(dist, wheel)], { quiet: true });
+  const has = (name) => listing.out.includes(`brain_volume_viewer/static/${name}`);
+  record('python -m build builds the wheel, with static/widget.js and attributes.json', has('widget.js') && has('attributes.json'), listing.out.slice(0, 1500));
+  wheelEnv = { wheel: join(dist, wheel) };
+});
+
+if (wheelEnv) {
+  await timed('wheel venv', async () => {
+    const dir = join(work, 'wheel-venv');
+    const made = await run(python, ['-m', 'venv', dir], { quiet: true });
+    // The wheel pulls its own dependencies (anywidget, nibabel, numpy, ...) from the index; ipykernel runs the notebook.
+    const pip = made.code === 0
+      ? await run(venvPython(dir), ['-m', 'pip', 'install', '--disable-pip-version-check', '-q', wheelEnv.wheel, 'ipykernel', '-c', CONSTRAINTS])
+      : made;
+    record('pip install of the wheel into a fresh virtual environment', pip.code === 0, pip.out.slice(-1500));
+    wheelEnv.dir = pip.code === 0 ? dir : null;
+  });
+}
+
+if (server && wheelEnv?.dir) {
+  writeKernel(server.dataDir, 'bvv-wheel', venvPython(wheelEnv.dir), {});
+  writeNotebook(join(notebookDir, 'wheel.ipynb'), { kernel: 'bvv-wheel', volume: VOLUME, tracts: TRACTS });
+  await timed('notebook (wheel)', async () => {
+    try {
+      const checks = await runNotebookChecks({
+        base: server.base, token: server.token, notebook: 'wheel.ipynb', prefix: 'wheel', outDir, full: false,
+        expectModuleUnder: join(wheelEnv.dir, 'lib'), log,
+      });
+      results.push(...checks);
+    } catch (error) {
+      record('wheel: the notebook runs in JupyterLab', false, `${error.message}\n${server.log().slice(-1500)}`);
+    }
+  });
+}
+
+if (server) await server.stop();
+finish();
