@@ -74,6 +74,7 @@ async function pictureStats(page) {
     let borderBackground = 0;
     let centre = 0;
     let centreGrey = 0;
+    let centreCovered = 0;
     let coloured = 0;
     let sum = 0;
     const margin = Math.round(Math.min(width, height) * 0.06);
@@ -93,6 +94,7 @@ async function pictureStats(page) {
           centre++;
           // Grey brain: bright above the background, channels within 24 levels of each other.
           if (spread < 24 && light > 70) centreGrey++;
+          if (!near(i, background, 12)) centreCovered++;
         }
       }
     }
@@ -101,11 +103,21 @@ async function pictureStats(page) {
       height,
       borderBackground: borderBackground / border,
       centreGrey: centreGrey / centre,
+      centreCovered: centreCovered / centre,
       coloured: coloured / (width * height),
       meanLight: sum / (width * height),
       pixels: Array.from(data),
     };
   }, BACKGROUND);
+}
+
+/** Saves the picture on screen (the element's canvas) as a PNG, for a person to look at. */
+async function saveCanvas(page, file) {
+  const dataUrl = await page.evaluate(() => {
+    const elements = document.querySelectorAll('brain-volume-viewer');
+    return elements[elements.length - 1]?.shadowRoot?.querySelector('canvas')?.toDataURL('image/png') ?? null;
+  });
+  if (dataUrl) writeFileSync(file, Buffer.from(dataUrl.split(',')[1], 'base64'));
 }
 
 /** Mean absolute difference of two equal-size RGBA pixel arrays, in levels. */
@@ -196,7 +208,7 @@ async function liveContexts(page) {
  * Runs the checks on one JupyterLab server. `full` adds the longer ones (controls, events, the 20
  * re-runs); the wheel's run does the picture, a trait and the snapshots.
  */
-export async function runNotebookChecks({ base, token, notebook, prefix, outDir, full, screenshot, expectModuleUnder, log = console.log }) {
+export async function runNotebookChecks({ base, token, notebook, prefix, outDir, full, screenshot, expectModuleUnder, size = TEST_WIDGET_SIZE, log = console.log }) {
   const checks = new Checks(prefix, log);
   const browser = await chromium.launch(chromiumLaunchOptions({ timeout: 60_000 }));
   try {
@@ -216,30 +228,33 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
     }
     await runCell(1);
     let first = null;
-    const pictureOk = await checks.run('the viewer cell shows the brain and coloured fibres', async () => {
+    await checks.run('the viewer cell shows the brain and coloured fibres', async () => {
       await waitForViewer(page);
       first = await pictureStats(page);
       expect(first, 'no canvas with a picture in the output cell');
-      expect(first.width === TEST_WIDGET_SIZE[0] && first.height === TEST_WIDGET_SIZE[1], `canvas ${first.width}x${first.height}, layout asked ${TEST_WIDGET_SIZE.join('x')}`);
+      expect(first.width === size[0] && first.height === size[1], `canvas ${first.width}x${first.height}, layout asked ${size.join('x')}`);
+      await saveCanvas(page, join(outDir, `${prefix}-opacity-3.png`));
+      // Opacity 3: a translucent brain in the middle of the background, its fibres showing through.
       expect(first.borderBackground > 0.9, `only ${(first.borderBackground * 100).toFixed(1)} % of the border is the background #102030`);
-      expect(first.centreGrey > 0.2, `only ${(first.centreGrey * 100).toFixed(1)} % grey brain pixels in the centre`);
-      expect(first.coloured > 0.01, `only ${(first.coloured * 100).toFixed(2)} % coloured (fibre) pixels`);
-      return `border ${(first.borderBackground * 100).toFixed(0)} % background, centre ${(first.centreGrey * 100).toFixed(0)} % grey, ${(first.coloured * 100).toFixed(1)} % coloured`;
+      expect(first.centreCovered > 0.8, `only ${(first.centreCovered * 100).toFixed(1)} % of the centre is drawn (brain or fibres)`);
+      expect(first.coloured > 0.05, `only ${(first.coloured * 100).toFixed(2)} % coloured (fibre) pixels`);
+      return `border ${(first.borderBackground * 100).toFixed(0)} % background, centre ${(first.centreCovered * 100).toFixed(0)} % drawn, ${(first.coloured * 100).toFixed(1)} % coloured`;
     });
-    if (screenshot && pictureOk) {
-      await page.locator('.jp-Notebook').screenshot({ path: screenshot });
-    }
+    if (screenshot) await page.locator('.jp-Notebook').screenshot({ path: screenshot });
     await checks.run('opacity set from Python changes the picture', async () => {
       expect(first, 'no first picture');
       await runCell(2, 'viewer.opacity = 40');
       await page.waitForFunction(() => document.querySelector('brain-volume-viewer')?.opacity === 40, null, { timeout: CELL_TIMEOUT_MS });
       await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);
       const after = await pictureStats(page);
+      await saveCanvas(page, join(outDir, `${prefix}-opacity-40.png`));
       const difference = meanDifference(first.pixels, after.pixels);
       expect(difference > 3, `the picture barely changed (mean difference ${difference.toFixed(2)} levels)`);
-      // An opaque cortex hides the fibres inside the brain.
-      expect(after.coloured < first.coloured * 0.6, `coloured pixels ${(first.coloured * 100).toFixed(1)} % -> ${(after.coloured * 100).toFixed(1)} %: the opaque cortex should hide most fibres`);
-      return `mean difference ${difference.toFixed(1)} levels, coloured ${(first.coloured * 100).toFixed(1)} % -> ${(after.coloured * 100).toFixed(1)} %`;
+      // Opacity 40: an opaque grey cortex that hides the fibres inside the brain.
+      expect(after.centreGrey > 0.5, `only ${(after.centreGrey * 100).toFixed(1)} % grey brain pixels in the centre at opacity 40`);
+      expect(after.coloured < first.coloured * 0.3, `coloured pixels ${(first.coloured * 100).toFixed(1)} % -> ${(after.coloured * 100).toFixed(1)} %: the opaque cortex should hide most fibres`);
+      expect(after.borderBackground > 0.9, 'the background around the brain is gone at opacity 40');
+      return `mean difference ${difference.toFixed(1)} levels, centre ${(after.centreGrey * 100).toFixed(0)} % grey, coloured ${(first.coloured * 100).toFixed(1)} % -> ${(after.coloured * 100).toFixed(1)} %`;
     });
     await checks.run('snapshot_async returns a PNG of the picture after a change in the same cell', async () => {
       const file = join(outDir, `${prefix}-snapshot-async.png`);
@@ -248,7 +263,7 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
       const png = readFileSync(file);
       expect(png.subarray(1, 4).toString() === 'PNG', 'not a PNG');
       const [w, h] = [png.readUInt32BE(16), png.readUInt32BE(20)];
-      expect(w === TEST_WIDGET_SIZE[0] && h === TEST_WIDGET_SIZE[1], `PNG is ${w}x${h}`);
+      expect(w === size[0] && h === size[1], `PNG is ${w}x${h}`);
       // The same picture as on screen: compare with the canvas (decoded by the browser).
       const difference = await page.evaluate(async (bytes) => {
         const bitmap = await createImageBitmap(new Blob([new Uint8Array(bytes)], { type: 'image/png' }));
@@ -264,7 +279,7 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
       }, Array.from(png));
       expect(difference < 0.5, `the PNG differs from the picture on screen by ${difference.toFixed(2)} levels on average`);
       const stats = await pictureStats(page);
-      expect(stats.coloured > 0.01, 'the fibres did not come back at opacity 3');
+      expect(meanDifference(stats.pixels, first.pixels) < 0.5, 'opacity 3 again does not give the first picture again');
       return `${png.length} bytes, ${w}x${h}, same as the screen`;
     });
     await checks.run('snapshot() in a later cell returns the picture the front end pushed; save_png writes it', async () => {
@@ -301,6 +316,8 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
         return 'viewer.opacity == 12.0';
       });
       await checks.run('load and error events reach on_load and on_error with the element details', async () => {
+        await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);
+        const before = await pictureStats(page);
         await runCell(2, 'viewer.tracts = b"this is not a tractogram"\nviewer.volume = Url("/files/no-such-volume.nii.gz")');
         let state = null;
         for (let i = 0; i < POLL_CELL_TRIES; i++) {
@@ -318,7 +335,8 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
         // The previous scene stays on screen.
         await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);
         const stats = await pictureStats(page);
-        expect(stats.centreGrey > 0.2 && stats.coloured > 0.01, 'the failed loads removed the scene');
+        const difference = meanDifference(stats.pixels, before.pixels);
+        expect(difference < 0.5, `the failed loads changed the scene (mean difference ${difference.toFixed(2)} levels)`);
         return `${state.loads.length} loads, errors ${state.errors.map((e) => e.code).join(', ')}`;
       });
       await checks.run('running the viewer cell 20 more times keeps one live WebGL context and no GPU objects behind', async () => {

@@ -1,5 +1,6 @@
 // npm test: the Node unit suites, then the browser render suite in each engine (Chromium, Firefox,
-// WebKit), then one summary line "N passed, N failed, N skipped" over every suite and engine.
+// WebKit), then the Python widget's suite (pytest and a real JupyterLab, scripts/test-python.mjs),
+// then one summary line "N passed, N failed, N skipped" over every suite and engine.
 //
 // Engines: $ENGINES (comma list of chromium, firefox, webkit; default all). Each engine runs in its
 // own web-test-runner process, one after another, with what it needs started just for it (an Xvfb
@@ -323,6 +324,22 @@ for (const r of engineResults) {
       details: (c.failures ?? []).map((f) => `FAIL ${f.file} > ${f.test}: ${f.message.split('\n')[0]}`),
     });
   }
+}
+
+// --- 3. The Python widget: pytest, a real JupyterLab, the wheel (scripts/test-python.mjs) ------------
+// BVV_PYTHON=0 leaves it out. It reports skipped without Python 3, failed with CI=true.
+if (process.env.BVV_PYTHON === '0') {
+  suites.push({ name: 'python (pytest + JupyterLab)', passed: 0, failed: 0, skipped: 0, details: ['not run: BVV_PYTHON=0'] });
+} else {
+  const summaryFile = join(work, 'python.json');
+  const started = Date.now();
+  console.log('\nrun-tests: Python widget (scripts/test-python.mjs)');
+  const { code } = await run(process.execPath, [join(root, 'scripts', 'test-python.mjs')], { BVV_PYTHON_SUMMARY: summaryFile });
+  await haltIfInterrupted();
+  const python = existsSync(summaryFile) ? JSON.parse(readFileSync(summaryFile, 'utf8')) : null;
+  const suite = python ?? { passed: 0, failed: 1, skipped: 0, details: [`FAILED: scripts/test-python.mjs exited with code ${code} before reporting`] };
+  if (code !== 0 && suite.failed === 0) suite.failed = 1;
+  suites.push({ name: 'python (pytest + JupyterLab)', ...suite, details: [`${((Date.now() - started) / 1000).toFixed(1)} s`, ...(suite.details ?? [])] });
 }
 
 await cleanUp();

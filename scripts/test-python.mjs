@@ -16,7 +16,7 @@ import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import { dirname, join, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { newToken, runNotebookChecks, writeNotebook } from './python-notebook.mjs';
+import { TEST_WIDGET_SIZE, newToken, runNotebookChecks, writeNotebook } from './python-notebook.mjs';
 import { RENDER_OUT } from './save-render-plugin.mjs';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
@@ -32,6 +32,8 @@ const TRACTS = join(root, 'demo', 'data', 'synthetic_10k.trk');
 /** Hang guards (never asserted on): pip from PyPI on a cold cache, JupyterLab's start. */
 const INSTALL_TIMEOUT_MS = 15 * 60_000;
 const SERVER_START_TIMEOUT_MS = 120_000;
+/** Widget size of the screenshot for the docs (the tests keep 256x192). */
+const DOCS_WIDGET_SIZE = [480, 360];
 /** Notebook checks per run (for the skipped count when Python is missing). */
 const NOTEBOOK_CHECKS = { source: 7, wheel: 5 };
 
@@ -64,10 +66,14 @@ function run(command, args, { env = {}, cwd = root, timeoutMs = INSTALL_TIMEOUT_
   return new Promise((resolve) => {
     const child = spawn(command, args, { cwd, env: { ...process.env, ...env }, stdio: ['ignore', 'pipe', 'pipe'] });
     let out = '';
+    let lineStart = true;
     const take = (chunk) => {
       const text = chunk.toString();
       out += text;
-      if (!quiet) process.stdout.write(text.replace(/^(?=.)/gm, '    '));
+      if (quiet) return;
+      // Indented under this script's own lines, also when a line arrives in pieces.
+      process.stdout.write(text.replace(/\n(?=.)/g, '\n    ').replace(/^/, lineStart ? '    ' : ''));
+      lineStart = text.endsWith('\n');
     };
     child.stdout.on('data', take);
     child.stderr.on('data', take);
@@ -155,7 +161,7 @@ async function testEnvironment() {
   rmSync(building, { recursive: true, force: true });
   const made = await run(python, ['-m', 'venv', building]);
   if (made.code !== 0) throw new Error(`python -m venv failed:\n${made.out}`);
-  const pip = await run(venvPython(building), ['-m', 'pip', 'install', '--disable-pip-version-check', '-q', '-r', REQUIREMENTS, '-c', CONSTRAINTS]);
+  const pip = await run(venvPython(building), ['-m', 'pip', 'install', '--disable-pip-version-check', '--no-compile', '-q', '-r', REQUIREMENTS, '-c', CONSTRAINTS]);
   if (pip.code !== 0) {
     rmSync(building, { recursive: true, force: true });
     throw new Error(`pip install -r python/requirements-test.txt failed:\n${pip.out.slice(-2000)}`);
@@ -244,7 +250,9 @@ async function startJupyterLab(notebookDir) {
     '-m', 'jupyterlab', '--no-browser',
     '--ServerApp.ip=127.0.0.1', `--ServerApp.port=${port}`, '--ServerApp.port_retries=0',
     `--IdentityProvider.token=${token}`, `--ServerApp.root_dir=${notebookDir}`,
-    '--LabApp.expose_app_in_browser=True', '--ServerApp.disable_check_xsrf=False',
+    '--LabApp.expose_app_in_browser=True',
+    // CI and this machine run as root; Jupyter refuses that without the flag.
+    ...(process.getuid?.() === 0 ? ['--allow-root'] : []),
   ];
   const child = spawn(py, args, { cwd: notebookDir, env: { ...process.env, ...jupyterEnv }, stdio: ['ignore', 'pipe', 'pipe'], detached: true });
   let logText = '';
@@ -293,11 +301,13 @@ try {
 
 if (server) {
   writeKernel(server.dataDir, 'bvv-source', py, { PYTHONPATH: join(pythonDir, 'src') });
-  writeNotebook(join(notebookDir, 'source.ipynb'), { kernel: 'bvv-source', volume: VOLUME, tracts: TRACTS });
+  // BVV_PYTHON_SCREENSHOT=<png>: a larger widget, and the notebook's picture copied there (docs/images/).
+  const size = process.env.BVV_PYTHON_SCREENSHOT ? DOCS_WIDGET_SIZE : TEST_WIDGET_SIZE;
+  writeNotebook(join(notebookDir, 'source.ipynb'), { kernel: 'bvv-source', volume: VOLUME, tracts: TRACTS, size });
   const screenshot = join(outDir, 'jupyterlab.png');
   await timed('notebook (source)', async () => {
     try {
-      const checks = await runNotebookChecks({ base: server.base, token: server.token, notebook: 'source.ipynb', prefix: 'source', outDir, full: true, screenshot, log });
+      const checks = await runNotebookChecks({ base: server.base, token: server.token, notebook: 'source.ipynb', prefix: 'source', outDir, full: true, screenshot, size, log });
       results.push(...checks);
       if (process.env.BVV_PYTHON_SCREENSHOT && existsSync(screenshot)) copyFileSync(screenshot, process.env.BVV_PYTHON_SCREENSHOT);
       details.push(`images: ${outDir}`);
@@ -331,7 +341,7 @@ if (wheelEnv) {
     const made = await run(python, ['-m', 'venv', dir], { quiet: true });
     // The wheel pulls its own dependencies (anywidget, nibabel, numpy, ...) from the index; ipykernel runs the notebook.
     const pip = made.code === 0
-      ? await run(venvPython(dir), ['-m', 'pip', 'install', '--disable-pip-version-check', '-q', wheelEnv.wheel, 'ipykernel', '-c', CONSTRAINTS])
+      ? await run(venvPython(dir), ['-m', 'pip', 'install', '--disable-pip-version-check', '--no-compile', '-q', wheelEnv.wheel, 'ipykernel', '-c', CONSTRAINTS])
       : made;
     record('pip install of the wheel into a fresh virtual environment', pip.code === 0, pip.out.slice(-1500));
     wheelEnv.dir = pip.code === 0 ? dir : null;

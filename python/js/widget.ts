@@ -14,13 +14,18 @@ import type { InitializeProps, RenderProps, WidgetModel } from './model.js';
 import { applyAllTraits, syncTraits } from './sync.js';
 import { ModelViews, type ViewEntry } from './views.js';
 
-const viewsByModel = new WeakMap<WidgetModel, ModelViews>();
+/**
+ * The views of each model, by the model's `_viewer_id`: anywidget hands `initialize` and each
+ * `render` a different proxy of the model, so the proxy cannot be the key.
+ */
+const viewsById = new Map<string, ModelViews>();
 
 function viewsOf(model: WidgetModel): ModelViews {
-  let views = viewsByModel.get(model);
+  const id = String(model.get('_viewer_id'));
+  let views = viewsById.get(id);
   if (!views) {
     views = new ModelViews();
-    viewsByModel.set(model, views);
+    viewsById.set(id, views);
   }
   return views;
 }
@@ -32,7 +37,11 @@ function layerSpecs(model: WidgetModel, kind: string): LayerSpec[] {
 
 /** Once per model: snapshot requests are answered by its primary view. */
 function initialize({ model }: InitializeProps): () => void {
-  return answerSnapshots(model, viewsOf(model));
+  const stop = answerSnapshots(model, viewsOf(model));
+  return () => {
+    stop();
+    viewsById.delete(String(model.get('_viewer_id')));
+  };
 }
 
 /** Once per view: an element in `el`, kept in step with the model; removed (freeing its GPU objects) on cleanup. */

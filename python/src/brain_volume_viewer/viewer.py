@@ -70,6 +70,8 @@ class Viewer(_ElementAttributes, anywidget.AnyWidget):  # type: ignore[misc, val
     _network = traitlets.List(traitlets.Dict()).tag(sync=True)
     #: Element events the front end forwards (those with a Python callback).
     _events = traitlets.List(traitlets.Unicode()).tag(sync=True)
+    #: Names this widget to its front-end views (anywidget gives each view its own proxy of the model).
+    _viewer_id = traitlets.Unicode().tag(sync=True)
     #: Bumped on every change of the picture's inputs; the front end tags the frames it sends with it.
     _state_version = traitlets.Int(0).tag(sync=True)
 
@@ -96,7 +98,7 @@ class Viewer(_ElementAttributes, anywidget.AnyWidget):  # type: ignore[misc, val
         data = {"volume": volume, "tracts": tracts, "surfaces": surfaces, "overlays": overlays, "network": network}
         # The layers go into the state the widget opens with: one message, with the bytes as buffers.
         layer_state = {f"_{kind}": self._layer_state(kind, value) for kind, value in data.items()}
-        super().__init__(layout=layout, **layer_state, **attributes)
+        super().__init__(layout=layout, _viewer_id=uuid.uuid4().hex, **layer_state, **attributes)
         self._sources.update({k: v for k, v in data.items() if v is not None})
         self.on_msg(self._on_front_end_message)
         picture_inputs = [*property_names(), *(f"_{kind}" for kind in LAYER_KINDS)]
