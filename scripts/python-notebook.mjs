@@ -45,8 +45,10 @@ export function writeNotebook(path, { kernel, volume, tracts, size = TEST_WIDGET
     'print("MODULE", brain_volume_viewer.__file__)',
   ].join('\n');
   const viewer = [
-    `viewer = Viewer(volume=${JSON.stringify(volume)}, tracts=${JSON.stringify(tracts)},`,
-    `                opacity=3, background="#102030", layout={"width": "${size[0]}px", "height": "${size[1]}px"})`,
+    `viewer = Viewer(volume=${JSON.stringify(volume)},`,
+    `                tracts=${JSON.stringify(tracts)},`,
+    '                opacity=3, background="#102030",',
+    `                layout={"width": "${size[0]}px", "height": "${size[1]}px"})`,
     'viewer.on_load(loads.append)',
     'viewer.on_error(errors.append)',
     'viewer',
@@ -149,6 +151,15 @@ class Checks {
   }
 }
 
+/** Rejects when `promise` has not settled after `ms` (a hung kernel or page must not hold the run). */
+function guard(promise, ms, what) {
+  let timer;
+  const timeout = new Promise((_, reject) => {
+    timer = setTimeout(() => reject(new Error(`${what}: no answer after ${ms / 1000} s`)), ms);
+  });
+  return Promise.race([promise, timeout]).finally(() => clearTimeout(timer));
+}
+
 function expect(condition, message) {
   if (!condition) throw new Error(message);
 }
@@ -166,7 +177,7 @@ async function openNotebook(page, url) {
   );
   /** Runs cell `index` (optionally with new source) and returns its text output; throws on a Python error. */
   const runCell = async (index, source) => {
-    const outcome = await page.evaluate(
+    const outcome = await guard(page.evaluate(
       async ([i, text]) => {
         const app = window.jupyterapp;
         const panel = app.shell.currentWidget;
@@ -180,7 +191,7 @@ async function openNotebook(page, url) {
         return { text: text_, error: error ? `${error.ename}: ${error.evalue}` : null };
       },
       [index, source ?? null],
-    );
+    ), CELL_TIMEOUT_MS, `running cell ${index}`);
     if (outcome.error) throw new Error(`cell ${index} raised ${outcome.error}`);
     return outcome.text;
   };
@@ -197,7 +208,12 @@ async function waitForViewer(page) {
     null,
     { timeout: CELL_TIMEOUT_MS, polling: 100 },
   );
-  await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);
+  await frameDone(page);
+}
+
+/** Waits for the viewer's renderComplete (with a hang guard). */
+function frameDone(page) {
+  return guard(page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete), CELL_TIMEOUT_MS, 'renderComplete');
 }
 
 async function liveContexts(page) {
@@ -212,7 +228,7 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
   const checks = new Checks(prefix, log);
   const browser = await chromium.launch(chromiumLaunchOptions({ timeout: 60_000 }));
   try {
-    const context = await browser.newContext({ viewport: { width: 1000, height: 700 }, deviceScaleFactor: 1 });
+    const context = await browser.newContext({ viewport: { width: 1100, height: 1000 }, deviceScaleFactor: 1 });
     await context.addInitScript(COUNT_CONTEXTS);
     const page = await context.newPage();
     const consoleErrors = [];
@@ -245,7 +261,7 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
       expect(first, 'no first picture');
       await runCell(2, 'viewer.opacity = 40');
       await page.waitForFunction(() => document.querySelector('brain-volume-viewer')?.opacity === 40, null, { timeout: CELL_TIMEOUT_MS });
-      await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);
+      await frameDone(page);
       const after = await pictureStats(page);
       await saveCanvas(page, join(outDir, `${prefix}-opacity-40.png`));
       const difference = meanDifference(first.pixels, after.pixels);
@@ -316,7 +332,7 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
         return 'viewer.opacity == 12.0';
       });
       await checks.run('load and error events reach on_load and on_error with the element details', async () => {
-        await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);
+        await frameDone(page);
         const before = await pictureStats(page);
         await runCell(2, 'viewer.tracts = b"this is not a tractogram"\nviewer.volume = Url("/files/no-such-volume.nii.gz")');
         let state = null;
@@ -333,7 +349,7 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
         expect(tracts && tracts.code === 'bad-magic' && tracts.message, `tracts error ${JSON.stringify(tracts)}`);
         expect(volume && volume.code === 'http-404' && volume.url === '/files/no-such-volume.nii.gz', `volume error ${JSON.stringify(volume)}`);
         // The previous scene stays on screen.
-        await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);
+        await frameDone(page);
         const stats = await pictureStats(page);
         const difference = meanDifference(stats.pixels, before.pixels);
         expect(difference < 0.5, `the failed loads changed the scene (mean difference ${difference.toFixed(2)} levels)`);

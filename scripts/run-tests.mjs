@@ -334,12 +334,16 @@ if (process.env.BVV_PYTHON === '0') {
   const summaryFile = join(work, 'python.json');
   const started = Date.now();
   console.log('\nrun-tests: Python widget (scripts/test-python.mjs)');
-  const { code } = await run(process.execPath, [join(root, 'scripts', 'test-python.mjs')], { BVV_PYTHON_SUMMARY: summaryFile });
+  // A hang guard only: a first run on a new machine installs JupyterLab from PyPI (about 2 minutes here).
+  const timeoutMs = 1000 * (Number(process.env.BVV_PYTHON_TIMEOUT_S) || 1200);
+  const { code, timedOut } = await run(process.execPath, [join(root, 'scripts', 'test-python.mjs')], { BVV_PYTHON_SUMMARY: summaryFile }, timeoutMs);
   await haltIfInterrupted();
   const python = existsSync(summaryFile) ? JSON.parse(readFileSync(summaryFile, 'utf8')) : null;
   const suite = python ?? { passed: 0, failed: 1, skipped: 0, details: [`FAILED: scripts/test-python.mjs exited with code ${code} before reporting`] };
   if (code !== 0 && suite.failed === 0) suite.failed = 1;
-  suites.push({ name: 'python (pytest + JupyterLab)', ...suite, details: [`${((Date.now() - started) / 1000).toFixed(1)} s`, ...(suite.details ?? [])] });
+  const notes = [`${((Date.now() - started) / 1000).toFixed(1)} s`, ...(suite.details ?? [])];
+  if (timedOut) notes.push(`FAILED: stopped after ${timeoutMs / 1000} s (BVV_PYTHON_TIMEOUT_S)`);
+  suites.push({ name: 'python (pytest + JupyterLab)', ...suite, details: notes });
 }
 
 await cleanUp();

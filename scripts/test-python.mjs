@@ -11,10 +11,10 @@
 // Writes {passed, failed, skipped, details} to $BVV_PYTHON_SUMMARY when set, and exits 1 on failure.
 import { spawn, spawnSync } from 'node:child_process';
 import { createHash } from 'node:crypto';
-import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, renameSync, rmSync, writeFileSync } from 'node:fs';
+import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, renameSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
 import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
-import { dirname, join, relative } from 'node:path';
+import { basename, dirname, join, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { TEST_WIDGET_SIZE, newToken, runNotebookChecks, writeNotebook } from './python-notebook.mjs';
 import { RENDER_OUT } from './save-render-plugin.mjs';
@@ -279,18 +279,30 @@ async function startJupyterLab(notebookDir) {
     await exited;
     clearTimeout(timer);
   };
-  process.on('exit', () => {
+  const kill = () => {
     try {
       if (child.exitCode === null) process.kill(-child.pid, 'SIGKILL');
     } catch {
       // gone
     }
-  });
+  };
+  process.on('exit', kill);
+  for (const signal of ['SIGINT', 'SIGTERM', 'SIGHUP']) {
+    process.on(signal, () => {
+      console.error(`test-python: ${signal}, stopping JupyterLab`);
+      kill();
+      rmSync(work, { recursive: true, force: true });
+      process.exit(130);
+    });
+  }
   return { base, token, dataDir: jupyterEnv.JUPYTER_DATA_DIR, stop, log: () => logText };
 }
 
 const notebookDir = join(work, 'notebooks');
 mkdirSync(notebookDir, { recursive: true });
+// The notebooks name their data as a person would, relative to the notebook: data/ is the demo's data.
+symlinkSync(dirname(VOLUME), join(notebookDir, 'data'));
+const [volumeInNotebook, tractsInNotebook] = [VOLUME, TRACTS].map((p) => `data/${basename(p)}`);
 let server = null;
 try {
   server = await timed('JupyterLab start', () => startJupyterLab(notebookDir));
@@ -303,7 +315,7 @@ if (server) {
   writeKernel(server.dataDir, 'bvv-source', py, { PYTHONPATH: join(pythonDir, 'src') });
   // BVV_PYTHON_SCREENSHOT=<png>: a larger widget, and the notebook's picture copied there (docs/images/).
   const size = process.env.BVV_PYTHON_SCREENSHOT ? DOCS_WIDGET_SIZE : TEST_WIDGET_SIZE;
-  writeNotebook(join(notebookDir, 'source.ipynb'), { kernel: 'bvv-source', volume: VOLUME, tracts: TRACTS, size });
+  writeNotebook(join(notebookDir, 'source.ipynb'), { kernel: 'bvv-source', volume: volumeInNotebook, tracts: tractsInNotebook, size });
   const screenshot = join(outDir, 'jupyterlab.png');
   await timed('notebook (source)', async () => {
     try {
@@ -350,7 +362,7 @@ if (wheelEnv) {
 
 if (server && wheelEnv?.dir) {
   writeKernel(server.dataDir, 'bvv-wheel', venvPython(wheelEnv.dir), {});
-  writeNotebook(join(notebookDir, 'wheel.ipynb'), { kernel: 'bvv-wheel', volume: VOLUME, tracts: TRACTS });
+  writeNotebook(join(notebookDir, 'wheel.ipynb'), { kernel: 'bvv-wheel', volume: volumeInNotebook, tracts: tractsInNotebook });
   await timed('notebook (wheel)', async () => {
     try {
       const checks = await runNotebookChecks({
