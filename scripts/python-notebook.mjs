@@ -256,7 +256,15 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
       expect(first.coloured > 0.05, `only ${(first.coloured * 100).toFixed(2)} % coloured (fibre) pixels`);
       return `border ${(first.borderBackground * 100).toFixed(0)} % background, centre ${(first.centreCovered * 100).toFixed(0)} % drawn, ${(first.coloured * 100).toFixed(1)} % coloured`;
     });
-    if (screenshot) await page.locator('.jp-Notebook').screenshot({ path: screenshot });
+    if (screenshot) {
+      // The setup cell and the viewer cell with its output, as a person sees them.
+      const boxes = await Promise.all([0, 1].map((i) => page.locator('.jp-Notebook .jp-Cell').nth(i).boundingBox()));
+      const x = Math.min(...boxes.map((b) => b.x)) - 4;
+      const y = Math.min(...boxes.map((b) => b.y)) - 4;
+      const right = Math.max(...boxes.map((b) => b.x + b.width)) + 4;
+      const bottom = Math.max(...boxes.map((b) => b.y + b.height)) + 4;
+      await page.screenshot({ path: screenshot, clip: { x: Math.max(0, x), y: Math.max(0, y), width: right - Math.max(0, x), height: bottom - Math.max(0, y) } });
+    }
     await checks.run('opacity set from Python changes the picture', async () => {
       expect(first, 'no first picture');
       await runCell(2, 'viewer.opacity = 40');

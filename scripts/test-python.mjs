@@ -53,7 +53,7 @@ function summary() {
 
 function finish() {
   const s = summary();
-  for (const r of results.filter((x) => x.ok === false)) s.details.push(`FAIL ${r.name}: ${(r.message ?? '').split('\n')[0]}`);
+  for (const r of results.filter((x) => x.ok === false && !x.placeholder)) s.details.push(`FAIL ${r.name}: ${(r.message ?? '').split('\n')[0]}`);
   if (process.env.BVV_PYTHON_SUMMARY) writeFileSync(process.env.BVV_PYTHON_SUMMARY, JSON.stringify(s));
   console.log(`\npython (pytest + JupyterLab): ${s.passed} passed, ${s.failed} failed, ${s.skipped} skipped`);
   for (const line of s.details) console.log(`    ${line}`);
@@ -130,7 +130,7 @@ const found = findPython();
 if (!found) {
   const count = countPytestTests() + NOTEBOOK_CHECKS.source + NOTEBOOK_CHECKS.wheel + 2;
   const why = `no Python >= 3.9 with venv (${process.env.PYTHON ? `PYTHON=${process.env.PYTHON}` : 'python3 in PATH'}). Install: sudo apt-get install python3 python3-venv`;
-  for (let i = 0; i < count; i++) results.push({ name: `python test ${i + 1}`, ok: CI ? false : null, message: why });
+  for (let i = 0; i < count; i++) results.push({ name: `python test ${i + 1}`, ok: CI ? false : null, message: why, placeholder: true });
   details.push(CI ? `FAILED: ${why} (CI=true requires it)` : `skipped (at least ${count} tests): ${why}`);
   finish();
 }
