@@ -363,6 +363,74 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
         expect(difference < 0.5, `the failed loads changed the scene (mean difference ${difference.toFixed(2)} levels)`);
         return `${state.loads.length} loads, errors ${state.errors.map((e) => e.code).join(', ')}`;
       });
+      await checks.run('a list of two tract sources (a file and streamlines) shows as one tract layer', async () => {
+        const code = [
+          'import numpy as np',
+          'extra = [np.array([[0, 0, 0], [0, 0, 40]], np.float32) + i for i in range(3)]',
+          'viewer.tracts = ["data/synthetic_10k.trk", extra]',
+        ].join('\n');
+        await runCell(2, code);
+        await page.waitForFunction(() => document.querySelector('brain-volume-viewer')?.tractogram?.offsets.length === 10_004, null, { timeout: CELL_TIMEOUT_MS });
+        await frameDone(page);
+        const stats = await pictureStats(page);
+        expect(stats.coloured > 0.05, 'no fibres on screen after the joined tracts loaded');
+        return '10 000 + 3 streamlines in the element';
+      });
+      await checks.run('surfaces, overlays and a network given as local files reach the element', async () => {
+        const code = [
+          'viewer.surfaces = ["data/lh.pial", "data/rh.pial"]',
+          'viewer.overlays = ["data/lh.curv", "data/rh.curv"]',
+          'viewer.network = "data/synthetic_10k_dosenbach68.json"',
+        ].join('\n');
+        await runCell(2, code);
+        await page.waitForFunction(
+          () => {
+            const el = document.querySelector('brain-volume-viewer');
+            return el?.surfaceData.length === 2 && el.overlayData.length === 2 && el.networkData !== null;
+          },
+          null,
+          { timeout: CELL_TIMEOUT_MS },
+        );
+        await frameDone(page);
+        const found = await page.evaluate(() => {
+          const el = document.querySelector('brain-volume-viewer');
+          return { vertices: el.surfaceData.map((s) => s.positions.length / 3), overlay: el.overlayData.map((o) => o.length), nodes: el.networkData.nodes.length };
+        });
+        expect(found.vertices.every((n, i) => n > 1000 && n === found.overlay[i]), `surfaces ${found.vertices}, overlays ${found.overlay}`);
+        expect(found.nodes === 68, `${found.nodes} network nodes, the Dosenbach network has 68`);
+        await runCell(2, 'viewer.surfaces = None\nviewer.overlays = None\nviewer.network = None\nviewer.tracts = "data/synthetic_10k.trk"');
+        await page.waitForFunction(() => {
+          const el = document.querySelector('brain-volume-viewer');
+          return el?.surfaceData.length === 0 && el.networkData === null && el.tractogram?.offsets.length === 10_001;
+        }, null, { timeout: CELL_TIMEOUT_MS });
+        return `${found.vertices.join(' + ')} vertices with their curvature, ${found.nodes} nodes; removed again`;
+      });
+      await checks.run('snapshot() from another thread asks the front end and waits; an undisplayed widget says so', async () => {
+        const start = [
+          'import threading',
+          'box = {}',
+          'def grab():',
+          '    try:',
+          '        box["png"] = viewer.snapshot(timeout=120)',
+          '    except Exception as error:',
+          '        box["error"] = repr(error)',
+          'viewer.azimuth = 20  # the pushed picture is stale now: the thread must ask',
+          'grabber = threading.Thread(target=grab)',
+          'grabber.start()',
+        ].join('\n');
+        await runCell(2, start);
+        let text = '';
+        for (let i = 0; i < POLL_CELL_TRIES && !/PNG|ERROR/.test(text); i++) {
+          text = await runCell(2, 'grabber.join(0.2)\nprint("PNG" if "png" in box else ("ERROR " + box["error"]) if "error" in box else "WAITING")');
+        }
+        expect(text.startsWith('PNG'), `the thread got ${JSON.stringify(text)}`);
+        const hidden = await runCell(
+          2,
+          'hidden = Viewer()\ntry:\n    await hidden.snapshot_async(timeout=60)\n    print("RETURNED")\nexcept RuntimeError as error:\n    print("REFUSED", error)\nviewer.azimuth = 0',
+        );
+        expect(/REFUSED .*not displayed/.test(hidden), `an undisplayed widget's snapshot gave ${JSON.stringify(hidden)}`);
+        return 'thread: PNG; undisplayed: RuntimeError';
+      });
       await checks.run('running the viewer cell 20 more times keeps one live WebGL context and no GPU objects behind', async () => {
         await runCell(1);
         await waitForViewer(page);

@@ -35,7 +35,7 @@ const SERVER_START_TIMEOUT_MS = 120_000;
 /** Widget size of the screenshot for the docs (the tests keep 256x192). */
 const DOCS_WIDGET_SIZE = [480, 360];
 /** Notebook checks per run (for the skipped count when Python is missing). */
-const NOTEBOOK_CHECKS = { source: 7, wheel: 5 };
+const NOTEBOOK_CHECKS = { source: 10, wheel: 5 };
 
 const work = mkdtempSync(join(tmpdir(), 'bvv-python-'));
 const outDir = join(RENDER_OUT, 'python');

@@ -61,7 +61,6 @@ export function pushFrames(model: WidgetModel, entry: ViewEntry, views: ModelVie
     // Something changed while the picture was read: it is tagged wrongly, the next push follows.
     if (stopped || serial !== started || model.get('_state_version') !== version) return;
     model.send({ type: 'frame', version }, undefined, [png]);
-    element.dataset.frameVersion = String(version);
   };
   const onRender = (event: Event) => {
     const quality = event instanceof CustomEvent ? (event.detail as { quality?: string } | null)?.quality : undefined;

@@ -91,4 +91,8 @@ def test_snapshot_returns_the_pushed_picture_only_while_it_is_current() -> None:
     viewer.opacity = 1  # the pushed picture no longer shows the state
     with pytest.raises(RuntimeError, match="no notebook front end"):
         viewer.snapshot()
-    assert not isinstance(RuntimeError(), SnapshotPending)
+    # A picture tagged with another state is never returned either.
+    viewer._handle_custom_msg({"type": "frame", "version": viewer._state_version - 1}, [memoryview(png)])
+    with pytest.raises(RuntimeError):
+        viewer.snapshot()
+    assert issubclass(SnapshotPending, RuntimeError)  # documented: `except RuntimeError` catches it

@@ -12,7 +12,7 @@ import json
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
-from typing import Any, Union
+from typing import Any
 
 import traitlets
 
@@ -30,7 +30,7 @@ class Attribute:
     """One attribute of `<brain-volume-viewer>`."""
 
     attribute: str
-    property: str
+    property_name: str
     type: str
     nullable: bool
     default: Any
@@ -57,7 +57,9 @@ def manifest() -> dict[str, Any]:
 
 def element_attributes() -> list[Attribute]:
     """Every attribute of the element, in the manifest's order."""
-    return [Attribute(**entry) for entry in manifest()["attributes"]]
+    return [
+        Attribute(e["attribute"], e["property"], e["type"], e["nullable"], e["default"]) for e in manifest()["attributes"]
+    ]
 
 
 def trait_attributes() -> list[Attribute]:
@@ -67,14 +69,17 @@ def trait_attributes() -> list[Attribute]:
 
 def make_trait(attribute: Attribute) -> traitlets.TraitType:  # type: ignore[type-arg]
     """The synced trait of one attribute: Float for numbers (the element's numbers are JS numbers), Bool, Unicode."""
-    trait: Union[traitlets.Float, traitlets.Bool, traitlets.Unicode]  # type: ignore[type-arg]
-    help_text = f"`{attribute.attribute}` of <brain-volume-viewer> (property {attribute.property})"
+    options: dict[str, Any] = {
+        "allow_none": attribute.nullable,
+        "help": f"`{attribute.attribute}` of <brain-volume-viewer> (property {attribute.property_name})",
+    }
+    trait: traitlets.TraitType  # type: ignore[type-arg]
     if attribute.type == "number":
-        trait = traitlets.Float(attribute.default, allow_none=attribute.nullable, help=help_text)
+        trait = traitlets.Float(attribute.default, **options)
     elif attribute.type == "boolean":
-        trait = traitlets.Bool(attribute.default, allow_none=attribute.nullable, help=help_text)
+        trait = traitlets.Bool(attribute.default, **options)
     elif attribute.type == "string":
-        trait = traitlets.Unicode(attribute.default, allow_none=attribute.nullable, help=help_text)
+        trait = traitlets.Unicode(attribute.default, **options)
     else:
         raise ValueError(f"attributes.json: unknown type {attribute.type!r} of {attribute.attribute}")
     return trait.tag(sync=True)
@@ -96,4 +101,4 @@ def element_traits(reserved: set[str]) -> dict[str, traitlets.TraitType]:  # typ
 
 def property_names() -> dict[str, str]:
     """snake_case trait name -> the element's property name, for the front end."""
-    return {a.python_name: a.property for a in trait_attributes()}
+    return {a.python_name: a.property_name for a in trait_attributes()}

@@ -14,7 +14,7 @@ import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, Optional, Union
+from typing import Any, Iterable, Literal, Optional, Union, cast
 
 import numpy as np
 
@@ -187,7 +187,7 @@ def tract_source(value: object) -> LayerSource:
     if isinstance(value, Tractogram):
         return LayerSource("tracts", data=tck_bytes(value), name="Tractogram")
     if is_streamlines(value):
-        streamlines = [np.asarray(s, dtype=np.float32) for s in value]  # type: ignore[union-attr]
+        streamlines = [np.asarray(s, dtype=np.float32) for s in cast(Iterable[Any], value)]
         return LayerSource("tracts", data=tck_bytes(Tractogram(streamlines, affine_to_rasmm=np.eye(4))), name="streamlines")
     raise TypeError(
         f"tracts: cannot show a {type(value).__name__} (give a path, URL, bytes, a nibabel Tractogram, "

@@ -95,7 +95,7 @@ class Viewer(_ElementAttributes, anywidget.AnyWidget):  # type: ignore[misc, val
         self._callbacks: dict[str, CallbackDispatcher] = {}
         self._latest_frame: Optional[tuple[int, bytes]] = None
         self._pending: dict[str, Callable[[Optional[bytes], Optional[str]], None]] = {}
-        data = {"volume": volume, "tracts": tracts, "surfaces": surfaces, "overlays": overlays, "network": network}
+        data: dict[LayerKind, object] = {"volume": volume, "tracts": tracts, "surfaces": surfaces, "overlays": overlays, "network": network}
         # The layers go into the state the widget opens with: one message, with the bytes as buffers.
         layer_state = {f"_{kind}": self._layer_state(kind, value) for kind, value in data.items()}
         super().__init__(layout=layout, _viewer_id=uuid.uuid4().hex, **layer_state, **attributes)
