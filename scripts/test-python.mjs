@@ -3,10 +3,11 @@
 //     python/constraints-test.txt), cached between runs under node_modules/.cache/ and keyed by a
 //     hash of those files and the Python version;
 //  2. pytest on python/tests (argument conversion, traits against custom-elements.json, the build hook);
-//  3. a real JupyterLab on 127.0.0.1 with a token, driven by Playwright through a notebook that uses
-//     the package from the source tree (scripts/python-notebook.mjs has the checks);
-//  4. `python -m build` of the wheel, `pip install` of it into a fresh virtual environment, and the
-//     same notebook on that environment's kernel.
+//  3. `python -m build` of the wheel and `pip install` of it into a fresh virtual environment, in the
+//     background while
+//  4. a real JupyterLab on 127.0.0.1 with a token, driven by Playwright, runs a notebook that uses the
+//     package from the source tree (scripts/python-notebook.mjs has the checks), then the same notebook
+//     on the wheel's environment.
 // Without Python 3 the suite is skipped with the command that installs it; with CI=true it fails.
 // Writes {passed, failed, skipped, details} to $BVV_PYTHON_SUMMARY when set, and exits 1 on failure.
 import { spawn, spawnSync } from 'node:child_process';
@@ -205,7 +206,7 @@ await timed('pytest', async () => {
   if (result.code !== 0 && !results.some((r) => r.ok === false)) record('pytest runs', false, result.out.slice(-1500));
 });
 
-// --- 3. JupyterLab ------------------------------------------------------------------------------------
+// --- JupyterLab ---------------------------------------------------------------------------------------
 
 function freePort() {
   return new Promise((resolve, reject) => {
@@ -298,6 +299,42 @@ async function startJupyterLab(notebookDir) {
   return { base, token, dataDir: jupyterEnv.JUPYTER_DATA_DIR, stop, log: () => logText };
 }
 
+// --- 3. The wheel, built and installed into a fresh virtual environment while the source notebook runs --
+
+/** `python -m build`, then `pip install` of the wheel into a new venv; resolves the venv folder or null. */
+async function prepareWheel() {
+  const wheel = await timed('wheel build', async () => {
+    const dist = join(work, 'dist');
+    // --no-isolation: the pinned hatchling of the test venv (`python -m build` alone fetches hatchling into an isolated env).
+    const built = await run(py, ['-m', 'build', '--wheel', '--no-isolation', '--outdir', dist, pythonDir], { quiet: true });
+    const file = existsSync(dist) ? readdirSync(dist).find((f) => f.endsWith('.whl')) : undefined;
+    if (built.code !== 0 || !file) {
+      record('python -m build builds the wheel', false, built.out.slice(-1500));
+      return null;
+    }
+    const listing = await run(py, ['-m', 'zipfile', '-l', join(dist, file)], { quiet: true });
+    const has = (name) => listing.out.includes(`brain_volume_viewer/static/${name}`);
+    const ok = has('widget.js') && has('attributes.json');
+    record('python -m build builds the wheel, with static/widget.js and attributes.json', ok, listing.out.slice(0, 1500));
+    return ok ? join(dist, file) : null;
+  });
+  if (!wheel) return null;
+  return timed('wheel venv', async () => {
+    const dir = join(work, 'wheel-venv');
+    const made = await run(python, ['-m', 'venv', dir], { quiet: true });
+    // The wheel pulls its own dependencies (anywidget, nibabel, numpy, ...) from the index; ipykernel runs the notebook.
+    const pip = made.code === 0
+      ? await run(venvPython(dir), ['-m', 'pip', 'install', '--disable-pip-version-check', '--no-compile', '-q', wheel, 'ipykernel', '-c', CONSTRAINTS], { quiet: true })
+      : made;
+    record('pip install of the wheel into a fresh virtual environment', pip.code === 0, pip.out.slice(-1500));
+    return pip.code === 0 ? dir : null;
+  });
+}
+
+const wheelVenv = prepareWheel();
+
+// --- 4. JupyterLab: the notebook on the source tree, then on the installed wheel ------------------------
+
 const notebookDir = join(work, 'notebooks');
 mkdirSync(notebookDir, { recursive: true });
 // The notebooks name their data as a person would, relative to the notebook: data/ is the demo's data.
@@ -329,45 +366,15 @@ if (server) {
   });
 }
 
-// --- 4. The wheel, installed into a fresh virtual environment -------------------------------------------
-
-let wheelEnv = null;
-await timed('wheel build', async () => {
-  const dist = join(work, 'dist');
-  // --no-isolation: the pinned hatchling of the test venv (`python -m build` alone fetches hatchling into an isolated env).
-  const built = await run(py, ['-m', 'build', '--wheel', '--no-isolation', '--outdir', dist, pythonDir], { quiet: true });
-  const wheel = existsSync(dist) ? readdirSync(dist).find((f) => f.endsWith('.whl')) : undefined;
-  if (built.code !== 0 || !wheel) {
-    record('python -m build builds the wheel', false, built.out.slice(-1500));
-    return;
-  }
-  const listing = await run(py, ['-m', 'zipfile', '-l', join(dist, wheel)], { quiet: true });
-  const has = (name) => listing.out.includes(`brain_volume_viewer/static/${name}`);
-  record('python -m build builds the wheel, with static/widget.js and attributes.json', has('widget.js') && has('attributes.json'), listing.out.slice(0, 1500));
-  wheelEnv = { wheel: join(dist, wheel) };
-});
-
-if (wheelEnv) {
-  await timed('wheel venv', async () => {
-    const dir = join(work, 'wheel-venv');
-    const made = await run(python, ['-m', 'venv', dir], { quiet: true });
-    // The wheel pulls its own dependencies (anywidget, nibabel, numpy, ...) from the index; ipykernel runs the notebook.
-    const pip = made.code === 0
-      ? await run(venvPython(dir), ['-m', 'pip', 'install', '--disable-pip-version-check', '--no-compile', '-q', wheelEnv.wheel, 'ipykernel', '-c', CONSTRAINTS])
-      : made;
-    record('pip install of the wheel into a fresh virtual environment', pip.code === 0, pip.out.slice(-1500));
-    wheelEnv.dir = pip.code === 0 ? dir : null;
-  });
-}
-
-if (server && wheelEnv?.dir) {
-  writeKernel(server.dataDir, 'bvv-wheel', venvPython(wheelEnv.dir), {});
+const wheelDir = await wheelVenv;
+if (server && wheelDir) {
+  writeKernel(server.dataDir, 'bvv-wheel', venvPython(wheelDir), {});
   writeNotebook(join(notebookDir, 'wheel.ipynb'), { kernel: 'bvv-wheel', volume: volumeInNotebook, tracts: tractsInNotebook });
   await timed('notebook (wheel)', async () => {
     try {
       const checks = await runNotebookChecks({
         base: server.base, token: server.token, notebook: 'wheel.ipynb', prefix: 'wheel', outDir, full: false,
-        expectModuleUnder: join(wheelEnv.dir, 'lib'), log,
+        expectModuleUnder: join(wheelDir, 'lib'), log,
       });
       results.push(...checks);
     } catch (error) {

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from ipywidgets import Layout
 from ipywidgets.widgets.widget import _remove_buffers
 
 from brain_volume_viewer import SnapshotPending, Viewer
@@ -28,6 +29,7 @@ def test_attributes_as_keywords_and_traits() -> None:
     assert viewer.layout.height == "480px"
     assert Viewer(layout={"width": "256px", "height": "192px"}).layout.height == "192px"
     assert Viewer(layout={"width": "256px"}).layout.height == "480px"
+    assert Viewer(layout=Layout(width="100%")).layout.height == "480px"
 
 
 def test_local_data_goes_out_as_binary_buffers_not_json(demo: Path) -> None:

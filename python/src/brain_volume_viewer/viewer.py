@@ -11,7 +11,7 @@ from typing import Any, Callable, Optional, Union
 
 import anywidget
 import traitlets
-from ipywidgets import CallbackDispatcher
+from ipywidgets import CallbackDispatcher, Layout
 
 from .attributes import DATA_ATTRIBUTES, element_traits, property_names, static_text
 from .sources import LayerKind, layer_sources
@@ -85,11 +85,14 @@ class Viewer(_ElementAttributes, anywidget.AnyWidget):  # type: ignore[misc, val
         **attributes: Any,
     ) -> None:
         self._check_names(attributes)
+        # The element fills the widget: without a height the widget would collapse to nothing.
         layout = attributes.pop("layout", None)
         if layout is None:
             layout = {"height": DEFAULT_HEIGHT}
         elif isinstance(layout, dict) and not layout.get("height"):
             layout = {**layout, "height": DEFAULT_HEIGHT}
+        elif isinstance(layout, Layout) and not layout.height:
+            layout.height = DEFAULT_HEIGHT
         self._sources: dict[str, object] = {}
         self._serial = 0
         self._callbacks: dict[str, CallbackDispatcher] = {}
