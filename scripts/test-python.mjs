@@ -40,7 +40,7 @@ const NOTEBOOK_CHECKS = { source: 10, wheel: 5 };
 
 const work = mkdtempSync(join(tmpdir(), 'bvv-python-'));
 const outDir = join(RENDER_OUT, 'python');
-const results = []; // {name, ok, message?, skipped?}
+const results = []; // {name, ok: true | false | null (skipped), message?, placeholder?}
 const details = [];
 const timings = [];
 const log = (line) => console.log(line);
@@ -143,6 +143,8 @@ for (const name of ['widget.js', 'attributes.json']) {
     finish();
   }
 }
+// An empty folder each run, so that no picture is left from an earlier one.
+rmSync(outDir, { recursive: true, force: true });
 mkdirSync(outDir, { recursive: true });
 
 // --- 1. The cached test environment -----------------------------------------------------------------
