@@ -39,8 +39,8 @@ const isWindows = process.platform === 'win32';
 const venvPython = (dir) => (isWindows ? join(dir, 'Scripts', 'python.exe') : join(dir, 'bin', 'python'));
 const tail = (text) => (text.length > MAX_QUOTED_OUTPUT ? `…${text.slice(-MAX_QUOTED_OUTPUT)}` : text).trim();
 
-/** The base interpreter and its version, or the reason there is none. */
-function findBasePython() {
+/** The base interpreter and its version (`{ command, version, executable }`), or `{ reason }` when there is none. */
+export function findBasePython() {
   const candidates = [process.env.BVV_PYTHON, 'python3', 'python'].filter(Boolean);
   const tried = [];
   for (const command of candidates) {
@@ -60,8 +60,8 @@ function findBasePython() {
   return { reason: `no usable Python 3 found (${tried.join('; ')})` };
 }
 
-/** Where venvs are kept. */
-function venvRoot() {
+/** Where venvs are kept ($BVV_VENV_ROOT, else node_modules/.cache/brain-volume-viewer). */
+export function venvRoot() {
   return process.env.BVV_VENV_ROOT ? resolve(process.env.BVV_VENV_ROOT) : join(ROOT, 'node_modules', '.cache', 'brain-volume-viewer');
 }
 
@@ -70,12 +70,19 @@ function venvRoot() {
  * `{ python: null, reason, install }` when there is no usable Python or pip failed (e.g. no
  * network). Synchronous; the first call may take minutes (downloads), later ones milliseconds.
  */
-export function ensurePythonEnv(requirementsFile, { log = () => {} } = {}) {
+export function ensurePythonEnv(requirementsFile, { log = () => {}, constraints: constraintsFile } = {}) {
   const requirements = resolve(ROOT, requirementsFile);
   if (!existsSync(requirements)) return { python: null, reason: `requirements file ${requirements} not found`, install: '' };
+  const constraints = constraintsFile ? resolve(ROOT, constraintsFile) : null;
+  if (constraints && !existsSync(constraints)) return { python: null, reason: `constraints file ${constraints} not found`, install: '' };
   const base = findBasePython();
   if (!base.command) return { python: null, reason: base.reason, install: PYTHON_INSTALL_HINT };
-  const hash = createHash('sha256').update(readFileSync(requirements)).update(`\0python ${base.version}\0${process.platform}-${process.arch}`).digest('hex').slice(0, 16);
+  const hash = createHash('sha256')
+    .update(readFileSync(requirements))
+    .update(constraints ? readFileSync(constraints) : '')
+    .update(`\0python ${base.version}\0${process.platform}-${process.arch}`)
+    .digest('hex')
+    .slice(0, 16);
   const dir = join(venvRoot(), `venv-${hash}`);
   const python = venvPython(dir);
   if (existsSync(join(dir, COMPLETE_MARKER)) && existsSync(python)) return { python, dir, created: false };
@@ -90,7 +97,7 @@ export function ensurePythonEnv(requirementsFile, { log = () => {} } = {}) {
       return { python: null, reason: `"${base.command} -m venv" failed: ${made.error?.message ?? tail(made.stderr)}`, install: PYTHON_INSTALL_HINT };
     }
     log(`python-venv: pip install -r ${requirementsFile}`);
-    const pip = run(venvPython(building), ['-m', 'pip', 'install', '--no-input', '--quiet', '-r', requirements]);
+    const pip = run(venvPython(building), ['-m', 'pip', 'install', '--no-input', '--quiet', '--no-compile', '-r', requirements, ...(constraints ? ['-c', constraints] : [])]);
     if (pip.error || pip.status !== 0) {
       return {
         python: null,

@@ -11,13 +11,13 @@
 // Without Python 3 the suite is skipped with the command that installs it; with CI=true it fails.
 // Writes {passed, failed, skipped, details} to $BVV_PYTHON_SUMMARY when set, and exits 1 on failure.
 import { spawn, spawnSync } from 'node:child_process';
-import { createHash } from 'node:crypto';
-import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, renameSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
+import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
 import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import { basename, dirname, join, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { TEST_WIDGET_SIZE, newToken, runNotebookChecks, writeNotebook } from './python-notebook.mjs';
+import { PYTHON_INSTALL_HINT, ensurePythonEnv, findBasePython } from './python-venv.mjs';
 import { RENDER_OUT } from './save-render-plugin.mjs';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
@@ -25,7 +25,6 @@ const pythonDir = join(root, 'python');
 const CI = /^(1|true|yes)$/i.test(process.env.CI ?? '');
 const REQUIREMENTS = join(pythonDir, 'requirements-test.txt');
 const CONSTRAINTS = join(pythonDir, 'constraints-test.txt');
-const CACHE = process.env.BVV_PYTHON_CACHE || join(root, 'node_modules', '.cache', 'brain-volume-viewer');
 const STATIC = join(pythonDir, 'src', 'brain_volume_viewer', 'static');
 /** The notebook's data: the demo's MNI T1 and 10k synthetic tracts (both in the repository). */
 const VOLUME = join(root, 'demo', 'data', 'mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz');
@@ -106,19 +105,6 @@ function record(name, ok, message) {
 
 // --- 0. Python 3 and the built static files ---------------------------------------------------------
 
-function findPython() {
-  const candidates = process.env.PYTHON ? [process.env.PYTHON] : ['python3'];
-  for (const python of candidates) {
-    const probe = spawnSync(python, ['-c', 'import sys, venv, ensurepip; print("%d.%d.%d" % sys.version_info[:3])'], { encoding: 'utf8' });
-    if (probe.status === 0) {
-      const version = probe.stdout.trim();
-      const [major, minor] = version.split('.').map(Number);
-      if (major === 3 && minor >= 9) return { python, version };
-    }
-  }
-  return null;
-}
-
 function countPytestTests() {
   let n = 0;
   for (const name of readdirSync(join(pythonDir, 'tests'))) {
@@ -127,10 +113,11 @@ function countPytestTests() {
   return n;
 }
 
-const found = findPython();
+const base = findBasePython();
+const found = base.command ? { python: base.command, version: base.version } : null;
 if (!found) {
   const count = countPytestTests() + NOTEBOOK_CHECKS.source + NOTEBOOK_CHECKS.wheel + 2;
-  const why = `no Python >= 3.9 with venv (${process.env.PYTHON ? `PYTHON=${process.env.PYTHON}` : 'python3 in PATH'}). Install: sudo apt-get install python3 python3-venv`;
+  const why = `${base.reason}. ${PYTHON_INSTALL_HINT}`;
   for (let i = 0; i < count; i++) results.push({ name: `python test ${i + 1}`, ok: CI ? false : null, message: why, placeholder: true });
   details.push(CI ? `FAILED: ${why} (CI=true requires it)` : `skipped (at least ${count} tests): ${why}`);
   finish();
@@ -153,29 +140,11 @@ function venvPython(dir) {
   return join(dir, 'bin', 'python');
 }
 
-/** The virtual environment for this requirements + constraints + Python version, made once. */
-async function testEnvironment() {
-  const key = createHash('sha256').update(readFileSync(REQUIREMENTS)).update(readFileSync(CONSTRAINTS)).update(pythonVersion).digest('hex').slice(0, 12);
-  const dir = join(CACHE, `python-venv-${key}`);
-  if (existsSync(join(dir, '.complete'))) return { dir, fresh: false };
-  mkdirSync(CACHE, { recursive: true });
-  // Made under another name and renamed when complete, so two runs at once never share a half-made one.
-  const building = `${dir}.building-${process.pid}`;
-  rmSync(building, { recursive: true, force: true });
-  const made = await run(python, ['-m', 'venv', building]);
-  if (made.code !== 0) throw new Error(`python -m venv failed:\n${made.out}`);
-  const pip = await run(venvPython(building), ['-m', 'pip', 'install', '--disable-pip-version-check', '--no-compile', '-q', '-r', REQUIREMENTS, '-c', CONSTRAINTS]);
-  if (pip.code !== 0) {
-    rmSync(building, { recursive: true, force: true });
-    throw new Error(`pip install -r python/requirements-test.txt failed:\n${pip.out.slice(-2000)}`);
-  }
-  writeFileSync(join(building, '.complete'), `${new Date().toISOString()}\n`);
-  try {
-    renameSync(building, dir);
-  } catch {
-    rmSync(building, { recursive: true, force: true }); // another run finished first: use its environment
-  }
-  return { dir, fresh: true };
+/** The cached test environment (scripts/python-venv.mjs): made once per requirements + constraints + Python version. */
+function testEnvironment() {
+  const made = ensurePythonEnv(relative(root, REQUIREMENTS), { constraints: relative(root, CONSTRAINTS), log });
+  if (made.python === null) throw new Error(`${made.reason}\n${made.install}`);
+  return { dir: made.dir, fresh: made.created };
 }
 
 let env;

@@ -9,33 +9,20 @@ import { join } from 'node:path';
 import { describe, test } from 'node:test';
 import { gzipSync } from 'fflate';
 import {
-  LoaderError,
   MAX_LABEL,
   findLabel,
   labelColourTexture,
   parseFreeSurferLut,
   parseNifti,
   parseVolume,
-  type LoaderErrorCode,
 } from '../../../src/loaders/index.js';
 import { REPO_ROOT, readGolden, readShared } from '../../helpers/shared-data.js';
+import { expectLoaderError } from '../../helpers/loader-errors.js';
 
 const COLOUR = join(REPO_ROOT, 'test', 'fixtures', 'colour');
 const fixture = (name: string) => new Uint8Array(readFileSync(join(COLOUR, name)));
 const golden = (name: string) => JSON.parse(readFileSync(join(COLOUR, `${name}.golden.json`), 'utf8'));
 
-function expectError(run: () => unknown, code: LoaderErrorCode, message?: RegExp): LoaderError {
-  let caught: unknown;
-  try {
-    run();
-  } catch (error) {
-    caught = error;
-  }
-  assert.ok(caught instanceof LoaderError, `expected LoaderError '${code}', got ${caught instanceof Error ? `${caught.name}: ${caught.message}` : String(caught)}`);
-  assert.equal(caught.code, code, caught.message);
-  if (message) assert.match(caught.message, message);
-  return caught;
-}
 
 /** Index of voxel (i, j, k) in a volume's data, i fastest (what the goldens call file order). */
 const voxel = (dims: number[], [i, j, k]: number[]) => i! + dims[0]! * (j! + dims[1]! * k!);
@@ -91,11 +78,11 @@ describe('RGB24 NIfTI (datatype 128)', () => {
     assert.equal(parseVolume(bytes).datatype, 'rgb24');
     const voxels = 16 * 16 * 8;
     assert.equal(parseNifti(bytes, { maxBytes: 3 * voxels }).data.length, 3 * voxels);
-    expectError(() => parseNifti(bytes, { maxBytes: 3 * voxels - 1 }), 'too-large');
-    expectError(() => parseNifti(bytes.subarray(0, bytes.length - 1)), 'truncated', /rgb24/);
+    expectLoaderError(() => parseNifti(bytes, { maxBytes: 3 * voxels - 1 }), 'too-large');
+    expectLoaderError(() => parseNifti(bytes.subarray(0, bytes.length - 1)), 'truncated', /rgb24/);
     const wrongBits = bytes.slice();
     new DataView(wrongBits.buffer).setInt16(72, 8, false);
-    expectError(() => parseNifti(wrongBits), 'corrupt', /bitpix/);
+    expectLoaderError(() => parseNifti(wrongBits), 'corrupt', /bitpix/);
   });
 
   test('a scl_slope in an RGB24 header is not applied', () => {
@@ -176,28 +163,28 @@ describe('parseFreeSurferLut rules', () => {
   });
 
   test('bad lines are corrupt with their line number; absurd labels are refused', () => {
-    expectError(() => parseFreeSurferLut('# ok\n0 Unknown 0 0 0 0\n3 Short 1 2 3\n'), 'corrupt', /line 3 .*5 field/);
-    expectError(() => parseFreeSurferLut('0 Unknown 0 0 0 0 1 extra\n'), 'corrupt', /line 1 .*8 field/);
-    expectError(() => parseFreeSurferLut('x Unknown 0 0 0 0\n'), 'corrupt', /line 1.*not an integer/);
-    expectError(() => parseFreeSurferLut('1.5 Half 0 0 0 0\n'), 'corrupt', /not an integer/);
-    expectError(() => parseFreeSurferLut('0 A 0 0 0 0\n-4 Negative 1 1 1 0\n'), 'corrupt', /line 2.*negative/);
-    expectError(() => parseFreeSurferLut('5 Red 256 0 0 0\n'), 'corrupt', /R is "256"/);
-    expectError(() => parseFreeSurferLut('5 Red 255 0 0 -1\n'), 'corrupt', /A \(transparency\)/);
-    expectError(() => parseFreeSurferLut('5 Red 255 0.5 0 0\n'), 'corrupt', /G is "0.5"/);
-    expectError(() => parseFreeSurferLut('5 Red nan 0 0 0\n'), 'corrupt', /R is "nan"/);
-    expectError(() => parseFreeSurferLut('5 Red 1 2 3 0 x\n'), 'corrupt', /tissue type/);
-    expectError(() => parseFreeSurferLut('5 A 1 2 3 0\n6 B 1 2 3 0\n5 C 1 2 3 0\n'), 'corrupt', /line 3 defines label 5 again \(line 1/);
-    expectError(() => parseFreeSurferLut('# nothing\n\n'), 'corrupt', /no entries/);
-    expectError(() => parseFreeSurferLut(''), 'corrupt', /no entries/);
-    expectError(() => parseFreeSurferLut(`${MAX_LABEL + 1} Huge 1 2 3 0\n`), 'unsupported', /16777215/);
-    expectError(() => parseFreeSurferLut('99999999999999999999999 Huge 1 2 3 0\n'), 'unsupported');
+    expectLoaderError(() => parseFreeSurferLut('# ok\n0 Unknown 0 0 0 0\n3 Short 1 2 3\n'), 'corrupt', /line 3 .*5 field/);
+    expectLoaderError(() => parseFreeSurferLut('0 Unknown 0 0 0 0 1 extra\n'), 'corrupt', /line 1 .*8 field/);
+    expectLoaderError(() => parseFreeSurferLut('x Unknown 0 0 0 0\n'), 'corrupt', /line 1.*not an integer/);
+    expectLoaderError(() => parseFreeSurferLut('1.5 Half 0 0 0 0\n'), 'corrupt', /not an integer/);
+    expectLoaderError(() => parseFreeSurferLut('0 A 0 0 0 0\n-4 Negative 1 1 1 0\n'), 'corrupt', /line 2.*negative/);
+    expectLoaderError(() => parseFreeSurferLut('5 Red 256 0 0 0\n'), 'corrupt', /R is "256"/);
+    expectLoaderError(() => parseFreeSurferLut('5 Red 255 0 0 -1\n'), 'corrupt', /A \(transparency\)/);
+    expectLoaderError(() => parseFreeSurferLut('5 Red 255 0.5 0 0\n'), 'corrupt', /G is "0.5"/);
+    expectLoaderError(() => parseFreeSurferLut('5 Red nan 0 0 0\n'), 'corrupt', /R is "nan"/);
+    expectLoaderError(() => parseFreeSurferLut('5 Red 1 2 3 0 x\n'), 'corrupt', /tissue type/);
+    expectLoaderError(() => parseFreeSurferLut('5 A 1 2 3 0\n6 B 1 2 3 0\n5 C 1 2 3 0\n'), 'corrupt', /line 3 defines label 5 again \(line 1/);
+    expectLoaderError(() => parseFreeSurferLut('# nothing\n\n'), 'corrupt', /no entries/);
+    expectLoaderError(() => parseFreeSurferLut(''), 'corrupt', /no entries/);
+    expectLoaderError(() => parseFreeSurferLut(`${MAX_LABEL + 1} Huge 1 2 3 0\n`), 'unsupported', /16777215/);
+    expectLoaderError(() => parseFreeSurferLut('99999999999999999999999 Huge 1 2 3 0\n'), 'unsupported');
     assert.equal(parseFreeSurferLut(`${MAX_LABEL} Largest 1 2 3 0\n`).labels[0], MAX_LABEL);
   });
 
   test('maxBytes: the file, and the dense texture of a table with a very large label', () => {
-    expectError(() => parseFreeSurferLut('0 Unknown 0 0 0 0\n', { maxBytes: 5 }), 'too-large');
+    expectLoaderError(() => parseFreeSurferLut('0 Unknown 0 0 0 0\n', { maxBytes: 5 }), 'too-large');
     const table = parseFreeSurferLut(`0 Unknown 0 0 0 0\n${MAX_LABEL} Far 1 2 3 0\n`);
-    expectError(() => labelColourTexture(table, { maxBytes: 2 ** 20 }), 'too-large', /labels 0 to 16777215/);
+    expectLoaderError(() => labelColourTexture(table, { maxBytes: 2 ** 20 }), 'too-large', /labels 0 to 16777215/);
   });
 });
 

@@ -7,6 +7,7 @@ import { gzipSync } from 'node:zlib';
 import { REFUSAL_ALLOCATION_BYTES, arrayBufferGrowth, expectLoaderError } from '../../helpers/loader-errors.js';
 import { parseFreeSurferCurv, parseFreeSurferSurface } from '../../../src/loaders/freesurfer.js';
 import { readGolden, readShared, sharedDataDir } from '../../helpers/shared-data.js';
+import { concatBytes } from '../../helpers/bytes.js';
 
 /** Float64 sums of float32 values over ~10^4..10^5 vertices (numpy pairwise vs sequential). */
 const SUM_REL_TOL = 1e-9;
@@ -39,21 +40,12 @@ function withInt32(bytes: Uint8Array, at: number, value: number): Uint8Array {
   return out;
 }
 
-function concat(...parts: Uint8Array[]): Uint8Array {
-  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
-  let at = 0;
-  for (const p of parts) {
-    out.set(p, at);
-    at += p.length;
-  }
-  return out;
-}
 
 /** The volume-info footer exactly as nibabel's _serialize_volume_info writes it. */
 function volumeInfoFooter(head: number[], lines: string[]): Uint8Array {
   const code = new Uint8Array(4 * head.length);
   head.forEach((v, k) => new DataView(code.buffer).setInt32(4 * k, v, false));
-  return concat(code, new TextEncoder().encode(lines.join('')));
+  return concatBytes(code, new TextEncoder().encode(lines.join('')));
 }
 
 const NIBABEL_FOOTER_LINES = [
@@ -169,7 +161,7 @@ describe('variants', () => {
 
   test('the volume-info footer is parsed as nibabel does ([20] and [2, 0, 20] heads)', () => {
     for (const head of [[20], [2, 0, 20]]) {
-      const s = parseFreeSurferSurface(concat(readShared(LH_WHITE), volumeInfoFooter(head, NIBABEL_FOOTER_LINES)));
+      const s = parseFreeSurferSurface(concatBytes(readShared(LH_WHITE), volumeInfoFooter(head, NIBABEL_FOOTER_LINES)));
       assert.deepEqual(s.header.volumeInfo, {
         head,
         valid: '1  # volume info valid',
@@ -184,8 +176,8 @@ describe('variants', () => {
       assert.equal(s.header.volumeInfoWarning, undefined);
     }
     // FreeSurfer writes more tags after the footer; nibabel ignores them, so do we.
-    const extra = concat(volumeInfoFooter([20], NIBABEL_FOOTER_LINES), new Uint8Array([0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0, 4, 0x61, 0x62, 0x63, 0]));
-    assert.equal(parseFreeSurferSurface(concat(readShared(LH_WHITE), extra)).header.volumeInfo?.volume[0], 256);
+    const extra = concatBytes(volumeInfoFooter([20], NIBABEL_FOOTER_LINES), new Uint8Array([0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0, 4, 0x61, 0x62, 0x63, 0]));
+    assert.equal(parseFreeSurferSurface(concatBytes(readShared(LH_WHITE), extra)).header.volumeInfo?.volume[0], 256);
   });
 
   test('an unknown footer code, or a footer nibabel cannot parse, gives volumeInfo null and a warning (geometry kept)', () => {
@@ -198,7 +190,7 @@ describe('variants', () => {
       [volumeInfoFooter([20], NIBABEL_FOOTER_LINES.map((l) => l.replace('= 5.39', '= x5.39'))), /numbers/],
     ];
     for (const [footer, warning] of cases) {
-      const s = parseFreeSurferSurface(concat(readShared(LH_WHITE), footer));
+      const s = parseFreeSurferSurface(concatBytes(readShared(LH_WHITE), footer));
       assert.equal(s.header.volumeInfo, null);
       assert.match(s.header.volumeInfoWarning ?? '', warning);
       assert.deepEqual(s.positions, reference.positions);
@@ -209,7 +201,7 @@ describe('variants', () => {
     const file = readShared(LH_WHITE);
     const counts = countsOffset(file);
     const stamp = new TextEncoder().encode('created by tester on Mon\nsecond line <b>text</b>\n');
-    const s = parseFreeSurferSurface(concat(file.subarray(0, 3), stamp, file.subarray(counts)));
+    const s = parseFreeSurferSurface(concatBytes(file.subarray(0, 3), stamp, file.subarray(counts)));
     assert.equal(s.header.createStamp, 'created by tester on Mon');
     assert.deepEqual(s.indices, parseFreeSurferSurface(file).indices);
   });
@@ -225,7 +217,7 @@ describe('variants', () => {
     assert.equal(read.length, n);
     for (let i = 0; i < n; i++) assert.equal(read[i], Math.fround(dv.getInt16(6 + 2 * i, false) / 100));
     // Trailing bytes after the values are ignored.
-    assert.deepEqual(parseFreeSurferCurv(concat(old, new Uint8Array(7))), read);
+    assert.deepEqual(parseFreeSurferCurv(concatBytes(old, new Uint8Array(7))), read);
   });
 
 });

@@ -9,6 +9,7 @@ import { parseTck } from '../../../src/loaders/tck.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import type { Tractogram } from '../../../src/loaders/types.js';
 import { readGolden, readShared, sharedDataDir } from '../../helpers/shared-data.js';
+import { concatBytes } from '../../helpers/bytes.js';
 
 /** Tolerance for first/last points and bounding boxes, mm. */
 const POINT_TOL_MM = 1e-4;
@@ -33,15 +34,6 @@ function expectError(fn: () => unknown, code: LoaderErrorCode, pattern?: RegExp)
 
 const encoder = new TextEncoder();
 
-function concat(...parts: Uint8Array[]): Uint8Array {
-  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
-  let at = 0;
-  for (const p of parts) {
-    out.set(p, at);
-    at += p.length;
-  }
-  return out;
-}
 
 /** A TCK file from header lines (without "file:"/END) and raw data bytes; "file: . N" is computed. */
 function buildTck(lines: string[], data: Uint8Array, withFileField = true): Uint8Array {
@@ -49,7 +41,7 @@ function buildTck(lines: string[], data: Uint8Array, withFileField = true): Uint
     `mrtrix tracks\n${lines.map((l) => `${l}\n`).join('')}${withFileField ? `file: . ${offset}\n` : ''}END\n`;
   let offset = encoder.encode(head(0)).length;
   while (encoder.encode(head(offset)).length !== offset) offset = encoder.encode(head(offset)).length;
-  return concat(encoder.encode(head(offset)), data);
+  return concatBytes(encoder.encode(head(offset)), data);
 }
 
 /** The data section of a Float32LE TCK as float64 numbers. */
@@ -271,7 +263,7 @@ test('TCK: missing datatype means Float32LE; missing file means data right after
 });
 
 test('TCK: bytes after the Inf terminator are ignored and counted', () => {
-  const t = parseTck(concat(simple, new Uint8Array([1, 2, 3, 4, 5, 6, 7])));
+  const t = parseTck(concatBytes(simple, new Uint8Array([1, 2, 3, 4, 5, 6, 7])));
   assert.equal(t.header.trailingBytes, 7);
   assert.deepEqual(t.points, parseTck(simple).points);
 });
@@ -293,7 +285,7 @@ test('TCK: without "mrtrix tracks" gives "bad-magic"', () => {
 
 test('TCK: no END line: "corrupt" when binary data follow, "truncated" when the file ends in the header', () => {
   const text = new TextDecoder().decode(simple.subarray(0, SIMPLE_OFFSET));
-  const withoutEnd = concat(encoder.encode(text.replace('END\n', '')), simple.subarray(SIMPLE_OFFSET));
+  const withoutEnd = concatBytes(encoder.encode(text.replace('END\n', '')), simple.subarray(SIMPLE_OFFSET));
   expectError(() => parseTck(withoutEnd), 'corrupt', /END/);
   expectError(() => parseTck(encoder.encode(text.replace('END\n', ''))), 'truncated', /END/);
   expectError(() => parseTck(encoder.encode('mrtrix tracks\ncount: 0\nfile: . 67')), 'truncated', /END/);
@@ -305,7 +297,7 @@ test('TCK: a header line that is not "key: value" and follows no key gives "corr
 
 test('TCK: data offset past the end of the file gives "truncated"', () => {
   const text = new TextDecoder().decode(simple.subarray(0, SIMPLE_OFFSET));
-  const moved = concat(encoder.encode(text.replace('file: . 67', 'file: . 9999')), simple.subarray(SIMPLE_OFFSET));
+  const moved = concatBytes(encoder.encode(text.replace('file: . 67', 'file: . 9999')), simple.subarray(SIMPLE_OFFSET));
   expectError(() => parseTck(moved), 'truncated', /9999/);
 });
 
@@ -313,9 +305,9 @@ test('TCK: unsupported datatype or a separate data file gives "unsupported"; a b
   const data = encodeValues(simpleValues, 4, true);
   expectError(() => parseTck(buildTck(['datatype: Int32LE'], data)), 'unsupported', /Int32LE/);
   expectError(() => parseTck(buildTck(['datatype: Float16LE'], data)), 'unsupported');
-  expectError(() => parseTck(concat(encoder.encode('mrtrix tracks\nfile: tracks.dat 0\nEND\n'), data)), 'unsupported', /tracks\.dat/);
-  expectError(() => parseTck(concat(encoder.encode('mrtrix tracks\nfile: . -4\nEND\n'), data)), 'corrupt');
-  expectError(() => parseTck(concat(encoder.encode('mrtrix tracks\nfile: .\nEND\n'), data)), 'corrupt');
+  expectError(() => parseTck(concatBytes(encoder.encode('mrtrix tracks\nfile: tracks.dat 0\nEND\n'), data)), 'unsupported', /tracks\.dat/);
+  expectError(() => parseTck(concatBytes(encoder.encode('mrtrix tracks\nfile: . -4\nEND\n'), data)), 'corrupt');
+  expectError(() => parseTck(concatBytes(encoder.encode('mrtrix tracks\nfile: .\nEND\n'), data)), 'corrupt');
 });
 
 test('TCK: no Inf terminator gives "truncated" (nibabel raises DataError too)', () => {
@@ -330,7 +322,7 @@ test('TCK: a trailing partial triplet gives "truncated"', () => {
 });
 
 test('TCK: a streamline not closed by NaN before the Inf gives "corrupt"', () => {
-  const bytes = concat(simple.subarray(0, simple.length - 2 * TRIPLET_BYTES), simple.subarray(simple.length - TRIPLET_BYTES));
+  const bytes = concatBytes(simple.subarray(0, simple.length - 2 * TRIPLET_BYTES), simple.subarray(simple.length - TRIPLET_BYTES));
   expectError(() => parseTck(bytes), 'corrupt', /5 points/);
 });
 

@@ -9,45 +9,24 @@ import { join } from 'node:path';
 import { describe, test } from 'node:test';
 import { gzipSync } from 'fflate';
 import {
-  LoaderError,
   checkPerPointCount,
   checkPerStreamlineCount,
   parseStreamlineWeights,
   parseTck,
   parseTsf,
   selectStreamlines,
-  type LoaderErrorCode,
   type TrackScalars,
 } from '../../../src/loaders/index.js';
 import { REPO_ROOT, readShared } from '../../helpers/shared-data.js';
+import { concatBytes } from '../../helpers/bytes.js';
+import { expectLoaderError } from '../../helpers/loader-errors.js';
 
 const TSF = join(REPO_ROOT, 'test', 'fixtures', 'tsf');
 const fixture = (name: string) => new Uint8Array(readFileSync(join(TSF, name)));
 const golden = (name: string) => JSON.parse(readFileSync(join(TSF, `${name}.golden.json`), 'utf8'));
 const encoder = new TextEncoder();
 
-function expectError(run: () => unknown, code: LoaderErrorCode, message?: RegExp): LoaderError {
-  let caught: unknown;
-  try {
-    run();
-  } catch (error) {
-    caught = error;
-  }
-  assert.ok(caught instanceof LoaderError, `expected LoaderError '${code}', got ${caught instanceof Error ? `${caught.name}: ${caught.message}` : String(caught)}`);
-  assert.equal(caught.code, code, caught.message);
-  if (message) assert.match(caught.message, message);
-  return caught;
-}
 
-function concat(...parts: Uint8Array[]): Uint8Array {
-  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
-  let at = 0;
-  for (const p of parts) {
-    out.set(p, at);
-    at += p.length;
-  }
-  return out;
-}
 
 /** A TSF from header lines (without file/END) and values (NaN/Inf included as given), Float32LE unless `bytesPer` 8 / big-endian. */
 function buildTsf(lines: string[], values: number[], { bytesPer = 4, little = true } = {}): Uint8Array {
@@ -57,7 +36,7 @@ function buildTsf(lines: string[], values: number[], { bytesPer = 4, little = tr
   const data = new Uint8Array(values.length * bytesPer);
   const view = new DataView(data.buffer);
   values.forEach((v, i) => (bytesPer === 4 ? view.setFloat32(4 * i, v, little) : view.setFloat64(8 * i, v, little)));
-  return concat(encoder.encode(head(offset)), data);
+  return concatBytes(encoder.encode(head(offset)), data);
 }
 
 const perStreamline = (t: TrackScalars) => Array.from({ length: t.offsets.length - 1 }, (_, s) => Array.from(t.values.subarray(t.offsets[s]!, t.offsets[s + 1]!)));
@@ -138,41 +117,41 @@ describe('parseTsf: rules', () => {
   });
 
   test('an Inf (either sign) ends the data; bytes after it are ignored and counted', () => {
-    const t = parseTsf(concat(buildTsf([], [1, NaN, 2, NaN, -Infinity]), new Uint8Array(6)));
+    const t = parseTsf(concatBytes(buildTsf([], [1, NaN, 2, NaN, -Infinity]), new Uint8Array(6)));
     assert.deepEqual(Array.from(t.offsets), [0, 1, 2]);
     assert.equal(t.header.endMarker, 'inf');
     assert.equal(t.header.trailingBytes, 6);
   });
 
   test('truncated: values after the last NaN at the end of the file, a partial value, a count larger than the data', () => {
-    expectError(() => parseTsf(buildTsf([], [1, NaN, 2, 3])), 'truncated', /1 complete streamlines with 2 value/);
-    expectError(() => parseTsf(buildTsf([], [1, NaN]).subarray(0, -1)), 'truncated', /3 byte\(s\)/);
-    expectError(() => parseTsf(buildTsf(['count: 5'], [1, NaN, 2, NaN])), 'truncated', /count: 5.*2 streamlines/);
-    expectError(() => parseTsf(encoder.encode('mrtrix track scalars\ndatatype: Float32LE\n')), 'truncated', /END/);
-    expectError(() => parseTsf(buildTsf([], [1, NaN]).subarray(0, 10)), 'truncated');
-    expectError(() => parseTsf(buildTsf(['file: . 99999'], [])), 'truncated', /99999/);
+    expectLoaderError(() => parseTsf(buildTsf([], [1, NaN, 2, 3])), 'truncated', /1 complete streamlines with 2 value/);
+    expectLoaderError(() => parseTsf(buildTsf([], [1, NaN]).subarray(0, -1)), 'truncated', /3 byte\(s\)/);
+    expectLoaderError(() => parseTsf(buildTsf(['count: 5'], [1, NaN, 2, NaN])), 'truncated', /count: 5.*2 streamlines/);
+    expectLoaderError(() => parseTsf(encoder.encode('mrtrix track scalars\ndatatype: Float32LE\n')), 'truncated', /END/);
+    expectLoaderError(() => parseTsf(buildTsf([], [1, NaN]).subarray(0, 10)), 'truncated');
+    expectLoaderError(() => parseTsf(buildTsf(['file: . 99999'], [])), 'truncated', /99999/);
   });
 
   test('corrupt: an unclosed streamline before the Inf, a count below the data, a count that is not a number, no END before binary data', () => {
-    expectError(() => parseTsf(buildTsf([], [1, NaN, 2, Infinity])), 'corrupt', /not closed/);
-    expectError(() => parseTsf(buildTsf(['count: 1'], [1, NaN, 2, NaN])), 'corrupt', /count: 1/);
-    expectError(() => parseTsf(buildTsf(['count: lots'], [1, NaN])), 'corrupt', /count/);
-    expectError(() => parseTsf(concat(encoder.encode('mrtrix track scalars\ndatatype: Float32LE\n'), new Uint8Array([0, 0, 0x80, 0x7f]))), 'corrupt', /END/);
-    expectError(() => parseTsf(buildTsf(['file: . -3'], [])), 'corrupt', /offset/);
+    expectLoaderError(() => parseTsf(buildTsf([], [1, NaN, 2, Infinity])), 'corrupt', /not closed/);
+    expectLoaderError(() => parseTsf(buildTsf(['count: 1'], [1, NaN, 2, NaN])), 'corrupt', /count: 1/);
+    expectLoaderError(() => parseTsf(buildTsf(['count: lots'], [1, NaN])), 'corrupt', /count/);
+    expectLoaderError(() => parseTsf(concatBytes(encoder.encode('mrtrix track scalars\ndatatype: Float32LE\n'), new Uint8Array([0, 0, 0x80, 0x7f]))), 'corrupt', /END/);
+    expectLoaderError(() => parseTsf(buildTsf(['file: . -3'], [])), 'corrupt', /offset/);
   });
 
   test('bad-magic, unsupported datatypes and files', () => {
-    expectError(() => parseTsf(readShared('tracts/nibabel_simple.tck')), 'bad-magic', /mrtrix track scalars/);
-    expectError(() => parseTsf(encoder.encode('<html>404</html>')), 'bad-magic');
-    expectError(() => parseTsf(buildTsf(['datatype: Int16LE'], [])), 'unsupported', /Int16LE/);
-    expectError(() => parseTsf(buildTsf(['file: values.dat 0'], [])), 'unsupported', /another file/);
-    expectError(() => parseTck(fixture('fornix_arc_mm.tsf')), 'bad-magic');
+    expectLoaderError(() => parseTsf(readShared('tracts/nibabel_simple.tck')), 'bad-magic', /mrtrix track scalars/);
+    expectLoaderError(() => parseTsf(encoder.encode('<html>404</html>')), 'bad-magic');
+    expectLoaderError(() => parseTsf(buildTsf(['datatype: Int16LE'], [])), 'unsupported', /Int16LE/);
+    expectLoaderError(() => parseTsf(buildTsf(['file: values.dat 0'], [])), 'unsupported', /another file/);
+    expectLoaderError(() => parseTck(fixture('fornix_arc_mm.tsf')), 'bad-magic');
   });
 
   test('maxBytes is checked before the values are allocated', () => {
     const bytes = fixture('fornix_arc_mm.tsf');
-    expectError(() => parseTsf(bytes, { maxBytes: 1000 }), 'too-large');
-    expectError(() => parseTsf(gzipSync(bytes), { maxBytes: 20_000 }), 'too-large');
+    expectLoaderError(() => parseTsf(bytes, { maxBytes: 1000 }), 'too-large');
+    expectLoaderError(() => parseTsf(gzipSync(bytes), { maxBytes: 20_000 }), 'too-large');
   });
 });
 
@@ -196,16 +175,16 @@ describe('parseStreamlineWeights', () => {
   });
 
   test('non-numbers, non-finite numbers and tables are corrupt with their line number', () => {
-    expectError(() => parseStreamlineWeights('# c\n1 2 x3 4\n'), 'corrupt', /line 2: "x3" is not a number/);
-    expectError(() => parseStreamlineWeights('1\n2\nnan\n'), 'corrupt', /line 3: "nan"/);
-    expectError(() => parseStreamlineWeights('1 inf\n'), 'corrupt', /line 1: "inf"/);
-    expectError(() => parseStreamlineWeights('1e999\n'), 'corrupt', /not finite/);
-    expectError(() => parseStreamlineWeights('1e39\n'), 'corrupt', /float32 range/);
-    expectError(() => parseStreamlineWeights('0x10\n'), 'corrupt', /line 1/);
-    expectError(() => parseStreamlineWeights('1 2\n3 4\n'), 'corrupt', /line 2 holds 2 value\(s\) after line 1 held 2.*not a table/);
-    expectError(() => parseStreamlineWeights('1\n2 3\n'), 'corrupt', /line 2/);
-    expectError(() => parseStreamlineWeights('1 2 3\n4\n'), 'corrupt', /line 2/);
-    expectError(() => parseStreamlineWeights('1 2', { maxBytes: 2 }), 'too-large');
+    expectLoaderError(() => parseStreamlineWeights('# c\n1 2 x3 4\n'), 'corrupt', /line 2: "x3" is not a number/);
+    expectLoaderError(() => parseStreamlineWeights('1\n2\nnan\n'), 'corrupt', /line 3: "nan"/);
+    expectLoaderError(() => parseStreamlineWeights('1 inf\n'), 'corrupt', /line 1: "inf"/);
+    expectLoaderError(() => parseStreamlineWeights('1e999\n'), 'corrupt', /not finite/);
+    expectLoaderError(() => parseStreamlineWeights('1e39\n'), 'corrupt', /float32 range/);
+    expectLoaderError(() => parseStreamlineWeights('0x10\n'), 'corrupt', /line 1/);
+    expectLoaderError(() => parseStreamlineWeights('1 2\n3 4\n'), 'corrupt', /line 2 holds 2 value\(s\) after line 1 held 2.*not a table/);
+    expectLoaderError(() => parseStreamlineWeights('1\n2 3\n'), 'corrupt', /line 2/);
+    expectLoaderError(() => parseStreamlineWeights('1 2 3\n4\n'), 'corrupt', /line 2/);
+    expectLoaderError(() => parseStreamlineWeights('1 2', { maxBytes: 2 }), 'too-large');
   });
 });
 
@@ -214,20 +193,20 @@ describe('checkPerPointCount / checkPerStreamlineCount', () => {
   const tsf = parseTsf(fixture('fornix_arc_mm.tsf'));
 
   test('a different streamline count, a different point count in one streamline, different timestamps: mismatch', () => {
-    expectError(() => checkPerPointCount(tsf, selectStreamlines(tck, Uint32Array.from({ length: 299 }, (_, i) => i))), 'mismatch', /300 streamlines but the tractogram has 299/);
+    expectLoaderError(() => checkPerPointCount(tsf, selectStreamlines(tck, Uint32Array.from({ length: 299 }, (_, i) => i))), 'mismatch', /300 streamlines but the tractogram has 299/);
     const swapped = selectStreamlines(tck, Uint32Array.from({ length: 300 }, (_, i) => (i === 0 ? 1 : i === 1 ? 0 : i)));
-    expectError(() => checkPerPointCount(tsf, swapped), 'mismatch', /Streamline 0 has \d+ points but the track scalar file gives it \d+ values/);
+    expectLoaderError(() => checkPerPointCount(tsf, swapped), 'mismatch', /Streamline 0 has \d+ points but the track scalar file gives it \d+ values/);
     const stamped = parseTsf(buildTsf(['timestamp: 1.5'], [1, NaN]));
     const tckStamped = { points: new Float32Array(3), offsets: new Uint32Array([0, 1]), header: { timestamp: '2.5' } };
-    expectError(() => checkPerPointCount(stamped, tckStamped), 'mismatch', /timestamp \(1\.5\) differs/);
+    expectLoaderError(() => checkPerPointCount(stamped, tckStamped), 'mismatch', /timestamp \(1\.5\) differs/);
     checkPerPointCount(stamped, { ...tckStamped, header: { timestamp: '1.5' } });
     checkPerPointCount(stamped, { ...tckStamped, header: {} });
   });
 
   test('weights: one per streamline', () => {
     const weights = parseStreamlineWeights(fixture('fornix_sift2_weights.txt'));
-    expectError(() => checkPerStreamlineCount(weights.subarray(1), tck), 'mismatch', /299 values but the tractogram has 300/);
-    expectError(() => checkPerStreamlineCount([], tck), 'mismatch');
+    expectLoaderError(() => checkPerStreamlineCount(weights.subarray(1), tck), 'mismatch', /299 values but the tractogram has 300/);
+    expectLoaderError(() => checkPerStreamlineCount([], tck), 'mismatch');
     checkPerStreamlineCount([1, 2], { points: new Float32Array(6), offsets: new Uint32Array([0, 1, 2]), header: {} });
   });
 });

@@ -8,7 +8,6 @@ import { describe, test } from 'node:test';
 import fc from 'fast-check';
 import { unzipSync } from 'fflate';
 import {
-  LoaderError,
   float16ToFloat32,
   float32ToFloat16,
   parseTck,
@@ -18,28 +17,17 @@ import {
   writeTck,
   writeTrk,
   writeTrx,
-  type LoaderErrorCode,
   type Tractogram,
   type TrxTractogram,
 } from '../../../src/loaders/index.js';
 import { writeZip } from '../../../src/loaders/zip-write.js';
 import { readShared } from '../../helpers/shared-data.js';
+import { expectLoaderError } from '../../helpers/loader-errors.js';
 
 /** TRK stores voxmm: RAS+ mm comes back within float32 rounding of two transforms. */
 const TRK_TOLERANCE_MM = 1e-4;
 const IDENTITY = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
 
-function expectError(run: () => unknown, code: LoaderErrorCode, message?: RegExp): void {
-  let caught: unknown;
-  try {
-    run();
-  } catch (error) {
-    caught = error;
-  }
-  assert.ok(caught instanceof LoaderError, `expected LoaderError '${code}', got ${caught instanceof Error ? `${caught.name}: ${caught.message}` : String(caught)}`);
-  assert.equal(caught.code, code, caught.message);
-  if (message) assert.match(caught.message, message);
-}
 
 function sameBytes(a: Uint8Array, b: Uint8Array, what: string): void {
   assert.equal(a.length, b.length, `${what}: length`);
@@ -122,12 +110,12 @@ describe('writeTck', () => {
   });
 
   test('refuses what a TCK cannot hold, and bad header fields', () => {
-    expectError(() => writeTck(tract([[[1, 2, 3]], []])), 'unsupported', /streamline 1 has no points/);
-    expectError(() => writeTck(tract([[[NaN, NaN, NaN]]])), 'unsupported', /all-NaN/);
-    expectError(() => writeTck(tract([[[Infinity, -Infinity, Infinity]]])), 'unsupported', /all-infinite/);
-    expectError(() => writeTck(tract([[[1, 2, 3]]]), { fields: { 'a:b': 'x' } }), 'unsupported', /key/);
-    expectError(() => writeTck(tract([[[1, 2, 3]]]), { fields: { 'a\nb': 'x' } }), 'unsupported', /key/);
-    expectError(() => writeTck(tract([[[1, 2, 3]]]), { fields: { a: 'x\ry' } }), 'unsupported', /carriage/);
+    expectLoaderError(() => writeTck(tract([[[1, 2, 3]], []])), 'unsupported', /streamline 1 has no points/);
+    expectLoaderError(() => writeTck(tract([[[NaN, NaN, NaN]]])), 'unsupported', /all-NaN/);
+    expectLoaderError(() => writeTck(tract([[[Infinity, -Infinity, Infinity]]])), 'unsupported', /all-infinite/);
+    expectLoaderError(() => writeTck(tract([[[1, 2, 3]]]), { fields: { 'a:b': 'x' } }), 'unsupported', /key/);
+    expectLoaderError(() => writeTck(tract([[[1, 2, 3]]]), { fields: { 'a\nb': 'x' } }), 'unsupported', /key/);
+    expectLoaderError(() => writeTck(tract([[[1, 2, 3]]]), { fields: { a: 'x\ry' } }), 'unsupported', /carriage/);
   });
 });
 
@@ -221,17 +209,17 @@ describe('writeTrk', () => {
   test('refuses what TRK cannot hold', () => {
     const t = tract([[[1, 2, 3]]]);
     const many = Object.fromEntries(Array.from({ length: 11 }, (_, k) => [`s${k}`, { components: 1, values: new Float32Array(1) }]));
-    expectError(() => writeTrk({ ...t, dataPerPoint: many }), 'unsupported', /at most 10 named per-point scalars/);
-    expectError(() => writeTrk({ ...t, dataPerStreamline: many }), 'unsupported', /at most 10 named per-streamline properties/);
-    expectError(() => writeTrk({ ...t, dataPerPoint: { a_name_of_21_letters_: { components: 1, values: new Float32Array(1) } } }), 'unsupported', /too long/);
-    expectError(() => writeTrk({ ...t, dataPerPoint: { nineteen_letters_xy: { components: 3, values: new Float32Array(3) } } }), 'unsupported', /at most 18 characters/);
-    expectError(() => writeTrk({ ...t, dataPerPoint: { 'größe→': { components: 1, values: new Float32Array(1) } } }), 'unsupported', /latin-1/);
-    expectError(() => writeTrk(t, { dims: [40000, 1, 1] }), 'unsupported', /int16/);
-    expectError(() => writeTrk(t, { affine: [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1] }), 'corrupt', /degenerate/);
-    expectError(() => writeTrk(t, { affine: [NaN, ...IDENTITY.slice(1)] }), 'corrupt', /finite/);
-    expectError(() => writeTrk(t, { voxelOrder: 'XYZ' }), 'corrupt', /voxel order/);
-    expectError(() => writeTrk(t, { voxelOrder: 'LLS' }), 'corrupt', /orientation/);
-    expectError(() => writeTrk(t, { voxelSize: [1, 0, 1] }), 'corrupt', /voxel size/);
+    expectLoaderError(() => writeTrk({ ...t, dataPerPoint: many }), 'unsupported', /at most 10 named per-point scalars/);
+    expectLoaderError(() => writeTrk({ ...t, dataPerStreamline: many }), 'unsupported', /at most 10 named per-streamline properties/);
+    expectLoaderError(() => writeTrk({ ...t, dataPerPoint: { a_name_of_21_letters_: { components: 1, values: new Float32Array(1) } } }), 'unsupported', /too long/);
+    expectLoaderError(() => writeTrk({ ...t, dataPerPoint: { nineteen_letters_xy: { components: 3, values: new Float32Array(3) } } }), 'unsupported', /at most 18 characters/);
+    expectLoaderError(() => writeTrk({ ...t, dataPerPoint: { 'größe→': { components: 1, values: new Float32Array(1) } } }), 'unsupported', /latin-1/);
+    expectLoaderError(() => writeTrk(t, { dims: [40000, 1, 1] }), 'unsupported', /int16/);
+    expectLoaderError(() => writeTrk(t, { affine: [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1] }), 'corrupt', /degenerate/);
+    expectLoaderError(() => writeTrk(t, { affine: [NaN, ...IDENTITY.slice(1)] }), 'corrupt', /finite/);
+    expectLoaderError(() => writeTrk(t, { voxelOrder: 'XYZ' }), 'corrupt', /voxel order/);
+    expectLoaderError(() => writeTrk(t, { voxelOrder: 'LLS' }), 'corrupt', /orientation/);
+    expectLoaderError(() => writeTrk(t, { voxelSize: [1, 0, 1] }), 'corrupt', /voxel size/);
   });
 });
 
@@ -321,19 +309,19 @@ describe('writeTrx', () => {
 
   test('refuses impossible arrays and names', () => {
     const t = tract([[[1, 2, 3], [4, 5, 6]], [[7, 8, 9]]]);
-    expectError(() => writeTrx(t, { dps: { x: { components: 1, values: new Float32Array(3) } } }), 'mismatch', /needs 2/);
-    expectError(() => writeTrx(t, { dpv: { x: { components: 2, values: new Float32Array(3) } } }), 'mismatch', /needs 6/);
-    expectError(() => writeTrx(t, { dps: { 'a.b': { components: 1, values: new Float32Array(2) } } }), 'unsupported', /member name/);
-    expectError(() => writeTrx(t, { dps: { 'a/b': { components: 1, values: new Float32Array(2) } } }), 'unsupported', /member name/);
-    expectError(() => writeTrx(t, { dps: { x: { components: 1, values: [1, 300], dtype: 'uint8' } } }), 'corrupt', /uint8 cannot hold/);
-    expectError(() => writeTrx(t, { dps: { x: { components: 1, values: [1, 0.5], dtype: 'int16' } } }), 'corrupt', /int16 cannot hold/);
-    expectError(() => writeTrx(t, { dpv: { x: { components: 1, values: [1, 2, 0], dtype: 'bool' } } }), 'corrupt', /bool/);
-    expectError(() => writeTrx(t, { dps: { x: { components: 1, values: [1, 2], dtype: 'complex64' } } }), 'unsupported', /dtype/);
-    expectError(() => writeTrx(t, { groups: { g: [0, 2] } }), 'mismatch', /streamline 2/);
-    expectError(() => writeTrx(t, { groups: { g: [0] }, dpg: { h: { x: { components: 1, values: [1] } } } }), 'mismatch', /no such group/);
-    expectError(() => writeTrx(t, { affine: [1, 2, 3] }), 'corrupt', /affine/);
-    expectError(() => writeTrx(t, { dims: [-1, 1, 1] }), 'corrupt', /grid size/);
-    expectError(() => writeTrx(t, { dims: [1.5, 1, 1] }), 'corrupt', /grid size/);
+    expectLoaderError(() => writeTrx(t, { dps: { x: { components: 1, values: new Float32Array(3) } } }), 'mismatch', /needs 2/);
+    expectLoaderError(() => writeTrx(t, { dpv: { x: { components: 2, values: new Float32Array(3) } } }), 'mismatch', /needs 6/);
+    expectLoaderError(() => writeTrx(t, { dps: { 'a.b': { components: 1, values: new Float32Array(2) } } }), 'unsupported', /member name/);
+    expectLoaderError(() => writeTrx(t, { dps: { 'a/b': { components: 1, values: new Float32Array(2) } } }), 'unsupported', /member name/);
+    expectLoaderError(() => writeTrx(t, { dps: { x: { components: 1, values: [1, 300], dtype: 'uint8' } } }), 'corrupt', /uint8 cannot hold/);
+    expectLoaderError(() => writeTrx(t, { dps: { x: { components: 1, values: [1, 0.5], dtype: 'int16' } } }), 'corrupt', /int16 cannot hold/);
+    expectLoaderError(() => writeTrx(t, { dpv: { x: { components: 1, values: [1, 2, 0], dtype: 'bool' } } }), 'corrupt', /bool/);
+    expectLoaderError(() => writeTrx(t, { dps: { x: { components: 1, values: [1, 2], dtype: 'complex64' } } }), 'unsupported', /dtype/);
+    expectLoaderError(() => writeTrx(t, { groups: { g: [0, 2] } }), 'mismatch', /streamline 2/);
+    expectLoaderError(() => writeTrx(t, { groups: { g: [0] }, dpg: { h: { x: { components: 1, values: [1] } } } }), 'mismatch', /no such group/);
+    expectLoaderError(() => writeTrx(t, { affine: [1, 2, 3] }), 'corrupt', /affine/);
+    expectLoaderError(() => writeTrx(t, { dims: [-1, 1, 1] }), 'corrupt', /grid size/);
+    expectLoaderError(() => writeTrx(t, { dims: [1.5, 1, 1] }), 'corrupt', /grid size/);
   });
 });
 
@@ -344,12 +332,12 @@ describe('writers check the tractogram they are given', () => {
   for (const [name, write] of Object.entries(writers)) {
     test(`${name}: bad offsets and array lengths`, () => {
       const points = new Float32Array([1, 2, 3, 4, 5, 6]);
-      expectError(() => write({ points, offsets: new Uint32Array([1, 2]), header: {} }), 'corrupt', /start with 0/);
-      expectError(() => write({ points, offsets: new Uint32Array([0, 2, 1, 2]), header: {} }), 'corrupt', /never decrease/);
-      expectError(() => write({ points, offsets: new Uint32Array([0, 3]), header: {} }), 'mismatch', /last offset is 3/);
-      expectError(() => write({ points: new Float32Array(4), offsets: new Uint32Array([0, 1]), header: {} }), 'corrupt', /triplets/);
-      expectError(() => write({ points, offsets: new Uint32Array([0, 2]), header: {}, dataPerPoint: { a: { components: 1, values: new Float32Array(3) } } }), 'mismatch');
-      expectError(() => write({ points, offsets: [0, 2] as unknown as Uint32Array, header: {} }), 'corrupt', /Uint32Array/);
+      expectLoaderError(() => write({ points, offsets: new Uint32Array([1, 2]), header: {} }), 'corrupt', /start with 0/);
+      expectLoaderError(() => write({ points, offsets: new Uint32Array([0, 2, 1, 2]), header: {} }), 'corrupt', /never decrease/);
+      expectLoaderError(() => write({ points, offsets: new Uint32Array([0, 3]), header: {} }), 'mismatch', /last offset is 3/);
+      expectLoaderError(() => write({ points: new Float32Array(4), offsets: new Uint32Array([0, 1]), header: {} }), 'corrupt', /triplets/);
+      expectLoaderError(() => write({ points, offsets: new Uint32Array([0, 2]), header: {}, dataPerPoint: { a: { components: 1, values: new Float32Array(3) } } }), 'mismatch');
+      expectLoaderError(() => write({ points, offsets: [0, 2] as unknown as Uint32Array, header: {} }), 'corrupt', /Uint32Array/);
     });
   }
 });
@@ -456,9 +444,9 @@ describe('selectStreamlines', () => {
     const none = selectStreamlines(t, []);
     assert.deepEqual(Array.from(none.offsets), [0]);
     assert.equal(none.points.length, 0);
-    expectError(() => selectStreamlines(t, [2]), 'mismatch', /index 0 is 2/);
-    expectError(() => selectStreamlines(t, [0.5]), 'mismatch');
-    expectError(() => selectStreamlines(t, [-1]), 'mismatch');
+    expectLoaderError(() => selectStreamlines(t, [2]), 'mismatch', /index 0 is 2/);
+    expectLoaderError(() => selectStreamlines(t, [0.5]), 'mismatch');
+    expectLoaderError(() => selectStreamlines(t, [-1]), 'mismatch');
   });
 });
 
