@@ -1,8 +1,7 @@
 #version 300 es
-precision mediump float;
-in vec4 v_colour;
+precision highp float;
+#define VARYING in
+#define TEXTURE2D texture
+#define FRAG_COLOUR o_colour
 out vec4 o_colour;
-
-void main() {
-  o_colour = vec4(v_colour.rgb, 1.0);
-}
+#include "fibre-frag-main.glsl"

@@ -1,4 +1,5 @@
 import { LitElement, css, html, type PropertyValues } from 'lit';
+import './layers/index.js';
 import { property, state } from 'lit/decorators.js';
 import type { ColormapName } from './colour/colormaps.js';
 import { controlsPanel, controlsStyles } from './element/controls-panel.js';
@@ -7,7 +8,9 @@ import { DrawingSize } from './element/drawing-size.js';
 import { buildFrameState } from './element/frame-builder.js';
 import { DEFAULT_OPACITY, DEFAULT_STEPS } from './limits.js';
 import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
-import { splitUrls } from './element/layer-loader.js';
+import { colourBarStyles, colourBars, paintColourBars } from './element/colour-bar.js';
+import { LayerChildren } from './element/layer-children.js';
+import { tractColourBars, tractLayerRow } from './element/tract-layer-ui.js';
 import { canvasPng } from './element/snapshot.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
 import { parseVolumeBytes } from './element/volume-bytes.js';
@@ -38,6 +41,7 @@ export { IDLE_REFINE_DELAY_MS, MIN_INTERACTION_SCALE } from './element/drafts.js
 export { MAX_DRAWING_BUFFER_PIXELS, MAX_PIXEL_RATIO } from './element/drawing-size.js';
 export { SnapshotError, type SnapshotErrorCode } from './element/snapshot.js';
 export { MAX_ZOOM, MIN_ZOOM } from './scene/camera.js';
+export { BvvTracts, TRACTS_TAG, type TractLayerSummary } from './layers/index.js';
 
 /** Mosaic side when `renderer="auto"` falls back to WebGL1 on a touch device: the paper's mobile size. */
 export const MOBILE_MOSAIC_SIZE = 1024;
@@ -55,16 +59,35 @@ const DOM_ONLY_PROPERTIES: ReadonlySet<PropertyKey> = new Set([
   'requestInit',
   'fetchBytes',
   'interactionScale',
+  'hideColorbar',
 ]);
-/** URL attributes, by the layer they load. */
-const URL_ATTRIBUTES = { src: 'volume', tracts: 'tracts', surfaces: 'surfaces', overlays: 'overlays', network: 'network' } as const;
-/** Layer transform attributes, by their layer. */
+/** URL attributes, by the layer they load (`tracts` has implicit tract layers of its own). */
+const URL_ATTRIBUTES = { src: 'volume', surfaces: 'surfaces', overlays: 'overlays', network: 'network' } as const;
+/** Layer transform attributes, by their layer (the tracts' is part of their style). */
 const TRANSFORM_ATTRIBUTES = {
   volumeTransform: 'volume',
-  tractsTransform: 'tracts',
   surfacesTransform: 'surfaces',
   networkTransform: 'network',
 } as const satisfies Record<string, TransformedLayer>;
+/** The root's tract attributes (properties), by the `<bvv-tracts>` attribute they set on its implicit layers. */
+const ROOT_TRACT_PROPERTIES = {
+  tractColor: 'color',
+  tractColormap: 'colormap',
+  tractRange: 'range',
+  tractThreshold: 'threshold',
+  tractOpacity: 'opacity',
+  tractShape: 'shape',
+  tractWidth: 'width',
+  tractRadius: 'radius',
+  tractLighting: 'lighting',
+  tractEndpoints: 'endpoints',
+  tractFraction: 'fraction',
+  maxTracts: 'max-tracts',
+  minTractLength: 'min-length',
+  tractOffset: 'offset',
+  tractsTransform: 'transform',
+  tractGroups: 'groups',
+} as const;
 /** Reloads whenever set, even to the same value: setting a failed layer's attribute again retries it. */
 const alwaysChanged = () => true;
 
@@ -103,7 +126,7 @@ export class BrainVolumeViewer extends LitElement {
       border-radius: 4px;
     }
   `;
-  static override styles = [BrainVolumeViewer.baseStyles, controlsStyles, statusStyles];
+  static override styles = [BrainVolumeViewer.baseStyles, controlsStyles, statusStyles, colourBarStyles];
 
   /** Volume URL: NIfTI-1/2 (`.nii`, `.nii.gz`), MGH/MGZ or a mosaic image, detected by content. Setting it again retries. */
   @property({ hasChanged: alwaysChanged }) src = '';
@@ -193,12 +216,36 @@ export class BrainVolumeViewer extends LitElement {
    */
   @property({ attribute: 'tract-detail' }) tractDetail: 'auto' | 'full' = 'auto';
   /**
-   * Tract colour: `direction` (the paper's |end - start|), or for TRX tracts `dps:NAME` / `dpv:NAME`,
-   * a per-streamline or per-point array from blue (its min) through white to red (its max).
+   * Colour of the root's tract layers (`tracts`): `direction` (the paper's |end - start|), `local`,
+   * `random`, a CSS colour, `dps:NAME`, `dpv:NAME`, `weights:URL` or `tsf:URL` (as `<bvv-tracts color>`).
    */
   @property({ attribute: 'tract-color' }) tractColor = 'direction';
+  /** Colour map of the root's tract layers' scalar colours. */
+  @property({ attribute: 'tract-colormap' }) tractColormap = 'viridis';
+  /** "lo hi": scalar values at the ends of the colour map; empty = the 2nd to 98th percentile. */
+  @property({ attribute: 'tract-range' }) tractRange = '';
+  /** "lo hi": streamlines (or points) whose scalar lies outside are hidden. */
+  @property({ attribute: 'tract-threshold' }) tractThreshold = '';
+  /** 0-1: below 1 the root's tracts are translucent, composited in depth order. */
+  @property({ type: Number, attribute: 'tract-opacity' }) tractOpacity = 1;
+  /** `lines` or `tubes`. */
+  @property({ attribute: 'tract-shape' }) tractShape = 'lines';
+  /** Line width of the root's tracts, CSS px. */
+  @property({ type: Number, attribute: 'tract-width' }) tractWidth = 1;
+  /** Tube radius of the root's tracts, mm. */
+  @property({ type: Number, attribute: 'tract-radius' }) tractRadius = 0.5;
+  /** Lights the root's tracts with the headlight. */
+  @property({ type: Boolean, attribute: 'tract-lighting' }) tractLighting = false;
+  /** Dots at both ends of the root's streamlines. */
+  @property({ type: Boolean, attribute: 'tract-endpoints' }) tractEndpoints = false;
+  /** 0-1: a deterministic subset of the root's streamlines. */
+  @property({ type: Number, attribute: 'tract-fraction' }) tractFraction = 1;
+  /** At most this many of the root's streamlines (0: no cap). */
+  @property({ type: Number, attribute: 'max-tracts' }) maxTracts = 0;
   /** TRX groups to show, space separated; empty shows every tract. */
   @property({ attribute: 'tract-groups' }) tractGroups = '';
+  /** Hides the colour bars of scalar tract colours. */
+  @property({ type: Boolean, attribute: 'hide-colorbar' }) hideColorbar = false;
   /** `anonymous` or `use-credentials`: the credentials mode of every fetch. */
   @property() crossorigin: 'anonymous' | 'use-credentials' | null = null;
   /** Merged into every fetch (headers such as an authorization token). */
@@ -223,14 +270,21 @@ export class BrainVolumeViewer extends LitElement {
 
   constructor() {
     super();
+    new LayerChildren(this, {
+      tractChildren: (children) => this.layers.syncTractChildren(children),
+      tractChanged: (child, changed) => {
+        this.layers.tractChildChanged(child, changed);
+        this.statusVersion++;
+      },
+    });
     // The controllers register themselves with the element (addController) and live as long as it.
     new OrbitControls(this, () => this.drafts.interacted());
     new AutoRotate(this);
     // The element's own events feed the progress and error display.
     this.addEventListener('progress', (e) => this.onStatus(() => this.status.progress(e.detail)));
-    this.addEventListener('load', (e) => this.onStatus(() => this.status.loaded(e.detail.layer)));
+    this.addEventListener('load', (e) => this.onStatus(() => this.status.loaded(e.detail)));
     this.addEventListener('error', (e) => this.onStatus(() => this.status.failed(e.detail)));
-    this.addEventListener('abort', (e) => this.onStatus(() => this.status.cancelled(e.detail.layer)));
+    this.addEventListener('abort', (e) => this.onStatus(() => this.status.cancelled(e.detail)));
   }
 
   /** The layers, reading the fetch settings and the GPU slot from this element when they load. */
@@ -253,12 +307,6 @@ export class BrainVolumeViewer extends LitElement {
         dispatchEvent: (event) => this.dispatchEvent(event),
         requestFrame: () => this.scheduler.requestFrame(),
         parseVolumeBytes: (bytes, owned) => parseVolumeBytes(bytes, owned, { slices: this.mosaicSlices, columns: this.mosaicColumns }),
-        get tractColor() {
-          return viewer.tractColor;
-        },
-        get tractGroups() {
-          return viewer.tractGroups;
-        },
       },
       this.scheduler,
     );
@@ -282,7 +330,7 @@ export class BrainVolumeViewer extends LitElement {
     return this.layers.tracts;
   }
   set tractogram(source: LayerSource<Tractogram> | null) {
-    this.layers.load('tracts', source);
+    this.layers.setRootTracts(source);
   }
 
   /** The surfaces on show; set them to parsed Surfaces (overlays keep their order). */
@@ -434,19 +482,27 @@ export class BrainVolumeViewer extends LitElement {
 
   protected override render() {
     const layers = this.layers;
+    const tractLayers = layers.tractLayers.filter((l) => l.fibres && l.fibres.tractCount > 0);
+    const root = layers.tractLayers.find((l) => !l.element && l.fibres);
     return html`<div class="stage"></div>
       ${this.notice ? html`<div class="notice" part="notice" role="status">${this.notice}</div>` : null}
+      ${this.hideColorbar ? null : colourBars(tractColourBars(tractLayers))}
       ${this.controls
-        ? controlsPanel(this, {
-            volume: layers.volume !== null,
-            tracts: layers.fibres !== null && layers.fibres.tractCount > 0,
-            surfaces: layers.meshes.surfaces.length > 0,
-            network: layers.meshes.network !== null,
-            range: layers.volumeStats ? { min: layers.volumeStats.min, max: layers.volumeStats.max } : null,
-            window: layers.volumeStats?.robust ?? null,
-            longestTractMm: layers.fibres?.maxLengthMm ?? 0,
-            tractGroups: tractGroupNames(layers.tracts),
-          }, { collapsed: this.controlsCollapsed, setCollapsed: (collapsed) => (this.controlsCollapsed = collapsed) })
+        ? controlsPanel(
+            this,
+            {
+              volume: layers.volume !== null,
+              tracts: tractLayers.length > 0,
+              surfaces: layers.meshes.surfaces.length > 0,
+              network: layers.meshes.network !== null,
+              range: layers.volumeStats ? { min: layers.volumeStats.min, max: layers.volumeStats.max } : null,
+              window: layers.volumeStats?.robust ?? null,
+              longestTractMm: root?.fibres?.maxLengthMm ?? 0,
+              tractGroups: tractGroupNames(layers.tracts),
+              tractLayers: tractLayers.map((layer) => tractLayerRow(this, layer)),
+            },
+            { collapsed: this.controlsCollapsed, setCollapsed: (collapsed) => (this.controlsCollapsed = collapsed) },
+          )
         : null}
       ${statusOverlay(this.status, {
         showProgress: !this.hideProgress,
@@ -468,25 +524,30 @@ export class BrainVolumeViewer extends LitElement {
 
   protected override updated(changed: PropertyValues<this>): void {
     super.updated(changed);
+    paintColourBars(this.renderRoot);
     const rendererChanged = (['renderer', 'maxMosaicSize'] as const).some((p) => changed.has(p) && changed.get(p) !== undefined);
     if (rendererChanged) this.createRenderer();
     for (const [property, layer] of Object.entries(URL_ATTRIBUTES) as [keyof typeof URL_ATTRIBUTES, LayerName][]) {
       if (!changed.has(property)) continue;
-      const value = this[property];
-      if (property === 'tracts' && value && splitUrls(value).length > 1) {
-        this.refuseAttribute('tracts', 'tracts', `tracts takes one URL; give each further tractogram its own <bvv-tracts> child`);
-        continue;
-      }
       // Removing (or emptying) the attribute stops its running load (its progress bar goes: `abort`)
       // and keeps what is on screen; data set through a property is not the attribute's to stop.
-      if (value) this.layers.load(layer as keyof ViewerLayers['loaders'], value);
+      if (this[property]) this.layers.load(layer as keyof ViewerLayers['loaders'], this[property]);
       else if (changed.get(property)) this.layers.loaders[layer as keyof ViewerLayers['loaders']].abort();
+    }
+    // Root tract styles first, so the layers `tracts` makes now start with them.
+    const tractStyle: Record<string, unknown> = {};
+    for (const [property, attribute] of Object.entries(ROOT_TRACT_PROPERTIES) as [keyof typeof ROOT_TRACT_PROPERTIES, string][]) {
+      if (changed.has(property)) tractStyle[attribute] = property === 'maxTracts' && this.maxTracts === 0 ? '' : this[property];
+    }
+    if (Object.keys(tractStyle).length > 0) this.layers.setRootTractAttributes(tractStyle);
+    if (changed.has('tracts')) {
+      // One implicit tract layer per URL; removing the attribute stops their loads and keeps what is on show.
+      if (this.tracts) this.layers.setRootTracts(this.tracts);
+      else if (changed.get('tracts')) this.layers.abortRootTracts();
     }
     for (const [property, layer] of Object.entries(TRANSFORM_ATTRIBUTES) as [keyof typeof TRANSFORM_ATTRIBUTES, TransformedLayer][]) {
       if (changed.has(property)) this.layers.setTransform(layer, this[property]);
     }
-    const restyled = (['tractColor', 'tractGroups'] as const).some((p) => changed.has(p) && changed.get(p) !== undefined);
-    if (restyled) this.layers.restyleTracts();
     // Progress, notices and the panel are DOM: redrawing the brain for each progress event of a
     // large download cost a whole frame each (8 frames while the 100k tracts loaded).
     if ([...changed.keys()].some((key) => !DOM_ONLY_PROPERTIES.has(key))) this.scheduler.requestFrame();
@@ -560,11 +621,6 @@ export class BrainVolumeViewer extends LitElement {
     return scale < 1 ? 'draft' : 'drawn';
   }
 
-  /** Fires `error` with code `bad-attribute` for a refused attribute value; the previous state stays. */
-  private refuseAttribute(attribute: string, layer: LayerName, message: string): void {
-    const detail: ErrorEventDetail = { layer, url: '', code: 'bad-attribute', attribute, message: `${message}; the previous state stays.` };
-    this.dispatchEvent(new CustomEvent('error', { detail }));
-  }
 }
 
 /** The tag name. */

@@ -18,12 +18,17 @@ export type ViewerErrorCode =
   | 'webgl-unavailable'
   | 'internal';
 
-export interface LoadEventDetail {
+/** Events of a layer child (`<bvv-tracts>`) fire on the viewer with `target` = the child; the root's own layers have none. */
+interface LayerTarget {
+  target?: Element;
+}
+
+export interface LoadEventDetail extends LayerTarget {
   layer: LayerName;
   url: string;
 }
 
-export interface ProgressEventDetail {
+export interface ProgressEventDetail extends LayerTarget {
   layer: LayerName;
   /** Bytes received so far. */
   loaded: number;
@@ -31,7 +36,7 @@ export interface ProgressEventDetail {
   total: number;
 }
 
-export interface ErrorEventDetail {
+export interface ErrorEventDetail extends LayerTarget {
   /** The layer that failed (or whose attribute was refused), or 'renderer' when no WebGL context could be had. */
   layer: LayerName | 'renderer';
   url: string;
@@ -44,7 +49,7 @@ export interface ErrorEventDetail {
 }
 
 /** A load that was cancelled before it finished: its attribute was removed or emptied, or a newer load replaced it. */
-export interface AbortEventDetail {
+export interface AbortEventDetail extends LayerTarget {
   layer: LayerName;
   url: string;
 }

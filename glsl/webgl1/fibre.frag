@@ -1,6 +1,5 @@
-precision mediump float;
-varying vec4 v_colour;
-
-void main() {
-  gl_FragColor = vec4(v_colour.rgb, 1.0);
-}
+#include "../precision.glsl"
+#define VARYING varying
+#define TEXTURE2D texture2D
+#define FRAG_COLOUR gl_FragColor
+#include "../fibre-frag-main.glsl"

@@ -31,6 +31,20 @@ export interface ControlsData {
   longestTractMm: number;
   /** The tracts' TRX groups (a toggle each). */
   tractGroups: string[];
+  /** A row per tract layer: visibility, its colour, opacity and fraction. */
+  tractLayers: TractLayerRow[];
+}
+
+/** What the panel shows and moves of one tract layer. */
+export interface TractLayerRow {
+  label: string;
+  /** A CSS colour for the swatch (one-colour layers), or the colour mode's name. */
+  colour: { swatch: string } | { mode: string };
+  /** Null for the root's layers, whose visibility is the Tracts toggle. */
+  hidden: boolean | null;
+  opacity: number;
+  fraction: number;
+  set(change: { hidden?: boolean; opacity?: number; fraction?: number }): void;
 }
 
 /** Slider ends of the sliders that do not depend on the data. */
@@ -127,8 +141,27 @@ export function controlsPanel(host: ControlsHost, data: ControlsData, fold: Cont
       ${data.network ? toggle('Network', 'bvv-show-network', !host.hideNetwork, (v) => (host.hideNetwork = !v)) : nothing}
       ${groupToggles(host, data.tractGroups)}
     </fieldset>
+    ${data.tractLayers.length > 0 ? html`<fieldset part="tract-layers"><legend>Tract layers</legend>${data.tractLayers.map(tractLayerRow)}</fieldset>` : nothing}
     </div>
   </form>`;
+}
+
+/** One tract layer's controls: visibility (children), the colour swatch or mode, opacity and fraction. */
+function tractLayerRow(row: TractLayerRow, i: number): TemplateResult {
+  const colour =
+    'swatch' in row.colour
+      ? html`<svg class="swatch" viewBox="0 0 10 10" aria-hidden="true"><rect width="10" height="10" fill=${row.colour.swatch}></rect></svg>`
+      : html`<span class="mode">${row.colour.mode}</span>`;
+  return html`<div class="tract-layer" part="tract-layer">
+    <div class="tract-layer-head">
+      ${row.hidden === null
+        ? html`<span>${row.label}</span>`
+        : toggle(row.label, `bvv-tract-layer-${i}-shown`, !row.hidden, (shown) => row.set({ hidden: !shown }))}
+      ${colour}
+    </div>
+    ${slider('Opacity', `bvv-tract-layer-${i}-opacity`, row.opacity, 0, 1, 0.05, (v) => row.set({ opacity: v }))}
+    ${slider('Fraction', `bvv-tract-layer-${i}-fraction`, row.fraction, 0, 1, 0.01, (v) => row.set({ fraction: v }))}
+  </div>`;
 }
 
 /** One toggle per TRX group: `tract-groups` lists the groups shown (empty = all). */
@@ -212,6 +245,26 @@ export const controlsStyles = css`
   }
   .controls legend {
     padding: 0;
+    opacity: 0.8;
+  }
+  .controls .tract-layer {
+    display: flex;
+    flex-direction: column;
+    gap: 0.15em;
+    padding-top: 0.2em;
+  }
+  .controls .tract-layer-head {
+    display: flex;
+    justify-content: space-between;
+    align-items: center;
+    gap: 0.4em;
+  }
+  .controls .swatch {
+    width: 0.9em;
+    height: 0.9em;
+    border-radius: 2px;
+  }
+  .controls .mode {
     opacity: 0.8;
   }
 `;

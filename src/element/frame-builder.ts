@@ -3,7 +3,7 @@ import type { FrameState } from '../render/frame-state.js';
 import { colormapByName, type ColormapName } from '../colour/colormaps.js';
 import { cameraMatrices, type SceneBounds } from '../scene/camera.js';
 import { parseWindow } from '../volume/intensity-window.js';
-import { finiteOr, parseHexColour, parsePair, parseVector3 } from './attributes.js';
+import { finiteOr, parseHexColour, parsePair } from './attributes.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import type { ViewerLayers } from './viewer-layers.js';
 
@@ -16,8 +16,6 @@ export interface ViewSettings {
   opacity: number;
   light: number;
   steps: number;
-  minTractLength: number;
-  tractOffset: string;
   tractDetail: string;
   azimuth: number;
   elevation: number;
@@ -74,16 +72,7 @@ export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx
             steps: Math.min(MAX_STEPS, Math.max(1, Math.round(finiteOr(view.steps, DEFAULT_STEPS)))),
           }
         : null,
-    tracts:
-      layers.fibres && !view.hideTracts
-        ? {
-            minLengthMm: finiteOr(view.minTractLength, 0),
-            offsetMm: parseVector3(view.tractOffset, [0, 0, 0]),
-            fullDetail: view.tractDetail === 'full',
-            draft,
-            ...(layers.transforms.tracts ? { transform: layers.transforms.tracts } : {}),
-          }
-        : null,
+    tracts: layers.tractFrameStates(view.hideTracts, view.tractDetail === 'full', draft),
     meshes: layers.meshes
       .frameStates(meshes)
       .filter((state) => !(state.key === MeshLayers.networkKey ? view.hideNetwork : view.hideSurfaces)),

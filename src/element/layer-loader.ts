@@ -24,6 +24,8 @@ export interface LoadTracker {
 /** How one layer turns a source into data on screen. */
 export interface LayerSpec<T> {
   layer: LayerName;
+  /** The layer child whose load this is (its events carry it as `detail.target`); none for the root's layers. */
+  target?: Element | undefined;
   /** True for data that is already parsed (set through a property). */
   isParsed: (value: unknown) => value is T;
   /**
@@ -64,8 +66,8 @@ export class LayerLoader<T> {
     private readonly spec: LayerSpec<T>,
   ) {}
 
-  /** Starts loading `source`; resolves when it is applied, failed or replaced (never rejects). */
-  async load(source: LayerSource<T>): Promise<void> {
+  /** Starts loading `source`; resolves when it is applied, failed or replaced (never rejects), saying which. */
+  async load(source: LayerSource<T>): Promise<'applied' | 'failed' | 'replaced'> {
     this.abort();
     const controller = new AbortController();
     this.controller = controller;
@@ -83,11 +85,12 @@ export class LayerLoader<T> {
       } else {
         value = await this.spec.parse([await this.inflate(await toBytes(source as ArrayBuffer | ArrayBufferView | Blob))], ['']);
       }
-      if (controller.signal.aborted) return;
+      if (controller.signal.aborted) return 'replaced';
       this.spec.apply(value);
       this.emit('load', { layer: this.spec.layer, url });
+      return 'applied';
     } catch (error) {
-      if (controller.signal.aborted || (error instanceof FetchError && error.code === 'aborted')) return;
+      if (controller.signal.aborted || (error instanceof FetchError && error.code === 'aborted')) return 'replaced';
       const cause = error instanceof UrlError ? error.cause : error;
       const detail: ErrorEventDetail = {
         layer: this.spec.layer,
@@ -97,6 +100,7 @@ export class LayerLoader<T> {
       };
       if (cause instanceof LoaderError && cause.inflatedBytes !== undefined) detail.inflatedBytes = cause.inflatedBytes;
       this.emit('error', detail);
+      return 'failed';
     } finally {
       if (this.controller === controller) this.controller = null;
       this.loads.endLoad();
@@ -148,7 +152,8 @@ export class LayerLoader<T> {
   // NOTE: like <img> and <video>, these events do not bubble: a bubbling 'error' would reach window
   // and look like an uncaught script error to page-level error trackers.
   private emit(type: string, detail: object): void {
-    this.host.dispatchEvent(new CustomEvent(type, { detail }));
+    const target = this.spec.target;
+    this.host.dispatchEvent(new CustomEvent(type, { detail: target ? { ...detail, target } : detail }));
   }
 }
 

@@ -4,6 +4,8 @@ import type { ErrorEventDetail, LayerName, ProgressEventDetail } from '../events
 /** What a person sees of one layer's load. */
 export interface LayerStatus {
   layer: LayerName | 'renderer';
+  /** The layer child's label (or file name), for layers that are children. */
+  name?: string;
   state: 'loading' | 'error';
   loaded: number;
   total: number;
@@ -26,28 +28,38 @@ const LAYER_LABELS: Record<LayerStatus['layer'], string> = {
  * when it fails (until that layer loads again or the error is dismissed).
  */
 export class LoadStatus {
-  readonly layers = new Map<LayerStatus['layer'], LayerStatus>();
+  /** By layer, and for layer children by child: several `<bvv-tracts>` each show their own. */
+  readonly layers = new Map<unknown, LayerStatus>();
 
-  progress({ layer, loaded, total }: ProgressEventDetail): void {
-    this.layers.set(layer, { layer, state: 'loading', loaded, total });
+  progress({ layer, loaded, total, target }: ProgressEventDetail): void {
+    this.layers.set(target ?? layer, { layer, state: 'loading', loaded, total, ...nameOf(target) });
   }
 
-  loaded(layer: LayerName): void {
-    this.layers.delete(layer);
+  loaded({ layer, target }: { layer: LayerName; target?: Element }): void {
+    this.layers.delete(target ?? layer);
   }
 
-  failed({ layer, code, message }: ErrorEventDetail): void {
-    this.layers.set(layer, { layer, state: 'error', loaded: 0, total: 0, code, message });
+  failed({ layer, code, message, target }: ErrorEventDetail): void {
+    this.layers.set(target ?? layer, { layer, state: 'error', loaded: 0, total: 0, code, message, ...nameOf(target) });
   }
 
   /** The layer's load was cancelled: its progress bar goes (an error shown for it stays). */
-  cancelled(layer: LayerName): void {
-    if (this.layers.get(layer)?.state === 'loading') this.layers.delete(layer);
+  cancelled({ layer, target }: { layer: LayerName; target?: Element }): void {
+    if (this.layers.get(target ?? layer)?.state === 'loading') this.layers.delete(target ?? layer);
   }
 
-  dismiss(layer: LayerStatus['layer']): void {
-    this.layers.delete(layer);
+  dismiss(key: unknown): void {
+    this.layers.delete(key);
   }
+}
+
+/** A layer child's name for the display: its label, else its src's file name. */
+function nameOf(target: Element | undefined): { name?: string } {
+  if (!target) return {};
+  const label = target.getAttribute('label')?.trim();
+  const src = target.getAttribute('src') ?? '';
+  const name = label || src.split(/[/?#]/).filter(Boolean).pop() || target.id;
+  return name ? { name } : {};
 }
 
 /** Megabytes with one decimal, for the progress text. */
@@ -62,23 +74,24 @@ function megabytes(bytes: number): string {
  */
 export function statusOverlay(
   status: LoadStatus,
-  options: { showProgress: boolean; showErrors: boolean; onDismiss: (layer: LayerStatus['layer']) => void },
+  options: { showProgress: boolean; showErrors: boolean; onDismiss: (key: unknown) => void },
 ): TemplateResult | typeof nothing {
-  const items = [...status.layers.values()].filter((s) => (s.state === 'loading' ? options.showProgress : options.showErrors));
+  const items = [...status.layers.entries()].filter(([, s]) => (s.state === 'loading' ? options.showProgress : options.showErrors));
   if (items.length === 0) return nothing;
   return html`<div class="status">
-    ${items.map((item) =>
-      item.state === 'loading'
+    ${items.map(([key, item]) => {
+      const label = item.name ? `${LAYER_LABELS[item.layer]} (${item.name})` : LAYER_LABELS[item.layer];
+      return item.state === 'loading'
         ? html`<div class="progress" part="progress">
-            <span class="label">${LAYER_LABELS[item.layer]}: ${megabytes(item.loaded)}${item.total ? ` of ${megabytes(item.total)}` : ''} MB</span>
-            <progress part="progress-bar" aria-label="${LAYER_LABELS[item.layer]} loading" max=${item.total || nothing}
+            <span class="label">${label}: ${megabytes(item.loaded)}${item.total ? ` of ${megabytes(item.total)}` : ''} MB</span>
+            <progress part="progress-bar" aria-label="${label} loading" max=${item.total || nothing}
               .value=${item.total ? Math.min(item.loaded, item.total) : 0}></progress>
           </div>`
         : html`<div class="error" part="error" role="alert">
-            <span class="label">${LAYER_LABELS[item.layer]} could not be loaded (${item.code}): ${item.message}</span>
-            <button type="button" part="error-dismiss" aria-label="Dismiss" @click=${() => options.onDismiss(item.layer)}>×</button>
-          </div>`,
-    )}
+            <span class="label">${item.code === 'bad-attribute' ? `${label}: ${item.message}` : `${label} could not be loaded (${item.code}): ${item.message}`}</span>
+            <button type="button" part="error-dismiss" aria-label="Dismiss" @click=${() => options.onDismiss(key)}>×</button>
+          </div>`;
+    })}
   </div>`;
 }
 

@@ -2,20 +2,21 @@ import type { mat4 } from 'gl-matrix';
 import type { ErrorEventDetail, LayerName } from '../events.js';
 import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork } from '../loaders/index.js';
 import { LoaderError } from '../loaders/errors.js';
+import type { BvvTracts } from '../layers/bvv-tracts.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
-import { parseTractsOffPage } from '../parse/client.js';
-import type { FibreGeometry } from '../tracts/fibre-geometry.js';
+import type { TractFrameState } from '../render/frame-state.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { SceneBounds } from '../scene/camera.js';
 import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
-import { boundsOfBox, volumeSpace, type VolumeSpace } from '../scene/volume-space.js';
+import { volumeSpace, type VolumeSpace } from '../scene/volume-space.js';
 import { intensityStats, type IntensityStats } from '../volume/intensity-window.js';
-import { LayerLoader, errorCode, parseEach, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
+import { LayerLoader, errorCode, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
-import { packTracts } from '../tracts/tract-style.js';
+import { DEFAULT_TRACT_STYLE, applyTractAttributes, type TractLayerStyle } from '../tracts/tract-layer-style.js';
+import { TractLayer, tractLayersBounds, tractProblemDetail, type TractLayerProblem } from './tract-layers.js';
 
-/** Layers that take a `*-transform` attribute. */
-export type TransformedLayer = 'volume' | 'tracts' | 'surfaces' | 'network';
+/** Layers that take a `*-transform` attribute (the tracts' is part of their style). */
+export type TransformedLayer = 'volume' | 'surfaces' | 'network';
 
 /** What the layers need from the element. */
 export interface ViewerLayersHost extends LayerLoaderHost {
@@ -25,9 +26,6 @@ export interface ViewerLayersHost extends LayerLoaderHost {
   requestFrame(): void;
   /** Volume bytes to a Volume (NIfTI/MGH by content, or a mosaic image cut by the element's attributes). */
   parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume>;
-  /** The `tract-color` and `tract-groups` attributes. */
-  readonly tractColor: string;
-  readonly tractGroups: string;
 }
 
 /**
@@ -40,17 +38,19 @@ export class ViewerLayers {
   volumeStats: IntensityStats | null = null;
   /** The volume's cube in the world, after `volume-transform`. */
   volumePlacement: VolumeSpace | null = null;
-  tracts: Tractogram | null = null;
-  fibres: FibreGeometry | null = null;
   readonly meshes = new MeshLayers();
   /** Parsed layer transforms (the last valid value of each attribute). */
-  readonly transforms: Record<TransformedLayer, mat4 | null> = { volume: null, tracts: null, surfaces: null, network: null };
+  readonly transforms: Record<TransformedLayer, mat4 | null> = { volume: null, surfaces: null, network: null };
   private surfaceMeshCount = 0;
-  /** Tracts packed together with parsing (in the parse worker), for the style they were packed with. */
-  private readonly prepacked = new WeakMap<Tractogram, { geometry: FibreGeometry; problems: string[]; colour: string; groups: string }>();
+  /** The root's implicit tract layers: one per URL of `tracts`, or the `tractogram` property's data. */
+  private rootTracts: TractLayer[] = [];
+  /** The root's `tract-*` attributes, parsed: the style of every implicit layer. */
+  private rootTractStyle: TractLayerStyle = DEFAULT_TRACT_STYLE;
+  /** The `<bvv-tracts>` children's layers, in document order. */
+  private childTracts: TractLayer[] = [];
+  private nextTractKey = 0;
   readonly loaders: {
     volume: LayerLoader<Volume>;
-    tracts: LayerLoader<Tractogram>;
     surfaces: LayerLoader<Surface[]>;
     overlays: LayerLoader<Float32Array[]>;
     network: LayerLoader<Network>;
@@ -58,7 +58,7 @@ export class ViewerLayers {
 
   constructor(
     private readonly host: ViewerLayersHost,
-    loads: LoadTracker,
+    private readonly loads: LoadTracker,
   ) {
     this.loaders = {
       volume: new LayerLoader<Volume>(host, loads, {
@@ -67,19 +67,6 @@ export class ViewerLayers {
         isParsed: isVolume,
         parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, this.ownsBytes(urls)),
         apply: (volume) => this.setVolume(volume),
-      }),
-      tracts: new LayerLoader<Tractogram>(host, loads, {
-        layer: 'tracts',
-        inflatesItself: true,
-        isParsed: isTractogram,
-        parse: async ([bytes], urls) => {
-          const colour = host.tractColor;
-          const groups = host.tractGroups;
-          const { tracts, geometry, problems } = await parseTractsOffPage(bytes!, colour, groups, this.ownsBytes(urls));
-          this.prepacked.set(tracts, { geometry, problems, colour, groups });
-          return tracts;
-        },
-        apply: (tracts) => this.setTracts(tracts),
       }),
       surfaces: new LayerLoader<Surface[]>(host, loads, {
         layer: 'surfaces',
@@ -113,7 +100,6 @@ export class ViewerLayers {
     }
     this.loaders[layer].abort();
     if (layer === 'volume') this.setVolume(null);
-    else if (layer === 'tracts') this.setTracts(null);
     else if (layer === 'network') this.setNetwork(null);
     else if (layer === 'surfaces') this.setSurfaces([], this.meshes.overlays);
     else this.setSurfaces(this.meshes.surfaces, []);
@@ -137,33 +123,136 @@ export class ViewerLayers {
     this.host.requestFrame();
   }
 
-  setTracts(tracts: Tractogram | null): void {
-    let geometry: FibreGeometry | null = null;
-    if (tracts) {
-      const colour = this.host.tractColor;
-      const groups = this.host.tractGroups;
-      const packed = this.prepacked.get(tracts);
-      this.prepacked.delete(tracts);
-      const packing = packed && packed.colour === colour && packed.groups === groups ? packed : packTracts(tracts, colour, groups);
-      geometry = packing.geometry;
-      for (const message of packing.problems) {
-        const detail: ErrorEventDetail = { layer: 'tracts', url: '', code: 'unsupported', message };
-        this.host.dispatchEvent(new CustomEvent('error', { detail }));
-      }
+  /** Every tract layer, in drawing order: the root's implicit ones, then the children's. */
+  get tractLayers(): TractLayer[] {
+    return [...this.rootTracts, ...this.childTracts];
+  }
+
+  /** The tracts of the root's first implicit layer (the `tractogram` property). */
+  get tracts(): Tractogram | null {
+    return this.rootTracts[0]?.tracts ?? null;
+  }
+
+  private newTractLayer(element: BvvTracts | null): TractLayer {
+    const key = element ? `tracts:child:${this.nextTractKey++}` : `tracts:root:${this.nextTractKey++}`;
+    const host = {
+      get slot() {
+        return viewerHost.slot;
+      },
+      get requestInit() {
+        return viewerHost.requestInit;
+      },
+      get crossorigin() {
+        return viewerHost.crossorigin;
+      },
+      get fetchBytes() {
+        return viewerHost.fetchBytes;
+      },
+      dispatchEvent: (event: Event) => viewerHost.dispatchEvent(event),
+      requestFrame: () => viewerHost.requestFrame(),
+      ownsBytes: (urls: string[]) => this.ownsBytes(urls),
+    };
+    const viewerHost = this.host;
+    return new TractLayer(host, this.loads, key, element, (layer, problem) => this.reportTractProblem(layer, problem));
+  }
+
+  private reportTractProblem(layer: TractLayer, problem: TractLayerProblem): void {
+    // The root's layers take their style from `tract-*` attributes: name those in the event.
+    const named = layer.element ? problem : { ...problem, attribute: rootTractAttributeName(problem.attribute) };
+    this.host.dispatchEvent(new CustomEvent('error', { detail: tractProblemDetail(layer, named) }));
+  }
+
+  /**
+   * The root's `tracts` attribute (one implicit layer per URL) or `tractogram` property (one layer
+   * of that data); null removes them all.
+   */
+  setRootTracts(source: LayerSource<Tractogram> | null): void {
+    const sources = typeof source === 'string' ? splitUrls(source) : source === null ? [] : [source];
+    while (this.rootTracts.length > sources.length) this.rootTracts.pop()!.dispose();
+    while (this.rootTracts.length < sources.length) {
+      const layer = this.newTractLayer(null);
+      layer.setStyle(this.rootTractStyle);
+      this.rootTracts.push(layer);
     }
-    this.host.slot?.setFibres(geometry, () => this.repackFibres());
-    this.tracts = tracts;
-    // The packed arrays live on the GPU; the CPU keeps the tracts and only the summary (box, lengths),
-    // and packs again when a new context or renderer needs them (155 MB less for 7M points).
-    this.fibres = geometry ? withoutPackedArrays(geometry) : null;
+    sources.forEach((s, i) => this.rootTracts[i]!.load(s));
     this.host.requestFrame();
   }
 
-  /** The tracts on show packed again with the current style (no events: they fired when first packed). */
-  private repackFibres(): FibreGeometry | null {
-    const tracts = this.tracts;
-    if (!tracts) return null;
-    return packTracts(tracts, this.host.tractColor, this.host.tractGroups).geometry;
+  /** Stops the root tract layers' running loads (the attribute was removed); what is on show stays. */
+  abortRootTracts(): void {
+    for (const layer of this.rootTracts) layer.abort();
+  }
+
+  /** The root's `tract-*` attributes changed (by their `<bvv-tracts>` names): every implicit layer takes them; a bad value is reported once. */
+  setRootTractAttributes(values: Record<string, unknown>): void {
+    const { style, problems } = applyTractAttributes(this.rootTractStyle, values);
+    for (const problem of problems) {
+      const detail: ErrorEventDetail = {
+        layer: 'tracts',
+        url: '',
+        code: 'bad-attribute',
+        attribute: rootTractAttributeName(problem.attribute),
+        message: `${problem.message.replace(/^[\w-]+/, rootTractAttributeName(problem.attribute))}; the previous value stays.`,
+      };
+      this.host.dispatchEvent(new CustomEvent('error', { detail }));
+    }
+    this.rootTractStyle = style;
+    for (const layer of this.rootTracts) layer.setStyle(style);
+    this.host.requestFrame();
+  }
+
+  /**
+   * The `<bvv-tracts>` children, in document order: new ones get a layer (their attributes applied,
+   * their file or data loaded), removed ones lose theirs (GPU buffers freed), moved ones are redrawn
+   * in their new order.
+   */
+  syncTractChildren(children: BvvTracts[]): void {
+    const previous = new Map(this.childTracts.map((layer) => [layer.element!, layer]));
+    const next: TractLayer[] = [];
+    for (const child of children) {
+      let layer = previous.get(child);
+      if (layer) previous.delete(child);
+      else {
+        layer = this.newTractLayer(child);
+        layer.applyAttributes(childTractAttributes(child));
+        const data = child.takeAssignedData();
+        if (data !== null) layer.load(data);
+        else if (child.src) layer.loadUrl(child.src);
+      }
+      next.push(layer);
+    }
+    for (const removed of previous.values()) {
+      removed.dispose();
+      removed.element!.showing(null, null);
+    }
+    this.childTracts = next;
+    this.host.requestFrame();
+  }
+
+  /** A `<bvv-tracts>` child's properties changed (camelCase names; 'data' for assigned data). */
+  tractChildChanged(child: BvvTracts, changed: string[]): void {
+    const layer = this.childTracts.find((l) => l.element === child);
+    if (!layer) return;
+    const values = childTractAttributes(child);
+    const styled: Record<string, unknown> = {};
+    for (const property of changed) {
+      const attribute = TRACT_CHILD_PROPERTIES[property];
+      if (attribute) styled[attribute] = values[attribute];
+    }
+    if (Object.keys(styled).length > 0) layer.applyAttributes(styled);
+    if (changed.includes('data')) {
+      const data = child.takeAssignedData();
+      if (data !== null) layer.load(data);
+    } else if (changed.includes('src')) {
+      if (child.src) layer.loadUrl(child.src);
+      else layer.abort();
+    }
+    this.host.requestFrame();
+  }
+
+  /** This frame's tract layers. */
+  tractFrameStates(hideTracts: boolean, fullDetail: boolean, draft: boolean): TractFrameState[] {
+    return this.tractLayers.map((layer) => layer.frameState(hideTracts, fullDetail, draft)).filter((s): s is TractFrameState => s !== null);
   }
 
   setSurfaces(surfaces: Surface[], overlays: Float32Array[]): void {
@@ -197,11 +286,6 @@ export class ViewerLayers {
     return urls[0] !== '' && !this.host.fetchBytes;
   }
 
-  /** `tract-color` or `tract-groups` changed: the tracts on show are packed again. */
-  restyleTracts(): void {
-    if (this.tracts) this.setTracts(this.tracts);
-  }
-
   /**
    * Parses a `*-transform` attribute; a malformed or singular one fires `error` (code
    * `bad-attribute`) and keeps the last good one.
@@ -230,7 +314,9 @@ export class ViewerLayers {
    */
   uploadAll(slot: ViewerSlot): void {
     this.uploadOrReport('volume', () => slot.setVolume(this.volume));
-    this.uploadOrReport('tracts', () => slot.setFibres(this.repackFibres(), () => this.repackFibres()));
+    this.uploadOrReport('tracts', () => {
+      for (const layer of this.tractLayers) layer.upload(slot);
+    });
     this.uploadOrReport('surfaces', () => {
       for (const [key, geometry] of this.meshes.surfaceMeshes(0)) slot.setMesh(key, geometry);
     });
@@ -249,9 +335,7 @@ export class ViewerLayers {
   /** What the camera frames: the volume, else the tracts, else the surfaces and network, else `empty`. */
   bounds(meshSettings: MeshLayerSettings, empty: SceneBounds): SceneBounds {
     if (this.volumePlacement) return this.volumePlacement.bounds;
-    const fibres = this.fibres;
-    if (fibres && fibres.tractCount > 0) return boundsOfBox(fibres.boxMin, fibres.boxMin.map((m, a) => m + fibres.boxSize[a]!));
-    return this.meshes.bounds(meshSettings) ?? empty;
+    return tractLayersBounds(this.tractLayers) ?? this.meshes.bounds(meshSettings) ?? empty;
   }
 
   private placeVolume(): void {
@@ -264,12 +348,58 @@ function isVolume(value: unknown): value is Volume {
   return typeof value === 'object' && value !== null && 'dims' in value && 'data' in value && 'affine' in value;
 }
 
-function isTractogram(value: unknown): value is Tractogram {
-  return typeof value === 'object' && value !== null && 'points' in value && 'offsets' in value;
+/** The `<bvv-tracts>` attribute names of the root's `tract-*` attributes, and back. */
+const ROOT_TRACT_ATTRIBUTES: Readonly<Record<string, string>> = {
+  color: 'tract-color',
+  colormap: 'tract-colormap',
+  range: 'tract-range',
+  threshold: 'tract-threshold',
+  opacity: 'tract-opacity',
+  shape: 'tract-shape',
+  width: 'tract-width',
+  radius: 'tract-radius',
+  lighting: 'tract-lighting',
+  endpoints: 'tract-endpoints',
+  fraction: 'tract-fraction',
+  'max-tracts': 'max-tracts',
+  'min-length': 'min-tract-length',
+  offset: 'tract-offset',
+  transform: 'tracts-transform',
+  groups: 'tract-groups',
+};
+
+/** The root attribute that sets a `<bvv-tracts>` attribute of the implicit layers. */
+function rootTractAttributeName(attribute: string): string {
+  return ROOT_TRACT_ATTRIBUTES[attribute] ?? attribute;
 }
 
-/** The summary of packed tracts (box, counts, lengths) without the arrays that went to the GPU. */
-function withoutPackedArrays(geometry: FibreGeometry): FibreGeometry {
-  const none = new Uint32Array(0);
-  return { ...geometry, vertices: new Uint8Array(0), lineIndices: none, simplifiedLines: none, draftLines: none };
+/** `<bvv-tracts>` properties and the attributes (the style's names) they carry. */
+const TRACT_CHILD_PROPERTIES: Readonly<Record<string, string>> = {
+  color: 'color',
+  colormap: 'colormap',
+  range: 'range',
+  threshold: 'threshold',
+  opacity: 'opacity',
+  shape: 'shape',
+  width: 'width',
+  radius: 'radius',
+  lighting: 'lighting',
+  endpoints: 'endpoints',
+  fraction: 'fraction',
+  maxTracts: 'max-tracts',
+  minLength: 'min-length',
+  offset: 'offset',
+  transform: 'transform',
+  groups: 'groups',
+  hidden: 'hidden',
+};
+
+/** Every style attribute of a `<bvv-tracts>` child, by attribute name. */
+function childTractAttributes(child: BvvTracts): Record<string, unknown> {
+  const values: Record<string, unknown> = {};
+  for (const [property, attribute] of Object.entries(TRACT_CHILD_PROPERTIES)) {
+    const value = (child as unknown as Record<string, unknown>)[property];
+    values[attribute] = property === 'maxTracts' && value === 0 ? '' : value;
+  }
+  return values;
 }

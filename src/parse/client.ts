@@ -1,6 +1,7 @@
 import { LoaderError } from '../loaders/errors.js';
 import type { Volume } from '../loaders/types.js';
 import { testHooks } from '../test-hooks.js';
+import type { TractPacking } from '../tracts/tract-layer-style.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
 import type { MosaicCut, PackedTracts, ParseReply, ParseRequest } from './protocol.js';
 
@@ -122,13 +123,13 @@ export async function parseVolumeOffPage(bytes: Uint8Array, owned: boolean, cut:
 }
 
 /** Inflates, parses and packs a tractogram (a file's bytes, gzip or not) for the GPU in the parse worker, or here when there is none. */
-export async function parseTractsOffPage(bytes: Uint8Array, tractColor: string, tractGroups: string, owned = false): Promise<PackedTracts> {
+export async function parseTractsOffPage(bytes: Uint8Array, packing: TractPacking, owned = false): Promise<PackedTracts> {
   const worker = await parseWorker();
   if (!worker) {
     lastParseThread = 'page';
-    return parseTractsFile(bytes, tractColor, tractGroups);
+    return parseTractsFile(bytes, packing);
   }
-  const reply = await worker.request({ kind: 'tracts', bytes, tractColor, tractGroups }, owned);
+  const reply = await worker.request({ kind: 'tracts', bytes, packing }, owned);
   lastParseThread = 'worker';
   if ('ready' in reply) throw new Error('unexpected reply');
   if (!reply.ok) throw errorFrom(reply);

@@ -9,6 +9,7 @@ import { SIZE_GUARDS } from '../loaders/sniff.js';
 import type { Volume } from '../loaders/types.js';
 import { decompressIfGzip } from '../net/decompress.js';
 import { packTracts } from '../tracts/tract-style.js';
+import type { TractPacking } from '../tracts/tract-layer-style.js';
 import type { MosaicCut, PackedTracts } from './protocol.js';
 
 /** A volume from a file's bytes (gzip or not): NIfTI or MGH by content, or a gzipped PNG mosaic cut as `cut` says. */
@@ -21,9 +22,9 @@ export async function parseVolumeFile(bytes: Uint8Array, cut: MosaicCut): Promis
   return parseVolume(file);
 }
 
-/** Tracts from a file's bytes (gzip or not), packed for the GPU in the style `tract-color` and `tract-groups` ask for. */
-export async function parseTractsFile(bytes: Uint8Array, tractColor: string, tractGroups: string): Promise<PackedTracts> {
+/** Tracts from a file's bytes (gzip or not), packed for the GPU as `packing` asks. */
+export async function parseTractsFile(bytes: Uint8Array, packing: TractPacking): Promise<PackedTracts> {
   const file = await decompressIfGzip(bytes, { guard: SIZE_GUARDS.tracts, what: 'the tractogram' });
   const tracts = parseTractogram(file);
-  return { tracts, ...packTracts(tracts, tractColor, tractGroups) };
+  return { tracts, ...packTracts(tracts, packing) };
 }

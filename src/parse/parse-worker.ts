@@ -19,7 +19,7 @@ async function answer(request: ParseRequest): Promise<void> {
       scope.postMessage({ id: request.id, ok: true, volume }, buffersOf(volume.data));
       return;
     }
-    const packed = await parseTractsFile(request.bytes, request.tractColor, request.tractGroups);
+    const packed = await parseTractsFile(request.bytes, request.packing);
     const { tracts, geometry } = packed;
     const transfer = buffersOf(
       tracts.points,
@@ -27,7 +27,11 @@ async function answer(request: ParseRequest): Promise<void> {
       geometry.vertices,
       geometry.lineIndices,
       geometry.simplifiedLines,
-      geometry.draftLines,
+      geometry.scalars,
+      geometry.tractHashes,
+      geometry.lineStarts,
+      geometry.simplifiedStarts,
+      geometry.vertexStarts,
       geometry.lengthsMm,
       geometry.sourceStreamline,
     );

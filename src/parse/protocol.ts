@@ -1,6 +1,8 @@
 import type { LoaderErrorCode } from '../loaders/errors.js';
 import type { Tractogram, Volume } from '../loaders/types.js';
 import type { FibreGeometry } from '../tracts/fibre-geometry.js';
+import type { TractPacking } from '../tracts/tract-layer-style.js';
+import type { StyleIssue } from '../tracts/tract-style.js';
 
 /** How a mosaic image given as `src` is cut into slices (`mosaic-slices`, `mosaic-columns`). */
 export interface MosaicCut {
@@ -11,13 +13,13 @@ export interface MosaicCut {
 /** What the page asks the parse worker (src/parse/parse-worker.ts): the bytes of a file, gzip or not. */
 export type ParseRequest =
   | { id: number; kind: 'volume'; bytes: Uint8Array; cut: MosaicCut }
-  | { id: number; kind: 'tracts'; bytes: Uint8Array; tractColor: string; tractGroups: string };
+  | { id: number; kind: 'tracts'; bytes: Uint8Array; packing: TractPacking };
 
-/** Tracts parsed and packed for the GPU in one go, with what `tract-color`/`tract-groups` could not honour. */
+/** Tracts parsed and packed for the GPU in one go, with what the packing could not honour. */
 export interface PackedTracts {
   tracts: Tractogram;
   geometry: FibreGeometry;
-  problems: string[];
+  problems: StyleIssue[];
 }
 
 /** What the worker answers: `{ready: true}` once after it started, then one reply per request. */

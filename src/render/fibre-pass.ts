@@ -1,17 +1,28 @@
 import * as twgl from 'twgl.js';
 import { mat4, vec3 } from 'gl-matrix';
+import { colormapRow, COLORMAP_NAMES } from '../colour/colormaps.js';
 import { FIELD_OF_VIEW_DEG, type CameraMatrices } from '../scene/camera.js';
 import fibreVert2 from '../../glsl/fibre.vert';
 import fibreFrag2 from '../../glsl/fibre.frag';
 import fibreVert1 from '../../glsl/webgl1/fibre.vert';
 import fibreFrag1 from '../../glsl/webgl1/fibre.frag';
-import fibreDepthFrag1 from '../../glsl/webgl1/fibre-depth.frag';
 import { testHooks } from '../test-hooks.js';
 import type { GL } from './capabilities.js';
-import { FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, lineChunks16, type FibreGeometry, type IndexChunk } from '../tracts/fibre-geometry.js';
+import {
+  FIBRE_SIMPLIFY_MM,
+  FIBRE_VERTEX_BYTES,
+  PADDING_VERTICES,
+  draftTracts,
+  lineChunks16,
+  type FibreGeometry,
+  type IndexChunk,
+} from '../tracts/fibre-geometry.js';
+import type { TractColourMode } from '../tracts/tract-layer-style.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
+import type { PeelInputs } from './mesh-pass.js';
 import type { ColourDepthTargets } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
+import { withDefines } from './shader-source.js';
 import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-tracking.js';
 
 /**
@@ -23,32 +34,22 @@ export type FibreIndexMode = 'lines32' | 'lines16';
 /** The simplified tracts are drawn where a pixel spans at least this many times FIBRE_SIMPLIFY_MM. */
 const SIMPLIFIED_MIN_PIXEL_TOLERANCES = 2;
 
-/** One FibrePass.draw. */
-export interface FibrePassDraw {
-  targets: ColourDepthTargets;
-  /** The corner of the targets drawn into, device pixels. */
-  widthPx: number;
-  heightPx: number;
-  /** The viewer's tracts, or null to clear only. */
-  buffers: FibreBuffers | null;
-  worldToClip: mat4;
-  tracts: TractFrameState | null;
-  /** Smallest mm a pixel spans anywhere on the tracts (their box's nearest point to the eye): picks the level of detail. */
-  pixelMm: number;
-}
+/** `u_colourMode` of glsl/fibre-main.glsl and fibre-frag-main.glsl. */
+const COLOUR_MODE: Record<TractColourMode['mode'], number> = { direction: 0, random: 0, uniform: 1, local: 2, scalar: 3 };
 
-/** One viewer's tracts on the GPU: one vertex buffer and one index buffer, in that viewer's registry. */
+/** One viewer's tract layer on the GPU: a vertex buffer, its index buffers, and its scalars, in that viewer's registry. */
 export class FibreBuffers {
   readonly vertices: WebGLBuffer;
   readonly indices: WebGLBuffer;
-  readonly indexCount: number;
   /** LINES of the simplified tracts (32-bit), drawn when pixels are large; null with 16-bit chunks. */
-  readonly simplified: { indices: WebGLBuffer; count: number } | null;
-  /** LINES of every n-th simplified tract, for interactive drafts; null with 16-bit chunks. */
-  readonly draft: { indices: WebGLBuffer; count: number } | null;
+  readonly simplified: WebGLBuffer | null;
+  /** One float per vertex for the scalar colour modes, or null. */
+  readonly scalars: WebGLBuffer | null;
   /** 16-bit chunks (WebGL1 without 32-bit indices), else null. */
   readonly chunks: IndexChunk[] | null;
-  readonly geometry: Pick<FibreGeometry, 'boxMin' | 'boxSize' | 'maxLengthMm'>;
+  readonly geometry: Pick<FibreGeometry, 'boxMin' | 'boxSize' | 'maxLengthMm' | 'lineStarts' | 'simplifiedStarts' | 'tractCount'>;
+  /** Tracts an interactive draft draws from the simplified buffer. */
+  readonly draftTracts: number;
 
   constructor(
     gl: GL,
@@ -61,137 +62,193 @@ export class FibreBuffers {
     if (mode === 'lines16') ({ indices: indexData, chunks } = lineChunks16(geometry.lineIndices));
     this.vertices = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.vertices);
     this.indices = trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, indexData);
-    this.indexCount = indexData.length;
     this.chunks = chunks;
-    const lines32 = (indices: Uint32Array) =>
-      mode === 'lines16' ? null : { indices: trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, indices), count: indices.length };
-    this.simplified = lines32(geometry.simplifiedLines);
-    this.draft = lines32(geometry.draftLines);
-    this.geometry = { boxMin: geometry.boxMin, boxSize: geometry.boxSize, maxLengthMm: geometry.maxLengthMm };
+    this.simplified = mode === 'lines16' ? null : trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, geometry.simplifiedLines);
+    this.scalars = geometry.scalars ? trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.scalars) : null;
+    const { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, tractCount } = geometry;
+    this.geometry = { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, tractCount };
+    this.draftTracts = draftTracts(geometry);
   }
 
   dispose(): void {
     this.registry.release(this.vertices);
     this.registry.release(this.indices);
-    if (this.simplified) this.registry.release(this.simplified.indices);
-    if (this.draft) this.registry.release(this.draft.indices);
+    if (this.simplified) this.registry.release(this.simplified);
+    if (this.scalars) this.registry.release(this.scalars);
   }
 }
 
+/** A tract layer to draw: its buffers and its state this frame. */
+export interface FibreDraw {
+  buffers: FibreBuffers;
+  state: TractFrameState;
+}
+
+/** One FibrePass.draw: which layers, into which target's corner, seen from where. */
+export interface FibrePassDraw {
+  targets: ColourDepthTargets;
+  /** The corner of the targets drawn into, device pixels. */
+  widthPx: number;
+  heightPx: number;
+  layers: FibreDraw[];
+  camera: CameraMatrices;
+  /** Depth peeling of translucent layers; null for opaque ones. */
+  peel: PeelInputs | null;
+}
+
 /**
- * Pass (b): every tract of a viewer from one vertex buffer and one index buffer (one draw call, or
- * one per 65536-vertex chunk on WebGL1 without 32-bit indices) into the geometry target's colour and
- * depth. The minimum length and the offset are uniforms, so moving those sliders uploads nothing.
+ * Pass (b): each tract layer of a viewer from its vertex buffer and one index buffer (one draw call
+ * a layer, or one per 65536-vertex chunk on WebGL1 without 32-bit indices) into a colour + depth
+ * target: opaque layers into the geometry target the raymarch stops at, translucent ones peeled into
+ * the layer targets it composes in depth order. Colour modes, colour map, range, threshold, minimum
+ * length, offset, transform and the subset shown are uniforms or draw counts: changing them uploads nothing.
  */
 export class FibrePass {
   private readonly program: twgl.ProgramInfo;
-  /** WebGL1 without depth textures: writes the packed window depth in a second draw. */
-  private readonly depthProgram: twgl.ProgramInfo | null;
+  /** The same draw writing the packed window depth (targets without depth textures, and peel layers). */
+  private readonly depthProgram: twgl.ProgramInfo;
   private readonly tractsToWorld = mat4.create();
 
   constructor(
     private readonly gl: GL,
     registry: GpuResourceRegistry,
     readonly mode: FibreIndexMode,
-    packedDepth = false,
+    /** The colour-map lookup texture (src/colour/colormaps.ts). */
+    private readonly colormaps: WebGLTexture,
+    /** A 1x1 texture bound to the peel's depth samplers when there is nothing to peel against. */
+    private readonly emptyTexture2d: WebGLTexture,
   ) {
     const webgl2 = typeof WebGL2RenderingContext !== 'undefined' && gl instanceof WebGL2RenderingContext;
-    this.program = trackedProgram(gl, registry, webgl2 ? fibreVert2 : fibreVert1, webgl2 ? fibreFrag2 : fibreFrag1);
-    this.depthProgram = packedDepth ? trackedProgram(gl, registry, fibreVert1, fibreDepthFrag1) : null;
+    const [vertex, fragment] = webgl2 ? [fibreVert2, fibreFrag2] : [fibreVert1, fibreFrag1];
+    this.program = trackedProgram(gl, registry, vertex, fragment);
+    this.depthProgram = trackedProgram(gl, registry, vertex, withDefines(fragment, { BVV_PACK_DEPTH: true }));
   }
 
   /**
-   * Clears the corner of the targets to "nothing here" (alpha 0, depth 1) and draws the tracts when
-   * there are any; without depth textures a second draw packs their depth.
+   * Draws the layers into the corner of the targets with depth test and depth writes; where the
+   * depth is packed (no depth textures, peel layers) a second draw writes it.
    */
-  draw({ targets, widthPx: width, heightPx: height, buffers, worldToClip, tracts, pixelMm }: FibrePassDraw): void {
+  draw(request: FibrePassDraw): void {
+    const { targets, widthPx, heightPx, layers } = request;
+    if (layers.length === 0) return;
     const gl = this.gl;
-    const depthTarget = targets.packed;
-    gl.clearColor(0, 0, 0, 0);
-    gl.clearDepth(1);
-    gl.depthMask(true);
-    if (depthTarget) {
-      depthTarget.bind(width, height);
-      gl.clear(gl.COLOR_BUFFER_BIT);
-    }
-    targets.colour.bind(width, height);
-    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
-    if (!buffers || !tracts) return;
-    if (tracts.transform) mat4.copy(this.tractsToWorld, tracts.transform);
-    else mat4.identity(this.tractsToWorld);
     gl.enable(gl.DEPTH_TEST);
+    gl.depthMask(true);
     gl.depthFunc(gl.LESS);
-    const simplified = testHooks.fibreSimplification && !tracts.fullDetail && pixelMm >= SIMPLIFIED_MIN_PIXEL_TOLERANCES * FIBRE_SIMPLIFY_MM;
-    this.drawWith(this.program, buffers, worldToClip, tracts, simplified);
-    if (depthTarget && this.depthProgram) {
+    targets.colour.bind(widthPx, heightPx);
+    for (const layer of layers) this.drawLayer(this.program, layer, request);
+    if (targets.packed) {
       // Same geometry, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
-      depthTarget.bind(width, height);
+      targets.packed.bind(widthPx, heightPx);
       gl.depthFunc(gl.LEQUAL);
       gl.depthMask(false);
-      this.drawWith(this.depthProgram, buffers, worldToClip, tracts, simplified);
+      for (const layer of layers) this.drawLayer(this.depthProgram, layer, request);
       gl.depthMask(true);
     }
     gl.disable(gl.DEPTH_TEST);
   }
 
-  private drawWith(program: twgl.ProgramInfo, buffers: FibreBuffers, worldToClip: mat4, tracts: TractFrameState, simplified: boolean): void {
+  private drawLayer(program: twgl.ProgramInfo, { buffers, state }: FibreDraw, { camera, peel, heightPx }: FibrePassDraw): void {
     const gl = this.gl;
-    const { vertices, chunks, geometry } = buffers;
-    const lod = tracts.draft && buffers.draft ? buffers.draft : simplified ? buffers.simplified : null;
-    const indices = lod ? lod.indices : buffers.indices;
-    const indexCount = lod ? lod.count : buffers.indexCount;
+    const style = state.style;
+    const { geometry, chunks } = buffers;
+    if (style.transform) mat4.copy(this.tractsToWorld, style.transform);
+    else mat4.identity(this.tractsToWorld);
+    const pixelMm = tractPixelMm(buffers, state, camera, heightPx);
+    const simplified =
+      buffers.simplified !== null && (state.draft || (testHooks.fibreSimplification && !state.fullDetail && pixelMm >= SIMPLIFIED_MIN_PIXEL_TOLERANCES * FIBRE_SIMPLIFY_MM));
+    const tracts = state.draft ? Math.min(state.tractsShown, buffers.draftTracts) : state.tractsShown;
+    const indexCount = simplified ? geometry.simplifiedStarts[tracts]! : geometry.lineStarts[tracts]!;
+    if (indexCount === 0) return;
+    const colour = style.colour;
+    const range = state.scalarRange ?? [0, 1];
+    const empty = this.emptyTexture2d;
     gl.useProgram(program.program);
     twgl.setUniforms(program, {
-      u_worldToClip: worldToClip,
+      u_worldToClip: camera.worldToClip,
+      u_eyeWorld: camera.eye,
       u_tractsToWorld: this.tractsToWorld,
       u_boxMinMm: geometry.boxMin,
       u_boxSizeMm: geometry.boxSize,
       u_maxLengthMm: geometry.maxLengthMm,
-      u_minTractLengthMm: tracts.minLengthMm,
-      u_tractOffsetMm: tracts.offsetMm,
+      u_minTractLengthMm: style.minLengthMm,
+      u_tractOffsetMm: style.offsetMm,
+      u_colourMode: buffers.scalars || colour.mode !== 'scalar' ? COLOUR_MODE[colour.mode] : 0,
+      u_uniformColour: colour.mode === 'uniform' ? colour.rgb : [1, 1, 1],
+      u_colormaps: this.colormaps,
+      u_colormapCount: COLORMAP_NAMES.length,
+      u_colormapRow: colormapRow(style.colormap),
+      u_scalarRange: range,
+      u_thresholded: style.threshold !== null && buffers.scalars !== null,
+      u_threshold: style.threshold ?? [0, 0],
+      u_lighting: style.lighting,
+      u_opacity: peel ? style.opacity : 1,
+      u_peel: peel !== null,
+      u_hasPrevious: (peel?.previousDepth ?? null) !== null,
+      u_previousDepth: peel?.previousDepth ?? empty,
+      u_opaqueDepth: peel?.opaqueDepth ?? empty,
+      u_previousPacked: true,
+      u_opaquePacked: peel?.opaquePacked ?? false,
+      u_targetPx: peel?.targetSize ?? [1, 1],
     });
-    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);
-    if (!chunks || lod) {
-      this.bindVertices(program, vertices, 0);
+    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, simplified ? buffers.simplified : buffers.indices);
+    if (!chunks || simplified) {
+      this.bindVertices(program, buffers, 0);
       gl.drawElements(gl.LINES, indexCount, gl.UNSIGNED_INT, 0);
     } else {
       for (const chunk of chunks) {
-        this.bindVertices(program, vertices, chunk.baseVertex);
-        gl.drawElements(gl.LINES, chunk.count, gl.UNSIGNED_SHORT, chunk.firstIndex * 2);
+        if (chunk.firstIndex >= indexCount) break;
+        this.bindVertices(program, buffers, chunk.baseVertex);
+        gl.drawElements(gl.LINES, Math.min(chunk.count, indexCount - chunk.firstIndex), gl.UNSIGNED_SHORT, chunk.firstIndex * 2);
       }
     }
     disableAttributes(gl, program);
   }
 
-  /** Points the two interleaved attributes at the vertex buffer, starting at `baseVertex`. */
-  private bindVertices(program: twgl.ProgramInfo, buffer: WebGLBuffer, baseVertex: number): void {
-    const base = baseVertex * FIBRE_VERTEX_BYTES;
+  /**
+   * Points the attributes at the buffers so that index 0 is the vertex of index `baseIndex`: the
+   * vertex itself, the ones before and after it (the buffer's padding vertices make both exist for
+   * every drawn vertex), and its scalar (a constant 0 without scalars).
+   */
+  private bindVertices(program: twgl.ProgramInfo, buffers: FibreBuffers, baseIndex: number): void {
+    const gl = this.gl;
+    const buffer = buffers.vertices;
+    const baseVertex = baseIndex + PADDING_VERTICES;
+    const at = (vertex: number) => vertex * FIBRE_VERTEX_BYTES;
+    const position = (offset: number) => ({ buffer, numComponents: 4, type: gl.UNSIGNED_SHORT, normalize: true, stride: FIBRE_VERTEX_BYTES, offset });
     // No `indices` here: twgl leaves the element buffer binding alone.
-    twgl.setBuffersAndAttributes(this.gl, program, {
+    twgl.setBuffersAndAttributes(gl, program, {
       numElements: 0,
       attribs: {
-        a_positionLength: { buffer, numComponents: 4, type: this.gl.UNSIGNED_SHORT, normalize: true, stride: FIBRE_VERTEX_BYTES, offset: base },
-        a_colour: { buffer, numComponents: 4, type: this.gl.UNSIGNED_BYTE, normalize: true, stride: FIBRE_VERTEX_BYTES, offset: base + 8 },
+        a_positionLength: position(at(baseVertex)),
+        a_previous: position(at(baseVertex - 1)),
+        a_next: position(at(baseVertex + 1)),
+        a_colourFlags: { buffer, numComponents: 4, type: gl.UNSIGNED_BYTE, normalize: true, stride: FIBRE_VERTEX_BYTES, offset: at(baseVertex) + 8 },
+        // NOTE: twgl sets a constant attribute for `value` (its types do not say so).
+        a_scalar: buffers.scalars
+          ? { buffer: buffers.scalars, numComponents: 1, type: gl.FLOAT, stride: 4, offset: baseVertex * 4 }
+          : ({ value: [0] } as unknown as twgl.AttribInfo),
       },
     });
   }
 }
 
 /**
- * The fewest mm a pixel spans on the tracts this frame: at the point of their (transformed, offset)
+ * The fewest mm a pixel spans on a tract layer this frame: at the point of its (transformed, offset)
  * bounding box nearest to the eye, for the perspective camera of src/scene/camera.ts; 0 when the eye
  * is inside the box.
  */
-export function tractPixelMm(buffers: FibreBuffers, tracts: TractFrameState, camera: CameraMatrices, heightPx: number): number {
+export function tractPixelMm(buffers: FibreBuffers, state: TractFrameState, camera: CameraMatrices, heightPx: number): number {
   const { boxMin, boxSize } = buffers.geometry;
+  const { transform, offsetMm } = state.style;
   const min = [Infinity, Infinity, Infinity];
   const max = [-Infinity, -Infinity, -Infinity];
   const corner = vec3.create();
   for (let c = 0; c < 8; c++) {
     vec3.set(corner, boxMin[0] + (c & 1 ? boxSize[0] : 0), boxMin[1] + (c & 2 ? boxSize[1] : 0), boxMin[2] + (c & 4 ? boxSize[2] : 0));
-    if (tracts.transform) vec3.transformMat4(corner, corner, tracts.transform);
+    if (transform) vec3.transformMat4(corner, corner, transform);
     for (let a = 0; a < 3; a++) {
-      const v = corner[a]! + tracts.offsetMm[a]!;
+      const v = corner[a]! + offsetMm[a]!;
       min[a] = Math.min(min[a]!, v);
       max[a] = Math.max(max[a]!, v);
     }

@@ -1,5 +1,6 @@
 import type { mat4 } from 'gl-matrix';
 import type { ColormapName } from '../colour/colormaps.js';
+import type { TractLayerStyle } from '../tracts/tract-layer-style.js';
 import type { CameraMatrices } from '../scene/camera.js';
 import type { VolumeSpace } from '../scene/volume-space.js';
 import type { IntensityWindow } from '../volume/intensity-window.js';
@@ -12,7 +13,8 @@ export interface FrameState {
   /** Linear RGB 0..1 shown where nothing is. */
   background: [number, number, number];
   volume: VolumeFrameState | null;
-  tracts: TractFrameState | null;
+  /** The tract layers drawn, in order (the root's implicit layers first, then the children). */
+  tracts: TractFrameState[];
   /** Surfaces and the network, keyed to the viewer's mesh buffers by `key`. */
   meshes: MeshFrameState[];
 }
@@ -39,13 +41,17 @@ export interface VolumeFrameState {
   steps: number;
 }
 
+/** How one tract layer is drawn this frame. */
 export interface TractFrameState {
-  minLengthMm: number;
-  offsetMm: [number, number, number];
+  /** Its buffers in the viewer's slot. */
+  key: string;
+  style: TractLayerStyle;
+  /** Tracts drawn: the first this many of the buffers (fraction and max-tracts). */
+  tractsShown: number;
+  /** The colour range of a scalar colouring, else null. */
+  scalarRange: [number, number] | null;
   /** `tract-detail="full"`: never the simplified tracts. */
-  fullDetail?: boolean;
-  /** An interactive draft: every n-th tract only (FibreGeometry.draftLines). */
-  draft?: boolean;
-  /** `tracts-transform`: tract mm -> world RAS+ mm, before the offset is added (identity when absent). */
-  transform?: mat4;
+  fullDetail: boolean;
+  /** An interactive draft: the first tracts of the simplified buffer only (DRAFT_SEGMENT_BUDGET). */
+  draft: boolean;
 }

@@ -4,7 +4,7 @@ import meshVert2 from '../../glsl/mesh.vert';
 import meshFrag2 from '../../glsl/mesh.frag';
 import meshVert1 from '../../glsl/webgl1/mesh.vert';
 import meshFrag1 from '../../glsl/webgl1/mesh.frag';
-import { colormapShaderIndex } from '../colour/colormaps.js';
+import { COLORMAP_NAMES, colormapRow, surfaceColormapSpan } from '../colour/colormaps.js';
 import type { GL } from './capabilities.js';
 import type { MeshFrameState } from './frame-state.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
@@ -86,6 +86,8 @@ export class MeshPass {
     private readonly gl: GL,
     registry: GpuResourceRegistry,
     webgl2: boolean,
+    /** The colour-map lookup texture (src/colour/colormaps.ts). */
+    private readonly colormaps: WebGLTexture,
     /** A 1x1 texture bound to the peel's depth samplers when there is nothing to peel against. */
     private readonly emptyTexture2d: WebGLTexture,
   ) {
@@ -133,6 +135,8 @@ export class MeshPass {
       u_previousPacked: true,
       u_opaquePacked: peel?.opaquePacked ?? false,
       u_targetPx: peel?.targetSize ?? [1, 1],
+      u_colormaps: this.colormaps,
+      u_colormapCount: COLORMAP_NAMES.length,
     });
     for (const { buffers, state } of meshes) {
       if (state.transform) mat4.copy(this.layerToWorld, state.transform);
@@ -146,7 +150,8 @@ export class MeshPass {
         u_overlay: state.overlay !== null,
         u_overlayRange: state.overlay ? [state.overlay.min, state.overlay.max] : [0, 1],
         u_overlayThreshold: state.overlay?.threshold ?? 0,
-        u_colormap: colormapShaderIndex(state.overlay?.colormap ?? 'grey'),
+        u_colormapRow: colormapRow(state.overlay?.colormap ?? 'grey'),
+        u_colormapSpan: surfaceColormapSpan(state.overlay?.colormap ?? 'grey'),
       });
       twgl.setBuffersAndAttributes(gl, program, {
         numElements: buffers.indexCount,

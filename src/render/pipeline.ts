@@ -10,10 +10,11 @@ import raymarchFrag1 from '../../glsl/webgl1/raymarch.frag';
 import { MAX_PEELED_LAYERS, WEBGL1_MAX_STEPS, WEBGL2_MAX_STEPS } from '../limits.js';
 import type { Volume } from '../loaders/types.js';
 import { DEFAULT_MAX_MOSAIC_SIZE } from '../volume/mosaic.js';
+import { COLORMAP_NAMES, COLORMAP_TEXELS, colormapTexels } from '../colour/colormaps.js';
 import { MEDIUMP_MAX_MOSAIC_SIZE, type GL, type RendererKind, type Webgl1Capabilities, type Webgl2Capabilities } from './capabilities.js';
 import { CubePass } from './cube-pass.js';
 import type { FibreGeometry } from '../tracts/fibre-geometry.js';
-import { FibreBuffers, FibrePass, tractPixelMm } from './fibre-pass.js';
+import { FibreBuffers, FibrePass, type FibreDraw } from './fibre-pass.js';
 import type { FrameState } from './frame-state.js';
 import { GpuResourceRegistry } from './gpu-resources.js';
 import { MeshBuffers, MeshPass, clearTargets, type MeshDraw } from './mesh-pass.js';
@@ -28,7 +29,8 @@ const RAYMARCH_BASE_UNITS = 4;
 /** One viewer's data on the GPU (in that viewer's registry), drawn by a shared pipeline. */
 export interface ViewerResources {
   volume: VolumeSampler | null;
-  fibres: FibreBuffers | null;
+  /** Tract layers by key (matched to FrameState.tracts). */
+  fibres: Map<string, FibreBuffers>;
   /** Surfaces and the network by key (matched to FrameState.meshes). */
   meshes: Map<string, MeshBuffers>;
 }
@@ -53,13 +55,30 @@ export abstract class Pipeline {
   protected layers: ColourDepthTargets[] = [];
   /** 1x1 transparent 2D texture: "depth 0" before the first peel, and a stand-in for unused 2D samplers. */
   protected emptyTexture2d!: WebGLTexture;
+  /** The colour-map lookup texture every pass samples (src/colour/colormaps.ts). */
+  protected colormaps!: WebGLTexture;
 
   constructor(protected readonly gl: GL) {
     this.registry = new GpuResourceRegistry(gl);
   }
 
-  protected createEmptyTexture2d(): void {
+  /** The 1x1 empty texture and the colour-map lookup texture, which the passes take in their constructors. */
+  protected createSharedTextures(): void {
     const gl = this.gl;
+    this.colormaps = this.registry.track(
+      'texture',
+      twgl.createTexture(gl, {
+        width: COLORMAP_TEXELS,
+        height: COLORMAP_NAMES.length,
+        format: gl.RGBA,
+        type: gl.UNSIGNED_BYTE,
+        src: colormapTexels(),
+        auto: false,
+        minMag: gl.NEAREST,
+        wrap: gl.CLAMP_TO_EDGE,
+      }),
+      COLORMAP_TEXELS * COLORMAP_NAMES.length * 4,
+    );
     this.emptyTexture2d = this.registry.track(
       'texture',
       twgl.createTexture(gl, { width: 1, height: 1, format: gl.RGBA, type: gl.UNSIGNED_BYTE, src: new Uint8Array(4), auto: false, minMag: gl.NEAREST }),
@@ -90,7 +109,7 @@ export abstract class Pipeline {
    * depth, translucent meshes peeled into layers, the cube's exit points, then the raymarch.
    */
   draw(resources: ViewerResources, frame: FrameState): void {
-    const { widthPx: w, heightPx: h } = frame;
+    const { widthPx: w, heightPx: h, camera } = frame;
     const gl = this.gl;
     const opaque: MeshDraw[] = [];
     const translucent: MeshDraw[] = [];
@@ -100,14 +119,20 @@ export abstract class Pipeline {
       // Without peel targets a translucent mesh is drawn opaque rather than not at all.
       (state.opacity < 1 && this.layers.length > 0 ? translucent : opaque).push({ buffers, state });
     }
-    const layerCount = translucent.length > 0 ? this.layers.length : 0;
+    const opaqueTracts: FibreDraw[] = [];
+    const translucentTracts: FibreDraw[] = [];
+    for (const state of frame.tracts) {
+      const buffers = resources.fibres.get(state.key);
+      if (!buffers) continue;
+      (state.style.opacity < 1 && this.layers.length > 0 ? translucentTracts : opaqueTracts).push({ buffers, state });
+    }
+    const layerCount = translucent.length + translucentTracts.length > 0 ? this.layers.length : 0;
     const layers = this.layers.slice(0, layerCount);
     for (const target of [this.exit, this.geometry, ...layers]) target?.ensureSize(w, h);
-    const worldToClip = frame.camera.worldToClip;
-    const eye = frame.camera.eye;
-    const fibres = frame.tracts ? resources.fibres : null;
-    const pixelMm = fibres && frame.tracts ? tractPixelMm(fibres, frame.tracts, frame.camera, h) : 0;
-    this.fibres.draw({ targets: this.geometry, widthPx: w, heightPx: h, buffers: fibres, worldToClip, tracts: frame.tracts, pixelMm });
+    const worldToClip = camera.worldToClip;
+    const eye = camera.eye;
+    clearTargets(gl, this.geometry, w, h);
+    this.fibres.draw({ targets: this.geometry, widthPx: w, heightPx: h, layers: opaqueTracts, camera, peel: null });
     this.meshPass.draw({ targets: this.geometry, widthPx: w, heightPx: h, meshes: opaque, worldToClip, eyeWorld: eye, peel: null });
     layers.forEach((layer, i) => {
       clearTargets(gl, layer, w, h);
@@ -118,6 +143,7 @@ export abstract class Pipeline {
         targetSize: this.geometry.size,
       };
       this.meshPass.draw({ targets: layer, widthPx: w, heightPx: h, meshes: translucent, worldToClip, eyeWorld: eye, peel });
+      this.fibres.draw({ targets: layer, widthPx: w, heightPx: h, layers: translucentTracts, camera, peel });
     });
     const volume = resources.volume && frame.volume ? resources.volume : null;
     if (this.cube && this.exit) this.cube.draw(this.exit, w, h, worldToClip, volume ? frame.volume!.space.textureToWorld : null);
@@ -152,12 +178,12 @@ export class Webgl2Pipeline extends Pipeline {
   ) {
     super(gl);
     try {
-      this.createEmptyTexture2d();
+      this.createSharedTextures();
       this.cube = new CubePass(gl, this.registry, { vertex: cubeVert2, fragment: cubeFrag2 });
       // NOTE: LINES with 32-bit indices draw 715k points 20 % faster than LINE_STRIP with primitive
       // restart on SwiftShader (bench mni-t1-10k: 402 vs 504 ms a frame), for twice the index bytes.
-      this.fibres = new FibrePass(gl, this.registry, 'lines32');
-      this.meshPass = new MeshPass(gl, this.registry, true, this.emptyTexture2d);
+      this.fibres = new FibrePass(gl, this.registry, 'lines32', this.colormaps, this.emptyTexture2d);
+      this.meshPass = new MeshPass(gl, this.registry, true, this.colormaps, this.emptyTexture2d);
       const emptyVolume = this.emptyVolumeTexture();
       this.raymarch = new RaymarchPass(gl, this.registry, {
         shaders: { vertex: raymarchVert2, fragment: raymarchFrag2 },
@@ -221,7 +247,7 @@ export class Webgl1Pipeline extends Pipeline {
     super(gl);
     this.deviceMaxMosaicSize = Math.min(capabilities.maxTextureSize, capabilities.highp ? Infinity : MEDIUMP_MAX_MOSAIC_SIZE);
     try {
-      this.createEmptyTexture2d();
+      this.createSharedTextures();
       let exit: RenderTarget | null = null;
       if (capabilities.exitFormat) {
         try {
@@ -234,9 +260,9 @@ export class Webgl1Pipeline extends Pipeline {
       this.exit = exit;
       this.cube = exit ? new CubePass(gl, this.registry, { vertex: cubeVert1, fragment: cubeFrag1 }) : null;
       const packed = !capabilities.depthTexture;
-      this.fibres = new FibrePass(gl, this.registry, capabilities.uintIndices ? 'lines32' : 'lines16', packed);
+      this.fibres = new FibrePass(gl, this.registry, capabilities.uintIndices ? 'lines32' : 'lines16', this.colormaps, this.emptyTexture2d);
       this.geometry = ColourDepthTargets.create(gl, this.registry, packed);
-      this.meshPass = new MeshPass(gl, this.registry, false, this.emptyTexture2d);
+      this.meshPass = new MeshPass(gl, this.registry, false, this.colormaps, this.emptyTexture2d);
       // Each peeled layer takes two of the fragment shader's texture units.
       const units = gl.getParameter(gl.MAX_TEXTURE_IMAGE_UNITS) as number;
       const layers = Math.max(0, Math.min(MAX_PEELED_LAYERS, Math.floor((units - RAYMARCH_BASE_UNITS) / 2)));

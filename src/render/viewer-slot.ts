@@ -26,10 +26,10 @@ export class ViewerSlot implements ContextClient {
   private readonly output: CanvasRenderingContext2D;
   private readonly context: GpuContext;
   private readonly registry: GpuResourceRegistry;
-  private readonly resources: ViewerResources = { volume: null, fibres: null, meshes: new Map() };
+  private readonly resources: ViewerResources = { volume: null, fibres: new Map(), meshes: new Map() };
   private volume: Volume | null = null;
-  /** Packs the tracts again for a restored context (the packed arrays are not kept on the CPU). */
-  private repackFibres: (() => FibreGeometry | null) | null = null;
+  /** Per tract layer: packs the tracts again for a restored context (the packed arrays are not kept on the CPU). */
+  private readonly repackFibres = new Map<string, () => FibreGeometry | null>();
   private readonly meshes = new Map<string, MeshGeometry>();
   private released = false;
 
@@ -72,14 +72,18 @@ export class ViewerSlot implements ContextClient {
   }
 
   /**
-   * Uploads packed tracts. `repack` gives them again after a lost context; without it the geometry is
-   * kept for that (the element passes one, so the packed arrays, as large as on the GPU, can go).
+   * Uploads (or with null removes) a tract layer's packed tracts under `key`. `repack` gives them
+   * again after a lost context; without it the geometry is kept for that (the element passes one, so
+   * the packed arrays, as large as on the GPU, can go).
    */
-  setFibres(geometry: FibreGeometry | null, repack: (() => FibreGeometry | null) | null = null): void {
+  setFibres(key: string, geometry: FibreGeometry | null, repack: (() => FibreGeometry | null) | null = null): void {
     const pipeline = this.context.pipeline;
-    this.resources.fibres?.dispose();
-    this.resources.fibres = geometry && geometry.tractCount > 0 && pipeline ? pipeline.createFibres(geometry, this.registry) : null;
-    this.repackFibres = repack ?? (geometry ? () => geometry : null);
+    this.resources.fibres.get(key)?.dispose();
+    this.resources.fibres.delete(key);
+    this.repackFibres.delete(key);
+    if (!geometry) return;
+    if (geometry.tractCount > 0 && pipeline) this.resources.fibres.set(key, pipeline.createFibres(geometry, this.registry));
+    this.repackFibres.set(key, repack ?? (() => geometry));
   }
 
   /** Uploads (or with null removes) the mesh drawn for FrameState.meshes entries of this key. */
@@ -130,19 +134,19 @@ export class ViewerSlot implements ContextClient {
     this.released = true;
     this.registry.releaseAll();
     this.resources.volume = null;
-    this.resources.fibres = null;
+    this.resources.fibres.clear();
     this.resources.meshes.clear();
     this.context.release(this);
     this.canvas.remove();
     this.volume = null;
-    this.repackFibres = null;
+    this.repackFibres.clear();
     this.meshes.clear();
   }
 
   onContextLost(): void {
     this.registry.forgetAll();
     this.resources.volume = null;
-    this.resources.fibres = null;
+    this.resources.fibres.clear();
     this.resources.meshes.clear();
     this.events.onContextLost();
   }
@@ -150,7 +154,7 @@ export class ViewerSlot implements ContextClient {
   onContextRestored(): void {
     if (this.released) return;
     this.setVolume(this.volume);
-    this.setFibres(this.repackFibres?.() ?? null, this.repackFibres);
+    for (const [key, repack] of [...this.repackFibres]) this.setFibres(key, repack(), repack);
     for (const [key, geometry] of [...this.meshes]) this.setMesh(key, geometry);
     this.events.onContextRestored();
   }

@@ -1,16 +1,24 @@
-import { colormapRgb, type ColormapName } from '../colour/colormaps.js';
-import { concatChunks } from '../loaders/concat.js';
 import type { Tractogram } from '../loaders/types.js';
+import { fractionHash, randomTractColour } from './tract-hash.js';
 
-/** Scalar tract colours: blue (min) through white to red (max), as the surfaces' red-blue scale. */
-const TRACT_SCALAR_COLORMAP: ColormapName = 'red-blue';
-/** Bytes per fibre vertex: uint16 x, y, z, length (normalised) + uint8 r, g, b, pad. */
+/** Bytes per fibre vertex: uint16 x, y, z, length (normalised) + uint8 r, g, b, flags. */
 export const FIBRE_VERTEX_BYTES = 12;
+/** Flags in a vertex's fourth colour byte: the first and the last point of its tract. */
+export const VERTEX_FIRST = 1;
+export const VERTEX_LAST = 2;
+/**
+ * Padding vertices before the first and after the last tract: the shaders read each vertex's
+ * neighbours through attributes offset by one vertex (an attribute cannot start before the buffer),
+ * so the buffer's first and last vertex are never drawn. Indices count from the first real vertex:
+ * index i is buffer vertex i + PADDING_VERTICES.
+ */
+export const PADDING_VERTICES = 1;
 /** Largest value of a normalised uint16. */
 const UINT16_MAX = 65535;
 /**
  * Segments drawn in an interactive draft (while the user drags): the fibre pass costs per segment
- * (about 0.5 µs on SwiftShader), so a draft shows every n-th tract, simplified, within this budget.
+ * (about 0.5 µs on SwiftShader), so a draft draws the first tracts of the simplified buffer (a
+ * uniform random subset: tracts are stored in fraction-hash order) within this budget.
  */
 export const DRAFT_SEGMENT_BUDGET = 50_000;
 /**
@@ -19,40 +27,71 @@ export const DRAFT_SEGMENT_BUDGET = 50_000;
  * more than half a pixel.
  */
 export const FIBRE_SIMPLIFY_MM = 0.1;
+/** Quantiles of the default range of a scalar colouring (the 2nd to the 98th percentile). */
+const DEFAULT_RANGE_QUANTILES = [0.02, 0.98] as const;
+/** Values sampled for those quantiles at most (evenly spaced over the array). */
+const QUANTILE_SAMPLES = 200_000;
 
 /**
  * Tracts packed for the GPU: one interleaved vertex buffer (12 bytes a vertex), positions quantised
  * to 16 bits inside the tracts' bounding box, the tract's length per vertex (16 bits of `maxLengthMm`)
- * so the minimum-length filter runs in the vertex shader, and the paper's colour |end - start|
- * normalised per tract.
+ * so the minimum-length filter runs in the vertex shader, a baked colour (the paper's |end - start|,
+ * or a random one per streamline), and first/last flags.
+ *
+ * Tracts are stored in the order of their fraction hash (tract-hash.ts): every subset `fraction` and
+ * `max-tracts` ask for, and the interactive draft, is a prefix of the buffers, so those settings pick
+ * a draw count and upload nothing.
  */
 export interface FibreGeometry {
   vertices: Uint8Array;
+  /** Vertices in the buffer, the two padding vertices included. */
   vertexCount: number;
-  /** LINES indices, two per segment (LINE_STRIP with primitive restart drew 20 % slower here). */
+  /** LINES indices, two per segment, counted from the first real vertex (LINE_STRIP with primitive restart drew 20 % slower here). */
   lineIndices: Uint32Array;
   /** LINES indices of the tracts simplified to FIBRE_SIMPLIFY_MM, over the same vertices. */
   simplifiedLines: Uint32Array;
-  /** Interactive drafts: the simplified segments of every n-th tract, at most DRAFT_SEGMENT_BUDGET of them. */
-  draftLines: Uint32Array;
+  /** Per drawn tract, in buffer order: its fraction hash in [0, 1), ascending. */
+  tractHashes: Float32Array;
+  /** Where each drawn tract's indices start in lineIndices and simplifiedLines, and its first vertex as an index (tractCount + 1 entries each). */
+  lineStarts: Uint32Array;
+  simplifiedStarts: Uint32Array;
+  vertexStarts: Uint32Array;
+  /** Per vertex (padding included): the raw value of a scalar colouring, or null. */
+  scalars: Float32Array | null;
+  /** What the scalars are, for the colour bar and the default range. */
+  scalarInfo: ScalarInfo | null;
   /** RAS+ mm corner and size of the quantisation box. */
   boxMin: [number, number, number];
   boxSize: [number, number, number];
   maxLengthMm: number;
-  /** Tracts drawn (those with at least two finite points) and their lengths in mm. */
+  /** Tracts drawn (those with at least two finite points), their lengths in mm and source streamlines, in buffer order. */
   tractCount: number;
   lengthsMm: Float32Array;
-  /** Index of the source streamline of each drawn tract. */
   sourceStreamline: Uint32Array;
 }
 
+/** A scalar colouring's values, summarised. */
+export interface ScalarInfo {
+  /** The array's name as the colour bar shows it, e.g. "dps:sift2_weight". */
+  name: string;
+  perPoint: boolean;
+  min: number;
+  max: number;
+  /** The default colour range: the 2nd and the 98th percentile. */
+  low: number;
+  high: number;
+}
+
 /**
- * How tracts are coloured: the paper's |end - start| per tract, or a scalar per streamline (TRX dps)
- * or per point (dpv), its first component, from blue (min) through white to red (max).
+ * How tracts are coloured in the packed buffers: the paper's |end - start| per tract (`direction`;
+ * also what CSS-colour and local modes pack, the shader colours those itself), a fixed random colour
+ * per streamline, or a scalar per streamline or per point (its first component) that the shader maps
+ * through a colour map.
  */
 export type TractColouring =
   | { kind: 'direction' }
-  | { kind: 'scalar'; values: Float32Array; components: number; perPoint: boolean; min: number; max: number };
+  | { kind: 'random' }
+  | { kind: 'scalar'; name: string; values: Float32Array; components: number; perPoint: boolean };
 
 export interface FibreGeometryOptions {
   colouring?: TractColouring;
@@ -74,7 +113,7 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   const max = [-Infinity, -Infinity, -Infinity];
   const lengths = new Float32Array(streamlines);
   const finiteCount = new Uint32Array(streamlines);
-  let vertexCount = 0;
+  let drawnPoints = 0;
   let tractCount = 0;
   let maxLength = 0;
   for (let s = 0; s < streamlines; s++) {
@@ -102,7 +141,7 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
     finiteCount[s] = count;
     lengths[s] = length;
     if (count >= 2) {
-      vertexCount += count;
+      drawnPoints += count;
       tractCount++;
       if (length > maxLength) maxLength = length;
     }
@@ -114,21 +153,30 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   const boxMin = min as [number, number, number];
   const boxSize = [0, 1, 2].map((a) => Math.max(max[a]! - min[a]!, 1e-6)) as [number, number, number];
   const maxLengthMm = Math.max(maxLength, 1e-6);
+  const order = fractionOrder(finiteCount, tractCount);
 
-  // Pass 2: interleaved vertices and line indices.
+  // Pass 2: interleaved vertices (tracts in hash order) and line indices.
+  const vertexCount = drawnPoints + 2 * PADDING_VERTICES;
   const vertices = new Uint8Array(vertexCount * FIBRE_VERTEX_BYTES);
   const words = new Uint16Array(vertices.buffer);
-  const lineIndices = new Uint32Array(2 * (vertexCount - tractCount));
+  const lineIndices = new Uint32Array(2 * (drawnPoints - tractCount));
   const lengthsMm = new Float32Array(tractCount);
   const sourceStreamline = new Uint32Array(tractCount);
-  let v = 0;
+  const tractHashes = new Float32Array(tractCount);
+  const lineStarts = new Uint32Array(tractCount + 1);
+  const simplifiedStarts = new Uint32Array(tractCount + 1);
+  const vertexStarts = new Uint32Array(tractCount + 1);
+  const scalars = colouring.kind === 'scalar' ? new Float32Array(vertexCount).fill(Number.NaN) : null;
+  let v = PADDING_VERTICES;
   let index = 0;
-  let tract = 0;
   const simplifier = new PolylineSimplifier(points, FIBRE_SIMPLIFY_MM);
   const scale = boxSize.map((size) => UINT16_MAX / size);
-  for (let s = 0; s < streamlines; s++) {
-    if (finiteCount[s]! < 2) continue;
+  for (let tract = 0; tract < tractCount; tract++) {
+    const s = order[tract]!;
     const firstVertex = v;
+    lineStarts[tract] = index;
+    simplifiedStarts[tract] = simplifier.length;
+    vertexStarts[tract] = firstVertex - PADDING_VERTICES;
     let first = -1;
     let last = -1;
     for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
@@ -136,9 +184,9 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
       if (first < 0) first = p;
       last = p;
     }
-    const colour = tractColour(points, first, last);
-    if (colouring.kind === 'scalar' && !colouring.perPoint) scalarColour(colouring, s, colour);
+    const colour = colouring.kind === 'random' ? randomTractColour(s) : tractColour(points, first, last);
     const lengthWord = Math.round((lengths[s]! / maxLengthMm) * UINT16_MAX);
+    const streamlineValue = colouring.kind === 'scalar' && !colouring.perPoint ? colouring.values[s * colouring.components]! : Number.NaN;
     for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
       if (!finite(p)) continue;
       const w = v * (FIBRE_VERTEX_BYTES / 2);
@@ -147,29 +195,38 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
       words[w + 1] = ((points[3 * p + 1]! - boxMin[1]) * scale[1]! + 0.5) | 0;
       words[w + 2] = ((points[3 * p + 2]! - boxMin[2]) * scale[2]! + 0.5) | 0;
       words[w + 3] = lengthWord;
-      if (colouring.kind === 'scalar' && colouring.perPoint) scalarColour(colouring, p, colour);
       const b = v * FIBRE_VERTEX_BYTES + 8;
       vertices[b] = colour[0];
       vertices[b + 1] = colour[1];
       vertices[b + 2] = colour[2];
-      vertices[b + 3] = 255;
+      vertices[b + 3] = (p === first ? VERTEX_FIRST : 0) | (p === last ? VERTEX_LAST : 0);
+      if (scalars && colouring.kind === 'scalar') scalars[v] = colouring.perPoint ? colouring.values[p * colouring.components]! : streamlineValue;
       simplifier.add(p);
       if (v > firstVertex) {
-        lineIndices[index++] = v - 1;
-        lineIndices[index++] = v;
+        lineIndices[index++] = v - 1 - PADDING_VERTICES;
+        lineIndices[index++] = v - PADDING_VERTICES;
       }
       v++;
     }
-    simplifier.endTract(firstVertex);
+    simplifier.endTract(firstVertex - PADDING_VERTICES);
     lengthsMm[tract] = lengths[s]!;
-    sourceStreamline[tract++] = s;
+    sourceStreamline[tract] = s;
+    tractHashes[tract] = fractionHash(s);
   }
+  lineStarts[tractCount] = index;
+  simplifiedStarts[tractCount] = simplifier.length;
+  vertexStarts[tractCount] = v - PADDING_VERTICES;
   return {
     vertices,
     vertexCount,
     lineIndices,
     simplifiedLines: simplifier.lines(),
-    draftLines: simplifier.draftLines(DRAFT_SEGMENT_BUDGET),
+    tractHashes,
+    lineStarts,
+    simplifiedStarts,
+    vertexStarts,
+    scalars,
+    scalarInfo: colouring.kind === 'scalar' ? scalarSummary(colouring, scalars!) : null,
     boxMin,
     boxSize,
     maxLengthMm,
@@ -179,17 +236,56 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   };
 }
 
-/** Writes into `rgb` the colour of row `row` of a scalar colouring: blue - white - red over min..max, grey for NaN. */
-function scalarColour(colouring: Extract<TractColouring, { kind: 'scalar' }>, row: number, rgb: [number, number, number]): void {
-  const value = colouring.values[row * colouring.components]!;
-  if (!Number.isFinite(value)) {
-    rgb[0] = rgb[1] = rgb[2] = 128;
-    return;
+/**
+ * The drawn streamlines (those with at least two finite points) in ascending fraction hash (ties by
+ * index). NOTE: sorting numbers without a comparator is several times faster in V8, so each key
+ * packs a 24-bit hash above a 24-bit index (exact in float64); past 2^24 streamlines the hash breaks
+ * the ties of a comparator sort instead.
+ */
+function fractionOrder(finiteCount: Uint32Array, tractCount: number): Uint32Array {
+  const order = new Uint32Array(tractCount);
+  const streamlines = finiteCount.length;
+  if (streamlines <= 1 << 24) {
+    const keys = new Float64Array(tractCount);
+    let k = 0;
+    for (let s = 0; s < streamlines; s++) if (finiteCount[s]! >= 2) keys[k++] = Math.floor(fractionHash(s) * (1 << 24)) * (1 << 24) + s;
+    keys.sort();
+    for (let i = 0; i < tractCount; i++) order[i] = keys[i]! % (1 << 24);
+    return order;
   }
-  const span = colouring.max - colouring.min;
-  const t = span > 0 ? (value - colouring.min) / span : 0.5;
-  const mapped = colormapRgb(TRACT_SCALAR_COLORMAP, t);
-  for (let c = 0; c < 3; c++) rgb[c] = Math.round(mapped[c]! * 255);
+  let k = 0;
+  for (let s = 0; s < streamlines; s++) if (finiteCount[s]! >= 2) order[k++] = s;
+  return order.sort((a, b) => fractionHash(a) - fractionHash(b) || a - b);
+}
+
+/** The range and default range of a scalar colouring's values (NaN ignored). */
+function scalarSummary(colouring: Extract<TractColouring, { kind: 'scalar' }>, scalars: Float32Array): ScalarInfo {
+  const { values, components } = colouring;
+  const rows = Math.floor(values.length / components);
+  let min = Infinity;
+  let max = -Infinity;
+  for (let r = 0; r < rows; r++) {
+    const value = values[r * components]!;
+    if (value < min) min = value;
+    if (value > max) max = value;
+  }
+  // Quantiles of the values as drawn (per vertex), from an even sample.
+  const stride = Math.max(1, Math.floor(scalars.length / QUANTILE_SAMPLES));
+  const sample: number[] = [];
+  for (let i = 0; i < scalars.length; i += stride) if (Number.isFinite(scalars[i]!)) sample.push(scalars[i]!);
+  const sorted = Float64Array.from(sample).sort();
+  const quantile = (q: number) => (sorted.length ? sorted[Math.min(sorted.length - 1, Math.round(q * (sorted.length - 1)))]! : Number.NaN);
+  if (!(min <= max)) {
+    min = 0;
+    max = 1;
+  }
+  let low = quantile(DEFAULT_RANGE_QUANTILES[0]);
+  let high = quantile(DEFAULT_RANGE_QUANTILES[1]);
+  if (!(low < high)) {
+    low = min;
+    high = max > min ? max : min + 1;
+  }
+  return { name: colouring.name, perPoint: colouring.perPoint, min, max, low, high };
 }
 
 /** The paper's tract colour: |end - start| / ‖end - start‖ as 8-bit RGB; grey for a closed loop. */
@@ -198,6 +294,40 @@ export function tractColour(points: Float32Array, first: number, last: number): 
   const norm = Math.hypot(d[0]!, d[1]!, d[2]!);
   if (!(norm > 0)) return [128, 128, 128];
   return [Math.round((d[0]! / norm) * 255), Math.round((d[1]! / norm) * 255), Math.round((d[2]! / norm) * 255)];
+}
+
+/**
+ * Tracts shown of a packed set for `fraction` (0-1) and `maxTracts`: the tracts are in ascending
+ * fraction hash, so the subset is the first ones, those with hash < fraction, at most maxTracts.
+ */
+export function tractsShown(geometry: Pick<FibreGeometry, 'tractHashes' | 'tractCount'>, fraction: number, maxTracts: number): number {
+  const hashes = geometry.tractHashes;
+  let lo = 0;
+  let hi = geometry.tractCount;
+  const f = Math.min(1, Math.max(0, fraction));
+  if (f < 1) {
+    while (lo < hi) {
+      const mid = (lo + hi) >>> 1;
+      if (hashes[mid]! < f) lo = mid + 1;
+      else hi = mid;
+    }
+  } else {
+    lo = geometry.tractCount;
+  }
+  return Math.min(lo, Math.max(0, Math.floor(maxTracts)));
+}
+
+/** Tracts of the simplified buffer an interactive draft draws: as many as fit DRAFT_SEGMENT_BUDGET segments. */
+export function draftTracts(geometry: Pick<FibreGeometry, 'simplifiedStarts' | 'tractCount'>): number {
+  const starts = geometry.simplifiedStarts;
+  let lo = 0;
+  let hi = geometry.tractCount;
+  while (lo < hi) {
+    const mid = (lo + hi + 1) >>> 1;
+    if (starts[mid]! / 2 <= DRAFT_SEGMENT_BUDGET) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
 }
 
 /** A run of 16-bit line indices relative to `baseVertex`. */
@@ -239,9 +369,8 @@ class PolylineSimplifier {
   private tract: Uint32Array = new Uint32Array(256);
   private count = 0;
   private out: Uint32Array = new Uint32Array(1024);
-  private length = 0;
-  /** Where each tract's segments start in `out` (in indices), and the end. */
-  private starts: number[] = [0];
+  /** Indices collected so far. */
+  length = 0;
 
   constructor(
     private readonly points: Float32Array,
@@ -265,20 +394,10 @@ class PolylineSimplifier {
       previous = k;
     }
     this.count = 0;
-    this.starts.push(this.length);
   }
 
   lines(): Uint32Array {
     return this.out.slice(0, this.length);
-  }
-
-  /** The simplified segments of every stride-th tract, the stride keeping them within `budget` segments. */
-  draftLines(budget: number): Uint32Array {
-    const stride = Math.max(1, Math.ceil(this.length / 2 / budget));
-    if (stride === 1) return this.lines();
-    const parts: Uint32Array[] = [];
-    for (let t = 0; t + 1 < this.starts.length; t += stride) parts.push(this.out.subarray(this.starts[t]!, this.starts[t + 1]!));
-    return parts.length > 0 ? concatChunks(parts) : new Uint32Array(0);
   }
 
   private push(a: number, b: number): void {

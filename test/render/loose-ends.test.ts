@@ -5,7 +5,7 @@ import { sendKeys } from '@web/test-runner-commands';
 import '../../src/brain-volume-viewer.js';
 import { MIN_ZOOM, SnapshotError, type BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { AbortEventDetail, ErrorEventDetail } from '../../src/events.js';
-import { animationFrames, expectMatch, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { animationFrames, difference, expectMatch, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
 import { syntheticVolume } from './support/synthetic.js';
 
 const MNI_1MM = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
@@ -175,19 +175,19 @@ describe('loose ends', function () {
       expectMatch(await viewerPixels(viewer), before, 'the previous transform stays');
     });
 
-    it('tracts with two URLs is refused with bad-attribute; nothing is fetched and the tracts on show stay', async () => {
+    it('tracts with two URLs loads both, as two tract layers', async () => {
       const viewer = mountViewer({ tracts: TRACTS });
-      await viewer.renderComplete;
-      const shown = viewer.tractogram;
-      const refused = nextEvent<ErrorEventDetail>(viewer, 'error');
-      let progressed = false;
-      viewer.addEventListener('progress', () => (progressed = true));
+      const one = await viewerPixels(viewer);
+      const loads: string[] = [];
+      viewer.addEventListener('load', (e) => loads.push(e.detail.url));
       viewer.tracts = `${TRACTS} /test/fixtures/tracks300.trk`;
-      const detail = await refused;
-      expect(detail).to.include({ layer: 'tracts', code: 'bad-attribute', attribute: 'tracts' });
-      await viewer.renderComplete;
-      expect(progressed, 'nothing fetched').to.equal(false);
-      expect(viewer.tractogram).to.equal(shown);
+      const both = await viewerPixels(viewer);
+      expect(loads.sort()).to.deep.equal(['/test/fixtures/tracks300.trk', TRACTS].sort());
+      // Framed on both tractograms' box now: the picture differs from the first one's alone.
+      expect(difference(both, one).maxAbs).to.be.greaterThan(100);
+      const second = mountViewer({ tracts: '/test/fixtures/tracks300.trk' });
+      await viewerPixels(second);
+      expect(viewer.tractogram?.offsets.length, 'the first URL is the tractogram property').to.equal(121);
     });
   });
 

@@ -14,6 +14,7 @@ describe('TRX colouring and groups', function () {
     const viewer = mountViewer({ tracts: TRX, azimuth: '30' });
     const direction = await viewerPixels(viewer);
     expectNotBlank(direction, 'direction colours');
+    viewer.tractColormap = 'blue-white-red';
     viewer.tractColor = 'dps:length_mm';
     const byLength = await viewerPixels(viewer);
     viewer.tractColor = 'dpv:arc_mm';
@@ -23,7 +24,7 @@ describe('TRX colouring and groups', function () {
     await saveImage('trx-dpv-arc', byArc);
     expectMismatch(byLength, direction, 'dps colouring');
     expectMismatch(byArc, byLength, 'dpv colouring');
-    // Blue to red: no green-dominant pixel is left, unlike the direction colours.
+    // Blue through white to red (tract-colormap): no green-dominant pixel is left, unlike the direction colours.
     const greenDominant = (p: Uint8ClampedArray) => {
       let n = 0;
       for (let i = 0; i < p.length; i += 4) if (p[i + 1]! > 100 && p[i + 1]! > p[i]! + 40 && p[i + 1]! > p[i + 2]! + 40) n++;

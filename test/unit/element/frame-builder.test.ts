@@ -13,8 +13,6 @@ const VIEW: ViewSettings = {
   opacity: 4,
   light: 1,
   steps: 64,
-  minTractLength: 0,
-  tractOffset: '0 0 0',
   tractDetail: 'auto',
   azimuth: 0,
   elevation: 0,
@@ -61,6 +59,6 @@ test('the camera frames the volume at the aspect of the size; zoom 0 draws as MI
   const expected = cameraMatrices({ azimuthDeg: 0, elevationDeg: 0, zoom: 0.2 }, layers.volumePlacement!.bounds, 2);
   assert.deepEqual(Array.from(frame.camera.worldToClip), Array.from(expected.worldToClip));
   assert.deepEqual(frame.background, [1, 0, 0]);
-  assert.equal(frame.tracts, null, 'no tracts loaded');
+  assert.deepEqual(frame.tracts, [], 'no tracts loaded');
   assert.deepEqual(frame.meshes, []);
 });

@@ -1,6 +1,20 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { DRAFT_SEGMENT_BUDGET, FIBRE_SIMPLIFY_MM, FIBRE_VERTEX_BYTES, buildFibreGeometry, keptPoints, lineChunks16 } from '../../../src/tracts/fibre-geometry.js';
+import {
+  DRAFT_SEGMENT_BUDGET,
+  FIBRE_SIMPLIFY_MM,
+  FIBRE_VERTEX_BYTES,
+  PADDING_VERTICES,
+  VERTEX_FIRST,
+  VERTEX_LAST,
+  buildFibreGeometry,
+  draftTracts,
+  keptPoints,
+  lineChunks16,
+  tractsShown,
+  type FibreGeometry,
+} from '../../../src/tracts/fibre-geometry.js';
+import { fractionHash, randomTractColour } from '../../../src/tracts/tract-hash.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import type { Tractogram } from '../../../src/loaders/types.js';
 import { readShared } from '../../helpers/shared-data.js';
@@ -12,25 +26,81 @@ function tracts(lines: number[][][]): Tractogram {
   return { points: new Float32Array(flat.flat()), offsets, header: {} };
 }
 
-test('packs 12 bytes a vertex: quantised position, length and the paper colour |end - start| normalised', () => {
+/** The buffer vertices (index space) of drawn tract `t`. */
+function tractIndices(g: FibreGeometry, t: number): number[] {
+  return Array.from({ length: g.vertexStarts[t + 1]! - g.vertexStarts[t]! }, (_, k) => g.vertexStarts[t]! + k);
+}
+const colourOf = (g: FibreGeometry, index: number) => Array.from(g.vertices.subarray((index + PADDING_VERTICES) * FIBRE_VERTEX_BYTES + 8, (index + PADDING_VERTICES) * FIBRE_VERTEX_BYTES + 12));
+
+test('packs 12 bytes a vertex: quantised position, length, the paper colour |end - start| and first/last flags, padded by a vertex each end', () => {
   const g = buildFibreGeometry(tracts([
     [[0, 0, 0], [3, 0, 0], [3, 4, 0]], // length 7, end - start = (3, 4, 0)
     [[10, 10, 10], [10, 10, 20]], // length 10, along z
   ]));
   assert.equal(FIBRE_VERTEX_BYTES, 12);
-  assert.equal(g.vertexCount, 5);
-  assert.equal(g.vertices.byteLength, 5 * 12);
+  assert.equal(g.vertexCount, 5 + 2 * PADDING_VERTICES);
+  assert.equal(g.vertices.byteLength, g.vertexCount * 12);
   assert.equal(g.tractCount, 2);
-  assert.deepEqual(Array.from(g.lengthsMm), [7, 10]);
   assert.equal(g.maxLengthMm, 10);
   assert.deepEqual(g.boxMin, [0, 0, 0]);
   assert.deepEqual(g.boxSize, [10, 10, 20]);
   const words = new Uint16Array(g.vertices.buffer);
-  // Vertex 2 = (3, 4, 0): 0.3, 0.4, 0 of the box; length 7 of 10.
-  assert.deepEqual(Array.from(words.subarray(12, 16)), [Math.round(0.3 * 65535), Math.round(0.4 * 65535), 0, Math.round(0.7 * 65535)]);
-  assert.deepEqual(Array.from(g.vertices.subarray(8, 12)), [153, 204, 0, 255]);
-  assert.deepEqual(Array.from(g.vertices.subarray(3 * 12 + 8, 3 * 12 + 12)), [0, 0, 255, 255]);
-  assert.deepEqual(Array.from(g.lineIndices), [0, 1, 1, 2, 3, 4]);
+  const l = Array.from(g.sourceStreamline).indexOf(0);
+  const [a, , c] = tractIndices(g, l);
+  // Streamline 0's last point (3, 4, 0): 0.3, 0.4, 0 of the box; length 7 of 10.
+  const w = (c! + PADDING_VERTICES) * 6;
+  assert.deepEqual(Array.from(words.subarray(w, w + 4)), [Math.round(0.3 * 65535), Math.round(0.4 * 65535), 0, Math.round(0.7 * 65535)]);
+  assert.deepEqual(colourOf(g, a!), [153, 204, 0, VERTEX_FIRST]);
+  assert.deepEqual(colourOf(g, c!), [153, 204, 0, VERTEX_LAST]);
+  assert.deepEqual(colourOf(g, tractIndices(g, 1 - l)[0]!), [0, 0, 255, VERTEX_FIRST]);
+  assert.equal(g.lengthsMm[l], 7);
+  assert.equal(g.lengthsMm[1 - l], 10);
+  // LINES indices follow the vertices, tract after tract, in index space.
+  const expected: number[] = [];
+  for (let t = 0; t < 2; t++) {
+    const ix = tractIndices(g, t);
+    for (let k = 1; k < ix.length; k++) expected.push(ix[k - 1]!, ix[k]!);
+  }
+  assert.deepEqual(Array.from(g.lineIndices), expected);
+  assert.deepEqual(Array.from(g.lineStarts), [0, 2 * (tractIndices(g, 0).length - 1), g.lineIndices.length]);
+});
+
+test('tracts are stored in ascending fraction hash: every fraction is a prefix, and 0.1 lies inside 0.2', () => {
+  const g = buildFibreGeometry(parseTrk(readShared('tracts/tracks300.trk')));
+  for (let t = 1; t < g.tractCount; t++) assert.ok(g.tractHashes[t - 1]! <= g.tractHashes[t]!);
+  for (let t = 0; t < g.tractCount; t++) assert.equal(g.tractHashes[t], Math.fround(fractionHash(g.sourceStreamline[t]!)));
+  const shown = (f: number) => new Set(Array.from(g.sourceStreamline.subarray(0, tractsShown(g, f, Infinity))));
+  const tenth = shown(0.1);
+  const fifth = shown(0.2);
+  assert.ok([...tenth].every((s) => fifth.has(s)));
+  assert.ok(tenth.size > 10 && tenth.size < 50, `${tenth.size} of 300 at 0.1`);
+  assert.equal(tractsShown(g, 1, Infinity), g.tractCount);
+  assert.equal(tractsShown(g, 0, Infinity), 0);
+  assert.equal(tractsShown(g, 1, 17), 17);
+  // The hash is fixed: the same subset on every run and machine.
+  assert.equal(fractionHash(0), fractionHash(0));
+  assert.notEqual(fractionHash(0), fractionHash(1));
+});
+
+test('random colours are a fixed hash of the streamline index; scalar colourings store the raw values per vertex', () => {
+  const t = tracts([
+    [[0, 0, 0], [1, 0, 0]],
+    [[0, 1, 0], [0, 2, 0], [0, 3, 0]],
+  ]);
+  const random = buildFibreGeometry(t, { colouring: { kind: 'random' } });
+  for (let i = 0; i < random.tractCount; i++) {
+    assert.deepEqual(colourOf(random, random.vertexStarts[i]!).slice(0, 3), randomTractColour(random.sourceStreamline[i]!));
+  }
+  const values = new Float32Array([5, 7]);
+  const perStreamline = buildFibreGeometry(t, { colouring: { kind: 'scalar', name: 'dps:w', values, components: 1, perPoint: false } });
+  for (let i = 0; i < perStreamline.tractCount; i++) {
+    for (const index of tractIndices(perStreamline, i)) assert.equal(perStreamline.scalars![index + PADDING_VERTICES], values[perStreamline.sourceStreamline[i]!]);
+  }
+  assert.ok(Number.isNaN(perStreamline.scalars![0]!), 'padding has no value');
+  assert.deepEqual(perStreamline.scalarInfo, { name: 'dps:w', perPoint: false, min: 5, max: 7, low: 5, high: 7 });
+  const perPoint = buildFibreGeometry(t, { colouring: { kind: 'scalar', name: 'dpv:a', values: new Float32Array([0, 1, 2, 3, 4]), components: 1, perPoint: true } });
+  const second = Array.from(perPoint.sourceStreamline).indexOf(1);
+  assert.deepEqual(tractIndices(perPoint, second).map((i) => perPoint.scalars![i + PADDING_VERTICES]), [2, 3, 4]);
 });
 
 test('drops non-finite points and tracts left with fewer than two points', () => {
@@ -40,21 +110,21 @@ test('drops non-finite points and tracts left with fewer than two points', () =>
     [[Infinity, 0, 0], [2, 2, 2]],
   ]));
   assert.equal(g.tractCount, 1);
-  assert.equal(g.vertexCount, 2);
+  assert.equal(g.vertexCount, 2 + 2 * PADDING_VERTICES);
   assert.deepEqual(Array.from(g.sourceStreamline), [0]);
   assert.deepEqual(Array.from(g.lengthsMm), [5]);
 });
 
-test('an empty tractogram packs to nothing', () => {
+test('an empty tractogram packs to nothing but the padding', () => {
   const g = buildFibreGeometry({ points: new Float32Array(0), offsets: new Uint32Array([0]), header: {} });
   assert.equal(g.tractCount, 0);
-  assert.equal(g.vertices.byteLength, 0);
+  assert.equal(g.vertexCount, 2 * PADDING_VERTICES);
 });
 
 test('the 10k synthetic tractogram: one interleaved buffer of 12 bytes a vertex, quantised to < 0.005 mm', () => {
   const t = parseTrk(readShared('tracts/synthetic_10k.trk'));
   const g = buildFibreGeometry(t);
-  assert.equal(g.vertexCount, 715034);
+  assert.equal(g.vertexCount, 715034 + 2 * PADDING_VERTICES);
   assert.equal(g.vertices.byteLength / g.vertexCount, 12);
   // Plus the index buffers: 8 bytes a segment (LINES) and the simplified ones.
   const total = (g.vertices.byteLength + g.lineIndices.byteLength + g.simplifiedLines.byteLength) / g.vertexCount;
@@ -99,11 +169,16 @@ test('simplification: a straight tract becomes one segment, a turn back is kept,
   const straight = Array.from({ length: 20 }, (_, i) => [i * 1.25, 0, 0]);
   const hairpin = [[0, 0, 0], [5, 0, 0], [10, 0, 0], [5, 0.05, 0], [0, 0.05, 0]];
   const g = buildFibreGeometry(tracts([straight, hairpin]));
-  assert.deepEqual([...g.simplifiedLines.subarray(0, 2)], [0, 19]);
+  const first = (s: number) => g.vertexStarts[Array.from(g.sourceStreamline).indexOf(s)]!;
+  const simplifiedOf = (s: number) => {
+    const t = Array.from(g.sourceStreamline).indexOf(s);
+    return [...g.simplifiedLines.subarray(g.simplifiedStarts[t], g.simplifiedStarts[t + 1])];
+  };
+  assert.deepEqual(simplifiedOf(0), [first(0), first(0) + 19]);
   // The hairpin's turn at x = 10 is 10 mm from the chord between its ends (0.05 mm apart).
   const hairpinKept = keptPoints(new Float32Array(hairpin.flat()), [0, 1, 2, 3, 4], FIBRE_SIMPLIFY_MM ** 2);
   assert.deepEqual([...hairpinKept], [1, 0, 1, 0, 1]);
-  assert.deepEqual([...g.simplifiedLines.subarray(2)], [20, 22, 22, 24]);
+  assert.deepEqual(simplifiedOf(1), [first(1), first(1) + 2, first(1) + 2, first(1) + 4]);
 });
 
 test('simplification of the 10k tracts: no dropped point strays more than FIBRE_SIMPLIFY_MM from the kept polyline, and far fewer segments', () => {
@@ -112,9 +187,13 @@ test('simplification of the 10k tracts: no dropped point strays more than FIBRE_
   const segments = g.lineIndices.length / 2;
   const kept = g.simplifiedLines.length / 2;
   assert.ok(kept < segments / 2, `kept ${kept} of ${segments} segments`);
-  // Every original vertex lies within the tolerance of the simplified segment that spans it.
-  const points = t.points;
-  const vertexPoint = (v: number) => [0, 1, 2].map((a) => points[3 * v + a]!);
+  // Buffer vertex -> source point: tracts are stored whole, in hash order.
+  const sourcePoint = new Uint32Array(g.vertexCount);
+  for (let i = 0; i < g.tractCount; i++) {
+    const s = g.sourceStreamline[i]!;
+    for (let k = 0; k < g.vertexStarts[i + 1]! - g.vertexStarts[i]!; k++) sourcePoint[g.vertexStarts[i]! + k] = t.offsets[s]! + k;
+  }
+  const vertexPoint = (v: number) => [0, 1, 2].map((a) => t.points[3 * sourcePoint[v]! + a]!);
   let worst = 0;
   for (let i = 0; i < g.simplifiedLines.length; i += 2) {
     const a = g.simplifiedLines[i]!;
@@ -125,61 +204,13 @@ test('simplification of the 10k tracts: no dropped point strays more than FIBRE_
   console.log(`10k tracts: ${segments} segments, ${kept} after simplification (${((100 * kept) / segments).toFixed(1)} %), worst deviation ${worst.toFixed(4)} mm`);
 });
 
-test('TRX styling: dps colours from blue (shortest) to red (longest), groups select streamlines, unknown names are reported', async () => {
-  const { parseTrx } = await import('../../../src/loaders/trx.js');
-  const { resolveTractStyle } = await import('../../../src/tracts/tract-style.js');
-  const trx = parseTrx(readShared('tracts/synthetic_10k.trx'));
-  const byLength = resolveTractStyle(trx, 'dps:length_mm', '');
-  assert.deepEqual(byLength.problems, []);
-  const g = buildFibreGeometry(trx, byLength.options);
-  const lengths = trx.dps.length_mm!.values;
-  const shortest = lengths.indexOf(Math.min(...lengths));
-  const longest = lengths.indexOf(Math.max(...lengths));
-  // A tract starts where a segment does not continue the one before it.
-  const firstVertex: number[] = [];
-  for (let i = 0; i < g.lineIndices.length; i += 2) {
-    if (i === 0 || g.lineIndices[i] !== g.lineIndices[i - 1]) firstVertex.push(g.lineIndices[i]!);
-  }
-  const colourOf = (streamline: number) => {
-    const vertex = firstVertex[Array.from(g.sourceStreamline).indexOf(streamline)]!;
-    return Array.from(g.vertices.subarray(vertex * FIBRE_VERTEX_BYTES + 8, vertex * FIBRE_VERTEX_BYTES + 11));
-  };
-  assert.deepEqual(colourOf(shortest), [38, 77, 230], 'the shortest tract is blue');
-  assert.deepEqual(colourOf(longest), [230, 38, 25], 'the longest tract is red');
-
-  const long = resolveTractStyle(trx, 'direction', 'long');
-  assert.deepEqual(long.problems, []);
-  const longOnly = buildFibreGeometry(trx, long.options);
-  assert.equal(longOnly.tractCount, trx.groups.long!.length);
-  assert.deepEqual(Array.from(longOnly.sourceStreamline), Array.from(trx.groups.long!).sort((a, b) => a - b));
-
-  const wrong = resolveTractStyle(trx, 'dps:nope', 'medium');
-  assert.equal(wrong.problems.length, 2);
-  assert.match(wrong.problems[0]!, /dps:length_mm/);
-  assert.match(wrong.problems[1]!, /long, short/);
-  assert.equal(wrong.options.include, null);
-  assert.deepEqual(wrong.options.colouring, { kind: 'direction' });
-  // TRK has none of these: a dps request is reported, nothing breaks.
-  const trk = parseTrk(readShared('tracts/synthetic_10k.trk'));
-  assert.match(resolveTractStyle(trk, 'dpv:arc_mm', '').problems[0]!, /no per-streamline or per-point values/);
-});
-
-test('drafts: the simplified segments of every n-th tract, within the segment budget', () => {
-  const t = parseTrk(readShared('tracts/synthetic_10k.trk'));
-  const g = buildFibreGeometry(t);
-  const segments = g.draftLines.length / 2;
-  assert.ok(segments <= DRAFT_SEGMENT_BUDGET * 1.01, `${segments} draft segments`);
-  const stride = Math.ceil(g.simplifiedLines.length / 2 / DRAFT_SEGMENT_BUDGET);
-  assert.ok(stride > 1 && segments > DRAFT_SEGMENT_BUDGET / 2, `stride ${stride}`);
-  // Group the simplified segments by tract (a tract starts where a segment does not continue the last).
-  const tracts: number[][] = [];
-  for (let i = 0; i < g.simplifiedLines.length; i += 2) {
-    if (i === 0 || g.simplifiedLines[i] !== g.simplifiedLines[i - 1]) tracts.push([]);
-    tracts[tracts.length - 1]!.push(g.simplifiedLines[i]!, g.simplifiedLines[i + 1]!);
-  }
-  const expected = tracts.filter((_, i) => i % stride === 0).flat();
-  assert.deepEqual(Array.from(g.draftLines), expected);
+test('drafts: the first tracts of the simplified buffer, as many as fit the segment budget', () => {
+  const g = buildFibreGeometry(parseTrk(readShared('tracts/synthetic_10k.trk')));
+  const n = draftTracts(g);
+  assert.ok(g.simplifiedStarts[n]! / 2 <= DRAFT_SEGMENT_BUDGET, `${g.simplifiedStarts[n]! / 2} draft segments`);
+  assert.ok(g.simplifiedStarts[n + 1]! / 2 > DRAFT_SEGMENT_BUDGET, 'one tract more would not fit');
+  assert.ok(n > 1000 && n < g.tractCount, `${n} of ${g.tractCount} tracts`);
   // A small tractogram is drawn whole in drafts.
   const small = buildFibreGeometry(parseTrk(readShared('tracts/tracks300.trk')));
-  assert.deepEqual(Array.from(small.draftLines), Array.from(small.simplifiedLines));
+  assert.equal(draftTracts(small), small.tractCount);
 });

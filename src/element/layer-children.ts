@@ -1,0 +1,52 @@
+import type { ReactiveController, ReactiveControllerHost } from 'lit';
+import { BvvTracts } from '../layers/bvv-tracts.js';
+import { LAYER_CHANGE_EVENT, type LayerChangeDetail } from '../layers/layer-element.js';
+
+/** What the viewer does with its layer children. */
+export interface LayerChildrenHandlers {
+  /** The `<bvv-tracts>` children, in document order, after any was added, removed or moved. */
+  tractChildren(children: BvvTracts[]): void;
+  /** A `<bvv-tracts>` child's properties changed. */
+  tractChanged(child: BvvTracts, changed: string[]): void;
+}
+
+/**
+ * Notices the viewer's light-DOM layer children: one MutationObserver on the viewer's child list
+ * (added, removed, reordered children) and the `bvv-layer-change` events they fire when an
+ * attribute or their data changes. Children of a nested element are not this viewer's.
+ */
+export class LayerChildren implements ReactiveController {
+  private observer: MutationObserver | null = null;
+
+  constructor(
+    private readonly host: ReactiveControllerHost & HTMLElement,
+    private readonly handlers: LayerChildrenHandlers,
+  ) {
+    host.addController(this);
+  }
+
+  hostConnected(): void {
+    this.observer = new MutationObserver(() => this.sync());
+    this.observer.observe(this.host, { childList: true });
+    this.host.addEventListener(LAYER_CHANGE_EVENT, this.onChange);
+    this.sync();
+  }
+
+  hostDisconnected(): void {
+    this.observer?.disconnect();
+    this.observer = null;
+    this.host.removeEventListener(LAYER_CHANGE_EVENT, this.onChange);
+  }
+
+  /** The children as they are now. */
+  sync(): void {
+    this.handlers.tractChildren([...this.host.children].filter((child): child is BvvTracts => child instanceof BvvTracts));
+  }
+
+  private readonly onChange = (event: Event) => {
+    const child = event.target;
+    if (!(child instanceof BvvTracts) || child.parentElement !== this.host) return;
+    event.stopPropagation();
+    this.handlers.tractChanged(child, (event as CustomEvent<LayerChangeDetail>).detail.changed);
+  };
+}

@@ -1,0 +1,299 @@
+import type { ErrorEventDetail } from '../events.js';
+import type { BvvTracts, TractLayerSummary } from '../layers/bvv-tracts.js';
+import { parseStreamlineWeights, parseTsf } from '../loaders/index.js';
+import type { Tractogram } from '../loaders/types.js';
+import { parseTractsOffPage } from '../parse/client.js';
+import type { TractFrameState } from '../render/frame-state.js';
+import type { ViewerSlot } from '../render/viewer-slot.js';
+import { boundsOfBox } from '../scene/volume-space.js';
+import type { SceneBounds } from '../scene/camera.js';
+import { tractsShown, type FibreGeometry } from '../tracts/fibre-geometry.js';
+import {
+  DEFAULT_TRACT_STYLE,
+  applyTractAttributes,
+  packingOf,
+  samePacking,
+  type StyleProblem,
+  type TractLayerStyle,
+  type TractPacking,
+} from '../tracts/tract-layer-style.js';
+import { packTracts, type ScalarFiles, type StyleIssue } from '../tracts/tract-style.js';
+import { LayerLoader, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
+import type { LayerSource } from '../types.js';
+
+/** What tract layers need from the viewer. */
+export interface TractLayersHost extends LayerLoaderHost {
+  readonly slot: ViewerSlot | null;
+  requestFrame(): void;
+  /** The element owns these bytes (it fetched them): they may be handed to the parse worker outright. */
+  ownsBytes(urls: string[]): boolean;
+}
+
+/** A `bad-attribute` or packing problem, reported on the layer's element (or the viewer for the root layers). */
+export interface TractLayerProblem extends StyleProblem {
+  code: 'bad-attribute' | StyleIssue['code'];
+}
+
+/**
+ * One tractogram on show: the root's implicit layers (one per URL of `tracts`, or the `tractogram`
+ * property) and each `<bvv-tracts>` child. It loads its file (parsed and packed in the parse worker),
+ * the weights or TSF file its colour names, keeps the tracts and the style its attributes ask for,
+ * packs again when the packed part of the style changes, and puts the buffers on the GPU under `key`.
+ */
+export class TractLayer {
+  style: TractLayerStyle = DEFAULT_TRACT_STYLE;
+  tracts: Tractogram | null = null;
+  /** The packed summary (box, counts, lengths, hashes); the packed arrays live on the GPU. */
+  fibres: FibreGeometry | null = null;
+  /** What the buffers on the GPU were packed with. */
+  private packed: TractPacking | null = null;
+  private files: ScalarFiles = {};
+  /** The weights or TSF URL loaded (or loading) for the colour. */
+  private scalarUrl = '';
+  readonly loader: LayerLoader<Tractogram>;
+  private readonly scalarLoader: LayerLoader<ScalarFiles>;
+  /** Tracts packed together with parsing (in the parse worker), with the packing they got. */
+  private readonly prepacked = new WeakMap<Tractogram, { geometry: FibreGeometry; problems: StyleIssue[]; packing: TractPacking }>();
+
+  constructor(
+    private readonly host: TractLayersHost,
+    loads: LoadTracker,
+    /** GPU slot key. */
+    readonly key: string,
+    /** The `<bvv-tracts>` element, or null for the root's implicit layers. */
+    readonly element: BvvTracts | null,
+    /** Reports problems (bad attribute values, unknown names, mismatched files). */
+    private readonly report: (layer: TractLayer, problem: TractLayerProblem) => void,
+  ) {
+    const target = element ?? undefined;
+    this.loader = new LayerLoader<Tractogram>(host, loads, {
+      layer: 'tracts',
+      target,
+      inflatesItself: true,
+      isParsed: isTractogram,
+      parse: async ([bytes], urls) => {
+        const packing = packingOf(this.style);
+        const { tracts, geometry, problems } = await parseTractsOffPage(bytes!, packing, host.ownsBytes(urls));
+        this.prepacked.set(tracts, { geometry, problems, packing });
+        return tracts;
+      },
+      apply: (tracts) => this.setTracts(tracts),
+    });
+    this.scalarLoader = new LayerLoader<ScalarFiles>(host, loads, {
+      layer: 'tracts',
+      target,
+      isParsed: (_value): _value is ScalarFiles => false,
+      parse: ([bytes]) => (this.style.colour.mode === 'scalar' && this.style.colour.source === 'tsf' ? { tsf: parseTsf(bytes!) } : { weights: parseStreamlineWeights(bytes!) }),
+      apply: (files) => {
+        this.files = files;
+        this.repackIfNeeded(true);
+      },
+    });
+  }
+
+  /** A label for messages and the controls: the element's `label`, else its file name. */
+  get label(): string {
+    const named = this.element?.label?.trim();
+    if (named) return named;
+    const src = this.element?.src ?? '';
+    return src ? (src.split(/[/?#]/).filter(Boolean).pop() ?? src) : '';
+  }
+
+  /**
+   * Applies attribute values (the `<bvv-tracts>` names) to the style: bad ones are reported and
+   * leave their attribute as it was. Packs again when colours or groups change, and loads the
+   * weights or TSF file a new colour names.
+   */
+  applyAttributes(values: Record<string, unknown>): void {
+    const { style, problems } = applyTractAttributes(this.style, values);
+    for (const problem of problems) this.report(this, { code: 'bad-attribute', attribute: problem.attribute, message: problem.message });
+    this.setStyle(style);
+  }
+
+  /** Takes a style (parsed already): packs again when colours or groups change, loads a weights or TSF file a new colour names. */
+  setStyle(style: TractLayerStyle): void {
+    this.style = style;
+    const colour = style.colour;
+    const scalarUrl = colour.mode === 'scalar' && (colour.source === 'weights' || colour.source === 'tsf') ? `${colour.source}:${colour.name}` : '';
+    if (scalarUrl !== this.scalarUrl) {
+      this.scalarUrl = scalarUrl;
+      this.files = {};
+      this.scalarLoader.abort();
+      if (scalarUrl && colour.mode === 'scalar') void this.scalarLoader.load(colour.name);
+    }
+    this.repackIfNeeded(false);
+    this.host.requestFrame();
+  }
+
+  /** The URL last asked for, and whether its load failed (setting the same URL again retries only then). */
+  private requestedUrl = '';
+  private lastLoadFailed = false;
+
+  /** Starts loading a source (URL, bytes, parsed tracts), or with null removes the tracts. */
+  load(source: LayerSource<Tractogram> | null): void {
+    if (source === null) {
+      this.loader.abort();
+      this.requestedUrl = '';
+      this.setTracts(null);
+      return;
+    }
+    this.requestedUrl = typeof source === 'string' ? source : '';
+    this.lastLoadFailed = false;
+    void this.loader.load(source).then((outcome) => {
+      if (outcome === 'failed') this.lastLoadFailed = true;
+    });
+  }
+
+  /** Loads `url` unless it is what is already loading or on show (a failed load is tried again). */
+  loadUrl(url: string): void {
+    if (url === this.requestedUrl && !this.lastLoadFailed) return;
+    this.load(url);
+  }
+
+  /** Stops running loads. */
+  abort(): void {
+    this.loader.abort();
+    this.scalarLoader.abort();
+  }
+
+  setTracts(tracts: Tractogram | null): void {
+    let geometry: FibreGeometry | null = null;
+    const packing = packingOf(this.style);
+    if (tracts) {
+      const early = this.prepacked.get(tracts);
+      this.prepacked.delete(tracts);
+      const result = early && samePacking(early.packing, packing) ? early : packTracts(tracts, packing, this.files);
+      geometry = result.geometry;
+      for (const problem of result.problems) this.report(this, { code: problem.code, attribute: 'color', message: problem.message });
+    }
+    this.host.slot?.setFibres(this.key, geometry, () => this.repack());
+    this.tracts = tracts;
+    this.packed = tracts ? packing : null;
+    this.fibres = geometry ? withoutPackedArrays(geometry) : null;
+    this.updateElement();
+    this.host.requestFrame();
+  }
+
+  /** Packs the tracts again when what the buffers hold no longer matches the style (or `force`: a scalar file arrived). */
+  private repackIfNeeded(force: boolean): void {
+    if (!this.tracts || !this.packed) return;
+    if (!force && samePacking(this.packed, packingOf(this.style))) {
+      this.updateElement();
+      return;
+    }
+    this.setTracts(this.tracts);
+  }
+
+  /** The tracts packed again with the current style (no events: they fired when first packed). */
+  private repack(): FibreGeometry | null {
+    return this.tracts ? packTracts(this.tracts, packingOf(this.style), this.files).geometry : null;
+  }
+
+  /** Puts the tracts on a new GPU slot. */
+  upload(slot: ViewerSlot): void {
+    slot.setFibres(this.key, this.repack(), () => this.repack());
+  }
+
+  /** Frees the layer's GPU buffers (the layer left the viewer). */
+  dispose(): void {
+    this.abort();
+    this.host.slot?.setFibres(this.key, null);
+  }
+
+  /** The range a scalar colouring is drawn with: the style's, else the 2nd to 98th percentile. */
+  scalarRange(): [number, number] | null {
+    const info = this.fibres?.scalarInfo;
+    if (!info) return null;
+    return this.style.range ?? [info.low, info.high];
+  }
+
+  /** This frame's state of the layer, or null when nothing of it is drawn. */
+  frameState(globallyHidden: boolean, fullDetail: boolean, draft: boolean): TractFrameState | null {
+    const fibres = this.fibres;
+    if (!fibres || fibres.tractCount === 0 || this.style.hidden || globallyHidden || this.style.opacity <= 0) return null;
+    const shown = tractsShown(fibres, this.style.fraction, this.style.maxTracts);
+    if (shown === 0) return null;
+    const range = this.scalarRange();
+    return { key: this.key, style: this.style, tractsShown: shown, scalarRange: range, fullDetail, draft };
+  }
+
+  /** The box of the tracts in the world (transform and offset applied), or null. */
+  worldBox(): { min: number[]; max: number[] } | null {
+    const fibres = this.fibres;
+    if (!fibres || fibres.tractCount === 0) return null;
+    const min = [Infinity, Infinity, Infinity];
+    const max = [-Infinity, -Infinity, -Infinity];
+    const t = this.style.transform;
+    for (let c = 0; c < 8; c++) {
+      const p = [0, 1, 2].map((a) => fibres.boxMin[a]! + ((c >> a) & 1 ? fibres.boxSize[a]! : 0));
+      const world = t
+        ? [0, 1, 2].map((r) => t[r]! * p[0]! + t[4 + r]! * p[1]! + t[8 + r]! * p[2]! + t[12 + r]!)
+        : p;
+      for (let a = 0; a < 3; a++) {
+        const v = world[a]! + this.style.offsetMm[a]!;
+        min[a] = Math.min(min[a]!, v);
+        max[a] = Math.max(max[a]!, v);
+      }
+    }
+    return { min, max };
+  }
+
+  /** Tells the element what it shows. */
+  private updateElement(): void {
+    const element = this.element;
+    if (!element) return;
+    const fibres = this.fibres;
+    const tracts = this.tracts;
+    const range = this.scalarRange();
+    const summary: TractLayerSummary | null =
+      fibres && tracts
+        ? {
+            streamlines: Math.max(0, tracts.offsets.length - 1),
+            drawn: fibres.tractCount,
+            shown: tractsShown(fibres, this.style.fraction, this.style.maxTracts),
+            points: tracts.points.length / 3,
+            maxLengthMm: fibres.tractCount > 0 ? fibres.maxLengthMm : 0,
+            scalar: fibres.scalarInfo && range ? { name: fibres.scalarInfo.name, range } : null,
+          }
+        : null;
+    element.showing(tracts, summary);
+  }
+}
+
+/** The world box of several tract layers together, as scene bounds; null when none has tracts. */
+export function tractLayersBounds(layers: readonly TractLayer[]): SceneBounds | null {
+  const min = [Infinity, Infinity, Infinity];
+  const max = [-Infinity, -Infinity, -Infinity];
+  for (const layer of layers) {
+    const box = layer.worldBox();
+    if (!box) continue;
+    for (let a = 0; a < 3; a++) {
+      min[a] = Math.min(min[a]!, box.min[a]!);
+      max[a] = Math.max(max[a]!, box.max[a]!);
+    }
+  }
+  return Number.isFinite(min[0]) ? boundsOfBox(min, max) : null;
+}
+
+/** An `error` event detail for a tract layer's problem. */
+export function tractProblemDetail(layer: TractLayer, problem: TractLayerProblem): ErrorEventDetail {
+  const detail: ErrorEventDetail = {
+    layer: 'tracts',
+    url: '',
+    code: problem.code,
+    attribute: problem.attribute,
+    message: problem.code === 'bad-attribute' ? `${problem.message}; the previous value stays.` : problem.message,
+  };
+  if (layer.element) detail.target = layer.element;
+  return detail;
+}
+
+function isTractogram(value: unknown): value is Tractogram {
+  return typeof value === 'object' && value !== null && 'points' in value && 'offsets' in value;
+}
+
+/** The summary of packed tracts (box, counts, lengths, hashes) without the arrays that went to the GPU. */
+function withoutPackedArrays(geometry: FibreGeometry): FibreGeometry {
+  const none = new Uint32Array(0);
+  return { ...geometry, vertices: new Uint8Array(0), lineIndices: none, simplifiedLines: none, scalars: null };
+}
