@@ -21,7 +21,7 @@ uniform vec2 u_colormapSpan;      // the part of the map used (the curvature gre
 const float AMBIENT = 0.3;
 
 void main() {
-  if (peeledAway()) discard;
+  if (peeledAway(gl_FragCoord.z)) discard;
 #ifdef BVV_PACK_DEPTH
   // The second draw of a packed-depth target: its window depth instead of its colour.
   FRAG_COLOUR = packDepth(gl_FragCoord.z);

@@ -12,11 +12,12 @@ uniform vec2 u_targetPx;
 /** Peeled depths must differ by this much to count as a new layer (packed depth keeps 24 bits). */
 const float PEEL_EPSILON = 2.0e-7;
 
-// True when this fragment is not part of the layer being peeled.
-bool peeledAway() {
+// True when this fragment, at window depth `depth` (gl_FragCoord.z, or what a tube writes as its
+// depth), is not part of the layer being peeled.
+bool peeledAway(float depth) {
   if (!u_peel) return false;
   vec2 uv = gl_FragCoord.xy / u_targetPx;
   float previous = u_hasPrevious ? depthFromTexel(TEXTURE2D(u_previousDepth, uv), u_previousPacked) : 0.0;
-  if (gl_FragCoord.z <= previous + PEEL_EPSILON) return true;
-  return gl_FragCoord.z >= depthFromTexel(TEXTURE2D(u_opaqueDepth, uv), u_opaquePacked);
+  if (depth <= previous + PEEL_EPSILON) return true;
+  return depth >= depthFromTexel(TEXTURE2D(u_opaqueDepth, uv), u_opaquePacked);
 }

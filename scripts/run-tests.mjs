@@ -29,6 +29,14 @@ try {
   process.exit(2);
 }
 
+// A render file named on BVV_RENDER_FILES that does not exist is a mistake, not zero tests.
+for (const file of (process.env.BVV_RENDER_FILES ?? '').split(',').filter(Boolean)) {
+  if (!/[*?]/.test(file) && !existsSync(join(root, file))) {
+    console.error(`BVV_RENDER_FILES: no such file ${file} (the list is comma-separated)`);
+    process.exit(2);
+  }
+}
+
 /** Every *.test.ts under a folder, sorted. */
 function testFiles(dir) {
   const out = [];

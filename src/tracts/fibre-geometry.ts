@@ -56,6 +56,14 @@ export interface FibreGeometry {
   lineStarts: Uint32Array;
   simplifiedStarts: Uint32Array;
   vertexStarts: Uint32Array;
+  /**
+   * The simplified tracts' kept vertices one after another (padded like `vertices`), for the shapes
+   * drawn per segment from consecutive vertices (wide lines, tubes): with `simplifiedVertexStarts`
+   * (tractCount + 1 entries, index space) and their scalars.
+   */
+  simplifiedVertices: Uint8Array;
+  simplifiedVertexStarts: Uint32Array;
+  simplifiedScalars: Float32Array | null;
   /** Per vertex (padding included): the raw value of a scalar colouring, or null. */
   scalars: Float32Array | null;
   /** What the scalars are, for the colour bar and the default range. */
@@ -216,11 +224,16 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   lineStarts[tractCount] = index;
   simplifiedStarts[tractCount] = simplifier.length;
   vertexStarts[tractCount] = v - PADDING_VERTICES;
+  const simplifiedLines = simplifier.lines();
+  const consecutive = consecutiveVertices(vertices, scalars, simplifiedLines, simplifiedStarts, tractCount);
   return {
     vertices,
     vertexCount,
     lineIndices,
-    simplifiedLines: simplifier.lines(),
+    simplifiedLines,
+    simplifiedVertices: consecutive.vertices,
+    simplifiedVertexStarts: consecutive.starts,
+    simplifiedScalars: consecutive.scalars,
     tractHashes,
     lineStarts,
     simplifiedStarts,
@@ -234,6 +247,40 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
     lengthsMm,
     sourceStreamline,
   };
+}
+
+/**
+ * The vertices that simplified LINES indices use, tract after tract, one after another (and padded
+ * by a vertex at each end): a tract's kept vertices are its first segment's start, then every
+ * segment's end (the simplified segments of a tract chain up).
+ */
+function consecutiveVertices(
+  vertices: Uint8Array,
+  scalars: Float32Array | null,
+  lines: Uint32Array,
+  lineStarts: Uint32Array,
+  tractCount: number,
+): { vertices: Uint8Array; starts: Uint32Array; scalars: Float32Array | null } {
+  const kept = lines.length / 2 + tractCount;
+  const out = new Uint8Array((kept + 2 * PADDING_VERTICES) * FIBRE_VERTEX_BYTES);
+  const outScalars = scalars ? new Float32Array(kept + 2 * PADDING_VERTICES).fill(Number.NaN) : null;
+  const starts = new Uint32Array(tractCount + 1);
+  let k = 0;
+  const copy = (index: number) => {
+    const from = (index + PADDING_VERTICES) * FIBRE_VERTEX_BYTES;
+    out.set(vertices.subarray(from, from + FIBRE_VERTEX_BYTES), (k + PADDING_VERTICES) * FIBRE_VERTEX_BYTES);
+    if (outScalars && scalars) outScalars[k + PADDING_VERTICES] = scalars[index + PADDING_VERTICES]!;
+    k++;
+  };
+  for (let t = 0; t < tractCount; t++) {
+    starts[t] = k;
+    const first = lineStarts[t]!;
+    const end = lineStarts[t + 1]!;
+    if (end > first) copy(lines[first]!);
+    for (let i = first; i < end; i += 2) copy(lines[i + 1]!);
+  }
+  starts[tractCount] = k;
+  return { vertices: out, starts, scalars: outScalars };
 }
 
 /**
