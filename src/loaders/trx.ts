@@ -49,7 +49,7 @@ import { setField } from './fields.js';
 import { END_RECORD_BYTES, METHOD_DEFLATE, METHOD_STORED, checkReadable, hex32, dataOffsetOf, extract, readCentralDirectory, type ZipEntry } from './zip.js';
 
 /** The file kind the zip reader names in its messages. */
-const FORMAT = 'TRX';
+export const FORMAT = 'TRX';
 import type { TrxArray, TrxTractogram } from './types.js';
 
 /** Largest header.json read, bytes (real ones are a few hundred). */
@@ -61,12 +61,12 @@ const COORDS_PER_POINT = 3;
 
 /** The dtypes TRX defines (trx-spec), with their item sizes and how to read them. */
 type TrxKind = 'float' | 'int' | 'uint' | 'bool';
-interface TrxDtype {
+export interface TrxDtype {
   name: string;
   bytes: 1 | 2 | 4 | 8;
   kind: TrxKind;
 }
-const TRX_DTYPES: ReadonlyMap<string, TrxDtype> = new Map(
+export const TRX_DTYPES: ReadonlyMap<string, TrxDtype> = new Map(
   (
     [
       ['float16', 2, 'float'],
@@ -118,7 +118,7 @@ function float16Lookup(): Float32Array {
 // ------------------------------------------------------------------ arrays
 
 /** A TRX array member, its parsed name and where it goes. */
-interface ArrayMember {
+export interface ArrayMember {
   entry: ZipEntry;
   /** Path inside the TRX (after any top folder). */
   path: string;
@@ -130,7 +130,7 @@ interface ArrayMember {
 }
 
 /** The members of the TRX, classified. */
-interface Layout {
+export interface Layout {
   header: ZipEntry | null;
   positions: ArrayMember | null;
   offsets: ArrayMember | null;
@@ -140,7 +140,7 @@ interface Layout {
 }
 
 /** Sorts the zip entries into header, positions, offsets and named arrays (see the rules at the top). */
-function classify(entries: ZipEntry[]): Layout {
+export function classify(entries: ZipEntry[]): Layout {
   const layout: Layout = { header: null, positions: null, offsets: null, arrays: [], skipped: [], rootFolder: null };
   const used: ZipEntry[] = [];
   for (const entry of entries) {
@@ -221,7 +221,7 @@ function classify(entries: ZipEntry[]): Layout {
 }
 
 /** A member's bytes as numbers: a typed array over its aligned little-endian copy, in host order. */
-function numbersOf(bytes: Uint8Array, dtype: TrxDtype): ArrayLike<number> | BigInt64Array | BigUint64Array {
+export function numbersOf(bytes: Uint8Array, dtype: TrxDtype): ArrayLike<number> | BigInt64Array | BigUint64Array {
   const n = bytes.length / dtype.bytes;
   if (!HOST_IS_LITTLE_ENDIAN && dtype.bytes > 1) {
     swapBytes(bytes, dtype.bytes);
@@ -253,7 +253,7 @@ function numbersOf(bytes: Uint8Array, dtype: TrxDtype): ArrayLike<number> | BigI
 }
 
 /** The values as float32 (the float32 case keeps the copy it is given, without another). */
-function toFloat32(values: ArrayLike<number> | BigInt64Array | BigUint64Array): Float32Array {
+export function toFloat32(values: ArrayLike<number> | BigInt64Array | BigUint64Array): Float32Array {
   if (values instanceof Float32Array) return values;
   const out = new Float32Array(values.length);
   if (values instanceof BigInt64Array || values instanceof BigUint64Array) {
@@ -269,7 +269,7 @@ function isNonNegativeInteger(value: unknown): value is number {
 }
 
 /** header.json, parsed and checked. */
-function readHeaderJson(bytes: Uint8Array): Record<string, unknown> & { NB_STREAMLINES: number; NB_VERTICES: number } {
+export function readHeaderJson(bytes: Uint8Array): Record<string, unknown> & { NB_STREAMLINES: number; NB_VERTICES: number } {
   let parsed: unknown;
   try {
     parsed = JSON.parse(new TextDecoder('utf-8').decode(bytes));
@@ -305,18 +305,46 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   const bytes = gunzipIfNeeded(raw, options, 'the TRX file');
   const length = bytes.length;
   const magicSeen = Math.min(length, 4);
-  const local = [0x50, 0x4b, 0x03, 0x04];
-  const empty = [0x50, 0x4b, 0x05, 0x06];
   for (let i = 0; i < magicSeen; i++) {
-    if (bytes[i] !== local[i] && bytes[i] !== empty[i]) {
-      fail('bad-magic', 'This is not a TRX file: a TRX file is a zip archive and starts with "PK\\x03\\x04".');
-    }
+    if (bytes[i] !== ZIP_LOCAL_MAGIC[i] && bytes[i] !== ZIP_EMPTY_MAGIC[i]) throw notATrx();
   }
   if (length < END_RECORD_BYTES) {
     fail('truncated', length === 0 ? 'The file is empty: there is no TRX archive to read.' : `The TRX file has only ${length} bytes, less than the smallest zip: the file is truncated.`);
   }
-
   const entries = readCentralDirectory(bytes, FORMAT);
+  return trxFromDirectory(entries, { locate: (entry) => void dataOffsetOf(bytes, entry, FORMAT), extract: (entry) => extract(bytes, entry, FORMAT) }, options);
+}
+
+/** The first bytes of a zip that has members, and of an empty one. */
+export const ZIP_LOCAL_MAGIC = [0x50, 0x4b, 0x03, 0x04] as const;
+export const ZIP_EMPTY_MAGIC = [0x50, 0x4b, 0x05, 0x06] as const;
+
+export function notATrx(): LoaderError {
+  return new LoaderError('bad-magic', 'This is not a TRX file: a TRX file is a zip archive and starts with "PK\\x03\\x04".');
+}
+
+/** Where the TRX reader takes member bytes from: the whole file, or what a stream or range reader kept. */
+export interface TrxArchive {
+  /** Throws unless `entry`'s data lie in the file (its local header where the directory says, all its bytes there). */
+  locate(entry: ZipEntry): void;
+  /** `entry`'s uncompressed, CRC-checked bytes in a fresh buffer (offset 0). */
+  extract(entry: ZipEntry): Uint8Array;
+}
+
+/**
+ * Positions a stream reader already converted and handed out in batches: the directory reader then
+ * checks everything else as parseTrx does but does not read the positions member again (the
+ * returned `points` are empty).
+ */
+export interface StreamedPositions {
+  nonFinitePoints: number;
+}
+
+/**
+ * A TRX tractogram from its zip directory (`entries`, as the central directory lists them) and its
+ * members' bytes: parseTrx's checks, in its order, on any archive.
+ */
+export function trxFromDirectory(entries: ZipEntry[], archive: TrxArchive, options?: LoaderOptions, streamed?: StreamedPositions): TrxTractogram {
   const layout = classify(entries);
   if (layout.header === null) fail('corrupt', 'The TRX archive has no header.json, which every TRX file must have.');
   const reading = [layout.positions, layout.offsets, ...layout.arrays].filter((m): m is ArrayMember => m !== null);
@@ -333,7 +361,7 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     fail('too-large', `The TRX header.json is ${formatBytes(layout.header.size)}, far larger than any real header (at most ${formatBytes(MAX_HEADER_JSON_BYTES)} is read): the file is damaged.`);
   }
   checkReadable(layout.header, FORMAT);
-  const header = readHeaderJson(extract(bytes, layout.header, FORMAT));
+  const header = readHeaderJson(archive.extract(layout.header));
   const nStreamlines = header.NB_STREAMLINES;
   const nVertices = header.NB_VERTICES;
 
@@ -368,24 +396,20 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     }
   }
   // Every byte range is in the file before the first large copy.
-  for (const member of reading) dataOffsetOf(bytes, member.entry, FORMAT);
+  for (const member of reading) archive.locate(member.entry);
 
   // Positions.
   let points: Float32Array;
   let positionsDtype: string | null = null;
-  if (layout.positions) {
+  if (layout.positions && !streamed) {
     positionsDtype = layout.positions.dtype.name;
-    points = toFloat32(numbersOf(extract(bytes, layout.positions.entry, FORMAT), layout.positions.dtype));
+    points = toFloat32(numbersOf(archive.extract(layout.positions.entry), layout.positions.dtype));
   } else {
+    positionsDtype = layout.positions?.dtype.name ?? null;
     points = new Float32Array(0);
   }
-  let nonFinitePoints = 0;
-  for (let p = 0; p < points.length; p += 3) {
-    const x = points[p]!;
-    const y = points[p + 1]!;
-    const z = points[p + 2]!;
-    if (x - x !== 0 || y - y !== 0 || z - z !== 0) nonFinitePoints++;
-  }
+  let nonFinitePoints = streamed?.nonFinitePoints ?? 0;
+  if (!streamed) nonFinitePoints = countNonFinitePoints(points);
 
   // Offsets.
   const offsets = new Uint32Array(nStreamlines + 1);
@@ -394,7 +418,7 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   if (layout.offsets) {
     const member = layout.offsets;
     offsetsDtype = member.dtype.name;
-    const values = numbersOf(extract(bytes, member.entry, FORMAT), member.dtype);
+    const values = numbersOf(archive.extract(member.entry), member.dtype);
     storedOffsets = values.length;
     let previous = 0;
     for (let s = 0; s < values.length; s++) {
@@ -434,7 +458,7 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     if (member.dtype.kind !== 'int' && member.dtype.kind !== 'uint') {
       fail('corrupt', `TRX group member "${member.entry.name}" is ${member.dtype.name}; group members are streamline indices and need an integer dtype (uint32).`);
     }
-    const values = numbersOf(extract(bytes, member.entry, FORMAT), member.dtype);
+    const values = numbersOf(archive.extract(member.entry), member.dtype);
     const indices = values instanceof Uint32Array ? values : new Uint32Array(values.length);
     for (let i = 0; i < values.length; i++) {
       const value = Number(values[i]!);
@@ -446,7 +470,7 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
     setField(groups, member.base, indices);
   }
   for (const member of layout.arrays.filter((m) => m.folder !== 'groups')) {
-    const values = toFloat32(numbersOf(extract(bytes, member.entry, FORMAT), member.dtype));
+    const values = toFloat32(numbersOf(archive.extract(member.entry), member.dtype));
     const array: TrxArray = { components: member.columns, values, dtype: member.dtype.name };
     if (member.folder === 'dps') setField(dps, member.base, array);
     else if (member.folder === 'dpv') setField(dpv, member.base, array);
@@ -484,6 +508,19 @@ export function parseTrx(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   if (Object.keys(dpv).length > 0) tractogram.dataPerPoint = dpv;
   if (Object.keys(dps).length > 0) tractogram.dataPerStreamline = dps;
   return tractogram;
+}
+
+/** Points (x, y, z triplets) with at least one NaN or infinite coordinate. */
+export function countNonFinitePoints(points: Float32Array): number {
+  let count = 0;
+  for (let p = 0; p < points.length; p += 3) {
+    const x = points[p]!;
+    const y = points[p + 1]!;
+    const z = points[p + 2]!;
+    // v - v is 0 for finite v and NaN for NaN/Inf.
+    if (x - x !== 0 || y - y !== 0 || z - z !== 0) count++;
+  }
+  return count;
 }
 
 /** Every member's element count against header.json's counts (trx-python's checks, before any copy). */

@@ -6,7 +6,8 @@
  * requires that form), dps/<name>[.<ncols>].<dtype>, dpv/..., groups/<name>.uint32 and
  * dpg/<group>/<name>[.<ncols>].<dtype>; ".<ncols>" only when there is more than one column, and
  * bool arrays as ".bit", as trx-python names them. Members stored (trx-python's default) or
- * deflated, in the order header.json, positions, offsets, dps/, dpv/, groups/, dpg/ (names sorted).
+ * deflated, in the order header.json, offsets, positions (trx-python's order, so a stream reader can hand out
+ * streamlines as their points arrive), dps/, dpv/, groups/, dpg/ (names sorted).
  *
  * Rules:
  *  - As trx-python, an empty tractogram (no streamlines or no vertices) has no positions or
@@ -230,9 +231,11 @@ export function writeTrx(tractogram: Tractogram, options: TrxWriteOptions = {}):
   };
   const members: ZipMemberInput[] = [{ name: 'header.json', data: new TextEncoder().encode(JSON.stringify(header)) }];
   if (streamlines > 0 && points > 0) {
-    members.push({ name: `positions.3.${positionsDtype}`, data: encodeValues(tractogram.points, positionsDtype, `${what}: positions`) });
+    // Offsets before positions, as trx-python orders them: a reader of the stream knows where each
+    // streamline ends by the time its points arrive (src/loaders/stream/trx-stream.ts).
     // NB_STREAMLINES + 1 entries, the last NB_VERTICES: the form trx-python writes and requires.
     members.push({ name: 'offsets.uint32', data: encodeValues(tractogram.offsets, 'uint32', `${what}: offsets`) });
+    members.push({ name: `positions.3.${positionsDtype}`, data: encodeValues(tractogram.points, positionsDtype, `${what}: positions`) });
   }
   for (const [name, array] of sortedEntries(dps)) members.push(arrayMember('dps/', name, array, streamlines, 'streamline', `${what}: dps`));
   for (const [name, array] of sortedEntries(dpv)) members.push(arrayMember('dpv/', name, array, points, 'point', `${what}: dpv`));

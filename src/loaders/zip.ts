@@ -9,13 +9,13 @@ import { inflateSync } from 'fflate';
 import { LoaderError } from './errors.js';
 
 /** Zip record signatures (little-endian uint32). */
-const SIG_LOCAL = 0x04034b50;
-const SIG_CENTRAL = 0x02014b50;
-const SIG_END = 0x06054b50;
-const SIG_ZIP64_END = 0x06064b50;
+export const SIG_LOCAL = 0x04034b50;
+export const SIG_CENTRAL = 0x02014b50;
+export const SIG_END = 0x06054b50;
+export const SIG_ZIP64_END = 0x06064b50;
 const SIG_ZIP64_LOCATOR = 0x07064b50;
 /** Fixed sizes of the zip records, bytes. */
-const LOCAL_HEADER_BYTES = 30;
+export const LOCAL_HEADER_BYTES = 30;
 const CENTRAL_HEADER_BYTES = 46;
 export const END_RECORD_BYTES = 22;
 const ZIP64_LOCATOR_BYTES = 20;
@@ -26,6 +26,10 @@ const MAX_ZIP_COMMENT_BYTES = 0xffff;
 const ZIP64_EXTRA_ID = 0x0001;
 /** General-purpose flag bit 0: the member is encrypted. */
 const FLAG_ENCRYPTED = 0x0001;
+/** General-purpose flag bit 3: sizes and CRC follow the data (a data descriptor), the local header has zeros. */
+export const FLAG_DATA_DESCRIPTOR = 0x0008;
+/** Longest zip comment, so the end record is within this many bytes of the end (exported for tail reads). */
+export const MAX_END_RECORD_SEARCH_BYTES = 0xffff + 22;
 export const METHOD_STORED = 0;
 export const METHOD_DEFLATE = 8;
 /** Names of other zip compression methods, for messages. */
@@ -51,8 +55,23 @@ export interface ZipEntry {
   localHeaderOffset: number;
 }
 
-/** The central directory's entries, found from the end-of-central-directory record. */
-export function readCentralDirectory(bytes: Uint8Array, format: string): ZipEntry[] {
+/** Where the central directory is, as the end-of-central-directory record (or its Zip64 form) says; offsets from the file's start. */
+export interface DirectoryLocation {
+  /** Entries in the directory. */
+  count: number;
+  /** File offset and length of the directory, bytes. */
+  offset: number;
+  bytes: number;
+  /** File offset of the first record after the directory (the Zip64 end record or the end record): the directory must end by then. */
+  limit: number;
+}
+
+/**
+ * Finds the end-of-central-directory record in `bytes`, which hold the file from byte `fileOffset`
+ * to its end (the whole file, or its tail when read by ranges), and returns where the directory is.
+ * The end record (and the Zip64 records it points to) must lie in `bytes`.
+ */
+export function locateCentralDirectory(bytes: Uint8Array, format: string, fileOffset = 0): DirectoryLocation {
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const length = bytes.length;
   let end = -1;
@@ -64,25 +83,25 @@ export function readCentralDirectory(bytes: Uint8Array, format: string): ZipEntr
     }
   }
   if (end < 0) {
-    fail('truncated', `The ${format} file starts like a zip but has no end-of-central-directory record (${length} bytes): the file is truncated or not a complete zip.`);
+    fail('truncated', `The ${format} file starts like a zip but has no end-of-central-directory record (${fileOffset + length} bytes): the file is truncated or not a complete zip.`);
   }
   const disk = view.getUint16(end + 4, true);
   const directoryDisk = view.getUint16(end + 6, true);
   let count = view.getUint16(end + 10, true);
   let directoryBytes = view.getUint32(end + 12, true);
   let directoryOffset = view.getUint32(end + 16, true);
-  let directoryLimit = end;
+  let directoryLimit = fileOffset + end;
   if (count === 0xffff || directoryBytes === 0xffffffff || directoryOffset === 0xffffffff) {
     const locator = end - ZIP64_LOCATOR_BYTES;
     if (locator >= 0 && view.getUint32(locator, true) === SIG_ZIP64_LOCATOR) {
-      const record = Number(view.getBigUint64(locator + 8, true));
-      if (!(record + ZIP64_END_BYTES <= locator) || view.getUint32(record, true) !== SIG_ZIP64_END) {
+      const record = Number(view.getBigUint64(locator + 8, true)) - fileOffset;
+      if (!(record >= 0 && record + ZIP64_END_BYTES <= locator) || view.getUint32(record, true) !== SIG_ZIP64_END) {
         fail('corrupt', `The ${format} zip has a Zip64 locator that does not point at a Zip64 end record: the zip is damaged.`);
       }
       count = Number(view.getBigUint64(record + 32, true));
       directoryBytes = Number(view.getBigUint64(record + 40, true));
       directoryOffset = Number(view.getBigUint64(record + 48, true));
-      directoryLimit = record;
+      directoryLimit = fileOffset + record;
     }
   }
   if ((disk !== 0 && disk !== 0xffff) || (directoryDisk !== 0 && directoryDisk !== 0xffff)) {
@@ -94,21 +113,37 @@ export function readCentralDirectory(bytes: Uint8Array, format: string): ZipEntr
       `The ${format} zip's central directory (${count} entries, ${directoryBytes} bytes at byte ${directoryOffset}) does not fit before its end record at byte ${directoryLimit}: the zip is damaged.`,
     );
   }
+  return { count, offset: directoryOffset, bytes: directoryBytes, limit: directoryLimit };
+}
+
+/** The central directory's entries, found from the end-of-central-directory record (`bytes`: the file from `fileOffset` on). */
+export function readCentralDirectory(bytes: Uint8Array, format: string, fileOffset = 0): ZipEntry[] {
+  const location = locateCentralDirectory(bytes, format, fileOffset);
+  const at = location.offset - fileOffset;
+  if (at < 0) {
+    fail('corrupt', `The ${format} zip's central directory starts at byte ${location.offset}, before the end of the file data read (byte ${fileOffset}): the zip is damaged.`);
+  }
+  return parseDirectoryEntries(bytes.subarray(at, at + location.bytes), location.count, location.offset, format);
+}
+
+/** The `count` entries of a central directory whose `directory` bytes start at file offset `directoryOffset` (for messages). */
+export function parseDirectoryEntries(directory: Uint8Array, count: number, directoryOffset: number, format: string): ZipEntry[] {
+  const view = new DataView(directory.buffer, directory.byteOffset, directory.byteLength);
   const decoder = new TextDecoder('utf-8');
   const entries: ZipEntry[] = [];
-  let p = directoryOffset;
-  const directoryEnd = directoryOffset + directoryBytes;
+  let p = 0;
+  const directoryEnd = directory.length;
   for (let k = 0; k < count; k++) {
     if (p + CENTRAL_HEADER_BYTES > directoryEnd || view.getUint32(p, true) !== SIG_CENTRAL) {
-      fail('corrupt', `The ${format} zip's central directory entry ${k} (byte ${p}) is damaged.`);
+      fail('corrupt', `The ${format} zip's central directory entry ${k} (byte ${directoryOffset + p}) is damaged.`);
     }
     const nameBytes = view.getUint16(p + 28, true);
     const extraBytes = view.getUint16(p + 30, true);
     const commentBytes = view.getUint16(p + 32, true);
     const next = p + CENTRAL_HEADER_BYTES + nameBytes + extraBytes + commentBytes;
-    if (next > directoryEnd) fail('corrupt', `The ${format} zip's central directory entry ${k} (byte ${p}) runs past the directory: the zip is damaged.`);
+    if (next > directoryEnd) fail('corrupt', `The ${format} zip's central directory entry ${k} (byte ${directoryOffset + p}) runs past the directory: the zip is damaged.`);
     const entry: ZipEntry = {
-      name: decoder.decode(bytes.subarray(p + CENTRAL_HEADER_BYTES, p + CENTRAL_HEADER_BYTES + nameBytes)),
+      name: decoder.decode(directory.subarray(p + CENTRAL_HEADER_BYTES, p + CENTRAL_HEADER_BYTES + nameBytes)),
       flags: view.getUint16(p + 8, true),
       method: view.getUint16(p + 10, true),
       crc32: view.getUint32(p + 16, true),
@@ -222,10 +257,70 @@ export function extract(bytes: Uint8Array, entry: ZipEntry, format: string): Uin
   return out;
 }
 
+/** A member's local header: what it says, and where its data start (a file offset). */
+export interface LocalHeader {
+  name: string;
+  flags: number;
+  method: number;
+  crc32: number;
+  compressedSize: number;
+  size: number;
+  /** Bytes of the local header with its name and extra field. */
+  headerBytes: number;
+}
+
+/**
+ * The local header at the start of `bytes` (which must hold LOCAL_HEADER_BYTES plus the name and
+ * extra field: see localHeaderLength), with Zip64 sizes from its extra field. `at` names the file
+ * offset in messages.
+ */
+export function readLocalHeader(bytes: Uint8Array, at: number, format: string): LocalHeader {
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  if (view.getUint32(0, true) !== SIG_LOCAL) {
+    fail('corrupt', `The ${format} zip has no local header at byte ${at}: the zip is damaged.`);
+  }
+  const nameBytes = view.getUint16(26, true);
+  const extraBytes = view.getUint16(28, true);
+  const header: LocalHeader = {
+    name: new TextDecoder('utf-8').decode(bytes.subarray(LOCAL_HEADER_BYTES, LOCAL_HEADER_BYTES + nameBytes)),
+    flags: view.getUint16(6, true),
+    method: view.getUint16(8, true),
+    crc32: view.getUint32(14, true),
+    compressedSize: view.getUint32(18, true),
+    size: view.getUint32(22, true),
+    headerBytes: LOCAL_HEADER_BYTES + nameBytes + extraBytes,
+  };
+  if (header.size === 0xffffffff || header.compressedSize === 0xffffffff) {
+    // Zip64 local extra: uncompressed size, then compressed size (both present in a local header).
+    for (let p = LOCAL_HEADER_BYTES + nameBytes; p + 4 <= header.headerBytes; ) {
+      const id = view.getUint16(p, true);
+      const size = view.getUint16(p + 2, true);
+      if (id === ZIP64_EXTRA_ID && size >= 16) {
+        header.size = Number(view.getBigUint64(p + 4, true));
+        header.compressedSize = Number(view.getBigUint64(p + 12, true));
+        break;
+      }
+      p += 4 + size;
+    }
+  }
+  return header;
+}
+
+/** Bytes of the local header whose first LOCAL_HEADER_BYTES are `fixed`, with its name and extra field. */
+export function localHeaderLength(fixed: Uint8Array): number {
+  const view = new DataView(fixed.buffer, fixed.byteOffset, fixed.byteLength);
+  return LOCAL_HEADER_BYTES + view.getUint16(26, true) + view.getUint16(28, true);
+}
+
 let crcTable: Uint32Array | null = null;
 
 /** CRC-32 (zip / IEEE 802.3) of `data`. */
 export function crc32(data: Uint8Array): number {
+  return crc32Update(0, data);
+}
+
+/** The CRC-32 of the bytes whose CRC-32 is `crc`, followed by `data` (start with 0). */
+export function crc32Update(crc: number, data: Uint8Array): number {
   if (crcTable === null) {
     crcTable = new Uint32Array(256);
     for (let n = 0; n < 256; n++) {
@@ -235,9 +330,9 @@ export function crc32(data: Uint8Array): number {
     }
   }
   const table = crcTable;
-  let crc = 0xffffffff;
-  for (let i = 0; i < data.length; i++) crc = table[(crc ^ data[i]!) & 0xff]! ^ (crc >>> 8);
-  return (crc ^ 0xffffffff) >>> 0;
+  let c = (crc ^ 0xffffffff) >>> 0;
+  for (let i = 0; i < data.length; i++) c = table[(c ^ data[i]!) & 0xff]! ^ (c >>> 8);
+  return (c ^ 0xffffffff) >>> 0;
 }
 
 export function hex32(value: number): string {

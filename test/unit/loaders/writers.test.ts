@@ -288,7 +288,7 @@ describe('writeTrx', () => {
       assert.ok(methods.every((m) => m === (compression === 'deflate' ? 8 : 0)), `methods ${methods}`);
       assert.deepEqual(
         (back.header.zip as { name: string }[]).map((e) => e.name),
-        ['header.json', 'positions.3.float32', 'offsets.uint32', 'dps/flags.2.uint8', 'dps/length.float32', 'dpv/arc.float16', 'dpv/mask.bit', 'groups/a.uint32', 'groups/b.uint32', 'dpg/a/colour.3.float32'],
+        ['header.json', 'offsets.uint32', 'positions.3.float32', 'dps/flags.2.uint8', 'dps/length.float32', 'dpv/arc.float16', 'dpv/mask.bit', 'groups/a.uint32', 'groups/b.uint32', 'dpg/a/colour.3.float32'],
       );
     }
   });
