@@ -60,7 +60,7 @@ export const OFFSET = {
 } as const;
 
 /** A named run of columns in the per-point scalars or per-streamline properties. */
-interface NamedColumns {
+export interface NamedColumns {
   name: string;
   start: number;
   components: number;
@@ -257,24 +257,47 @@ export function trackvisToRasmm(
   return Array.from(affine64, (v) => Math.fround(v));
 }
 
-/** Parses a TrackVis .trk file (gzip allowed) into streamlines in RAS+ mm, with nibabel's scalars/properties. */
-export function parseTrk(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Tractogram {
-  const raw = asBytes(input);
-  checkSize(raw.length, options, 'The TRK file');
-  const bytes = gunzipIfNeeded(raw, options, 'the TRK file', trkSizeGuard());
-  const length = bytes.length;
+/** What the 1000-byte TRK header says, checked as parseTrk checks it (shared with the stream reader). */
+export interface TrkHeader {
+  little: boolean;
+  version: number;
+  dim: number[];
+  voxelSize: number[];
+  voxToRas: number[];
+  voxToRasUsed: number[];
+  voxelOrder: string;
+  voxelOrderUsed: string;
+  nScalars: number;
+  nProperties: number;
+  nCount: number;
+  scalarNames: string[];
+  propertyNames: string[];
+  /** voxmm -> RAS+ mm, 16 numbers row-major (float32-rounded, as nibabel). */
+  affine: number[];
+  pointScalars: NamedColumns[];
+  streamlineProps: NamedColumns[];
+  origin: number[];
+  imageOrientationPatient: number[];
+  idString: string;
+}
 
-  const magicSeen = Math.min(length, TRK_MAGIC.length);
+/**
+ * Checks the first bytes of a TRK file as they arrive: 'bad-magic' as soon as one of the first five
+ * differs from "TRACK" (what parseTrk says of any file starting so).
+ */
+export function checkTrkMagic(bytes: Uint8Array): void {
+  const magicSeen = Math.min(bytes.length, TRK_MAGIC.length);
   for (let i = 0; i < magicSeen; i++) {
     if (bytes[i] !== TRK_MAGIC.charCodeAt(i)) {
       fail('bad-magic', `This is not a TrackVis .trk file: it does not start with "${TRK_MAGIC}".`);
     }
   }
-  if (length < TRK_HEADER_BYTES) {
-    fail('truncated', `The TRK file has ${length} bytes, fewer than its ${TRK_HEADER_BYTES}-byte header: the file is truncated.`);
-  }
+}
 
-  const view = new DataView(bytes.buffer, bytes.byteOffset, length);
+/** Reads and checks the TRK header (`bytes`: at least its 1000 bytes), throwing what parseTrk would. */
+export function readTrkHeader(bytes: Uint8Array): TrkHeader {
+  checkTrkMagic(bytes);
+  const view = new DataView(bytes.buffer, bytes.byteOffset, TRK_HEADER_BYTES);
   // nibabel: hdr_size reads 1000 in the file's byte order; that is the only endianness marker.
   const sizeLE = view.getInt32(OFFSET.hdrSize, true);
   const sizeBE = view.getInt32(OFFSET.hdrSize, false);
@@ -327,6 +350,59 @@ export function parseTrk(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
 
   const pointScalars = nScalars > 0 ? namedColumns(scalarNames, nScalars, 'scalar_name', 'scalars') : [];
   const streamlineProps = nProperties > 0 ? namedColumns(propertyNames, nProperties, 'property_name', 'properties') : [];
+  return {
+    little, version, dim, voxelSize, voxToRas, voxToRasUsed, voxelOrder, voxelOrderUsed, nScalars, nProperties, nCount,
+    scalarNames, propertyNames, affine, pointScalars, streamlineProps,
+    origin: f32s(OFFSET.origin, 3),
+    imageOrientationPatient: f32s(OFFSET.imageOrientationPatient, 6),
+    idString: fixedString(bytes, 0, 6),
+  };
+}
+
+/** The header record parseTrk returns, for `count` streamlines read, with the counts found while reading. */
+export function trkHeaderRecord(h: TrkHeader, count: number, nonFinitePoints: number, trailingBytes: number): Record<string, unknown> {
+  const rows = (m: number[]) => [m.slice(0, 4), m.slice(4, 8), m.slice(8, 12), m.slice(12, 16)];
+  return {
+    format: 'trk',
+    id_string: h.idString,
+    version: h.version,
+    hdr_size: TRK_HEADER_BYTES,
+    endianness: h.little ? 'little' : 'big',
+    dim: h.dim,
+    voxel_size: h.voxelSize,
+    origin: h.origin,
+    n_scalars: h.nScalars,
+    scalar_name: h.scalarNames.filter((s) => s !== ''),
+    n_properties: h.nProperties,
+    property_name: h.propertyNames.filter((s) => s !== ''),
+    vox_to_ras: rows(h.voxToRas),
+    voxel_order: h.voxelOrder,
+    image_orientation_patient: h.imageOrientationPatient,
+    n_count: h.nCount,
+    vox_to_ras_used: rows(h.voxToRasUsed),
+    voxel_order_used: h.voxelOrderUsed,
+    affine_voxmm_to_rasmm: h.affine,
+    nb_streamlines: count,
+    nonFinitePoints,
+    // Bytes after the n_count-th record: nibabel ignores them, so do we.
+    trailingBytes,
+  };
+}
+
+/** Parses a TrackVis .trk file (gzip allowed) into streamlines in RAS+ mm, with nibabel's scalars/properties. */
+export function parseTrk(input: ArrayBuffer | ArrayBufferView, options?: LoaderOptions): Tractogram {
+  const raw = asBytes(input);
+  checkSize(raw.length, options, 'The TRK file');
+  const bytes = gunzipIfNeeded(raw, options, 'the TRK file', trkSizeGuard());
+  const length = bytes.length;
+
+  checkTrkMagic(bytes);
+  if (length < TRK_HEADER_BYTES) {
+    fail('truncated', `The TRK file has ${length} bytes, fewer than its ${TRK_HEADER_BYTES}-byte header: the file is truncated.`);
+  }
+  const h = readTrkHeader(bytes);
+  const { little, nScalars, nProperties, nCount, affine, pointScalars, streamlineProps } = h;
+  const view = new DataView(bytes.buffer, bytes.byteOffset, length);
 
   // Pass 1: walk the records. Each step reads one int32 and advances at least 4 bytes, so a
   // huge n_count or point count ends at EOF (truncated) and nothing is allocated from it.
@@ -410,32 +486,7 @@ export function parseTrk(input: ArrayBuffer | ArrayBufferView, options?: LoaderO
   }
   offsets[count] = p;
 
-  const rows = (m: number[]) => [m.slice(0, 4), m.slice(4, 8), m.slice(8, 12), m.slice(12, 16)];
-  const header: Record<string, unknown> = {
-    format: 'trk',
-    id_string: fixedString(bytes, 0, 6),
-    version,
-    hdr_size: TRK_HEADER_BYTES,
-    endianness: little ? 'little' : 'big',
-    dim,
-    voxel_size: voxelSize,
-    origin: f32s(OFFSET.origin, 3),
-    n_scalars: nScalars,
-    scalar_name: scalarNames.filter((s) => s !== ''),
-    n_properties: nProperties,
-    property_name: propertyNames.filter((s) => s !== ''),
-    vox_to_ras: rows(voxToRas),
-    voxel_order: voxelOrder,
-    image_orientation_patient: f32s(OFFSET.imageOrientationPatient, 6),
-    n_count: nCount,
-    vox_to_ras_used: rows(voxToRasUsed),
-    voxel_order_used: voxelOrderUsed,
-    affine_voxmm_to_rasmm: affine,
-    nb_streamlines: count,
-    nonFinitePoints,
-    // Bytes after the n_count-th record: nibabel ignores them, so do we.
-    trailingBytes: length - pos,
-  };
+  const header = trkHeaderRecord(h, count, nonFinitePoints, length - pos);
   const tractogram: Tractogram = { points, offsets, header };
   if (dppTargets.length > 0) {
     tractogram.dataPerPoint = Object.fromEntries(dppTargets.map((t) => [t.name, { components: t.components, values: t.values }]));
