@@ -1,7 +1,8 @@
 import { concatChunks } from '../loaders/concat.js';
-import { LoaderError, checkSize } from '../loaders/errors.js';
+import { LoaderError } from '../loaders/errors.js';
 import { gunzipIfNeeded, isGzip } from '../loaders/gzip.js';
-import { TRAILING_SLACK_BYTES, UNBOUNDED, beyondDeclaredSize, inflateStepBytes, type SizeGuard } from '../loaders/size-guard.js';
+import { UNBOUNDED, type SizeGuard } from '../loaders/size-guard.js';
+import { InflateBound, inflatedChunks } from '../loaders/stream/gzip-stream.js';
 
 /**
  * Largest decoded file the element accepts: 1 GiB. A browser tab holding more than that for one
@@ -9,12 +10,6 @@ import { TRAILING_SLACK_BYTES, UNBOUNDED, beyondDeclaredSize, inflateStepBytes, 
  * stopped much earlier, just past that length (src/loaders/size-guard.ts).
  */
 export const ELEMENT_MAX_BYTES = 2 ** 30;
-/**
- * Longest stretch of decompression without giving the page a turn. NOTE: a stream read that is
- * already satisfied resolves as a microtask, so a fast stream never lets timers or input run unless
- * the loop yields to the event loop itself.
- */
-const YIELD_EVERY_MS = 30;
 
 export interface DecompressOptions {
   /** Refuse more decoded bytes than this (`too-large`); ELEMENT_MAX_BYTES by default. */
@@ -41,8 +36,7 @@ export async function decompressIfGzip(bytes: Uint8Array, options: DecompressOpt
   // The loaders' inflater, with a guard of its own (guards keep state).
   const fallback = () => gunzipIfNeeded(bytes, { maxBytes }, what, newGuard());
   if (typeof DecompressionStream === 'undefined') return fallback();
-  const guard = newGuard();
-  const state = { inflated: 0, limit: maxBytes };
+  const bound = new InflateBound(maxBytes, what, newGuard());
   // The trailer's length (ISIZE). When it is over the cap the stream is a bomb of a format that
   // declares no length, or truncated so that these bytes are not a trailer at all: inflate without
   // keeping anything, so it is refused without holding (and then collecting) a gigabyte of output.
@@ -50,12 +44,8 @@ export async function decompressIfGzip(bytes: Uint8Array, options: DecompressOpt
   const keep = isize <= maxBytes;
   const chunks: Uint8Array[] = [];
   try {
-    for await (const chunk of inflated(bytes, () => inflateStepBytes(guard, state.limit, state.inflated))) {
-      state.inflated += chunk.length;
-      checkSize(state.inflated, { maxBytes }, `Decompressing ${what}`, state.inflated);
-      const declared = guard.push(chunk);
-      if (state.inflated > declared) throw beyondDeclaredSize(what, guard, declared - TRAILING_SLACK_BYTES, state.inflated);
-      state.limit = Math.min(maxBytes, declared);
+    for await (const chunk of inflatedChunks([bytes], () => bound.step())) {
+      bound.add(chunk);
       if (keep) chunks.push(chunk);
     }
   } catch (error) {
@@ -65,46 +55,6 @@ export async function decompressIfGzip(bytes: Uint8Array, options: DecompressOpt
   }
   // NOTE: DecompressionStream reads one gzip member; a complete stream whose last four bytes are
   // not its length holds concatenated members (bgzip), which the loaders' inflater reads.
-  if (!keep || isize !== state.inflated % 2 ** 32) return fallback();
-  return concatChunks(chunks, state.inflated);
-}
-
-/**
- * The decompressed chunks of a gzip stream, fed to DecompressionStream `step()` compressed bytes at
- * a time. NOTE: Chromium inflates each input chunk in one task, so a large chunk of a bomb is a
- * long stretch of work without a break and a large overshoot; small steps let the thread run and
- * the limits stop the stream early.
- */
-async function* inflated(bytes: Uint8Array, step: () => number): AsyncGenerator<Uint8Array> {
-  let at = 0;
-  const input = new ReadableStream<BufferSource>(
-    {
-      pull(controller) {
-        if (at >= bytes.length) {
-          controller.close();
-          return;
-        }
-        const end = Math.min(bytes.length, at + step());
-        controller.enqueue(bytes.slice(at, end));
-        at = end;
-      },
-    },
-    // No read-ahead: each step is sized from what came out of the previous ones.
-    { highWaterMark: 0 },
-  );
-  const reader = input.pipeThrough<Uint8Array>(new DecompressionStream('gzip')).getReader();
-  let lastYield = performance.now();
-  try {
-    for (;;) {
-      const { done, value } = await reader.read();
-      if (done) return;
-      yield value;
-      if (performance.now() - lastYield > YIELD_EVERY_MS) {
-        await new Promise((resolve) => setTimeout(resolve, 0));
-        lastYield = performance.now();
-      }
-    }
-  } finally {
-    await reader.cancel().catch(() => undefined);
-  }
+  if (!keep || isize !== bound.inflated % 2 ** 32) return fallback();
+  return concatChunks(chunks, bound.inflated);
 }
