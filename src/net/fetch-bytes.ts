@@ -1,8 +1,8 @@
 import { concatChunks } from '../loaders/concat.js';
 import type { FetchBytesHook } from '../types.js';
 
-/** Codes of a failed download: `http-<status>`, `network`, or `aborted` (a newer load replaced it). */
-export type FetchErrorCode = `http-${number}` | 'network' | 'aborted';
+/** Codes of a failed download: `http-<status>`, `network`, `aborted` (a newer load replaced it), or `changed` (the file changed on the server between two range requests). */
+export type FetchErrorCode = `http-${number}` | 'network' | 'aborted' | 'changed';
 
 /** A download that did not deliver its bytes. */
 export class FetchError extends Error {

@@ -17,6 +17,8 @@ export interface StreamlineBatch {
   points: Float32Array;
   /** n + 1 entries, in points, from 0. */
   offsets: Uint32Array;
+  /** A selection read by ranges: the file index of each of the batch's streamlines (firstStreamline counts in the selection). */
+  sourceStreamlines?: Uint32Array;
   /** TRK per-point scalars (by nibabel's names), for this batch's points. */
   dataPerPoint?: Record<string, BatchValues>;
   /** TRK per-streamline properties, for this batch's streamlines. */
