@@ -1,0 +1,1 @@
+export function ensureOmeZarr(what?: 'fixtures' | 'bench', options?: { log?: (message: string) => void }): { dir: string; created: boolean; seconds?: number } | { dir: null; reason: string; install?: string };
