@@ -19,7 +19,7 @@ import { GL_PROBE_FILE, glInfoPlugin, noteGlInfo } from './scripts/gl-info.mjs';
 import { goldenPlugin } from './scripts/golden-plugin.mjs';
 import { saveRenderPlugin } from './scripts/save-render-plugin.mjs';
 import { sharedDataMiddleware } from './scripts/shared-data-middleware.mjs';
-import { secureFixtureMiddleware, slowFixtureMiddleware } from './scripts/test-server-routes.mjs';
+import { rangeRouteMiddleware, secureFixtureMiddleware, slowFixtureMiddleware } from './scripts/test-server-routes.mjs';
 import { touchPlugin } from './scripts/touch-plugin.mjs';
 import { summaryReporter } from './scripts/summary-reporter.mjs';
 
@@ -138,7 +138,9 @@ for (const id of parseEngines(process.env.ENGINES || 'chromium')) {
 }
 
 // The copyable user test of docs/testing.md runs too, against the built bundle (see selfReference).
-const testFiles = process.env.BVV_RENDER_FILES ? process.env.BVV_RENDER_FILES.split(',') : ['test/render/*.test.ts', 'docs/examples/user-test/*.test.js'];
+const testFiles = process.env.BVV_RENDER_FILES
+  ? process.env.BVV_RENDER_FILES.split(',')
+  : ['test/render/*.test.ts', 'test/render/data/*.test.ts', 'docs/examples/user-test/*.test.js'];
 
 /**
  * The element starts its parse worker as `new URL('./parse-worker.js', import.meta.url)`: from the
@@ -207,7 +209,13 @@ export default {
     glInfoPlugin(),
     esbuildPlugin({ ts: true, target: 'es2022', tsconfig: `${rootDir}/tsconfig.json` }),
   ],
-  middleware: [sourceWorkerMiddleware, sharedDataMiddleware(rootDir), secureFixtureMiddleware(rootDir), slowFixtureMiddleware(rootDir)],
+  middleware: [
+    sourceWorkerMiddleware,
+    sharedDataMiddleware(rootDir),
+    secureFixtureMiddleware(rootDir),
+    slowFixtureMiddleware(rootDir),
+    await rangeRouteMiddleware(rootDir),
+  ],
   browsers,
   reporters: [defaultReporter(), summaryReporter(process.env.BVV_SUMMARY_FILE)],
 };

@@ -72,3 +72,30 @@ export function slowFixtureMiddleware(rootDir) {
     return undefined;
   };
 }
+
+/**
+ * /range/<path> and /no-range/<path>: files of the reference data folder, test/fixtures/ and the
+ * OME-Zarr test images (written once by scripts/ome-zarr-fixtures.mjs under ome-zarr/), served as
+ * web storage serves them: honouring Range, If-Range, CORS and gzip Content-Encoding, or (no-range)
+ * answering every request with 200 and the whole file (scripts/range-server.mjs).
+ */
+export async function rangeRouteMiddleware(rootDir) {
+  const { rangeMiddleware } = await import('./range-server.mjs');
+  const { sharedDataDir } = await import('./shared-data-middleware.mjs');
+  const { ensureOmeZarr } = await import('./ome-zarr-fixtures.mjs');
+  const omeZarr = ensureOmeZarr('fixtures', { log: (m) => console.log(m) });
+  if (!omeZarr.dir) console.warn(`test server: no OME-Zarr test images (${omeZarr.reason}); /range/ome-zarr/ answers 404`);
+  const roots = [sharedDataDir(rootDir), join(rootDir, 'test', 'fixtures')];
+  const omeRoots = omeZarr.dir ? [omeZarr.dir] : [];
+  const routes = [
+    rangeMiddleware('/range/ome-zarr/', omeRoots, 'range'),
+    rangeMiddleware('/no-range/ome-zarr/', omeRoots, 'no-range'),
+    rangeMiddleware('/range/', roots, 'range'),
+    rangeMiddleware('/no-range/', roots, 'no-range'),
+  ];
+  return async (context, next) => {
+    let index = 0;
+    const step = () => (index < routes.length ? routes[index++](context, step) : next());
+    return step();
+  };
+}

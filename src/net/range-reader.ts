@@ -72,7 +72,8 @@ export class HttpRangeSource implements RangeSource {
    * expose it) gives the response to read whole. HTTP errors throw FetchError `http-<status>`.
    */
   static async open(url: string, options: HttpRangeOptions = {}): Promise<OpenedRange> {
-    const fetchFn = options.fetch ?? fetch;
+    // NOTE: the global fetch called as a method of another object throws 'Illegal invocation' in Chromium.
+    const fetchFn: typeof fetch = options.fetch ?? ((input, init) => fetch(input, init));
     const init = options.requestInit ?? {};
     const tailBytes = options.tailBytes ?? DEFAULT_TAIL_BYTES;
     const headers = new Headers(init.headers);

@@ -118,7 +118,10 @@ function transformOf(list: unknown, n: number, what: string): { scale: number[];
 
 /** Opens the OME-Zarr image at `url` (its root: .zattrs / zarr.json with "multiscales") and describes every level. */
 export async function openOmeZarr(url: string, options: OpenOmeZarrOptions = {}): Promise<OmeZarrImage> {
-  const fetchStore = new zarr.FetchStore(url, options.requestInit ? { overrides: options.requestInit } : {});
+  // zarrita's store needs an absolute URL: a relative one is taken against the page (or worker).
+  const base = (globalThis as { location?: { href: string } }).location?.href;
+  const absolute = base ? new URL(url, base).href : url;
+  const fetchStore = new zarr.FetchStore(absolute, options.requestInit ? { overrides: options.requestInit } : {});
   const counters = { requests: 0, bytes: 0, missing: 0 };
   // The fetch store, counted: bytes received, and keys answered 404 (a missing chunk is the fill value).
   const store: zarr.AsyncReadable = {
