@@ -87,7 +87,18 @@ export async function rangeRouteMiddleware(rootDir) {
   if (!omeZarr.dir) console.warn(`test server: no OME-Zarr test images (${omeZarr.reason}); /range/ome-zarr/ answers 404`);
   const roots = [sharedDataDir(rootDir), join(rootDir, 'test', 'fixtures')];
   const omeRoots = omeZarr.dir ? [omeZarr.dir] : [];
+  // The same files from another origin (another port): cross-origin reads need the CORS headers and
+  // the preflight that Range and If-Range cause. /range-origin says where it is.
+  const { startRangeServer } = await import('./range-server.mjs');
+  const crossOrigin = await startRangeServer({ roots: [...roots, ...omeRoots.map((r) => r)], mode: 'range' });
+  process.once('exit', () => void crossOrigin.close());
   const routes = [
+    async (context, next) => {
+      if (context.path !== '/range-origin') return next();
+      context.set('Cache-Control', 'no-store');
+      context.body = { url: crossOrigin.url };
+      return undefined;
+    },
     rangeMiddleware('/range/ome-zarr/', omeRoots, 'range'),
     rangeMiddleware('/no-range/ome-zarr/', omeRoots, 'no-range'),
     rangeMiddleware('/range/', roots, 'range'),

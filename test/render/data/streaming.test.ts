@@ -123,3 +123,18 @@ describe('OME-Zarr', () => {
     expect(v.data[(19 * 24 + 23) * 16 + 15]).to.equal(2000 + 100 + ((15 + 46 + 57) % 97));
   });
 });
+
+describe('from another origin (CORS)', () => {
+  it('TRX by ranges and an OME-Zarr level, cross-origin: Range and If-Range pass the preflight, Content-Range is readable', async () => {
+    const { url } = (await (await fetch('/range-origin')).json()) as { url: string };
+    expect(new URL(url).origin).to.not.equal(location.origin);
+    const whole = parseTrx(await bytesOf('/no-range/tracts/fornix.trx'));
+    const ranged = await readTrxUrl(`${url}/tracts/fornix.trx`, { selection: { streamlines: [0, 1, 2, 299] } });
+    expect(ranged.via).to.equal('ranges');
+    const want = selectStreamlines(whole, [0, 1, 2, 299]);
+    sameArray(ranged.tractogram.points, want.points, 'points');
+    const image = await openOmeZarr(`${url}/tczyx_v04.ome.zarr`);
+    const v = await readOmeZarrLevel(image, 1, { frame: 1 });
+    expect(v.dims).to.deep.equal([8, 12, 10]);
+  });
+});

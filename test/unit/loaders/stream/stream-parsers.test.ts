@@ -90,6 +90,19 @@ describe('stream parsers give the batch parsers\' results on the reference tract
   });
 });
 
+describe('stream parsers hold a bounded amount, not the file', () => {
+  for (const [kind, file] of [['trk', 'tracts/synthetic_10k.trk'], ['tck', 'tracts/synthetic_10k.tck'], ['trx', 'tracts/synthetic_10k.trx']] as const) {
+    test(`${file} in 64 KiB chunks`, () => {
+      const bytes = readShared(file);
+      const chunks = Array.from({ length: Math.ceil(bytes.length / 65536) }, (_, k) => bytes.subarray(k * 65536, (k + 1) * 65536));
+      const result = feed(STREAM[kind](), chunks);
+      // One chunk of input, one batch's worth of points in growable arrays, and (TRX) the small members.
+      const bound = kind === 'trx' ? 2.5 * 2 ** 20 : 512 * 1024;
+      assert.ok(result.peakRetainedBytes < bound, `${file}: held ${result.peakRetainedBytes} bytes of a ${bytes.length}-byte file`);
+    });
+  }
+});
+
 describe('stream parsers refuse the hostile corpus as the batch parsers do', () => {
   const BAD = join(REPO_ROOT, 'test', 'fixtures', 'bad');
   const manifest: { files: { file: string; expect: Record<string, string> }[] } = JSON.parse(readFileSync(join(BAD, 'manifest.json'), 'utf8'));
