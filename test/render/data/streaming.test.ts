@@ -62,7 +62,7 @@ describe('tractograms streamed from the response body', () => {
 
   it('a gzip file is inflated through DecompressionStream while it arrives', async () => {
     const plain = await bytesOf('/range/tracts/synthetic_10k.trk');
-    const gz = new Uint8Array(await new Response(new Blob([plain]).stream().pipeThrough(new CompressionStream('gzip'))).arrayBuffer());
+    const gz = new Uint8Array(await new Response(new Blob([plain as Uint8Array<ArrayBuffer>]).stream().pipeThrough(new CompressionStream('gzip'))).arrayBuffer());
     const reference = parseTractogram(plain);
     const chunks = Array.from({ length: Math.ceil(gz.length / 65536) }, (_, k) => gz.subarray(k * 65536, (k + 1) * 65536));
     const batches: StreamlineBatch[] = [];
