@@ -10,6 +10,7 @@ import { DEFAULT_OPACITY, DEFAULT_STEPS } from './limits.js';
 import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
 import { colourBarStyles, colourBars, paintColourBars } from './element/colour-bar.js';
 import { LayerChildren } from './element/layer-children.js';
+import { BvvLayerElement } from './layers/layer-element.js';
 import { tractColourBars, tractLayerRow } from './element/tract-layer-ui.js';
 import { canvasPng } from './element/snapshot.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
@@ -377,10 +378,18 @@ export class BrainVolumeViewer extends LitElement {
    * least as recent as the call.
    */
   get renderComplete(): Promise<void> {
-    return this.updateComplete.then(() => {
+    return this.childrenSettled().then(() => {
       this.size.measureNow();
       return this.scheduler.whenComplete();
     });
+  }
+
+  /** Resolves once this element and its layer children have applied every property set so far. */
+  private async childrenSettled(): Promise<void> {
+    const children = [...this.children].filter((child): child is BvvLayerElement => child instanceof BvvLayerElement);
+    await Promise.all([this.updateComplete, ...children.map((child) => child.updateComplete)]);
+    // A child's change may have asked this element for an update.
+    await this.updateComplete;
   }
 
   /** Full frames this viewer has drawn and finished (for tests that count work rather than time). */
@@ -602,7 +611,7 @@ export class BrainVolumeViewer extends LitElement {
     if (size.sizePx[0] === 0 || size.sizePx[1] === 0) return size.measured ? 'empty' : 'deferred';
     const scale = this.drafts.scale(this.interactionScale);
     const sizePx = size.sizePx.map((n) => Math.max(1, Math.round(n * scale))) as [number, number];
-    const frame = buildFrameState(this, this.layers, sizePx, scale < 1);
+    const frame = buildFrameState(this, this.layers, sizePx, size.ratio * scale, scale < 1);
     if (!frame || gpu.contextLost) return 'deferred';
     gpu.resize(size.sizePx[0], size.sizePx[1]);
     const start = performance.now();

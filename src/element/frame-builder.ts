@@ -46,8 +46,11 @@ export function meshSettings(view: ViewSettings, layers: ViewerLayers): MeshLaye
   };
 }
 
-/** The whole state of the next frame at `sizePx` (device pixels; `draft`: an interactive draft), or null when there is nothing to draw into. */
-export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx: [number, number], draft = false): FrameState | null {
+/**
+ * The whole state of the next frame at `sizePx` (device pixels, `pixelRatio` of them per CSS pixel;
+ * `draft`: an interactive draft), or null when there is nothing to draw into.
+ */
+export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx: [number, number], pixelRatio = 1, draft = false): FrameState | null {
   const [widthPx, heightPx] = sizePx;
   if (widthPx === 0 || heightPx === 0) return null;
   const meshes = meshSettings(view, layers);
@@ -60,6 +63,7 @@ export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx
   return {
     widthPx,
     heightPx,
+    pixelRatio,
     camera,
     background: parseHexColour(view.background, BLACK),
     volume:

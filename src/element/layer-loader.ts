@@ -1,5 +1,6 @@
 import { LoaderError } from '../loaders/errors.js';
 import { SIZE_GUARDS } from '../loaders/sniff.js';
+import type { SizeGuard } from '../loaders/size-guard.js';
 import { decompressIfGzip } from '../net/decompress.js';
 import { FetchError, fetchBytes, toBytes } from '../net/fetch-bytes.js';
 import type { FetchBytesHook, LayerSource } from '../types.js';
@@ -35,6 +36,8 @@ export interface LayerSpec<T> {
   parse: (files: Uint8Array[], urls: string[]) => T | Promise<T>;
   /** The parse step inflates gzip itself (off the page); otherwise the loader inflates first. */
   inflatesItself?: boolean;
+  /** What bounds a gzip stream of this layer's files; by default the guard of the layer's kind of file (SIZE_GUARDS). */
+  sizeGuard?: () => SizeGuard;
   /** Puts the data on screen; throwing keeps the previous data and reports the error. */
   apply: (value: T) => void;
 }
@@ -119,7 +122,7 @@ export class LayerLoader<T> {
   private inflate(bytes: Uint8Array): Promise<Uint8Array> | Uint8Array {
     if (this.spec.inflatesItself) return bytes;
     const layer = this.spec.layer;
-    return decompressIfGzip(bytes, { guard: SIZE_GUARDS[layer], what: `the ${layer} file` });
+    return decompressIfGzip(bytes, { guard: this.spec.sizeGuard ?? SIZE_GUARDS[layer], what: this.spec.sizeGuard ? 'the file' : `the ${layer} file` });
   }
 
   /** Downloads every URL in parallel; progress adds the bytes of all of them. */

@@ -1,3 +1,4 @@
+import { UNBOUNDED } from '../loaders/size-guard.js';
 import type { ErrorEventDetail } from '../events.js';
 import type { BvvTracts, TractLayerSummary } from '../layers/bvv-tracts.js';
 import { parseStreamlineWeights, parseTsf } from '../loaders/index.js';
@@ -83,6 +84,8 @@ export class TractLayer {
       layer: 'tracts',
       target,
       isParsed: (_value): _value is ScalarFiles => false,
+      // Weights and TSF files declare no byte size: a gzip stream of one is bounded by the cap alone.
+      sizeGuard: () => UNBOUNDED,
       parse: ([bytes]) => (this.style.colour.mode === 'scalar' && this.style.colour.source === 'tsf' ? { tsf: parseTsf(bytes!) } : { weights: parseStreamlineWeights(bytes!) }),
       apply: (files) => {
         this.files = files;

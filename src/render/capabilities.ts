@@ -42,6 +42,10 @@ export interface Webgl1Capabilities {
   uintIndices: boolean;
   /** Float target for the colour cube's exit points, or null: the exit is then computed analytically. */
   exitFormat: 'float' | 'half-float' | null;
+  /** ANGLE_instanced_arrays: wide lines and tubes (a quad per segment); without it they are drawn as 1-pixel lines. */
+  instancing: boolean;
+  /** EXT_frag_depth: tubes and endpoint dots write their surface's depth; without it, the depth of their quad. */
+  fragDepth: boolean;
 }
 
 export type Capabilities = Webgl2Capabilities | Webgl1Capabilities;
@@ -85,5 +89,29 @@ export function webgl1Capabilities(gl: WebGLRenderingContext): Webgl1Capabilitie
     depthTexture: extension(gl, 'WEBGL_depth_texture') !== null,
     uintIndices: extension(gl, 'OES_element_index_uint') !== null,
     exitFormat,
+    instancing: extension(gl, 'ANGLE_instanced_arrays') !== null,
+    fragDepth: extension(gl, 'EXT_frag_depth') !== null,
+  };
+}
+
+/** Instanced drawing on either context: WebGL2's own, or WebGL1's ANGLE_instanced_arrays. */
+export interface Instancing {
+  divisor(location: number, divisor: number): void;
+  drawArraysInstanced(mode: number, first: number, count: number, instances: number): void;
+}
+
+/** The context's instanced drawing, or null (WebGL1 without ANGLE_instanced_arrays). */
+export function instancing(gl: GL): Instancing | null {
+  if (typeof WebGL2RenderingContext !== 'undefined' && gl instanceof WebGL2RenderingContext) {
+    return {
+      divisor: (location, divisor) => gl.vertexAttribDivisor(location, divisor),
+      drawArraysInstanced: (mode, first, count, instances) => gl.drawArraysInstanced(mode, first, count, instances),
+    };
+  }
+  const ext = extension<ANGLE_instanced_arrays>(gl, 'ANGLE_instanced_arrays');
+  if (!ext) return null;
+  return {
+    divisor: (location, divisor) => ext.vertexAttribDivisorANGLE(location, divisor),
+    drawArraysInstanced: (mode, first, count, instances) => ext.drawArraysInstancedANGLE(mode, first, count, instances),
   };
 }

@@ -6,8 +6,16 @@ import fibreVert2 from '../../glsl/fibre.vert';
 import fibreFrag2 from '../../glsl/fibre.frag';
 import fibreVert1 from '../../glsl/webgl1/fibre.vert';
 import fibreFrag1 from '../../glsl/webgl1/fibre.frag';
+import segmentVert2 from '../../glsl/fibre-segment.vert';
+import segmentFrag2 from '../../glsl/fibre-segment.frag';
+import segmentVert1 from '../../glsl/webgl1/fibre-segment.vert';
+import segmentFrag1 from '../../glsl/webgl1/fibre-segment.frag';
+import dotVert2 from '../../glsl/fibre-dot.vert';
+import dotFrag2 from '../../glsl/fibre-dot.frag';
+import dotVert1 from '../../glsl/webgl1/fibre-dot.vert';
+import dotFrag1 from '../../glsl/webgl1/fibre-dot.frag';
 import { testHooks } from '../test-hooks.js';
-import type { GL } from './capabilities.js';
+import type { GL, Instancing } from './capabilities.js';
 import {
   FIBRE_SIMPLIFY_MM,
   FIBRE_VERTEX_BYTES,
@@ -23,7 +31,7 @@ import type { PeelInputs } from './mesh-pass.js';
 import type { ColourDepthTargets } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
 import { withDefines } from './shader-source.js';
-import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-tracking.js';
+import { disableAttributes, trackedBuffer, trackedProgram, type ShaderPair } from './twgl-tracking.js';
 
 /**
  * How the index buffer is drawn: LINES with 32-bit indices (WebGL2, or WebGL1 with
@@ -45,11 +53,19 @@ export class FibreBuffers {
   readonly simplified: WebGLBuffer | null;
   /** One float per vertex for the scalar colour modes, or null. */
   readonly scalars: WebGLBuffer | null;
+  /** The simplified tracts' vertices one after another (wide lines, tubes and dots when pixels are large), and their scalars. */
+  readonly simplifiedVertices: WebGLBuffer;
+  readonly simplifiedScalars: WebGLBuffer | null;
   /** 16-bit chunks (WebGL1 without 32-bit indices), else null. */
   readonly chunks: IndexChunk[] | null;
-  readonly geometry: Pick<FibreGeometry, 'boxMin' | 'boxSize' | 'maxLengthMm' | 'lineStarts' | 'simplifiedStarts' | 'tractCount'>;
+  readonly geometry: Pick<
+    FibreGeometry,
+    'boxMin' | 'boxSize' | 'maxLengthMm' | 'lineStarts' | 'simplifiedStarts' | 'vertexStarts' | 'simplifiedVertexStarts' | 'tractCount'
+  >;
   /** Tracts an interactive draft draws from the simplified buffer. */
   readonly draftTracts: number;
+  /** The scalars are per point (dpv, TSF): the colour changes along a tract, which simplification would smear. */
+  readonly perPointScalars: boolean;
 
   constructor(
     gl: GL,
@@ -65,16 +81,18 @@ export class FibreBuffers {
     this.chunks = chunks;
     this.simplified = mode === 'lines16' ? null : trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, geometry.simplifiedLines);
     this.scalars = geometry.scalars ? trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.scalars) : null;
-    const { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, tractCount } = geometry;
-    this.geometry = { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, tractCount };
+    this.simplifiedVertices = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.simplifiedVertices);
+    this.simplifiedScalars = geometry.simplifiedScalars ? trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.simplifiedScalars) : null;
+    const { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, vertexStarts, simplifiedVertexStarts, tractCount } = geometry;
+    this.geometry = { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, vertexStarts, simplifiedVertexStarts, tractCount };
     this.draftTracts = draftTracts(geometry);
+    this.perPointScalars = geometry.scalarInfo?.perPoint ?? false;
   }
 
   dispose(): void {
-    this.registry.release(this.vertices);
-    this.registry.release(this.indices);
-    if (this.simplified) this.registry.release(this.simplified);
-    if (this.scalars) this.registry.release(this.scalars);
+    for (const buffer of [this.vertices, this.indices, this.simplified, this.scalars, this.simplifiedVertices, this.simplifiedScalars]) {
+      if (buffer) this.registry.release(buffer);
+    }
   }
 }
 
@@ -90,38 +108,90 @@ export interface FibrePassDraw {
   /** The corner of the targets drawn into, device pixels. */
   widthPx: number;
   heightPx: number;
+  /** Device pixels per CSS pixel (line widths are in CSS pixels). */
+  pixelRatio: number;
   layers: FibreDraw[];
   camera: CameraMatrices;
   /** Depth peeling of translucent layers; null for opaque ones. */
   peel: PeelInputs | null;
 }
 
+/** How FibrePass is built on a context. */
+export interface FibrePassOptions {
+  mode: FibreIndexMode;
+  /** The colour-map lookup texture (src/colour/colormaps.ts). */
+  colormaps: WebGLTexture;
+  /** A 1x1 texture bound to the peel's depth samplers when there is nothing to peel against. */
+  emptyTexture2d: WebGLTexture;
+  /** Instanced drawing (wide lines, tubes), or null: those shapes are then drawn as 1-pixel lines. */
+  instancing: Instancing | null;
+  /** Tubes and dots can write their surface's depth (WebGL2, or WebGL1 with EXT_frag_depth). */
+  fragDepth: boolean;
+}
+
+/** The programs of the fibre pass: the shape drawn. */
+type FibreShape = 'lines' | 'wide' | 'tubes' | 'dots';
+
+const SHADERS: Record<FibreShape, { webgl2: ShaderPair; webgl1: ShaderPair; defines?: Record<string, boolean> }> = {
+  lines: { webgl2: { vertex: fibreVert2, fragment: fibreFrag2 }, webgl1: { vertex: fibreVert1, fragment: fibreFrag1 } },
+  wide: { webgl2: { vertex: segmentVert2, fragment: segmentFrag2 }, webgl1: { vertex: segmentVert1, fragment: segmentFrag1 } },
+  tubes: { webgl2: { vertex: segmentVert2, fragment: segmentFrag2 }, webgl1: { vertex: segmentVert1, fragment: segmentFrag1 }, defines: { BVV_TUBES: true } },
+  dots: { webgl2: { vertex: dotVert2, fragment: dotFrag2 }, webgl1: { vertex: dotVert1, fragment: dotFrag1 } },
+};
+
+/** Corners of a segment's quad (x: 0 start, 1 end; y: the side), a triangle strip. */
+const QUAD_CORNERS = new Float32Array([0, -1, 0, 1, 1, -1, 1, 1]);
+/** An endpoint dot's radius: this many times a tube's radius, or a line's half width (at least DOT_MIN_RADIUS_PX). */
+export const DOT_RADIUS_SCALE = 2;
+const DOT_MIN_RADIUS_PX = 2;
+
 /**
- * Pass (b): each tract layer of a viewer from its vertex buffer and one index buffer (one draw call
- * a layer, or one per 65536-vertex chunk on WebGL1 without 32-bit indices) into a colour + depth
- * target: opaque layers into the geometry target the raymarch stops at, translucent ones peeled into
- * the layer targets it composes in depth order. Colour modes, colour map, range, threshold, minimum
- * length, offset, transform and the subset shown are uniforms or draw counts: changing them uploads nothing.
+ * Pass (b): each tract layer of a viewer into a colour + depth target: opaque layers into the
+ * geometry target the raymarch stops at, translucent ones peeled into the layer targets it composes
+ * in depth order. 1-pixel lines are LINES from the vertex buffer and one index buffer (one draw call
+ * a layer, or one per 65536-vertex chunk on WebGL1 without 32-bit indices); wider lines and tubes are
+ * a quad per segment, instanced over consecutive vertices; endpoint dots are POINTS. Colour modes,
+ * colour map, range, threshold, minimum length, offset, transform, shape and the subset shown are
+ * uniforms, programs or draw counts: changing them uploads nothing.
  */
 export class FibrePass {
-  private readonly program: twgl.ProgramInfo;
-  /** The same draw writing the packed window depth (targets without depth textures, and peel layers). */
-  private readonly depthProgram: twgl.ProgramInfo;
+  /** Programs by shape and output (colour, or packed depth), compiled when first drawn. */
+  private readonly programs = new Map<string, twgl.ProgramInfo>();
+  private readonly webgl2: boolean;
+  private readonly corners: WebGLBuffer;
+  private readonly maxPointSizePx: number;
   private readonly tractsToWorld = mat4.create();
+  readonly mode: FibreIndexMode;
 
   constructor(
     private readonly gl: GL,
-    registry: GpuResourceRegistry,
-    readonly mode: FibreIndexMode,
-    /** The colour-map lookup texture (src/colour/colormaps.ts). */
-    private readonly colormaps: WebGLTexture,
-    /** A 1x1 texture bound to the peel's depth samplers when there is nothing to peel against. */
-    private readonly emptyTexture2d: WebGLTexture,
+    private readonly registry: GpuResourceRegistry,
+    private readonly options: FibrePassOptions,
   ) {
-    const webgl2 = typeof WebGL2RenderingContext !== 'undefined' && gl instanceof WebGL2RenderingContext;
-    const [vertex, fragment] = webgl2 ? [fibreVert2, fibreFrag2] : [fibreVert1, fibreFrag1];
-    this.program = trackedProgram(gl, registry, vertex, fragment);
-    this.depthProgram = trackedProgram(gl, registry, vertex, withDefines(fragment, { BVV_PACK_DEPTH: true }));
+    this.mode = options.mode;
+    this.webgl2 = typeof WebGL2RenderingContext !== 'undefined' && gl instanceof WebGL2RenderingContext;
+    this.corners = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, QUAD_CORNERS);
+    this.maxPointSizePx = (gl.getParameter(gl.ALIASED_POINT_SIZE_RANGE) as Float32Array)[1] ?? 1;
+    // The 1-pixel lines are compiled now: a context that cannot build them fails at once, not mid-frame.
+    this.program('lines', false);
+  }
+
+  /** Whether `tubes` and wide `lines` are drawn as such on this context (else as 1-pixel lines). */
+  get drawsQuads(): boolean {
+    return this.options.instancing !== null;
+  }
+
+  private program(shape: FibreShape, packDepth: boolean): twgl.ProgramInfo {
+    const key = `${shape}:${packDepth}`;
+    let program = this.programs.get(key);
+    if (!program) {
+      const shaders = SHADERS[shape];
+      const { vertex, fragment } = this.webgl2 ? shaders.webgl2 : shaders.webgl1;
+      const defines = { ...shaders.defines, BVV_PACK_DEPTH: packDepth, BVV_FRAG_DEPTH: !this.webgl2 && this.options.fragDepth };
+      program = trackedProgram(this.gl, this.registry, withDefines(vertex, defines), withDefines(fragment, defines));
+      this.programs.set(key, program);
+    }
+    return program;
   }
 
   /**
@@ -136,36 +206,51 @@ export class FibrePass {
     gl.depthMask(true);
     gl.depthFunc(gl.LESS);
     targets.colour.bind(widthPx, heightPx);
-    for (const layer of layers) this.drawLayer(this.program, layer, request);
+    for (const layer of layers) this.drawLayer(false, layer, request);
     if (targets.packed) {
       // Same geometry, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
       targets.packed.bind(widthPx, heightPx);
       gl.depthFunc(gl.LEQUAL);
       gl.depthMask(false);
-      for (const layer of layers) this.drawLayer(this.depthProgram, layer, request);
+      for (const layer of layers) this.drawLayer(true, layer, request);
       gl.depthMask(true);
     }
     gl.disable(gl.DEPTH_TEST);
   }
 
-  private drawLayer(program: twgl.ProgramInfo, { buffers, state }: FibreDraw, { camera, peel, heightPx }: FibrePassDraw): void {
-    const gl = this.gl;
+  /** The shape a layer's tracts are drawn with on this context. */
+  private shapeOf(state: TractFrameState, pixelRatio: number): FibreShape {
+    const { shape, widthPx } = state.style;
+    if (!this.options.instancing) return 'lines';
+    if (shape === 'tubes') return 'tubes';
+    return widthPx * pixelRatio > 1 ? 'wide' : 'lines';
+  }
+
+  private drawLayer(packDepth: boolean, { buffers, state }: FibreDraw, request: FibrePassDraw): void {
+    const { camera, peel, widthPx, heightPx, pixelRatio } = request;
     const style = state.style;
-    const { geometry, chunks } = buffers;
+    const { geometry } = buffers;
     if (style.transform) mat4.copy(this.tractsToWorld, style.transform);
     else mat4.identity(this.tractsToWorld);
     const pixelMm = tractPixelMm(buffers, state, camera, heightPx);
+    // The simplified tracts keep every point's position within FIBRE_SIMPLIFY_MM, not its colour: colours
+    // that change along a tract (local direction, per-point scalars) take the full tracts but in drafts.
+    const perVertexColour = style.colour.mode === 'local' || (style.colour.mode === 'scalar' && buffers.perPointScalars);
     const simplified =
-      buffers.simplified !== null && (state.draft || (testHooks.fibreSimplification && !state.fullDetail && pixelMm >= SIMPLIFIED_MIN_PIXEL_TOLERANCES * FIBRE_SIMPLIFY_MM));
+      state.draft ||
+      (testHooks.fibreSimplification && !state.fullDetail && !perVertexColour && pixelMm >= SIMPLIFIED_MIN_PIXEL_TOLERANCES * FIBRE_SIMPLIFY_MM);
     const tracts = state.draft ? Math.min(state.tractsShown, buffers.draftTracts) : state.tractsShown;
-    const indexCount = simplified ? geometry.simplifiedStarts[tracts]! : geometry.lineStarts[tracts]!;
-    if (indexCount === 0) return;
+    if (tracts === 0) return;
     const colour = style.colour;
     const range = state.scalarRange ?? [0, 1];
-    const empty = this.emptyTexture2d;
-    gl.useProgram(program.program);
-    twgl.setUniforms(program, {
+    const empty = this.options.emptyTexture2d;
+    const halfWidthPx = Math.max(0.5, (style.widthPx * pixelRatio) / 2);
+    const uniforms = {
       u_worldToClip: camera.worldToClip,
+      u_worldToView: camera.view,
+      u_viewToClip: camera.projection,
+      u_nearMm: camera.near,
+      u_viewportPx: [widthPx, heightPx],
       u_eyeWorld: camera.eye,
       u_tractsToWorld: this.tractsToWorld,
       u_boxMinMm: geometry.boxMin,
@@ -175,7 +260,13 @@ export class FibrePass {
       u_tractOffsetMm: style.offsetMm,
       u_colourMode: buffers.scalars || colour.mode !== 'scalar' ? COLOUR_MODE[colour.mode] : 0,
       u_uniformColour: colour.mode === 'uniform' ? colour.rgb : [1, 1, 1],
-      u_colormaps: this.colormaps,
+      u_radiusMm: style.radiusMm,
+      u_halfWidthPx: halfWidthPx,
+      u_dotInMm: style.shape === 'tubes' && this.drawsQuads,
+      u_dotRadiusMm: DOT_RADIUS_SCALE * style.radiusMm,
+      u_dotRadiusPx: Math.max(DOT_MIN_RADIUS_PX * pixelRatio, DOT_RADIUS_SCALE * halfWidthPx),
+      u_maxPointSizePx: this.maxPointSizePx,
+      u_colormaps: this.options.colormaps,
       u_colormapCount: COLORMAP_NAMES.length,
       u_colormapRow: colormapRow(style.colormap),
       u_scalarRange: range,
@@ -190,29 +281,106 @@ export class FibrePass {
       u_previousPacked: true,
       u_opaquePacked: peel?.opaquePacked ?? false,
       u_targetPx: peel?.targetSize ?? [1, 1],
-    });
-    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, simplified ? buffers.simplified : buffers.indices);
-    if (!chunks || simplified) {
-      this.bindVertices(program, buffers, 0);
+    };
+    const shape = this.shapeOf(state, pixelRatio);
+    const vertices = simplified ? this.simplifiedVertexSource(buffers) : this.vertexSource(buffers);
+    const vertexCount = (simplified ? geometry.simplifiedVertexStarts : geometry.vertexStarts)[tracts]!;
+    if (shape === 'lines') this.drawLines(this.use(shape, packDepth, uniforms), buffers, simplified, tracts);
+    else this.drawSegments(this.use(shape, packDepth, uniforms), vertices, vertexCount);
+    if (style.endpoints) this.drawDots(this.use('dots', packDepth, uniforms), vertices, vertexCount);
+  }
+
+  private use(shape: FibreShape, packDepth: boolean, uniforms: Record<string, unknown>): twgl.ProgramInfo {
+    const program = this.program(shape, packDepth);
+    this.gl.useProgram(program.program);
+    twgl.setUniforms(program, uniforms);
+    return program;
+  }
+
+  private vertexSource(buffers: FibreBuffers): VertexSource {
+    return { vertices: buffers.vertices, scalars: buffers.scalars };
+  }
+
+  private simplifiedVertexSource(buffers: FibreBuffers): VertexSource {
+    return { vertices: buffers.simplifiedVertices, scalars: buffers.simplifiedScalars };
+  }
+
+  /** 1-pixel LINES: the full or the simplified index buffer over the full vertex buffer. */
+  private drawLines(program: twgl.ProgramInfo, buffers: FibreBuffers, simplified: boolean, tracts: number): void {
+    const gl = this.gl;
+    const { geometry, chunks } = buffers;
+    const useSimplified = simplified && buffers.simplified !== null;
+    const indexCount = useSimplified ? geometry.simplifiedStarts[tracts]! : geometry.lineStarts[tracts]!;
+    if (indexCount === 0) return;
+    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, useSimplified ? buffers.simplified : buffers.indices);
+    const source = this.vertexSource(buffers);
+    if (!chunks || useSimplified) {
+      this.bindVertices(program, source, 0);
       gl.drawElements(gl.LINES, indexCount, gl.UNSIGNED_INT, 0);
     } else {
       for (const chunk of chunks) {
         if (chunk.firstIndex >= indexCount) break;
-        this.bindVertices(program, buffers, chunk.baseVertex);
+        this.bindVertices(program, source, chunk.baseVertex);
         gl.drawElements(gl.LINES, Math.min(chunk.count, indexCount - chunk.firstIndex), gl.UNSIGNED_SHORT, chunk.firstIndex * 2);
       }
     }
     disableAttributes(gl, program);
   }
 
+  /** Wide lines and tubes: a quad per pair of consecutive vertices among the first `vertexCount` (pairs that join two tracts are culled). */
+  private drawSegments(program: twgl.ProgramInfo, source: VertexSource, vertexCount: number): void {
+    const instancing = this.options.instancing!;
+    const instances = vertexCount - 1;
+    if (instances <= 0) return;
+    const gl = this.gl;
+    const { vertices, scalars } = source;
+    const at = (vertex: number) => (vertex + PADDING_VERTICES) * FIBRE_VERTEX_BYTES;
+    const position = (offset: number) => ({ buffer: vertices, numComponents: 4, type: gl.UNSIGNED_SHORT, normalize: true, stride: FIBRE_VERTEX_BYTES, offset });
+    const colourFlags = (offset: number) => ({ buffer: vertices, numComponents: 4, type: gl.UNSIGNED_BYTE, normalize: true, stride: FIBRE_VERTEX_BYTES, offset });
+    const perInstance: Record<string, twgl.AttribInfo> = {
+      a_before: position(at(-1)),
+      a_start: position(at(0)),
+      a_end: position(at(1)),
+      a_after: position(at(2)),
+      a_startColourFlags: colourFlags(at(0) + 8),
+      a_endColourFlags: colourFlags(at(1) + 8),
+      // Two consecutive floats: the start's scalar and the end's.
+      a_scalars: scalars
+        ? { buffer: scalars, numComponents: 2, type: gl.FLOAT, stride: 4, offset: PADDING_VERTICES * 4 }
+        : ({ value: [0, 0] } as unknown as twgl.AttribInfo),
+    };
+    twgl.setBuffersAndAttributes(gl, program, {
+      numElements: 0,
+      attribs: { ...perInstance, a_corner: { buffer: this.corners, numComponents: 2, type: gl.FLOAT } },
+    });
+    const divided: number[] = [];
+    for (const name of Object.keys(perInstance)) {
+      const location = program.attribLocations[name];
+      if (location === undefined || (name === 'a_scalars' && !scalars)) continue;
+      instancing.divisor(location, 1);
+      divided.push(location);
+    }
+    instancing.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, instances);
+    // Divisors are vertex-array state: the next pass's attributes at these locations read per vertex again.
+    for (const location of divided) instancing.divisor(location, 0);
+    disableAttributes(gl, program);
+  }
+
+  /** Endpoint dots: POINTS over the first `vertexCount` vertices; the shader culls all but each tract's ends. */
+  private drawDots(program: twgl.ProgramInfo, source: VertexSource, vertexCount: number): void {
+    if (vertexCount === 0) return;
+    this.bindVertices(program, source, 0);
+    this.gl.drawArrays(this.gl.POINTS, 0, vertexCount);
+    disableAttributes(this.gl, program);
+  }
+
   /**
-   * Points the attributes at the buffers so that index 0 is the vertex of index `baseIndex`: the
+   * Points the attributes at a vertex buffer so that index 0 is the vertex of index `baseIndex`: the
    * vertex itself, the ones before and after it (the buffer's padding vertices make both exist for
    * every drawn vertex), and its scalar (a constant 0 without scalars).
    */
-  private bindVertices(program: twgl.ProgramInfo, buffers: FibreBuffers, baseIndex: number): void {
+  private bindVertices(program: twgl.ProgramInfo, { vertices: buffer, scalars }: VertexSource, baseIndex: number): void {
     const gl = this.gl;
-    const buffer = buffers.vertices;
     const baseVertex = baseIndex + PADDING_VERTICES;
     const at = (vertex: number) => vertex * FIBRE_VERTEX_BYTES;
     const position = (offset: number) => ({ buffer, numComponents: 4, type: gl.UNSIGNED_SHORT, normalize: true, stride: FIBRE_VERTEX_BYTES, offset });
@@ -225,12 +393,18 @@ export class FibrePass {
         a_next: position(at(baseVertex + 1)),
         a_colourFlags: { buffer, numComponents: 4, type: gl.UNSIGNED_BYTE, normalize: true, stride: FIBRE_VERTEX_BYTES, offset: at(baseVertex) + 8 },
         // NOTE: twgl sets a constant attribute for `value` (its types do not say so).
-        a_scalar: buffers.scalars
-          ? { buffer: buffers.scalars, numComponents: 1, type: gl.FLOAT, stride: 4, offset: baseVertex * 4 }
+        a_scalar: scalars
+          ? { buffer: scalars, numComponents: 1, type: gl.FLOAT, stride: 4, offset: baseVertex * 4 }
           : ({ value: [0] } as unknown as twgl.AttribInfo),
       },
     });
   }
+}
+
+/** A vertex buffer (full or simplified) and its scalars. */
+interface VertexSource {
+  vertices: WebGLBuffer;
+  scalars: WebGLBuffer | null;
 }
 
 /**

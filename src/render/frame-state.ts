@@ -9,6 +9,8 @@ import type { IntensityWindow } from '../volume/intensity-window.js';
 export interface FrameState {
   widthPx: number;
   heightPx: number;
+  /** Device pixels per CSS pixel in this frame (the drawing buffer's ratio times a draft's scale). */
+  pixelRatio: number;
   camera: CameraMatrices;
   /** Linear RGB 0..1 shown where nothing is. */
   background: [number, number, number];

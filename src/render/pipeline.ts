@@ -11,7 +11,7 @@ import { MAX_PEELED_LAYERS, WEBGL1_MAX_STEPS, WEBGL2_MAX_STEPS } from '../limits
 import type { Volume } from '../loaders/types.js';
 import { DEFAULT_MAX_MOSAIC_SIZE } from '../volume/mosaic.js';
 import { COLORMAP_NAMES, COLORMAP_TEXELS, colormapTexels } from '../colour/colormaps.js';
-import { MEDIUMP_MAX_MOSAIC_SIZE, type GL, type RendererKind, type Webgl1Capabilities, type Webgl2Capabilities } from './capabilities.js';
+import { MEDIUMP_MAX_MOSAIC_SIZE, instancing, type GL, type RendererKind, type Webgl1Capabilities, type Webgl2Capabilities } from './capabilities.js';
 import { CubePass } from './cube-pass.js';
 import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 import { FibreBuffers, FibrePass, type FibreDraw } from './fibre-pass.js';
@@ -109,7 +109,7 @@ export abstract class Pipeline {
    * depth, translucent meshes peeled into layers, the cube's exit points, then the raymarch.
    */
   draw(resources: ViewerResources, frame: FrameState): void {
-    const { widthPx: w, heightPx: h, camera } = frame;
+    const { widthPx: w, heightPx: h, camera, pixelRatio } = frame;
     const gl = this.gl;
     const opaque: MeshDraw[] = [];
     const translucent: MeshDraw[] = [];
@@ -132,7 +132,7 @@ export abstract class Pipeline {
     const worldToClip = camera.worldToClip;
     const eye = camera.eye;
     clearTargets(gl, this.geometry, w, h);
-    this.fibres.draw({ targets: this.geometry, widthPx: w, heightPx: h, layers: opaqueTracts, camera, peel: null });
+    this.fibres.draw({ targets: this.geometry, widthPx: w, heightPx: h, pixelRatio, layers: opaqueTracts, camera, peel: null });
     this.meshPass.draw({ targets: this.geometry, widthPx: w, heightPx: h, meshes: opaque, worldToClip, eyeWorld: eye, peel: null });
     layers.forEach((layer, i) => {
       clearTargets(gl, layer, w, h);
@@ -143,7 +143,7 @@ export abstract class Pipeline {
         targetSize: this.geometry.size,
       };
       this.meshPass.draw({ targets: layer, widthPx: w, heightPx: h, meshes: translucent, worldToClip, eyeWorld: eye, peel });
-      this.fibres.draw({ targets: layer, widthPx: w, heightPx: h, layers: translucentTracts, camera, peel });
+      this.fibres.draw({ targets: layer, widthPx: w, heightPx: h, pixelRatio, layers: translucentTracts, camera, peel });
     });
     const volume = resources.volume && frame.volume ? resources.volume : null;
     if (this.cube && this.exit) this.cube.draw(this.exit, w, h, worldToClip, volume ? frame.volume!.space.textureToWorld : null);
@@ -182,7 +182,13 @@ export class Webgl2Pipeline extends Pipeline {
       this.cube = new CubePass(gl, this.registry, { vertex: cubeVert2, fragment: cubeFrag2 });
       // NOTE: LINES with 32-bit indices draw 715k points 20 % faster than LINE_STRIP with primitive
       // restart on SwiftShader (bench mni-t1-10k: 402 vs 504 ms a frame), for twice the index bytes.
-      this.fibres = new FibrePass(gl, this.registry, 'lines32', this.colormaps, this.emptyTexture2d);
+      this.fibres = new FibrePass(gl, this.registry, {
+        mode: 'lines32',
+        colormaps: this.colormaps,
+        emptyTexture2d: this.emptyTexture2d,
+        instancing: instancing(gl),
+        fragDepth: true,
+      });
       this.meshPass = new MeshPass(gl, this.registry, true, this.colormaps, this.emptyTexture2d);
       const emptyVolume = this.emptyVolumeTexture();
       this.raymarch = new RaymarchPass(gl, this.registry, {
@@ -260,7 +266,13 @@ export class Webgl1Pipeline extends Pipeline {
       this.exit = exit;
       this.cube = exit ? new CubePass(gl, this.registry, { vertex: cubeVert1, fragment: cubeFrag1 }) : null;
       const packed = !capabilities.depthTexture;
-      this.fibres = new FibrePass(gl, this.registry, capabilities.uintIndices ? 'lines32' : 'lines16', this.colormaps, this.emptyTexture2d);
+      this.fibres = new FibrePass(gl, this.registry, {
+        mode: capabilities.uintIndices ? 'lines32' : 'lines16',
+        colormaps: this.colormaps,
+        emptyTexture2d: this.emptyTexture2d,
+        instancing: capabilities.instancing ? instancing(gl) : null,
+        fragDepth: capabilities.fragDepth,
+      });
       this.geometry = ColourDepthTargets.create(gl, this.registry, packed);
       this.meshPass = new MeshPass(gl, this.registry, false, this.colormaps, this.emptyTexture2d);
       // Each peeled layer takes two of the fragment shader's texture units.

@@ -1,0 +1,128 @@
+// Fibre segments as screen-space quads (GLSL ES 1.00 and 3.00: the including file defines ATTRIBUTE
+// and VARYING): one instance per pair of consecutive vertices of the buffer, four corners each (a
+// triangle strip). A pair whose start is the last point of its tract joins two tracts and is culled.
+// BVV_TUBES: the quad covers the segment's piece of a tube of radius u_radiusMm, cut at each joint
+// by the plane that halves the turn (so consecutive pieces meet without gap or overlap), and the
+// fragment shader ray-casts it. Otherwise a line u_halfWidthPx wide, drawn flat.
+ATTRIBUTE vec2 a_corner;            // x: 0 at the start, 1 at the end; y: -1 or 1, the side
+ATTRIBUTE vec4 a_before;            // the vertex before the start (the buffer is padded at both ends)
+ATTRIBUTE vec4 a_start;
+ATTRIBUTE vec4 a_end;
+ATTRIBUTE vec4 a_after;             // the vertex after the end
+ATTRIBUTE vec4 a_startColourFlags;
+ATTRIBUTE vec4 a_endColourFlags;
+ATTRIBUTE vec2 a_scalars;           // the scalar colouring's value at the start and the end
+uniform mat4 u_worldToView;
+uniform mat4 u_viewToClip;          // a symmetric perspective frustum (src/scene/camera.ts)
+uniform float u_nearMm;
+uniform vec2 u_viewportPx;
+uniform float u_radiusMm;
+uniform float u_halfWidthPx;
+VARYING vec3 v_startColour;
+VARYING vec3 v_endColour;
+VARYING vec2 v_scalars;
+#ifdef BVV_TUBES
+VARYING vec4 v_startView;           // xyz: the start, view space; w: 1 when the tract ends there (a flat cap)
+VARYING vec4 v_endView;
+VARYING vec3 v_startCut;            // normals of the cut planes at the start and the end, view space
+VARYING vec3 v_endCut;
+#else
+VARYING float v_along;              // 0 at the start, 1 at the end
+VARYING vec3 v_tangent;             // the segment's direction, view space
+VARYING vec3 v_toEye;
+#endif
+
+#include "fibre-vertex.glsl"
+
+/** Most a cut plane's ellipse reaches beyond the tube's radius (a turn of 120°); sharper joints are cut short. */
+const float MAX_CUT_STRETCH = 2.0;
+/** Quad margin for the perspective stretch of a tube's outline off the view axis, and one pixel of slack. */
+const float OUTLINE_MARGIN = 1.25;
+const float SLACK_PX = 1.0;
+
+vec3 viewOf(vec3 world) {
+  return (u_worldToView * vec4(world, 1.0)).xyz;
+}
+
+/** Pixels from the viewport's centre of a view-space point in front of the near plane. */
+vec2 pixelOf(vec3 view) {
+  vec4 clip = u_viewToClip * vec4(view, 1.0);
+  return clip.xy / clip.w * 0.5 * u_viewportPx;
+}
+
+/** Pixels a length of `mm` at view depth `z` (negative, in front of the eye) covers on screen. */
+float pixelsOf(float mm, float z) {
+  return mm * u_viewToClip[1][1] * 0.5 * u_viewportPx.y / max(-z, 1e-3 * u_nearMm);
+}
+
+/** Unit vector of `v`, or `fallback` when `v` is (nearly) zero. */
+vec3 unitOr(vec3 v, vec3 fallback) {
+  float n = length(v);
+  return n > 1e-9 ? v / n : fallback;
+}
+
+void main() {
+  float startFlags = vertexFlags(a_startColourFlags);
+  float endFlags = vertexFlags(a_endColourFlags);
+  if (lastPoint(startFlags) || tooShort(a_start)) {
+    gl_Position = CULLED;
+    return;
+  }
+  bool startCap = firstPoint(startFlags);
+  bool endCap = lastPoint(endFlags);
+  vec3 startWorld = worldMm(a_start);
+  vec3 endWorld = worldMm(a_end);
+  v_startColour = vertexColour(a_startColourFlags.rgb, tangentAt(a_before, a_start, a_end, startFlags));
+  v_endColour = vertexColour(a_endColourFlags.rgb, tangentAt(a_start, a_end, a_after, endFlags));
+  v_scalars = a_scalars;
+
+  vec3 s = viewOf(startWorld);
+  vec3 e = viewOf(endWorld);
+  vec3 d = unitOr(e - s, vec3(0.0, 0.0, 1.0));
+  // The quad's ends: the segment clipped to just in front of the near plane.
+  float zLimit = -1.001 * u_nearMm;
+  if (s.z > zLimit && e.z > zLimit) {
+    gl_Position = CULLED;
+    return;
+  }
+  vec3 qs = s.z > zLimit ? mix(s, e, (zLimit - s.z) / (e.z - s.z)) : s;
+  vec3 qe = e.z > zLimit ? mix(e, s, (zLimit - e.z) / (s.z - e.z)) : e;
+  bool atEnd = a_corner.x > 0.5;
+  vec3 q = atEnd ? qe : qs;
+  vec2 ps = pixelOf(qs);
+  vec2 pe = pixelOf(qe);
+  vec2 along = pe - ps;
+  along = length(along) > 1e-3 ? normalize(along) : vec2(1.0, 0.0);
+  vec2 side = vec2(-along.y, along.x);
+
+#ifdef BVV_TUBES
+  vec3 before = viewOf(worldMm(a_before));
+  vec3 after = viewOf(worldMm(a_after));
+  vec3 startCut = startCap ? d : unitOr(d + unitOr(s - before, d), d);
+  vec3 endCut = endCap ? d : unitOr(d + unitOr(after - e, d), d);
+  v_startView = vec4(s, startCap ? 1.0 : 0.0);
+  v_endView = vec4(e, endCap ? 1.0 : 0.0);
+  v_startCut = startCut;
+  v_endCut = endCut;
+  // Around each end, the cut ellipse lies within a sphere of radius r / cos(half the turn).
+  float reach = u_radiusMm * min(MAX_CUT_STRETCH, 1.0 / max(dot(atEnd ? endCut : startCut, d), 1.0 / MAX_CUT_STRETCH));
+  // That sphere's outline, measured where it comes nearest the eye.
+  float z = min(q.z + reach, zLimit);
+  float halfPx = OUTLINE_MARGIN * pixelsOf(reach, z) + SLACK_PX;
+  vec2 corner = (atEnd ? pe : ps) + side * a_corner.y * halfPx + along * (atEnd ? halfPx : -halfPx);
+  vec4 clip = u_viewToClip * vec4(0.0, 0.0, z, 1.0);
+  gl_Position = vec4(corner / (0.5 * u_viewportPx), clip.z / clip.w, 1.0);
+#else
+  // Interior joints stretch the quad along by as much as the turn opens the outer side.
+  vec2 neighbour = atEnd ? pixelOf(viewOf(worldMm(a_after))) - pe : ps - pixelOf(viewOf(worldMm(a_before)));
+  bool cap = atEnd ? endCap : startCap;
+  float turnCos = length(neighbour) > 1e-3 ? dot(normalize(neighbour), along) : 1.0;
+  float stretch = cap ? 0.0 : u_halfWidthPx * min(1.0, sqrt(max(0.0, 1.0 - turnCos) / max(1.0 + turnCos, 1e-3)));
+  vec2 corner = (atEnd ? pe : ps) + side * a_corner.y * u_halfWidthPx + along * (atEnd ? stretch : -stretch);
+  vec4 clip = u_viewToClip * vec4(q, 1.0);
+  v_along = atEnd ? 1.0 : 0.0;
+  v_tangent = d;
+  v_toEye = -q;
+  gl_Position = vec4(corner / (0.5 * u_viewportPx), clip.z / clip.w, 1.0);
+#endif
+}

@@ -1,0 +1,3 @@
+#define ATTRIBUTE attribute
+#define VARYING varying
+#include "../fibre-segment-main.glsl"
