@@ -5,12 +5,16 @@ import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { startDevServer } from '@web/dev-server';
 import { chromiumLaunchOptions } from './browsers.mjs';
+import { sharedDataMiddleware } from './shared-data-middleware.mjs';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
 const out = join(root, 'docs', 'images');
 mkdirSync(out, { recursive: true });
 
-/** Each picture: a file name, the demo page, what to set on the viewer, and whether to capture the whole page. */
+/**
+ * Each picture: a file name, the demo page, what to set on the viewer, layer children to add to it
+ * (`<bvv-tracts>` attributes; /shared-data/ is ../shared/data), and whether to capture the whole page.
+ */
 const SHOTS = [
   { file: 'demo-page.png', attributes: { opacity: '4' }, fullPage: true },
   { file: 'demo-translucent.png', attributes: { opacity: '3' } },
@@ -37,12 +41,22 @@ const SHOTS = [
   },
   { file: 'controls.png', attributes: { controls: '', opacity: '3' } },
   { file: 'error-message.png', attributes: { tracts: './data/not-there.trk' } },
+  {
+    // The markup of docs/api.md, "Tract layers".
+    file: 'tract-layers.png',
+    attributes: { tracts: '', opacity: '2', azimuth: '60', elevation: '10' },
+    children: [
+      { src: '/shared-data/tracts/synthetic_10k.trx', groups: 'long', fraction: '0.06', color: '#e41a1c', label: 'Long' },
+      { src: '/shared-data/tracts/synthetic_10k.trk', fraction: '0.03', color: 'local', opacity: '0.5', shape: 'tubes', radius: '0.6' },
+      { src: '/shared-data/tracts/synthetic_10k.trx', groups: 'short', fraction: '0.1', color: 'dps:length_mm', colormap: 'viridis', range: '40 90' },
+    ],
+  },
   { file: 'paper-scene.png', page: 'paper.html', attributes: {} },
   { file: 'paper-scene-labels.png', page: 'paper.html', attributes: { 'network-labels': '', 'hide-tracts': '', opacity: '1.5' } },
 ];
 
 const server = await startDevServer({
-  config: { rootDir: root, port: 0, hostname: '127.0.0.1' },
+  config: { rootDir: root, port: 0, hostname: '127.0.0.1', middleware: [sharedDataMiddleware(root)] },
   readCliArgs: false,
   readFileConfig: false,
   logStartMessage: false,
@@ -50,12 +64,19 @@ const server = await startDevServer({
 const base = `http://127.0.0.1:${server.server.address().port}`;
 const browser = await chromium.launch(chromiumLaunchOptions());
 try {
-  for (const shot of SHOTS) {
+  // BVV_SHOTS="a.png b.png" regenerates only those.
+  const only = (process.env.BVV_SHOTS ?? '').split(/\s+/).filter(Boolean);
+  for (const shot of SHOTS.filter((s) => only.length === 0 || only.includes(s.file))) {
     const page = await browser.newPage({ viewport: { width: 1100, height: 760 }, deviceScaleFactor: 1 });
     await page.goto(`${base}/demo/${shot.page ?? ''}`);
-    await page.evaluate(async (attributes) => {
+    await page.evaluate(async ({ attributes, children }) => {
       await customElements.whenDefined('brain-volume-viewer');
       const viewer = document.querySelector('brain-volume-viewer');
+      for (const child of children) {
+        const layer = document.createElement('bvv-tracts');
+        for (const [name, value] of Object.entries(child)) layer.setAttribute(name, value);
+        viewer.append(layer);
+      }
       for (const [name, value] of Object.entries(attributes)) {
         viewer.setAttribute(name, value);
         const input = document.querySelector(`[data-attr="${name}"]`);
@@ -66,7 +87,7 @@ try {
       }
       await viewer.renderComplete;
       return { renderer: viewer.activeRenderer, layout: viewer.mosaicLayout };
-    }, shot.attributes).then((info) => info.layout && console.log(`  ${info.renderer}: mosaic ${JSON.stringify(info.layout)}`));
+    }, { attributes: shot.attributes, children: shot.children ?? [] }).then((info) => info.layout && console.log(`  ${info.renderer}: mosaic ${JSON.stringify(info.layout)}`));
     const target = shot.fullPage ? page : page.locator('brain-volume-viewer');
     await target.screenshot({ path: join(out, shot.file) });
     console.log(`docs/images/${shot.file}`);

@@ -109,7 +109,7 @@ export class BrainVolumeViewer extends LitElement {
       outline-offset: -2px;
     }
     .stage,
-    canvas {
+    .stage > canvas {
       position: absolute;
       inset: 0;
       width: 100%;

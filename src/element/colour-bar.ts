@@ -86,6 +86,7 @@ export const colourBarStyles = css`
   }
   .colorbar .ends {
     display: flex;
+    width: ${BAR_WIDTH_PX}px;
     justify-content: space-between;
     font-variant-numeric: tabular-nums;
   }

@@ -90,7 +90,7 @@ describe('lifecycle', function () {
     expect(difference(pictures[0]!, pictures[VIEWER_COUNT - 1]!).meanAbs).to.be.greaterThan(1);
     const perViewer = viewers[0]!.gpuResources;
     expect(perViewer.textures, "a viewer's volume and its brick grid").to.equal(2);
-    expect(perViewer.buffers, "a viewer's vertex buffer and its full and simplified index buffers (drafts are a prefix of the simplified one)").to.equal(3);
+    expect(perViewer.buffers, "a viewer's vertex buffer, its full and simplified index buffers (drafts are a prefix of the simplified one) and the simplified vertices (wide lines, tubes)").to.equal(4);
     // Half of them leave: their memory comes back, the rest keep drawing.
     const total = BrainVolumeViewer.pageGpuResources.bytes;
     for (const viewer of viewers.splice(0, VIEWER_COUNT / 2)) viewer.remove();
