@@ -14,7 +14,7 @@ const run = (command, args) => execFileSync(command, args, { cwd: root, stdio: '
 rmSync(join(root, 'dist'), { recursive: true, force: true });
 run(bin('tsc'), ['-p', 'tsconfig.json', '--emitDeclarationOnly']);
 run(bin('rollup'), ['-c', 'rollup.config.js', '--silent']);
-run(bin('cem'), ['analyze', '--litelement', '--globs', 'src/brain-volume-viewer.ts', '--outdir', '.', '--quiet']);
+run(bin('cem'), ['analyze', '--litelement', '--globs', 'src/brain-volume-viewer.ts', 'src/layers/*.ts', '--outdir', '.', '--quiet']);
 resolveTagNames(join(root, 'custom-elements.json'));
 // The Python widget's attribute table, from the manifest just written (rollup wrote its widget.js).
 const python = await buildPythonStatic();
@@ -25,22 +25,32 @@ run(process.execPath, [join(root, 'scripts', 'build-examples.mjs')]);
 /**
  * `customElements.define(TAG_NAME, BrainVolumeViewer)` names the tag through a constant, which the CEM
  * analyzer (0.11) leaves unresolved: the definition is called "TAG_NAME" and the class gets no (or that)
- * tagName. Replace such names by the string the module's constant holds, so that editors, Storybook and
- * the docs site see `brain-volume-viewer`.
+ * tagName. Replace such names by the string the constant holds (declared in any module: the layer
+ * children are defined in src/layers/index.ts with constants of src/layers/bvv-tracts.ts), so that
+ * editors, Storybook and the docs site see `brain-volume-viewer` and `bvv-tracts`.
  */
 function resolveTagNames(file) {
   const manifest = JSON.parse(readFileSync(file, 'utf8'));
-  for (const mod of manifest.modules ?? []) {
-    const constants = new Map();
+  const modules = manifest.modules ?? [];
+  const constants = new Map();
+  for (const mod of modules) {
     for (const d of mod.declarations ?? []) {
       const literal = d.kind === 'variable' && /^(['"`])([a-z][\w.-]*-[\w.-]*)\1$/.exec(d.default ?? '');
       if (literal) constants.set(d.name, literal[2]);
     }
+  }
+  /** The class a definition names: in the module its declaration points at (paths as the analyzer writes them). */
+  const classOf = (name, modulePath) => {
+    const path = (modulePath ?? '').replace(/^\//, '').replace(/\.js$/, '.ts');
+    const home = modules.find((m) => m.path === path);
+    return (home?.declarations ?? []).find((d) => d.name === name && d.kind === 'class');
+  };
+  for (const mod of modules) {
     for (const e of mod.exports ?? []) {
       if (e.kind !== 'custom-element-definition') continue;
       const tag = constants.get(e.name) ?? e.name;
       e.name = tag;
-      const declaration = (mod.declarations ?? []).find((d) => d.name === e.declaration?.name && d.kind === 'class');
+      const declaration = classOf(e.declaration?.name, e.declaration?.module) ?? (mod.declarations ?? []).find((d) => d.name === e.declaration?.name && d.kind === 'class');
       if (declaration && (!declaration.tagName || constants.has(declaration.tagName))) {
         declaration.tagName = tag;
         declaration.customElement = true;

@@ -190,6 +190,11 @@ export function elementApi(manifest) {
   return elements;
 }
 
+/** What the reference's ids of an element start with: nothing for the viewer, `<tag>-` for the others. */
+export function referenceIdPrefix(tagName) {
+  return !tagName || tagName === 'brain-volume-viewer' ? '' : `${tagName}-`;
+}
+
 function referenceBody(manifest) {
   const parts = [
     '<h1 id="api-reference">API reference</h1>',
@@ -197,56 +202,58 @@ function referenceBody(manifest) {
   ];
   for (const el of elementApi(manifest)) {
     const d = el.declaration;
+    // Ids are unique on the page: the viewer's unprefixed (links to them predate the layer elements), the others' after their tag.
+    const at = referenceIdPrefix(el.tagName);
     const methodSignature = (m) => `${m.name}(${(m.parameters ?? []).map((p) => `${p.name}${p.optional ? '?' : ''}${p.type ? `: ${p.type.text}` : ''}`).join(', ')})`;
     parts.push(
       `<h2 id="tag-${escapeHtml(el.tagName ?? d.name)}">${code(`<${el.tagName ?? '?'}>`)} <span class="muted">(class ${escapeHtml(d.name)})</span></h2>`,
       `<p>${inline(d.description)}</p>`,
       table(
-        'attributes',
+        `${at}attributes`,
         'Attributes',
         ['attribute', 'property', 'type', 'default', 'description'],
-        el.attributes.map((a) => ({ id: `attribute-${a.name}`, cells: [code(a.name), code(a.fieldName), code(a.type?.text), code(a.default), inline(a.description)] })),
+        el.attributes.map((a) => ({ id: `${at}attribute-${a.name}`, cells: [code(a.name), code(a.fieldName), code(a.type?.text), code(a.default), inline(a.description)] })),
         'No attributes listed.',
       ),
       table(
-        'properties',
+        `${at}properties`,
         'Properties',
         ['property', 'attribute', 'type', 'default', 'notes', 'description'],
         el.properties.map((p) => ({
-          id: `property-${p.name}`,
+          id: `${at}property-${p.name}`,
           cells: [code(p.static ? `${d.name}.${p.name}` : p.name), code(p.attribute), code(p.type?.text), code(p.default), [p.static && 'static', p.readonly && 'read-only'].filter(Boolean).join(', '), inline(p.description)],
         })),
         'No properties listed.',
       ),
       table(
-        'methods',
+        `${at}methods`,
         'Methods',
         ['method', 'returns', 'description'],
-        el.methods.map((m) => ({ id: `method-${m.name}`, cells: [code(methodSignature(m)), code(m.return?.type?.text), inline(m.description)] })),
+        el.methods.map((m) => ({ id: `${at}method-${m.name}`, cells: [code(methodSignature(m)), code(m.return?.type?.text), inline(m.description)] })),
         'No methods listed.',
       ),
       table(
-        'events',
+        `${at}events`,
         'Events',
         ['event', 'type', 'description'],
-        el.events.map((e) => ({ id: `event-${e.name}`, cells: [code(e.name), code(e.type?.text ?? 'CustomEvent'), inline(e.description)] })),
+        el.events.map((e) => ({ id: `${at}event-${e.name}`, cells: [code(e.name), code(e.type?.text ?? 'CustomEvent'), inline(e.description)] })),
         'No events listed.',
       ),
       table(
-        'css-parts',
+        `${at}css-parts`,
         'CSS parts',
         ['part', 'description'],
-        el.cssParts.map((p) => ({ id: `css-part-${p.name}`, cells: [code(`::part(${p.name})`), inline(p.description)] })),
+        el.cssParts.map((p) => ({ id: `${at}css-part-${p.name}`, cells: [code(`::part(${p.name})`), inline(p.description)] })),
         'No CSS parts listed.',
       ),
       table(
-        'css-custom-properties',
+        `${at}css-custom-properties`,
         'CSS custom properties',
         ['property', 'default', 'description'],
-        el.cssProperties.map((p) => ({ id: `css-property-${p.name}`, cells: [code(p.name), code(p.default), inline(p.description)] })),
+        el.cssProperties.map((p) => ({ id: `${at}css-property-${p.name}`, cells: [code(p.name), code(p.default), inline(p.description)] })),
         'The manifest lists none; see <a href="api.html#styling">Styling</a> in the API page.',
       ),
-      table('slots', 'Slots', ['slot', 'description'], el.slots.map((s) => ({ id: `slot-${s.name || 'default'}`, cells: [code(s.name || '(default)'), inline(s.description)] })), 'No slots.'),
+      table(`${at}slots`, 'Slots', ['slot', 'description'], el.slots.map((s) => ({ id: `${at}slot-${s.name || 'default'}`, cells: [code(s.name || '(default)'), inline(s.description)] })), 'No slots.'),
     );
   }
   return parts.join('\n');

@@ -2,6 +2,7 @@
 // by the framework declarations next to this file (react.ts, vue.ts, svelte.ts). Emitted by tsc to
 // dist/types/framework-types/ and published as `brain-volume-viewer/types/<framework>`.
 import type { BrainVolumeViewer } from '../brain-volume-viewer.js';
+import type { BvvTracts } from '../layers/bvv-tracts.js';
 import type { LayerSource } from '../element/layer-loader.js';
 import type { BrainVolumeViewerEventMap } from '../events.js';
 import type { Tractogram, Volume } from '../loaders/types.js';
@@ -42,7 +43,68 @@ export interface BrainVolumeViewerAttributes {
   /** Boolean attribute, as `hide-volume`. */
   'hide-tracts'?: boolean | '';
   crossorigin?: 'anonymous' | 'use-credentials' | '';
+  /** The root's tract layers: as the `<bvv-tracts>` attribute of the same name without `tract-`. */
+  'tract-color'?: string;
+  'tract-colormap'?: TractColormap;
+  'tract-range'?: string;
+  'tract-threshold'?: string;
+  'tract-opacity'?: NumberAttribute;
+  'tract-shape'?: 'lines' | 'tubes';
+  'tract-width'?: NumberAttribute;
+  'tract-radius'?: NumberAttribute;
+  /** Boolean attribute, as `hide-volume`. */
+  'tract-lighting'?: boolean | '';
+  /** Boolean attribute, as `hide-volume`. */
+  'tract-endpoints'?: boolean | '';
+  'tract-fraction'?: NumberAttribute;
+  'max-tracts'?: NumberAttribute;
+  'tract-groups'?: string;
+  /** Boolean attribute, as `hide-volume`. */
+  'hide-colorbar'?: boolean | '';
 }
+
+/** The colour maps of the scalar colourings. */
+export type TractColormap = 'grey' | 'hot' | 'viridis' | 'cool' | 'blue-white-red' | 'cool-warm';
+
+/** The attributes of a `<bvv-tracts>` layer child (docs/api.md, "Tract layers"). */
+export interface BvvTractsAttributes {
+  src?: string;
+  label?: string;
+  /** `direction`, `local`, `random`, a CSS colour, `dps:NAME`, `dpv:NAME`, `weights:URL` or `tsf:URL`. */
+  color?: string;
+  colormap?: TractColormap;
+  /** "lo hi". */
+  range?: string;
+  /** "lo hi". */
+  threshold?: string;
+  opacity?: NumberAttribute;
+  shape?: 'lines' | 'tubes';
+  width?: NumberAttribute;
+  radius?: NumberAttribute;
+  /** Boolean attribute, as `hide-volume`. */
+  lighting?: boolean | '';
+  /** Boolean attribute, as `hide-volume`. */
+  endpoints?: boolean | '';
+  fraction?: NumberAttribute;
+  'max-tracts'?: NumberAttribute;
+  'min-length'?: NumberAttribute;
+  /** "x y z" mm. */
+  offset?: string;
+  /** 16 numbers, row-major. */
+  transform?: string;
+  groups?: string;
+  /** Boolean attribute, as `hide-volume`. */
+  hidden?: boolean | '';
+}
+
+/** Properties of `<bvv-tracts>` a framework can assign. */
+export type BvvTractsProperties = Partial<Pick<BvvTracts, 'maxTracts' | 'minLength'>> & {
+  /** Parsed tracts, a File/Blob, an ArrayBuffer or typed array of a file's bytes; null removes them. */
+  tractogram?: LayerSource<Tractogram> | null;
+};
+
+/** Everything a template may set on `<bvv-tracts>`. */
+export type BvvTractsProps = BvvTractsAttributes & BvvTractsProperties;
 
 /** Properties a framework can assign (React 19, Vue `.prop`, Svelte): the camelCase ones and those without an attribute. */
 export type BrainVolumeViewerProperties = Partial<

@@ -7,7 +7,8 @@
 // string, so there use the kebab-case names and set `volume` / `requestInit` through a ref.
 import type { DetailedHTMLProps, HTMLAttributes } from 'react';
 import type { BrainVolumeViewer } from '../brain-volume-viewer.js';
-import type { BrainVolumeViewerEventHandlers, BrainVolumeViewerProps } from './attributes.js';
+import type { BvvTracts } from '../layers/bvv-tracts.js';
+import type { BrainVolumeViewerEventHandlers, BrainVolumeViewerProps, BvvTractsProps } from './attributes.js';
 
 export type * from './attributes.js';
 
@@ -19,11 +20,15 @@ export type BrainVolumeViewerJsxProps = DetailedHTMLProps<HTMLAttributes<BrainVo
     class?: string;
   };
 
+/** The props of `<bvv-tracts>` in React JSX. */
+export type BvvTractsJsxProps = DetailedHTMLProps<HTMLAttributes<BvvTracts>, BvvTracts> & BvvTractsProps & { class?: string };
+
 declare module 'react' {
   // eslint-disable-next-line @typescript-eslint/no-namespace
   namespace JSX {
     interface IntrinsicElements {
       'brain-volume-viewer': BrainVolumeViewerJsxProps;
+      'bvv-tracts': BvvTractsJsxProps;
     }
   }
 }
@@ -34,6 +39,7 @@ declare global {
   namespace JSX {
     interface IntrinsicElements {
       'brain-volume-viewer': BrainVolumeViewerJsxProps;
+      'bvv-tracts': BvvTractsJsxProps;
     }
   }
 }

@@ -6,7 +6,8 @@
 import type { HTMLAttributes } from 'svelte/elements';
 import type { BrainVolumeViewer } from '../brain-volume-viewer.js';
 import type { BrainVolumeViewerEventMap } from '../events.js';
-import type { BrainVolumeViewerEventHandlers, BrainVolumeViewerProps } from './attributes.js';
+import type { BvvTracts } from '../layers/bvv-tracts.js';
+import type { BrainVolumeViewerEventHandlers, BrainVolumeViewerProps, BvvTractsProps } from './attributes.js';
 
 export type * from './attributes.js';
 
@@ -20,8 +21,12 @@ type Own = BrainVolumeViewerProps & BrainVolumeViewerEventHandlers & LegacyEvent
 /** The attributes, properties and events of `<brain-volume-viewer>` in a Svelte template. */
 export type BrainVolumeViewerSvelteProps = Omit<HTMLAttributes<BrainVolumeViewer>, keyof Own> & Own;
 
+/** The attributes and properties of `<bvv-tracts>` in a Svelte template. */
+export type BvvTractsSvelteProps = Omit<HTMLAttributes<BvvTracts>, keyof BvvTractsProps> & BvvTractsProps;
+
 declare module 'svelte/elements' {
   interface SvelteHTMLElements {
     'brain-volume-viewer': BrainVolumeViewerSvelteProps;
+    'bvv-tracts': BvvTractsSvelteProps;
   }
 }

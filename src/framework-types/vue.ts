@@ -3,7 +3,7 @@
 // (or /// <reference types="brain-volume-viewer/types/vue" /> in env.d.ts). At run time Vue must
 // also be told the tag is a custom element: compilerOptions.isCustomElement (docs/embedding.md).
 import type { DefineComponent } from 'vue';
-import type { BrainVolumeViewerProps } from './attributes.js';
+import type { BrainVolumeViewerProps, BvvTractsProps } from './attributes.js';
 
 export type * from './attributes.js';
 import type { LoadEventDetail, ErrorEventDetail, ProgressEventDetail, RenderEventDetail } from '../events.js';
@@ -19,5 +19,6 @@ export interface BrainVolumeViewerVueEmits {
 declare module 'vue' {
   interface GlobalComponents {
     'brain-volume-viewer': DefineComponent<BrainVolumeViewerProps & BrainVolumeViewerVueEmits>;
+    'bvv-tracts': DefineComponent<BvvTractsProps>;
   }
 }

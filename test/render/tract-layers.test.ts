@@ -438,8 +438,6 @@ describe('tract layers', function () {
   });
 
   describe('children', function () {
-    const FORNIX = '/shared-data/tracts/fornix.tck';
-
     it('the markup of docs/api.md: three layers in three formats load, each load event names its child', async () => {
       const viewer = mountViewer({ src: '/shared-data/volumes/mni152_t1_2mm_float32.nii', azimuth: '60', elevation: '10' }, 256);
       const loads: LoadEventDetail[] = [];

@@ -9,6 +9,8 @@ import { tmpdir } from 'node:os';
 import { dirname, join, posix, relative } from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import { fileURLToPath } from 'node:url';
+// @ts-expect-error a plain .mjs script without types
+import { referenceIdPrefix } from '../../scripts/docs-site.mjs';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..', '..');
 const BUILT = ['dist/brain-volume-viewer.min.js', 'custom-elements.json', 'docs/examples/react/dist/app.js', 'docs/examples/vue/dist/app.js', 'docs/examples/svelte/dist/app.js'];
@@ -58,8 +60,9 @@ describe('docs site', () => {
       for (const d of mod.declarations ?? []) {
         if (!d.customElement) continue;
         assert.ok(html.includes(`&lt;${d.tagName}&gt;`), `tag ${d.tagName}`);
+        const at = referenceIdPrefix(d.tagName);
         const expect = (id: string, name: string) => {
-          assert.ok(html.includes(`id="${id}"`), `${id} missing from the reference`);
+          assert.ok(html.includes(`id="${at}${id}"`), `${at}${id} missing from the reference`);
           assert.ok(html.includes(name), `${name} missing from the reference`);
           listed++;
         };
@@ -72,7 +75,7 @@ describe('docs site', () => {
         for (const p of d.cssParts ?? []) expect(`css-part-${p.name}`, `::part(${p.name})`);
         for (const p of d.cssProperties ?? []) expect(`css-property-${p.name}`, `<code>${p.name}</code>`);
         for (const m of (d.members ?? []).filter((m: { privacy?: string }) => !isPublic(m))) {
-          assert.ok(!html.includes(`id="property-${m.name}"`) && !html.includes(`id="method-${m.name}"`), `private ${m.name} listed`);
+          assert.ok(!html.includes(`id="${at}property-${m.name}"`) && !html.includes(`id="${at}method-${m.name}"`), `private ${m.name} listed`);
         }
       }
     }

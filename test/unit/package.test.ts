@@ -178,8 +178,14 @@ import type {} from 'brain-volume-viewer/types/react';
 export function Ok() {
   const ref = useRef<BrainVolumeViewer>(null);
   return <brain-volume-viewer ref={ref} className="v" src="a.nii.gz" tracts="b.trk" opacity={4} min-tract-length="20"
-    tract-offset="1 2 3" renderer="webgl1" hide-volume minTractLength={5} onrender={(e) => e.detail.ms.toFixed(0)} />;
+    tract-offset="1 2 3" renderer="webgl1" hide-volume minTractLength={5} onrender={(e) => e.detail.ms.toFixed(0)}>
+    <bvv-tracts src="af.trk" color="#e41a1c" shape="tubes" radius={0.4} opacity="0.5" max-tracts={100} lighting />
+  </brain-volume-viewer>;
 }
+// @ts-expect-error shape is lines or tubes
+export const badShape = <bvv-tracts shape="ribbons" />;
+// @ts-expect-error colormap is one of the named maps
+export const badColormap = <bvv-tracts colormap="jet" />;
 // @ts-expect-error opacity is a number or a numeric string
 export const badOpacity = <brain-volume-viewer opacity={{}} />;
 // @ts-expect-error renderer is auto, webgl2 or webgl1
@@ -215,12 +221,21 @@ export const vueOk: VueProps = { src: 'a.nii.gz', opacity: 4, 'min-tract-length'
 // @ts-expect-error renderer is auto, webgl2 or webgl1
 export const vueBad: VueProps = { renderer: 'webgl3' };
 
+type VueTracts = InstanceType<GlobalComponents['bvv-tracts']>['$props'];
+export const vueTracts: VueTracts = { src: 'a.trx', color: 'dps:w', colormap: 'hot', fraction: 0.1 };
+// @ts-expect-error shape is lines or tubes
+export const vueTractsBad: VueTracts = { shape: 'ribbons' };
+
+type SvelteTracts = SvelteHTMLElements['bvv-tracts'];
+export const svelteTracts: SvelteTracts = { src: 'a.tck', radius: 0.4, shape: 'tubes', class: 't' };
+
 type SvelteProps = SvelteHTMLElements['brain-volume-viewer'];
 export const svelteOk: SvelteProps = { src: 'a', opacity: 4, class: 'v', onload: (e) => e.detail.url, 'on:error': (e) => e.detail.code };
 // @ts-expect-error opacity is a number or a numeric string
 export const svelteBad: SvelteProps = { opacity: {} };
 
 export const viewer: BrainVolumeViewer = document.createElement('brain-volume-viewer');
+export const layerOpacity: number = document.createElement('bvv-tracts').opacity;
 export const opacity: number = viewer.opacity;
 export const parse: (bytes: Uint8Array) => { dims: number[] } = parseNifti;
 `,
