@@ -38,7 +38,8 @@ describe('lifecycle', function () {
 
   for (const renderer of ['webgl2', 'webgl1'] as const) {
     it(`rebuilds everything after a lost context and draws the same picture (${renderer})`, async () => {
-      const viewer = mountViewer({ renderer, window: '0 255', opacity: '3' });
+      // Translucent tubes with endpoint dots: the programs compiled on first use are rebuilt too.
+      const viewer = mountViewer({ renderer, window: '0 255', opacity: '3', 'tract-shape': 'tubes', 'tract-radius': '2', 'tract-endpoints': '', 'tract-opacity': '0.6' });
       viewer.volume = syntheticVolume('uint8');
       viewer.tractogram = tractsFrom([straight([-20, 0, -25], [20, 5, 25])]);
       const before = await viewerPixels(viewer);

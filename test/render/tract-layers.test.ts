@@ -13,6 +13,7 @@ import { cameraMatrices, type CameraPose } from '../../src/scene/camera.js';
 import { boundsOfBox } from '../../src/scene/volume-space.js';
 import { fractionHash, randomTractColour } from '../../src/tracts/tract-hash.js';
 import { MAX_PEELED_LAYERS } from '../../src/limits.js';
+import { setDisabledExtensionsForTesting } from '../../src/test-hooks.js';
 import { difference, expectMismatch, expectNotBlank, mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { straight, tractsFrom, uniformVolume } from './support/synthetic.js';
 
@@ -211,6 +212,25 @@ describe('tract layers', function () {
         expect(gap(centre(tube), centre(atAxis)), `tube ${centre(tube)} vs a line at its axis ${centre(atAxis)}`).to.be.greaterThan(10);
       });
     }
+
+    it('WebGL1 without ANGLE_instanced_arrays draws tubes and wide lines as 1-pixel lines', async () => {
+      setDisabledExtensionsForTesting(['ANGLE_instanced_arrays']);
+      try {
+        const viewer = mountViewer({ renderer: 'webgl1' });
+        const layer = addLayer(viewer, { color: '#ffffff' }, axis);
+        const lines = await viewerPixels(viewer);
+        layer.shape = 'tubes';
+        layer.radius = radiusMm;
+        expect(difference(await viewerPixels(viewer), lines).maxAbs, 'tubes').to.equal(0);
+        layer.shape = 'lines';
+        layer.width = 6;
+        expect(difference(await viewerPixels(viewer), lines).maxAbs, 'wide lines').to.equal(0);
+        expect(viewer.activeRenderer).to.equal('webgl1');
+      } finally {
+        unmountAll();
+        setDisabledExtensionsForTesting([]);
+      }
+    });
 
     it('endpoint dots at both ends of every shown streamline, none in between', async () => {
       const viewer = mountViewer();
@@ -434,6 +454,32 @@ describe('tract layers', function () {
         layer.color = 'direction';
         await viewer.renderComplete;
       }
+    });
+  });
+
+  describe('controls', function () {
+    it('a row per tract layer: its label, a visibility toggle, a swatch or the mode, opacity and fraction sliders that set the child', async () => {
+      const viewer = mountViewer({ controls: '' }, 300);
+      const red = addLayer(viewer, { color: '#ff0000', label: 'Red one' }, lScene());
+      const scalar = addLayer(viewer, { color: 'dps:weight' }, lScene());
+      await viewer.renderComplete;
+      await viewer.updateComplete;
+      const rows = [...viewer.shadowRoot!.querySelectorAll('[part="tract-layer"]')];
+      expect(rows).to.have.length(2);
+      expect(rows[0]!.textContent).to.contain('Red one');
+      expect(rows[0]!.querySelector('.swatch rect')!.getAttribute('fill')).to.equal('rgb(255,0,0)');
+      expect(rows[1]!.querySelector('.mode')!.textContent).to.contain('dps:weight');
+      const input = (row: Element, id: string) => row.querySelector<HTMLInputElement>(`input[id$="-${id}"]`)!;
+      input(rows[0]!, 'shown').click();
+      expect(red.hidden).to.equal(true);
+      const opacity = input(rows[1]!, 'opacity');
+      opacity.value = '0.4';
+      opacity.dispatchEvent(new Event('input', { bubbles: true }));
+      expect(scalar.opacity).to.equal(0.4);
+      const fraction = input(rows[1]!, 'fraction');
+      fraction.value = '0.3';
+      fraction.dispatchEvent(new Event('input', { bubbles: true }));
+      expect(scalar.fraction).to.equal(0.3);
     });
   });
 
