@@ -57,7 +57,14 @@ export const CASES = [
  * @property {number} [maxMosaicSize]  our `max-mosaic-size` (WebGL1)
  * @property {'auto'|'full'} [tractDetail]  our `tract-detail` (default auto: simplified tracts where pixels are large)
  * @property {string[]} [cases]    only these case ids (default: every case)
- * @property {boolean} [noPsnr]   another picture than the reference's (another opacity): no PSNR
+ * @property {boolean|string} [noPsnr]   another picture than the reference's: no PSNR (a string says why; default "other opacity")
+ * @property {string} [compareWith]  the engine id the load and frame ratios of this row are taken against (default: the reference row)
+ * @property {string} [baselineFor]  this row is the ratio base of other rows (named here), not compared itself
+ * @property {string} [linesRow]  our lines row of the same settings: the frame-time cost of this row's tract shape is reported against it
+ * @property {'lines'|'tubes'} [tractShape]  our `tract-shape`
+ * @property {number} [tractRadius]  our `tract-radius`, mm
+ * @property {number} [tractOpacity]  our `tract-opacity`
+ * @property {number} [fiberRadius]  NiiVue's mesh `fiberRadius` (its own tubes: a CPU tube mesh, `fiberSides` 5), mm
  * @property {boolean} [qualityReference]  not a timing row: the high-step picture PSNR is measured against
  */
 
@@ -76,6 +83,33 @@ export const ENGINES = [
   // The paper's WebGL1 path: the volume in a 2D mosaic, whole (4096) and at the paper's mobile size (1024).
   { id: 'ours-webgl1-4096', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 4096, cases: ['mni-t1', 'mni-t1-10k'] },
   { id: 'ours-webgl1-1024', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 1024, cases: ['mni-t1', 'mni-t1-10k'] },
+  // Tract shapes (issue 12) on the tract cases: NiiVue's tubes (fiberRadius, a CPU-built mesh), our
+  // impostor tubes of the same radius, and our lines as one translucent layer (opacity 0.5, depth-peeled).
+  { id: 'niivue-tubes', engine: 'niivue', fiberRadius: 0.5, cases: ['mni-t1-10k', 'mni-t1-100k'], baselineFor: 'ours-tubes', noPsnr: 'NiiVue' },
+  {
+    id: 'ours-tubes',
+    engine: 'ours',
+    steps: 50,
+    opacity: 6,
+    renderer: 'auto',
+    tractShape: 'tubes',
+    tractRadius: 0.5,
+    cases: ['mni-t1-10k', 'mni-t1-100k'],
+    compareWith: 'niivue-tubes',
+    linesRow: 'ours-s50',
+    noPsnr: 'tubes, not lines',
+  },
+  {
+    id: 'ours-translucent',
+    engine: 'ours',
+    steps: 50,
+    opacity: 6,
+    renderer: 'auto',
+    tractOpacity: 0.5,
+    cases: ['mni-t1-10k', 'mni-t1-100k'],
+    linesRow: 'ours-s50',
+    noPsnr: 'translucent tracts',
+  },
   // Four samples per voxel: the picture the other rows' PSNR is taken against (its time is not compared).
   { id: 'ours-reference', engine: 'ours', steps: 'reference', opacity: 6, renderer: 'webgl2', tractDetail: 'full', qualityReference: true },
 ];

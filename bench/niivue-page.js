@@ -82,6 +82,8 @@ window.benchmark = async (p) => {
   const loads = [nv.loadVolumes([{ url: p.volumeUrl }])];
   if (p.tractsUrl) loads.push(nv.loadMeshes([{ url: p.tractsUrl }]));
   await Promise.all(loads);
+  // NiiVue's tubes: a mesh built on the CPU from the streamlines when fiberRadius is set (part of its load).
+  if (p.fiberRadius > 0 && nv.meshes[0]) nv.setMeshProperty(nv.meshes[0].id, 'fiberRadius', p.fiberRadius);
   const loadedMs = performance.now() - t0;
   // loadVolumes resolves once the upload and NiiVue's GPU preprocessing (its per-slice passes that
   // build the RGBA volume and the gradient texture) are issued, not executed: wait for them here to

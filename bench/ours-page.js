@@ -14,6 +14,9 @@ window.benchmark = async (p) => {
   v.renderer = p.renderer;
   if (p.maxMosaicSize) v.maxMosaicSize = p.maxMosaicSize;
   v.tractDetail = p.tractDetail;
+  v.tractShape = p.tractShape;
+  v.tractRadius = p.tractRadius;
+  v.tractOpacity = p.tractOpacity;
   v.azimuth = p.azimuthDeg;
   v.elevation = p.elevationDeg;
   const errors = [];

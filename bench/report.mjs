@@ -9,8 +9,9 @@ const fmtDb = (db) => (db === Infinity ? '∞ (identical)' : Number.isFinite(db)
 /** Ours/reference ratios of load and frame time, filled into each row (the reference row gets none). */
 export function addRatios(rows) {
   for (const row of rows) {
-    const ref = rows.find((r) => r.caseId === row.caseId && r.reference && r.result?.ok);
-    if (!ref || row.reference || row.qualityReference || !row.result?.ok) continue;
+    const ref = rows.find((r) => r.caseId === row.caseId && r.result?.ok && (row.compareWith ? r.engineId === row.compareWith : r.reference));
+    if (!ref || row.reference || row.baselineFor || row.qualityReference || !row.result?.ok) continue;
+    row.ratioBase = ref.engineLabel;
     row.loadRatio = row.result.loadToFirstFrameMs / ref.result.loadToFirstFrameMs;
     row.frameRatio = row.result.medianFrameMs / ref.result.medianFrameMs;
   }
@@ -28,6 +29,13 @@ export function observations(rows) {
       notes.push(`${caseId}: covered screen area differs by more than 25 % (${lit.map(fmtPct).join(', ')}); frame times are less comparable.`);
     }
     for (const r of ok) {
+      const lines = r.linesRow && ok.find((l) => l.engineId === r.linesRow);
+      if (lines) {
+        const cost = r.result.medianFrameMs / lines.result.medianFrameMs;
+        notes.push(
+          `${caseId} / ${r.engineId}: frame ${fmtMs(r.result.medianFrameMs)} ms = ${fmtRatio(cost)} our lines (${r.linesRow}, ${fmtMs(lines.result.medianFrameMs)} ms); load ${fmtMs(r.result.loadToFirstFrameMs)} ms = ${fmtRatio(r.result.loadToFirstFrameMs / lines.result.loadToFirstFrameMs)} theirs.`,
+        );
+      }
       if (r.result.extraDraws !== 0 || r.result.idleDraws !== 0) {
         notes.push(`${caseId} / ${r.engineId}: ${r.result.extraDraws} extra draws during frames, ${r.result.idleDraws} while idle.`);
       }
@@ -56,12 +64,17 @@ export function mainTable(rows) {
         r.settings,
         ok ? fmtMs(r.result.loadToFirstFrameMs) : `FAILED: ${r.result?.error ?? 'no result'}`,
         ok ? fmtMs(r.result.medianFrameMs) : '—',
-        r.reference ? '1 (reference)' : r.qualityReference ? 'not compared' : fmtRatio(r.loadRatio),
-        r.reference ? '1 (reference)' : r.qualityReference ? 'not compared' : fmtRatio(r.frameRatio),
-        r.engineId === 'niivue' ? 'n/a (other transfer function)' : r.qualityReference ? 'the reference' : r.noPsnr ? 'n/a (other opacity)' : fmtDb(r.psnrDb),
+        r.reference ? '1 (reference)' : r.baselineFor ? `1 (reference of ${r.baselineFor})` : r.qualityReference ? 'not compared' : ratioText(r, r.loadRatio),
+        r.reference ? '1 (reference)' : r.baselineFor ? `1 (reference of ${r.baselineFor})` : r.qualityReference ? 'not compared' : ratioText(r, r.frameRatio),
+        r.engineId === 'niivue' ? 'n/a (other transfer function)' : r.qualityReference ? 'the reference' : r.noPsnr ? `n/a (${typeof r.noPsnr === 'string' ? r.noPsnr : 'other opacity'})` : fmtDb(r.psnrDb),
       ];
     }),
   );
+}
+
+/** A ratio, naming its base when that is not the case's reference row. */
+function ratioText(row, ratio) {
+  return row.compareWith ? `${fmtRatio(ratio)} (vs ${row.compareWith})` : fmtRatio(ratio);
 }
 
 function passesText(row) {

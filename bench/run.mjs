@@ -116,7 +116,7 @@ function settingsText(engine, caseDef, result) {
       `orthographic${Number.isFinite(scale) ? `, volScale ${scale.toFixed(3)}` : ''}`,
       '1 sample/voxel (fixed by NiiVue)',
       `MSAA ${NIIVUE_ANTIALIAS ? 'on' : 'off'}`,
-      caseDef.tracts || caseDef.generatedTracts ? 'tracts as mesh (lines)' : null,
+      caseDef.tracts || caseDef.generatedTracts ? (engine.fiberRadius ? `tracts as mesh (tubes: fiberRadius ${engine.fiberRadius} mm, fiberSides 5)` : 'tracts as mesh (lines)') : null,
     ]
       .filter(Boolean)
       .join(', ');
@@ -127,6 +127,8 @@ function settingsText(engine, caseDef, result) {
     `steps ${steps}${stepsNote}`,
     `opacity ${engine.opacity}`,
     caseDef.tracts || caseDef.generatedTracts ? `tract-detail ${engine.tractDetail ?? 'auto'}` : null,
+    engine.tractShape === 'tubes' ? `tract-shape tubes, tract-radius ${engine.tractRadius} mm` : null,
+    engine.tractOpacity !== undefined ? `tract-opacity ${engine.tractOpacity}` : null,
     engine.maxMosaicSize ? `max-mosaic-size ${engine.maxMosaicSize}${result?.mosaic ? ` (${result.mosaic})` : ''}` : null,
     `az ${OUR_FRONT_VIEW_DEG.azimuth}° el ${OUR_FRONT_VIEW_DEG.elevation}°, zoom 1, perspective 30°`,
     `renderer ${result?.activeRenderer ?? engine.renderer}`,
@@ -181,10 +183,13 @@ async function runOne(browser, baseUrl, caseDef, engine, frames) {
     caseId: caseDef.id,
     caseLabel: caseDef.label,
     engineId: engine.id,
-    engineLabel: engine.engine === 'niivue' ? `NiiVue ${NIIVUE_VERSION}` : `ours (${engine.id})`,
+    engineLabel: engine.engine === 'niivue' ? `NiiVue ${NIIVUE_VERSION}${engine.fiberRadius ? ' tubes' : ''}` : `ours (${engine.id})`,
     reference: Boolean(engine.reference),
     qualityReference: Boolean(engine.qualityReference),
-    noPsnr: Boolean(engine.noPsnr),
+    noPsnr: engine.noPsnr ?? false,
+    compareWith: engine.compareWith ?? null,
+    baselineFor: engine.baselineFor ?? null,
+    linesRow: engine.linesRow ?? null,
     settings: settingsText(engine, caseDef),
     result: null,
   };
@@ -226,6 +231,10 @@ async function runOne(browser, baseUrl, caseDef, engine, frames) {
       renderer: engine.renderer,
       maxMosaicSize: engine.maxMosaicSize ?? 0,
       tractDetail: engine.tractDetail ?? 'auto',
+      tractShape: engine.tractShape ?? 'lines',
+      tractRadius: engine.tractRadius ?? 0.5,
+      tractOpacity: engine.tractOpacity ?? 1,
+      fiberRadius: engine.fiberRadius ?? 0,
       draftFrames: engine.qualityReference ? 0 : DRAFT_FRAMES,
       matchFraming: NIIVUE_MATCH_FRAMING,
       niivueAntiAlias: NIIVUE_ANTIALIAS,
@@ -309,7 +318,7 @@ async function addPsnr(browser, baseUrl, rows) {
     const dataUrl = (file) => `data:image/png;base64,${readFileSync(file).toString('base64')}`;
     for (const row of rows) {
       const reference = rows.find((r) => r.caseId === row.caseId && r.engineId === 'ours-reference' && r.result?.ok && r.screenshot);
-      if (!reference || row.engineId === 'niivue' || row.noPsnr || !row.result?.ok || !row.screenshot) continue;
+      if (!reference || row.engineId.startsWith('niivue') || row.noPsnr || !row.result?.ok || !row.screenshot) continue;
       row.psnrDb = await page.evaluate(
         async ([a, b]) => (await import('/bench/page-util.js')).psnr(a, b),
         [dataUrl(row.screenshot), dataUrl(reference.screenshot)],

@@ -5,6 +5,7 @@
 // checks run on the directory and the members read (trxFromDirectory). A server without Range, or a
 // deflated positions member, falls back to one streamed download (streamTractogram), and the
 // selection is then taken from the whole file: the same result either way.
+import { concatChunks } from '../loaders/concat.js';
 import { LoaderError, type LoaderOptions } from '../loaders/errors.js';
 import { selectStreamlines } from '../loaders/select.js';
 import { streamTractogram } from '../loaders/stream/stream-tractogram.js';
@@ -190,7 +191,7 @@ export async function readTrxRanges(source: RangeSource, tail: Uint8Array, tailS
   if (location.offset >= tailStart) directory = tail.subarray(location.offset - tailStart, location.offset - tailStart + location.bytes);
   else {
     const before = await source.read(location.offset, tailStart, signal);
-    directory = concat([before, tail.subarray(0, location.offset + location.bytes - tailStart)]);
+    directory = concatChunks([before, tail.subarray(0, location.offset + location.bytes - tailStart)]);
   }
   const entries = parseDirectoryEntries(directory, location.count, location.offset, FORMAT);
   const layout = classify(entries);
@@ -324,12 +325,3 @@ export async function readTrxRanges(source: RangeSource, tail: Uint8Array, tailS
   };
 }
 
-function concat(parts: Uint8Array[]): Uint8Array {
-  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
-  let at = 0;
-  for (const part of parts) {
-    out.set(part, at);
-    at += part.length;
-  }
-  return out;
-}

@@ -27,7 +27,7 @@ import {
 } from '../tracts/fibre-geometry.js';
 import type { TractColourMode } from '../tracts/tract-layer-style.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
-import type { PeelInputs } from './mesh-pass.js';
+import { peelUniforms, type PeelInputs } from './mesh-pass.js';
 import type { ColourDepthTargets } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
 import { withDefines } from './shader-source.js';
@@ -274,13 +274,7 @@ export class FibrePass {
       u_threshold: style.threshold ?? [0, 0],
       u_lighting: style.lighting,
       u_opacity: peel ? style.opacity : 1,
-      u_peel: peel !== null,
-      u_hasPrevious: (peel?.previousDepth ?? null) !== null,
-      u_previousDepth: peel?.previousDepth ?? empty,
-      u_opaqueDepth: peel?.opaqueDepth ?? empty,
-      u_previousPacked: true,
-      u_opaquePacked: peel?.opaquePacked ?? false,
-      u_targetPx: peel?.targetSize ?? [1, 1],
+      ...peelUniforms(peel, empty),
     };
     const shape = this.shapeOf(state, pixelRatio);
     const vertices = simplified ? this.simplifiedVertexSource(buffers) : this.vertexSource(buffers);

@@ -44,6 +44,20 @@ export interface MeshDraw {
 }
 
 /** Where a peel pass reads the layer in front (null for the first, else packed) and the opaque geometry's depth. */
+/** The uniforms of glsl/peel.glsl for a peel (null: no peeling); `empty` stands in for missing depth textures. */
+export function peelUniforms(peel: PeelInputs | null, empty: WebGLTexture): Record<string, unknown> {
+  return {
+    u_peel: peel !== null,
+    u_hasPrevious: (peel?.previousDepth ?? null) !== null,
+    u_previousDepth: peel?.previousDepth ?? empty,
+    u_opaqueDepth: peel?.opaqueDepth ?? empty,
+    // Peel layers always hold packed depth (src/render/pipeline.ts).
+    u_previousPacked: true,
+    u_opaquePacked: peel?.opaquePacked ?? false,
+    u_targetPx: peel?.targetSize ?? [1, 1],
+  };
+}
+
 export interface PeelInputs {
   previousDepth: WebGLTexture | null;
   opaqueDepth: WebGLTexture;
@@ -128,13 +142,7 @@ export class MeshPass {
     twgl.setUniforms(program, {
       u_worldToClip: worldToClip,
       u_eyeWorld: eyeWorld,
-      u_peel: peel !== null,
-      u_hasPrevious: (peel?.previousDepth ?? null) !== null,
-      u_previousDepth: peel?.previousDepth ?? empty,
-      u_opaqueDepth: peel?.opaqueDepth ?? empty,
-      u_previousPacked: true,
-      u_opaquePacked: peel?.opaquePacked ?? false,
-      u_targetPx: peel?.targetSize ?? [1, 1],
+      ...peelUniforms(peel, empty),
       u_colormaps: this.colormaps,
       u_colormapCount: COLORMAP_NAMES.length,
     });

@@ -2,6 +2,7 @@
 // steps, the format told by content (TRK, TCK, TRX), and the incremental parser of that format fed
 // as the bytes come; each batch of complete streamlines goes to `onBatch` at once (the renderer can
 // draw what came so far). Runs in a worker, on a page and in Node >= 20.
+import { concatChunks } from '../concat.js';
 import { DEFAULT_MAX_BYTES, type LoaderOptions } from '../errors.js';
 import { isGzip } from '../gzip.js';
 import { notATractogram, sniffTractogramFormat, tractogramSizeGuard, type TractogramFormat } from '../sniff.js';
@@ -84,7 +85,7 @@ export async function streamTractogram(
     head.push(next.value);
     headBytes += next.value.length;
   }
-  const first = joined(head);
+  const first = concatChunks(head);
   const replay = async function* () {
     if (first.length > 0) yield first;
     if (!rawDone) yield* raw;
@@ -117,7 +118,7 @@ export async function streamTractogram(
       sniffed.push(chunk);
       sniffedBytes += chunk.length;
       if (sniffedBytes < SNIFF_BYTES) continue;
-      const bytes = joined(sniffed);
+      const bytes = concatChunks(sniffed);
       sniffed = [];
       start(bytes);
       give(parser!.push(bytes));
@@ -129,7 +130,7 @@ export async function streamTractogram(
   options.signal?.throwIfAborted();
   if (!parser) {
     // Shorter than the sniffer's 13 bytes: parseTractogram's verdict on so few bytes.
-    const bytes = joined(sniffed);
+    const bytes = concatChunks(sniffed);
     start(bytes);
     give(parser!.push(bytes));
   }
@@ -138,13 +139,3 @@ export async function streamTractogram(
   return { format: format!, gzip, end: last.end, progress, batches };
 }
 
-function joined(parts: Uint8Array[]): Uint8Array {
-  if (parts.length === 1) return parts[0]!;
-  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
-  let at = 0;
-  for (const part of parts) {
-    out.set(part, at);
-    at += part.length;
-  }
-  return out;
-}

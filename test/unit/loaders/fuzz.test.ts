@@ -26,6 +26,7 @@ import { join } from 'node:path';
 import { describe, test } from 'node:test';
 import fc from 'fast-check';
 import { REPO_ROOT, readShared } from '../../helpers/shared-data.js';
+import { concatBytes } from '../../helpers/bytes.js';
 
 /** Fixed seed: the same cases on every run (override with FUZZ_SEED to explore). */
 const SEED = Number(process.env.FUZZ_SEED ?? 20240611);
@@ -86,15 +87,6 @@ const dv = (b: Uint8Array) => new DataView(b.buffer, b.byteOffset, b.byteLength)
 const latin1 = (s: string) => Uint8Array.from(s, (c) => c.charCodeAt(0));
 const utf8 = (s: string) => new TextEncoder().encode(s);
 
-function concat(...parts: Uint8Array[]): Uint8Array {
-  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
-  let at = 0;
-  for (const p of parts) {
-    out.set(p, at);
-    at += p.length;
-  }
-  return out;
-}
 
 const CRC_TABLE = Uint32Array.from({ length: 256 }, (_, n) => {
   let c = n;
@@ -151,7 +143,7 @@ function zip(members: ZipMember[]): Uint8Array {
     centrals.push(central);
     offset += local.length + stored.length;
   }
-  const directory = concat(...centrals);
+  const directory = concatBytes(...centrals);
   const end = new Uint8Array(22);
   const e = dv(end);
   e.setUint32(0, 0x06054b50, true);
@@ -159,7 +151,7 @@ function zip(members: ZipMember[]): Uint8Array {
   e.setUint16(10, members.length, true);
   e.setUint32(12, directory.length, true);
   e.setUint32(16, offset, true);
-  return concat(...locals, directory, end);
+  return concatBytes(...locals, directory, end);
 }
 
 // ------------------------------------------------------------------ mutations
@@ -259,12 +251,12 @@ function mutate(input: Uint8Array, mutations: Mutation[], fields: readonly Field
         break;
       case 'insert': {
         const at = position(m.at, length + 1);
-        bytes = concat(bytes.subarray(0, at), m.bytes, bytes.subarray(at));
+        bytes = concatBytes(bytes.subarray(0, at), m.bytes, bytes.subarray(at));
         break;
       }
       case 'delete': {
         const at = position(m.at, length + 1);
-        bytes = concat(bytes.subarray(0, at), bytes.subarray(at + m.count));
+        bytes = concatBytes(bytes.subarray(0, at), bytes.subarray(at + m.count));
         break;
       }
       case 'field': {
@@ -284,7 +276,7 @@ function mutate(input: Uint8Array, mutations: Mutation[], fields: readonly Field
         if (tokens.length === 0) break;
         const [start, end] = tokens[m.token % tokens.length]!;
         const replacement = latin1(TEXT_EXTREMES[m.value % TEXT_EXTREMES.length]!);
-        bytes = concat(bytes.subarray(0, start), replacement, bytes.subarray(end));
+        bytes = concatBytes(bytes.subarray(0, start), replacement, bytes.subarray(end));
         break;
       }
     }
@@ -322,7 +314,7 @@ function splitPng(bytes: Uint8Array): { head: Uint8Array; pixels: Uint8Array; ta
     } else if (head >= 0 && tail < 0) tail = at;
     at += 12 + length;
   }
-  return { head: bytes.slice(0, head), pixels: unzlibSync(concat(...idat)), tail: bytes.slice(tail) };
+  return { head: bytes.slice(0, head), pixels: unzlibSync(concatBytes(...idat)), tail: bytes.slice(tail) };
 }
 
 /** One IDAT chunk (with its CRC) holding `pixels` deflated. */
@@ -376,7 +368,7 @@ function croppedMaskGz(): Uint8Array {
   const slice = 99 * 117;
   const header = nii.slice(0, 352);
   dv(header).setInt16(46, 12, true);
-  return gzipSync(concat(header, nii.subarray(352 + 40 * slice, 352 + 52 * slice)), { level: 9, mtime: 0 });
+  return gzipSync(concatBytes(header, nii.subarray(352 + 40 * slice, 352 + 52 * slice)), { level: 9, mtime: 0 });
 }
 
 /** Where the vertex/face counts of a FreeSurfer surface start (after the two stamp lines). */
@@ -685,7 +677,7 @@ function mutatedSeedArb(seeds: readonly Seed[]): fc.Arbitrary<Case> {
     if (png && inner) {
       // Filter-type bytes (first of each row) and pixels; fields: the filter byte of rows 0 and 1.
       const pixels = mutate(png.pixels, mutations, [be(0, 'u8'), be(png.pixels.length >> 8, 'u8')], 0);
-      return makeCase(concat(png.head, idatChunk(pixels), png.tail), recipe);
+      return makeCase(concatBytes(png.head, idatChunk(pixels), png.tail), recipe);
     }
     return makeCase(mutate(seed.bytes, mutations, seed.gzip ? GZIP_FIELDS : (seed.fields ?? []), seed.gzip ? 0 : textLimit), recipe);
   });

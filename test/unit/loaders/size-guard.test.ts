@@ -6,6 +6,7 @@
 import assert from 'node:assert/strict';
 import { describe, test } from 'node:test';
 import { Gzip, gunzipSync, gzipSync } from 'fflate';
+import { concatBytes } from '../../helpers/bytes.js';
 import { curvDeclaredSize, surfaceDeclaredSize } from '../../../src/loaders/freesurfer.js';
 import { LoaderError } from '../../../src/loaders/errors.js';
 import { gunzipIfNeeded } from '../../../src/loaders/gzip.js';
@@ -29,13 +30,7 @@ function bombOf(file: Uint8Array, zerosMiB = 256): Uint8Array {
   stream.push(file, false);
   const zeros = new Uint8Array(16 * MIB);
   for (let k = 0; k < zerosMiB / 16; k++) stream.push(zeros, k === zerosMiB / 16 - 1);
-  const out = new Uint8Array(parts.reduce((n, p) => n + p.length, 0));
-  let at = 0;
-  for (const part of parts) {
-    out.set(part, at);
-    at += part.length;
-  }
-  return out;
+  return concatBytes(...parts);
 }
 
 const CASES: { name: string; file: string; reader?: DeclaredSizeReader; guard: keyof typeof SIZE_GUARDS }[] = [
