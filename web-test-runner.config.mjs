@@ -185,8 +185,22 @@ if (browsers.some((b) => b.name === 'Chromium') && !process.env.BVV_RENDER_FILES
   groups.push({ name: 'phone', files: MOBILE_FILES, browsers: [named(phone, 'Chromium (phone)')] });
 }
 
+/** A free TCP port: the default 8000 may be taken by another run on the same machine. */
+async function freePort() {
+  const { createServer } = await import('node:net');
+  return new Promise((resolve, reject) => {
+    const server = createServer();
+    server.once('error', reject);
+    server.listen(0, '127.0.0.1', () => {
+      const { port } = server.address();
+      server.close(() => resolve(port));
+    });
+  });
+}
+
 export default {
   rootDir,
+  port: Number(process.env.BVV_TEST_PORT) || (await freePort()),
   // The GL probe first: it has no tests, it only records the engine's WebGL renderer strings.
   files: process.env.BVV_GL_PROBE === '0' ? testFiles : [GL_PROBE_FILE, ...testFiles],
   nodeResolve: true,
@@ -197,7 +211,7 @@ export default {
   // one test. scripts/run-tests.mjs also stops an engine's whole run after BVV_ENGINE_TIMEOUT_S.
   browserStartTimeout: 60000,
   testsStartTimeout: 60000,
-  testsFinishTimeout: 120000,
+  testsFinishTimeout: Number(process.env.BVV_FILE_TIMEOUT_MS) || 120000,
   testFramework: { config: { timeout: 60000 } },
   groups,
   plugins: [

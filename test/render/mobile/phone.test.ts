@@ -26,6 +26,17 @@ function gesture(from: Point[], to: Point[], steps = 8): TouchEvent[] {
   return events;
 }
 
+/** Frames until the page's scroll position holds for `quiet` frames in a row (a fling's momentum ends). */
+async function scrollSettled(quiet = 10): Promise<void> {
+  let still = 0;
+  let last = window.scrollY;
+  while (still < quiet) {
+    await animationFrames(1);
+    still = window.scrollY === last ? still + 1 : 0;
+    last = window.scrollY;
+  }
+}
+
 function mountPhoneViewer(attributes: Record<string, string> = {}) {
   const viewer = document.createElement('brain-volume-viewer');
   viewer.style.cssText = 'display: block; width: 100%; height: 300px; margin-top: 20px';
@@ -90,8 +101,11 @@ describe('on an emulated phone', function () {
     // Scrolling settles within some frames; a page that never scrolls runs into the test's timeout.
     while (window.scrollY <= 50) await animationFrames(1);
     expect(window.scrollY, 'the page scrolled').to.be.greaterThan(50);
+    // The swipe's fling may still be scrolling: a scroll after it would be blamed on the next drag.
+    await scrollSettled();
     window.scrollTo(0, 0);
-    await animationFrames(5);
+    await scrollSettled();
+    expect(window.scrollY, 'back at the top before the drag').to.equal(0);
     const box = viewer.getBoundingClientRect();
     const azimuth = viewer.azimuth;
     await touch(gesture([{ x: 200, y: box.top + 250 }], [{ x: 200, y: box.top + 50 }], 10));
