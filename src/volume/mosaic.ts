@@ -111,8 +111,8 @@ function lexicallyLess(a: number[], b: number[]): boolean {
 
 /**
  * Packs frame 0 of a volume into an 8-bit mosaic: each voxel scaled (raw·slope + inter), mapped from
- * `range` to 0..255 (clamped), box-filtered over its block when the layout downsamples. NaN/Inf
- * voxels count as the bottom of the range.
+ * `range` to 0..255 (clamped), box-filtered over its block when the layout downsamples. NaN and ±Inf
+ * voxels count as the bottom of the range (the volume's lowest value once windowed, as on WebGL2).
  */
 export function buildMosaic(volume: Volume, range: IntensityWindow, maxSize: number): Mosaic {
   const layout = planMosaic(volume.dims, maxSize);
@@ -125,7 +125,8 @@ export function buildMosaic(volume: Volume, range: IntensityWindow, maxSize: num
   const b = (inter - range.min) / (range.max - range.min);
   const windowed = (raw: number) => {
     const v = raw * a + b;
-    return v > 0 ? (v < 1 ? v : 1) : 0; // NaN lands on 0
+    // NaN and ±Inf land on 0, the bottom of the range, as the WebGL2 path draws them (docs/api.md).
+    return v > 0 ? (v < 1 ? v : v === Infinity ? 0 : 1) : 0;
   };
   const plane = sx * sy;
   for (let k = 0; k < nz; k++) {

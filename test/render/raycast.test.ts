@@ -1,34 +1,31 @@
-// The GPU ray caster against the CPU reference of the paper's equations, scene by scene.
+// The GPU ray caster against the CPU reference of the paper's equations, scene by scene, on both
+// WebGL paths; then every injected defect on every scene: each must exceed the scene's tolerance
+// wherever it changes the reference's picture (tolerance.ts lists where it does not, and why).
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
-import { expectMatch, expectMismatch, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
-import { referenceRender, type ReferenceDefects, type ReferenceScene } from './support/reference-raycaster.js';
-import { boxFiltered, edgeVolume, straight, syntheticVolume, tractsFrom, uniformVolume } from './support/synthetic.js';
+import {
+  difference,
+  expectMatch,
+  expectMismatch,
+  expectNotBlank,
+  expectSameAsGpu,
+  mountViewer,
+  saveImage,
+  unmountAll,
+  viewerPixels,
+  TEST_SIZE_PX,
+} from './support/images.js';
+import { referenceRender, type ReferenceDefects } from './support/reference-raycaster.js';
+import { edgeVolume, straight, syntheticVolume, tractsFrom, uniformVolume } from './support/synthetic.js';
 import { setDisabledExtensionsForTesting } from '../../src/render/capabilities.js';
-import { SCENES, type Scene } from './support/scenes.js';
-
-const DEFAULTS = { opacity: 6, light: 1, steps: 50 };
-
-function hex(rgb: [number, number, number]): string {
-  return `#${rgb.map((c) => Math.round(c * 255).toString(16).padStart(2, '0')).join('')}`;
-}
+import { referenceSceneOf, sceneAttributes, SCENES, type Scene } from './support/scenes.js';
+import { DEFECTS, INVISIBLE_DEFECTS, defectVisible, type DefectName } from './support/tolerance.js';
 
 type Renderer = 'webgl2' | 'webgl1';
 
 /** Renders a scene on the GPU through the element. */
 async function gpuRender(scene: Scene, renderer: Renderer = 'webgl2', extra: Record<string, string> = {}): Promise<Uint8ClampedArray> {
-  const attributes: Record<string, string> = { renderer, ...extra };
-  if (scene.window) attributes.window = scene.window.join(' ');
-  if (scene.opacity !== undefined) attributes.opacity = String(scene.opacity);
-  if (scene.light !== undefined) attributes.light = String(scene.light);
-  if (scene.steps !== undefined) attributes.steps = String(scene.steps);
-  if (scene.minTractLength !== undefined) attributes['min-tract-length'] = String(scene.minTractLength);
-  if (scene.tractOffset) attributes['tract-offset'] = scene.tractOffset.join(' ');
-  if (scene.azimuth !== undefined) attributes.azimuth = String(scene.azimuth);
-  if (scene.elevation !== undefined) attributes.elevation = String(scene.elevation);
-  if (scene.zoom !== undefined) attributes.zoom = String(scene.zoom);
-  if (scene.background) attributes.background = hex(scene.background);
-  const viewer = mountViewer(attributes);
+  const viewer = mountViewer({ ...sceneAttributes(scene, renderer), ...extra });
   if (scene.volume) viewer.volume = scene.volume;
   if (scene.tracts) viewer.tractogram = scene.tracts;
   const pixels = await viewerPixels(viewer);
@@ -37,83 +34,106 @@ async function gpuRender(scene: Scene, renderer: Renderer = 'webgl2', extra: Rec
   return pixels;
 }
 
-function referenceScene(scene: Scene, defects?: ReferenceDefects): ReferenceScene {
-  return {
-    widthPx: TEST_SIZE_PX,
-    heightPx: TEST_SIZE_PX,
-    pose: { azimuthDeg: scene.azimuth ?? 0, elevationDeg: scene.elevation ?? 0, zoom: scene.zoom ?? 1 },
-    background: scene.background ?? [0, 0, 0],
-    ...(scene.volume
-      ? {
-          volume: {
-            data: scene.volume,
-            window: { min: scene.window![0], max: scene.window![1] },
-            opacity: scene.opacity ?? DEFAULTS.opacity,
-            light: scene.light ?? DEFAULTS.light,
-            steps: scene.steps ?? DEFAULTS.steps,
-          },
-        }
-      : {}),
-    ...(scene.tracts
-      ? { tracts: { data: scene.tracts, minLengthMm: scene.minTractLength ?? 0, offsetMm: scene.tractOffset ?? [0, 0, 0] } }
-      : {}),
-    ...(defects ? { defects } : {}),
-  };
+/**
+ * The defect `name` for a scene: a 5 % opacity error, the fibres moved by half a voxel of the scene's
+ * volume (of a 2 mm voxel when there is none), a ray that ignores the geometry's depth, sampling half
+ * a voxel off, slices read in reverse or one off.
+ */
+function defectFor(name: DefectName, scene: Scene): ReferenceDefects {
+  switch (name) {
+    case 'opacity-5%':
+      return { opacityFactor: 1.05 };
+    case 'fibres-half-voxel': {
+      const voxel = scene.volume?.voxelSize ?? [2, 2, 2];
+      return { fibreShiftMm: [voxel[0]! / 2, voxel[1]! / 2, voxel[2]! / 2] };
+    }
+    case 'ray-ignores-fibres':
+      return { ignoreGeometryDepth: true };
+    case 'half-texel-shift':
+      return { halfTexelShift: true };
+    case 'reversed-slices':
+      return { reversedSlices: true };
+    case 'slice-off-by-one':
+      return { sliceOffByOne: true };
+    case 'tile-bleed':
+      return { tileBleed: true };
+  }
 }
 
 const RENDERERS: Renderer[] = ['webgl2', 'webgl1'];
-/** WebGL2 images by scene name, so each WebGL1 image is also compared with its WebGL2 twin. */
-const webgl2Images = new Map<string, Uint8ClampedArray>();
 
 for (const renderer of RENDERERS) {
   describe(`GPU ray caster vs the CPU reference (${renderer})`, function () {
+    /** WebGL2 images by scene name, so each WebGL1 image is also compared with its WebGL2 twin. */
+    const webgl2Images = new Map<string, Uint8ClampedArray>();
     afterEach(unmountAll);
 
     for (const scene of SCENES) {
-      it(`matches the reference: ${scene.name}`, async () => {
+      it(`matches the reference, and every defect that changes its picture exceeds the tolerance: ${scene.name}`, async () => {
         const gpu = await gpuRender(scene, renderer);
-        const reference = referenceRender(referenceScene(scene));
+        const reference = referenceRender(referenceSceneOf(scene, renderer));
         await saveImage(`${scene.name}.${renderer}`, gpu);
-        await saveImage(`${scene.name}.reference`, reference);
+        await saveImage(`${scene.name}.reference-${renderer}`, reference);
         expectNotBlank(gpu, scene.name);
-        const d = expectMatch(gpu, reference, `${scene.name} (${renderer})`);
+        const d = expectMatch(gpu, reference, scene.name, `${scene.name} (${renderer})`);
         console.log(`${renderer} ${scene.name}: mean ${d.meanAbs.toFixed(3)} max ${d.maxAbs} outliers ${d.outliers}`);
         if (renderer === 'webgl2') webgl2Images.set(scene.name, gpu);
-        else if (webgl2Images.has(scene.name)) expectMatch(gpu, webgl2Images.get(scene.name)!, `${scene.name}: WebGL1 vs WebGL2`);
+
+        const invisible: string[] = [];
+        const caught: string[] = [];
+        for (const defect of DEFECTS) {
+          if (defect === 'tile-bleed' && (renderer !== 'webgl1' || !scene.volume)) continue;
+          const defective = referenceRender(referenceSceneOf(scene, renderer, defectFor(defect, scene)));
+          const change = difference(defective, reference);
+          if (!defectVisible(change)) {
+            invisible.push(defect);
+            continue;
+          }
+          await saveImage(`${scene.name}.${renderer}.defect-${defect}`, defective);
+          console.log(`${renderer} ${scene.name} ${defect} changes the reference: mean ${change.meanAbs.toFixed(3)} max ${change.maxAbs} outliers ${change.outliers}`);
+          try {
+            expectMismatch(gpu, defective, scene.name, `${scene.name} (${renderer}) with ${defect}`);
+          } catch (error) {
+            // Every defect is tried before the test fails, so one run shows all that slip through.
+            caught.push((error as Error).message);
+          }
+        }
+        expect(caught, 'defects within the tolerance').to.deep.equal([]);
+        const expected = DEFECTS.filter((defect) => INVISIBLE_DEFECTS[defect]?.[scene.name] !== undefined && (defect !== 'tile-bleed' || renderer === 'webgl1'));
+        expect(invisible, `defects that do not change ${scene.name} (tolerance.ts INVISIBLE_DEFECTS)`).to.deep.equal(expected);
       });
     }
 
-    it('the tolerance catches a half-texel shift, reversed slices, an off-by-one slice and a ray that ignores the fibres', async () => {
-      const volumeScene = SCENES[0]!;
-      const gpu = await gpuRender(volumeScene, renderer);
-      for (const defect of ['halfTexelShift', 'reversedSlices', 'sliceOffByOne'] as const) {
-        const defective = referenceRender(referenceScene(volumeScene, { [defect]: true }));
-        await saveImage(`${volumeScene.name}.defect-${defect}`, defective);
-        const d = expectMismatch(gpu, defective, defect);
-        console.log(`${renderer} ${defect}: mean ${d.meanAbs.toFixed(3)} max ${d.maxAbs} outliers ${d.outliers}`);
-      }
-      const fibreScene = SCENES.find((s) => s.name === 'fibres-in-translucent-volume')!;
-      const gpuFibres = await gpuRender(fibreScene, renderer);
-      const d = expectMismatch(gpuFibres, referenceRender(referenceScene(fibreScene, { ignoreGeometryDepth: true })), 'ignoreGeometryDepth');
-      console.log(`${renderer} ignoreGeometryDepth: mean ${d.meanAbs.toFixed(3)} max ${d.maxAbs} outliers ${d.outliers}`);
-    });
+    if (renderer === 'webgl1') {
+      it('WebGL1 draws every scene like WebGL2', async () => {
+        for (const scene of SCENES) {
+          const gpu = await gpuRender(scene, 'webgl1');
+          const twin = webgl2Images.get(scene.name) ?? (await gpuRender(scene, 'webgl2'));
+          expectSameAsGpu(gpu, twin, `${scene.name}: WebGL1 vs WebGL2`);
+        }
+      });
+    }
 
     it('a uniform opaque block hides a fibre behind its front face; a faint one lets it show', async () => {
       const block = uniformVolume(0.8);
       const fibre = tractsFrom([straight([-20, 0, -20], [20, 0, 20])]);
-      const opaque = { name: 'opaque', volume: block, window: [0, 255] as [number, number], opacity: 60, steps: 64 };
-      const faint = { ...opaque, name: 'faint', opacity: 0.5 };
-      const opaqueWith = await gpuRender({ ...opaque, tracts: fibre }, renderer);
-      const opaqueWithout = await gpuRender(opaque, renderer);
-      const faintWith = await gpuRender({ ...faint, tracts: fibre }, renderer);
-      const faintWithout = await gpuRender(faint, renderer);
-      // Centre pixel: the fibre passes through the volume's centre.
+      const opaque: Scene = { name: 'opaque-block', volume: block, window: [0, 255], opacity: 60, steps: 64 };
+      const faint: Scene = { ...opaque, name: 'faint-block', opacity: 0.5 };
+      for (const scene of [opaque, faint]) {
+        const withFibre = { ...scene, name: `${scene.name}-fibre`, tracts: fibre };
+        for (const s of [scene, withFibre]) {
+          const gpu = await gpuRender(s, renderer);
+          await saveImage(`${s.name}.${renderer}`, gpu);
+          expectMatch(gpu, referenceRender(referenceSceneOf(s, renderer)), s.name, `${s.name} (${renderer})`);
+        }
+      }
+      // The reference itself says what the two must show at the centre, where the fibre crosses.
       const centre = ((TEST_SIZE_PX / 2) * TEST_SIZE_PX + TEST_SIZE_PX / 2) * 4;
-      const at = (p: Uint8ClampedArray) => [p[centre], p[centre + 1], p[centre + 2]];
-      expect(at(opaqueWith), 'opaque volume hides the fibre').to.deep.equal(at(opaqueWithout));
-      const faintDelta = at(faintWith).map((v, c) => Math.abs(v! - at(faintWithout)[c]!));
+      const at = (p: Uint8ClampedArray) => [p[centre]!, p[centre + 1]!, p[centre + 2]!];
+      const ref = (s: Scene) => at(referenceRender(referenceSceneOf(s, renderer)));
+      expect(ref({ ...opaque, tracts: fibre }), 'opaque volume hides the fibre').to.deep.equal(ref(opaque));
+      const faintDelta = ref({ ...faint, tracts: fibre }).map((v, c) => Math.abs(v - ref(faint)[c]!));
       expect(Math.max(...faintDelta), 'faint volume lets the fibre show').to.be.greaterThan(40);
-      expectMatch(faintWith, referenceRender(referenceScene({ ...faint, tracts: fibre })), 'faint block with fibre');
     });
   });
 }
@@ -124,13 +144,15 @@ describe('WebGL1 mosaic path', function () {
     unmountAll();
   });
 
-  it('a tile bleed (sampling without the in-tile clamp) exceeds the tolerance', async () => {
-    const scene: Scene = { name: 'edges', volume: edgeVolume(), window: [0, 255], opacity: 3, steps: 64, azimuth: 25, elevation: 15 };
+  it('a tile bleed (sampling without the in-tile clamp) exceeds the tolerance on a volume bright at its slice edges', async () => {
+    const scene: Scene = { name: 'edge-volume', volume: edgeVolume(), window: [0, 255], opacity: 3, steps: 64, azimuth: 25, elevation: 15 };
     const gpu = await gpuRender(scene, 'webgl1');
-    expectMatch(gpu, referenceRender(referenceScene(scene)), 'edge volume');
-    const bleeding = referenceRender(referenceScene(scene, { tileBleed: true }));
-    await saveImage('edges.defect-tileBleed', bleeding);
-    const d = expectMismatch(gpu, bleeding, 'tile bleed');
+    const reference = referenceRender(referenceSceneOf(scene, 'webgl1'));
+    await saveImage('edge-volume.webgl1', gpu);
+    expectMatch(gpu, reference, scene.name, 'edge volume (webgl1)');
+    const bleeding = referenceRender(referenceSceneOf(scene, 'webgl1', { tileBleed: true }));
+    await saveImage('edge-volume.defect-tile-bleed', bleeding);
+    const d = expectMismatch(gpu, bleeding, scene.name, 'tile bleed');
     console.log(`tileBleed: mean ${d.meanAbs.toFixed(3)} max ${d.maxAbs} outliers ${d.outliers}`);
   });
 
@@ -145,25 +167,26 @@ describe('WebGL1 mosaic path', function () {
       const scene = SCENES.find((s) => s.name === 'fibres-in-translucent-volume')!;
       const gpu = await gpuRender(scene, 'webgl1');
       await saveImage(`fallback-${disabled.join('-')}`, gpu);
-      expectMatch(gpu, referenceRender(referenceScene(scene)), label);
+      expectMatch(gpu, referenceRender(referenceSceneOf(scene, 'webgl1')), scene.name, `${scene.name} ${label}`);
     });
   }
 
-  it('max-mosaic-size downsamples by a box filter and reports it; the picture matches the filtered volume', async () => {
-    const volume = syntheticVolume('uint8', [48, 40, 32], [2, 2, 2]);
+  it('max-mosaic-size downsamples by a box filter and reports it; the picture matches the box-filtered reference', async () => {
+    // Not divisible by the factors: the last block of each axis is partial.
+    const volume = syntheticVolume('uint8', [47, 39, 31], [2, 2, 2]);
     const scene: Scene = { name: 'downsampled', volume, window: [0, 255], opacity: 3, steps: 64, azimuth: 30 };
-    const viewer = mountViewer({ renderer: 'webgl1', 'max-mosaic-size': '128', window: '0 255', opacity: '3', steps: '64', azimuth: '30' });
+    const viewer = mountViewer({ ...sceneAttributes(scene, 'webgl1'), 'max-mosaic-size': '128' });
     viewer.volume = volume;
     const gpu = await viewerPixels(viewer);
     const layout = viewer.mosaicLayout!;
-    expect(layout.downsample.some((f) => f > 1), `downsampled: ${layout.downsample}`).to.equal(true);
+    // docs/architecture.md's rule for 47×39×31 in 128²: of the balanced factors that fit, 2×2×2 keeps the most voxels.
+    expect(layout.downsample, 'box-filter factors').to.deep.equal([2, 2, 2]);
     expect(layout.textureWidth).to.be.at.most(128);
     expect(layout.textureHeight).to.be.at.most(128);
     await saveImage('downsampled.webgl1', gpu);
-    const filtered = boxFiltered(volume, 128);
-    const filteredReference = referenceRender(referenceScene({ ...scene, volume: filtered }));
-    await saveImage('downsampled.reference', filteredReference);
-    expectMatch(gpu, filteredReference, 'downsampled mosaic');
-    expectMismatch(gpu, referenceRender(referenceScene(scene)), 'downsampled against full resolution');
+    const filtered = referenceRender(referenceSceneOf(scene, 'webgl1', undefined, layout.downsample));
+    await saveImage('downsampled.reference', filtered);
+    expectMatch(gpu, filtered, 'downsampled', 'downsampled mosaic');
+    expectMismatch(gpu, referenceRender(referenceSceneOf(scene, 'webgl1')), 'downsampled', 'downsampled against full resolution');
   });
 });

@@ -1,7 +1,7 @@
 import { expect } from '@esm-bundle/chai';
 import { executeServerCommand } from '@web/test-runner-commands';
 import type { BrainVolumeViewer } from '../../../src/brain-volume-viewer.js';
-import { MEAN_TOLERANCE, OUTLIER_FRACTION, PIXEL_TOLERANCE } from './tolerance.js';
+import { GPU_TOLERANCE, PIXEL_TOLERANCE, referenceTolerance, type Tolerance } from './tolerance.js';
 
 /** Canvas side of the render tests, CSS px at devicePixelRatio 1. */
 export const TEST_SIZE_PX = 128;
@@ -42,16 +42,23 @@ export interface ImageDifference {
   maxAbs: number;
   /** Pixels with a channel off by more than PIXEL_TOLERANCE. */
   outliers: number;
+  /** Pixels compared. */
   pixels: number;
 }
 
-/** Per-channel differences of two RGBA images of the same size. */
+/**
+ * Per-channel differences of two RGBA images of the same size. Pixels that `b` leaves out (alpha 0:
+ * a reference rendered on a sparse grid, see ReferenceScene.pixelStep) are not compared.
+ */
 export function difference(a: ArrayLike<number>, b: ArrayLike<number>): ImageDifference {
   expect(a.length, 'image sizes').to.equal(b.length);
   let sum = 0;
   let max = 0;
   let outliers = 0;
+  let pixels = 0;
   for (let p = 0; p < a.length; p += 4) {
+    if (b[p + 3] === 0) continue;
+    pixels++;
     let worst = 0;
     for (let c = 0; c < 3; c++) {
       const d = Math.abs(a[p + c]! - b[p + c]!);
@@ -61,29 +68,68 @@ export function difference(a: ArrayLike<number>, b: ArrayLike<number>): ImageDif
     if (worst > max) max = worst;
     if (worst > PIXEL_TOLERANCE) outliers++;
   }
-  return { meanAbs: sum / ((a.length / 4) * 3), maxAbs: max, outliers, pixels: a.length / 4 };
+  return { meanAbs: pixels ? sum / (pixels * 3) : 0, maxAbs: max, outliers, pixels };
 }
 
-/** True when two images agree within the render tolerance. */
-export function withinTolerance(d: ImageDifference): boolean {
-  return d.meanAbs <= MEAN_TOLERANCE && d.outliers <= d.pixels * OUTLIER_FRACTION;
+function within(d: ImageDifference, t: Tolerance): boolean {
+  return d.meanAbs <= t.mean && d.outliers <= t.outliers;
 }
 
-/** Asserts that the GPU image matches the reference within the one tolerance. */
-export function expectMatch(gpu: ArrayLike<number>, reference: ArrayLike<number>, label: string): ImageDifference {
+function summary(d: ImageDifference, t: Tolerance): string {
+  return `mean ${d.meanAbs.toFixed(3)} (≤ ${t.mean}), ${d.outliers} of ${d.pixels} pixels off by > ${PIXEL_TOLERANCE} (≤ ${t.outliers}), max ${d.maxAbs}`;
+}
+
+const pendingRecords: Promise<unknown>[] = [];
+
+/** Notes a measured agreement in the engine's agreement.jsonl (the basis of tolerance.ts). */
+function record(entry: Record<string, unknown>): void {
+  pendingRecords.push(executeServerCommand('bvv-record-agreement', entry));
+}
+
+// A root hook: the records a test made are written before the next test starts.
+afterEach(async () => {
+  await Promise.all(pendingRecords.splice(0));
+});
+
+/**
+ * Asserts that a GPU picture matches its CPU reference within the measured tolerance of `key`
+ * (tolerance.ts), and records the agreement.
+ */
+export function expectMatch(gpu: ArrayLike<number>, reference: ArrayLike<number>, key: string, label = key): ImageDifference {
   const d = difference(gpu, reference);
-  expect(
-    withinTolerance(d),
-    `${label}: mean ${d.meanAbs.toFixed(3)} (≤ ${MEAN_TOLERANCE}), ${d.outliers} of ${d.pixels} pixels off by > ${PIXEL_TOLERANCE} ` +
-      `(≤ ${Math.floor(d.pixels * OUTLIER_FRACTION)}), max ${d.maxAbs}`,
-  ).to.equal(true);
+  const t = referenceTolerance(key);
+  record({ key, label, kind: 'clean', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
+  expect(within(d, t), `${label}: ${summary(d, t)}`).to.equal(true);
   return d;
 }
 
-/** Asserts that a defect-injected reference is NOT within tolerance of the GPU image. */
-export function expectMismatch(gpu: ArrayLike<number>, defective: ArrayLike<number>, label: string): ImageDifference {
+/** Asserts that a defect-injected reference is NOT within the tolerance of `key` of the GPU picture. */
+export function expectMismatch(gpu: ArrayLike<number>, defective: ArrayLike<number>, key: string, label: string): ImageDifference {
   const d = difference(gpu, defective);
-  expect(withinTolerance(d), `${label} should exceed the tolerance: mean ${d.meanAbs.toFixed(3)}, ${d.outliers} outliers`).to.equal(false);
+  const t = referenceTolerance(key);
+  record({ key, label, kind: 'defect', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
+  expect(within(d, t), `${label} should exceed the tolerance of ${key}: ${summary(d, t)}`).to.equal(false);
+  return d;
+}
+
+/** The GPU-against-GPU bound (goldens, WebGL1 against WebGL2) for an image of `pixels` pixels. */
+function gpuTolerance(pixels: number): Tolerance {
+  return { mean: GPU_TOLERANCE.mean, outliers: Math.floor(pixels * GPU_TOLERANCE.outlierFraction) };
+}
+
+/** Asserts that two GPU pictures agree within GPU_TOLERANCE. */
+export function expectSameAsGpu(a: ArrayLike<number>, b: ArrayLike<number>, label: string): ImageDifference {
+  const d = difference(a, b);
+  const t = gpuTolerance(d.pixels);
+  expect(within(d, t), `${label}: ${summary(d, t)}`).to.equal(true);
+  return d;
+}
+
+/** Asserts that two GPU pictures do NOT agree within GPU_TOLERANCE. */
+export function expectDifferentFromGpu(a: ArrayLike<number>, b: ArrayLike<number>, label: string): ImageDifference {
+  const d = difference(a, b);
+  const t = gpuTolerance(d.pixels);
+  expect(within(d, t), `${label} should differ: ${summary(d, t)}`).to.equal(false);
   return d;
 }
 
@@ -139,5 +185,5 @@ export async function expectGolden(name: string, pixels: Uint8ClampedArray): Pro
   }
   const bytes = Uint8Array.from(atob(golden.base64), (c) => c.charCodeAt(0));
   const { pixels: expected } = await decodePng(new Blob([bytes], { type: 'image/png' }));
-  return expectMatch(pixels, expected, `${name} vs golden ${golden.file}`);
+  return expectSameAsGpu(pixels, expected, `${name} vs golden ${golden.file}`);
 }

@@ -1,7 +1,6 @@
 // Small synthetic volumes and tracts for the render tests: asymmetric along every axis, so that a
 // flipped axis, a shifted sample or a slice read out of order changes the picture.
 import type { Tractogram, Volume, VoxelType } from '../../../src/loaders/types.js';
-import { buildMosaic } from '../../../src/volume/mosaic.js';
 
 /** Row-major 4x4 affine: voxel size `mm` along i, j, k, rotated `rotateDeg` around z, centred at the origin. */
 export function affineFor(dims: number[], mm: [number, number, number], rotateDeg = 0, mirrorX = false): number[] {
@@ -122,31 +121,18 @@ export function edgeVolume(dims: [number, number, number] = [24, 20, 16], mm: [n
 }
 
 /**
- * The volume the WebGL1 path draws with a mosaic of at most maxSize²: the builder's box-filtered
- * 8-bit texels (window 0..255) turned back into a uint8 volume covering the same world box.
- * Only for dims divisible by the factors (then the filtered grid covers exactly the source box).
+ * A float32 volume with holes: the synthetic pattern lifted to 0.25..1 (so that its lowest finite
+ * value is not 0 and a hole drawn as 0 would differ from one drawn as the lowest value), a block of
+ * NaN voxels, a slab of +Inf and a few -Inf voxels, each inside the bright part of the volume.
  */
-export function boxFiltered(volume: Volume, maxSize: number): Volume {
-  const { layout, texels } = buildMosaic(volume, { min: 0, max: 255 }, maxSize);
-  const { tileWidth: nx, tileHeight: ny, slices: nz, columns, textureWidth } = layout;
-  const data = new Uint8Array(nx * ny * nz);
-  for (let k = 0; k < nz; k++) {
-    for (let j = 0; j < ny; j++) {
-      const from = (Math.floor(k / columns) * ny + j) * textureWidth + (k % columns) * nx;
-      data.set(texels.subarray(from, from + nx), (k * ny + j) * nx);
-    }
-  }
-  const f = layout.downsample;
-  const a = volume.affine;
-  // New voxel i' is the block of source voxels i'f .. i'f + f - 1: centre at i'f + (f - 1) / 2.
-  const affine = [...a];
-  for (let row = 0; row < 3; row++) {
-    let shift = 0;
-    for (let c = 0; c < 3; c++) {
-      affine[row * 4 + c] = a[row * 4 + c]! * f[c]!;
-      shift += a[row * 4 + c]! * ((f[c]! - 1) / 2);
-    }
-    affine[row * 4 + 3] = a[row * 4 + 3]! + shift;
-  }
-  return { ...volume, dims: [nx, ny, nz], data, datatype: 'uint8', slope: 1, inter: 0, affine };
+export function nanVolume(dims: [number, number, number] = [40, 32, 24], mm: [number, number, number] = [2, 2.5, 3]): Volume {
+  const volume = syntheticVolume('float32', dims, mm);
+  const [nx, ny] = dims;
+  const data = volume.data as Float32Array;
+  for (let i = 0; i < data.length; i++) data[i] = 0.25 + 0.75 * data[i]!;
+  const set = (i: number, j: number, k: number, v: number) => (data[i + nx * (j + ny * k)] = v);
+  for (let k = 8; k < 14; k++) for (let j = 10; j < 18; j++) for (let i = 12; i < 22; i++) set(i, j, k, NaN);
+  for (let k = 16; k < 18; k++) for (let j = 6; j < 26; j++) for (let i = 6; i < 34; i++) set(i, j, k, Infinity);
+  for (const [i, j, k] of [[30, 20, 6], [31, 20, 6], [8, 24, 18], [20, 4, 12]] as const) set(i, j, k, -Infinity);
+  return volume;
 }

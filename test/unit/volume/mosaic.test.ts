@@ -109,8 +109,12 @@ test('downsampling is a box filter (the mean of each block), never dropping slic
   Array.from(small.texels).forEach((t, n) => assert.ok(Math.abs(t - means[n]!) <= 0.5, `texel ${n}: ${t} vs mean ${means[n]}`));
 });
 
-test('NaN voxels count as 0 and a volume too large for any factor is refused', () => {
-  const { texels } = buildMosaic(ramp([2, 1, 1], (i) => (i === 0 ? NaN : 255)), { min: 0, max: 255 }, 2);
-  assert.deepEqual(Array.from(texels), [0, 255]);
+test('NaN and ±Inf voxels count as the bottom of the range (as on WebGL2); a volume too large for any factor is refused', () => {
+  const special = [NaN, Infinity, -Infinity, 255];
+  const { texels } = buildMosaic(ramp([4, 1, 1], (i) => special[i]!), { min: 0, max: 255 }, 4);
+  assert.deepEqual(Array.from(texels), [0, 0, 0, 255]);
+  // A negative slope turns -Inf into +Inf after scaling: still the bottom.
+  const flipped = { ...ramp([2, 1, 1], (i) => (i === 0 ? -Infinity : -255)), slope: -1 };
+  assert.deepEqual(Array.from(buildMosaic(flipped, { min: 0, max: 255 }, 2).texels), [0, 255]);
   assert.throws(() => planMosaic([100000, 100000, 100000], 64), RangeError);
 });

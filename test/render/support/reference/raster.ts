@@ -1,0 +1,183 @@
+// A CPU rasteriser for the geometry the ray caster stops at: one-pixel lines (OpenGL's diamond-exit
+// rule) and triangles (pixel centres inside, perspective-correct interpolation), into a colour +
+// depth target with the depth test LESS; translucent triangles keep every fragment per pixel so that
+// the nearest layers can be peeled afterwards.
+import { dot, normalize, sub, transform, type M4, type V3 } from './matrix.js';
+import { colormap, type MeshLayer, type MeshVertex } from './meshes.js';
+
+/** docs/api.md: ambient share of the headlight. */
+const AMBIENT = 0.3;
+
+/** A translucent fragment: window depth and premultiplied colour with its opacity, 8 bits each. */
+export interface LayerFragment {
+  depth: number;
+  rgba: [number, number, number, number];
+}
+
+/** The geometry pass's targets, rows bottom-up (window coordinates), colours 0..1. */
+export class GeometryTarget {
+  readonly colour: Float64Array;
+  readonly depth: Float64Array;
+  readonly fragments: (LayerFragment[] | undefined)[];
+
+  constructor(
+    readonly width: number,
+    readonly height: number,
+  ) {
+    this.colour = new Float64Array(width * height * 3);
+    this.depth = new Float64Array(width * height).fill(1);
+    this.fragments = new Array(width * height);
+  }
+
+  /** An opaque fragment through the depth test LESS; the target stores 8 bits per channel. */
+  plot(x: number, y: number, z: number, rgb: ArrayLike<number>): void {
+    if (x < 0 || y < 0 || x >= this.width || y >= this.height || !(z >= 0 && z <= 1)) return;
+    const i = y * this.width + x;
+    if (!(z < this.depth[i]!)) return;
+    this.depth[i] = z;
+    for (let c = 0; c < 3; c++) this.colour[3 * i + c] = quantise(rgb[c]!);
+  }
+
+  addFragment(x: number, y: number, z: number, rgba: [number, number, number, number]): void {
+    if (x < 0 || y < 0 || x >= this.width || y >= this.height || !(z >= 0 && z <= 1)) return;
+    const i = y * this.width + x;
+    (this.fragments[i] ??= []).push({ depth: z, rgba: rgba.map(quantise) as [number, number, number, number] });
+  }
+}
+
+/** A value 0..1 stored in an 8-bit channel. */
+export function quantise(v: number): number {
+  return Math.round(Math.min(1, Math.max(0, v)) * 255) / 255;
+}
+
+interface WindowPoint {
+  x: number;
+  y: number;
+  z: number;
+  w: number;
+}
+
+function toWindow(worldToClip: M4, p: ArrayLike<number>, width: number, height: number): WindowPoint | null {
+  const c = transform(worldToClip, p[0]!, p[1]!, p[2]!);
+  if (!(c[3] > 0)) return null;
+  return { x: ((c[0] / c[3] + 1) / 2) * width, y: ((c[1] / c[3] + 1) / 2) * height, z: (c[2] / c[3] + 1) / 2, w: c[3] };
+}
+
+/** Smallest L1 distance from the centre (cx, cy) to the segment a-b. */
+function l1Distance(a: WindowPoint, b: WindowPoint, cx: number, cy: number): number {
+  const dx = b.x - a.x;
+  const dy = b.y - a.y;
+  const at = (t: number) => Math.abs(a.x + t * dx - cx) + Math.abs(a.y + t * dy - cy);
+  const clamp = (t: number) => Math.min(1, Math.max(0, t));
+  let best = Math.min(at(0), at(1));
+  if (dx !== 0) best = Math.min(best, at(clamp((cx - a.x) / dx)));
+  if (dy !== 0) best = Math.min(best, at(clamp((cy - a.y) / dy)));
+  return best;
+}
+
+/**
+ * A one-pixel line from a to b (world mm) with per-end 8-bit colours: OpenGL's diamond-exit rule (a
+ * fragment for each pixel whose diamond |x − xc| + |y − yc| < ½ the segment leaves, none where b lies
+ * inside it). Depth is linear in window space, colour perspective-correct, both at the fragment
+ * centre's projection onto the segment.
+ */
+export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, colourA: V3, colourB: V3): void {
+  const pa = toWindow(worldToClip, a, target.width, target.height);
+  const pb = toWindow(worldToClip, b, target.width, target.height);
+  if (!pa || !pb) return;
+  const dx = pb.x - pa.x;
+  const dy = pb.y - pa.y;
+  const length2 = dx * dx + dy * dy;
+  if (length2 === 0) return;
+  const xMajor = Math.abs(dx) >= Math.abs(dy);
+  const [from, to] = xMajor ? [Math.min(pa.x, pb.x), Math.max(pa.x, pb.x)] : [Math.min(pa.y, pb.y), Math.max(pa.y, pb.y)];
+  for (let major = Math.floor(from) - 1; major <= Math.floor(to) + 1; major++) {
+    const centre = major + 0.5;
+    // Where the line crosses this column (row) centre, clamped to the segment.
+    const t = Math.min(1, Math.max(0, xMajor ? (centre - pa.x) / dx : (centre - pa.y) / dy));
+    const minor = xMajor ? pa.y + t * dy : pa.x + t * dx;
+    for (let m = Math.floor(minor) - 1; m <= Math.floor(minor) + 1; m++) {
+      const [px, py] = xMajor ? [major, m] : [m, major];
+      const cx = px + 0.5;
+      const cy = py + 0.5;
+      if (l1Distance(pa, pb, cx, cy) >= 0.5) continue;
+      if (Math.abs(pb.x - cx) + Math.abs(pb.y - cy) < 0.5) continue;
+      const s = Math.min(1, Math.max(0, ((cx - pa.x) * dx + (cy - pa.y) * dy) / length2));
+      const z = pa.z + s * (pb.z - pa.z);
+      const wa = (1 - s) / pa.w;
+      const wb = s / pb.w;
+      const rgb = [0, 1, 2].map((c) => (wa * colourA[c]! + wb * colourB[c]!) / (wa + wb) / 255);
+      target.plot(px, py, z, rgb);
+    }
+  }
+}
+
+/** The mesh shader's colour of a fragment: overlay or vertex colour, then the two-sided headlight. */
+function shade(layer: MeshLayer, v: MeshVertex, eye: V3): V3 {
+  let base = v.colour;
+  const overlay = layer.overlay;
+  if (overlay && Math.abs(v.scalar) >= overlay.threshold) {
+    const span = overlay.range[1] - overlay.range[0];
+    base = colormap(overlay.colormap, (v.scalar - overlay.range[0]) / (Math.abs(span) > 1e-9 ? span : 1e-9));
+  }
+  const facing = Math.abs(dot(normalize(v.normal), normalize(sub(eye, v.position))));
+  const light = AMBIENT + (1 - AMBIENT) * facing;
+  return [base[0] * light, base[1] * light, base[2] * light];
+}
+
+/** A pixel centre on an edge belongs to the triangle on its top or left side, so shared edges draw once. */
+function topLeft(ax: number, ay: number, bx: number, by: number): boolean {
+  return ay === by ? bx < ax : by > ay;
+}
+
+/** Rasterises a mesh layer: opaque layers into colour + depth, translucent ones as fragment lists. */
+export function drawMeshLayer(target: GeometryTarget, worldToClip: M4, eye: V3, layer: MeshLayer): void {
+  const { width, height } = target;
+  const opaque = layer.opacity >= 1;
+  for (const triangle of layer.triangles) {
+    const p = triangle.map((v) => toWindow(worldToClip, v.position, width, height));
+    if (!p[0] || !p[1] || !p[2]) continue;
+    let [p0, p1, p2] = p as [WindowPoint, WindowPoint, WindowPoint];
+    let [v0, v1, v2] = triangle as [MeshVertex, MeshVertex, MeshVertex];
+    let area = (p1.x - p0.x) * (p2.y - p0.y) - (p2.x - p0.x) * (p1.y - p0.y);
+    if (area === 0) continue;
+    if (area < 0) {
+      // Counter-clockwise in window space, so every edge function is positive inside.
+      [p1, p2] = [p2, p1];
+      [v1, v2] = [v2, v1];
+      area = -area;
+    }
+    const minX = Math.max(0, Math.floor(Math.min(p0.x, p1.x, p2.x)));
+    const maxX = Math.min(width - 1, Math.ceil(Math.max(p0.x, p1.x, p2.x)));
+    const minY = Math.max(0, Math.floor(Math.min(p0.y, p1.y, p2.y)));
+    const maxY = Math.min(height - 1, Math.ceil(Math.max(p0.y, p1.y, p2.y)));
+    const edge = (a: WindowPoint, b: WindowPoint, x: number, y: number) => (b.x - a.x) * (y - a.y) - (b.y - a.y) * (x - a.x);
+    const tl = [topLeft(p1.x, p1.y, p2.x, p2.y), topLeft(p2.x, p2.y, p0.x, p0.y), topLeft(p0.x, p0.y, p1.x, p1.y)];
+    for (let y = minY; y <= maxY; y++) {
+      for (let x = minX; x <= maxX; x++) {
+        const cx = x + 0.5;
+        const cy = y + 0.5;
+        const e = [edge(p1, p2, cx, cy), edge(p2, p0, cx, cy), edge(p0, p1, cx, cy)];
+        if (!e.every((value, i) => value > 0 || (value === 0 && tl[i]))) continue;
+        const l0 = e[0]! / area;
+        const l1 = e[1]! / area;
+        const l2 = e[2]! / area;
+        const z = l0 * p0.z + l1 * p1.z + l2 * p2.z;
+        const q0 = l0 / p0.w;
+        const q1 = l1 / p1.w;
+        const q2 = l2 / p2.w;
+        const sum = q0 + q1 + q2;
+        const mix = (f: (v: MeshVertex) => number) => (q0 * f(v0) + q1 * f(v1) + q2 * f(v2)) / sum;
+        const fragment: MeshVertex = {
+          position: [mix((v) => v.position[0]), mix((v) => v.position[1]), mix((v) => v.position[2])],
+          normal: [mix((v) => v.normal[0]), mix((v) => v.normal[1]), mix((v) => v.normal[2])],
+          colour: [mix((v) => v.colour[0]), mix((v) => v.colour[1]), mix((v) => v.colour[2])],
+          scalar: mix((v) => v.scalar),
+        };
+        const lit = shade(layer, fragment, eye);
+        if (opaque) target.plot(x, y, z, lit);
+        else target.addFragment(x, y, z, [lit[0] * layer.opacity, lit[1] * layer.opacity, lit[2] * layer.opacity, layer.opacity]);
+      }
+    }
+  }
+}
