@@ -3,6 +3,14 @@ import { frameVoxelCount } from './intensity-window.js';
 
 /** Largest integer magnitude a half float stores exactly. */
 const HALF_FLOAT_EXACT_INTEGER = 2048;
+/**
+ * uint8 volumes whose stored values span at most this many levels (masks, label maps) go to a float
+ * texture: Mesa llvmpipe (and GPUs like it) return linearly filtered R8 texels in 8 bits, so between
+ * two neighbouring levels the filter steps instead of ramping, and a window spread over those few
+ * levels shows the steps as blocks (the 0/1 brain mask rendered flat, where SwiftShader showed its
+ * interpolated surface: test/render/element.test.ts against the CPU reference).
+ */
+const NARROW_UINT8_LEVELS = 32;
 
 /** GPU storage chosen for a volume's first frame. */
 export type VolumeTextureFormat = 'r8' | 'r16f' | 'r32f';
@@ -22,15 +30,15 @@ export interface VolumeTextureData {
 }
 
 /**
- * Chooses the 3D texture format for a volume's first frame and builds its texels. uint8 stays 8 bits;
- * everything else becomes float, R32F when the device filters 32-bit floats linearly, else R16F
+ * Chooses the 3D texture format for a volume's first frame and builds its texels. uint8 stays 8 bits
+ * unless its values span at most NARROW_UINT8_LEVELS levels; everything else becomes float, R32F when the device filters 32-bit floats linearly, else R16F
  * (exact for integers up to 2048). NaN and infinite voxels are replaced by the smallest finite
  * value so they render as the lowest value instead of poisoning the trilinear filter.
  */
 export function volumeTextureData(volume: Volume, floatLinear: boolean): VolumeTextureData {
   const [width, height, depth] = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
   const n = frameVoxelCount(volume);
-  if (volume.datatype === 'uint8') {
+  if (volume.datatype === 'uint8' && !narrowRange(volume.data as Uint8Array, n)) {
     return { format: 'r8', width, height, depth, texels: volume.data.subarray(0, n) as Uint8Array, rawPerTexel: 255, lossy: false };
   }
   const texels = new Float32Array(n);
@@ -59,4 +67,16 @@ export function volumeTextureData(volume: Volume, floatLinear: boolean): VolumeT
   const lossy =
     format === 'r16f' ? !halfIsExact : volume.datatype === 'float64' || (isInteger && largest > 2 ** 24);
   return { format, width, height, depth, texels, rawPerTexel: 1, lossy: lossy || (format === 'r16f' && fractional) };
+}
+
+/** Whether the first n stored bytes span at most NARROW_UINT8_LEVELS levels. */
+function narrowRange(data: Uint8Array, n: number): boolean {
+  let min = 255;
+  let max = 0;
+  for (let i = 0; i < n; i++) {
+    const v = data[i]!;
+    if (v < min) min = v;
+    if (v > max) max = v;
+  }
+  return max - min <= NARROW_UINT8_LEVELS;
 }

@@ -4,11 +4,28 @@ import { expect } from '@esm-bundle/chai';
 import { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import { GpuContext } from '../../src/render/gpu-context.js';
 import type { ErrorEventDetail } from '../../src/events.js';
-import { difference, expectMatch, expectMismatch, expectNotBlank, mountViewer, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { difference, expectMatch, expectMismatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { referenceRender, type ReferenceScene } from './support/reference-raycaster.js';
+import type { Tractogram, Volume } from '../../src/loaders/types.js';
 import { straight, syntheticVolume, tractsFrom } from './support/synthetic.js';
 
 const FIXTURES = '/test/fixtures';
+
+/** The reference of a viewer at the element's defaults (opacity 6, light 1, 50 steps, front view). */
+function defaultScene(volume: Volume, window: { min: number; max: number }, tracts?: Tractogram, extra: Partial<ReferenceScene> = {}): ReferenceScene {
+  return {
+    widthPx: TEST_SIZE_PX,
+    heightPx: TEST_SIZE_PX,
+    pose: { azimuthDeg: 0, elevationDeg: 0, zoom: 1 },
+    background: [0, 0, 0],
+    volume: { data: volume, window, opacity: 6, light: 1, steps: 50 },
+    ...(tracts ? { tracts: { data: tracts, minLengthMm: 0, offsetMm: [0, 0, 0] as [number, number, number] } } : {}),
+    ...extra,
+  };
+}
+
+/** docs/api.md's default window for the 0/1 brain mask: its 0.5 %–99.5 % range, all of it (no cal_min/cal_max). */
+const MASK_WINDOW = { min: 0, max: 1 };
 
 function nextEvent<T>(target: EventTarget, type: string): Promise<CustomEvent<T>> {
   return new Promise((resolve) => target.addEventListener(type, (e) => resolve(e as CustomEvent<T>), { once: true }));
@@ -31,7 +48,10 @@ describe('<brain-volume-viewer> element', function () {
     expect(viewer.volume?.dims).to.deep.equal([99, 117, 95]);
     expect(viewer.tractogram?.offsets.length).to.equal(121);
     expect(viewer.activeRenderer).to.equal('webgl2');
-    expectNotBlank(pixels, 'mask volume');
+    const reference = referenceRender(defaultScene(viewer.volume!, MASK_WINDOW, viewer.tractogram!));
+    await saveImage('mask-and-trk.gpu', pixels);
+    await saveImage('mask-and-trk.reference', reference);
+    expectMatch(pixels, reference, 'mask-and-trk', 'mask volume and TRK by URL');
   });
 
   for (const [what, attribute, file, code] of [
@@ -53,6 +73,7 @@ describe('<brain-volume-viewer> element', function () {
       expect(detail.message.length).to.be.greaterThan(20);
       const after = await viewerPixels(viewer);
       expect(viewer.volume).to.equal(volumeBefore);
+      // An invariant, not a picture check: the failed load changes no pixel (the first test compares this scene with the reference).
       expect(difference(before, after).maxAbs, 'picture unchanged').to.equal(0);
       // Still usable: a good file loads afterwards.
       viewer.src = `${FIXTURES}/mni152_brain_mask_2mm.nii.gz?again`;
@@ -88,12 +109,13 @@ describe('<brain-volume-viewer> element', function () {
       volume: { data: volume, window: { min: 0, max: 255 }, opacity: 1, light: 1, steps: 50 },
       tracts: { data: tracts, minLengthMm, offsetMm },
     });
+    const KEY = 'tract-length-offset';
 
     it('hide tracts shorter than the minimum and move all of them by the offset, without uploading anything', async () => {
       const viewer = mountViewer({ window: '0 255', opacity: '1' });
       viewer.volume = volume;
       viewer.tractogram = tracts;
-      expectMatch(await viewerPixels(viewer), referenceRender(scene(0, [0, 0, 0])), 'all tracts');
+      expectMatch(await viewerPixels(viewer), referenceRender(scene(0, [0, 0, 0])), KEY, 'all tracts');
 
       const gl = GpuContext.live().find((c) => c.kind === 'webgl2')!.gl as WebGL2RenderingContext;
       let uploads = 0;
@@ -108,16 +130,16 @@ describe('<brain-volume-viewer> element', function () {
 
       viewer.minTractLength = 35;
       const filtered = await viewerPixels(viewer);
-      expectMatch(filtered, referenceRender(scene(35, [0, 0, 0])), 'min length 35');
-      expectMismatch(filtered, referenceRender(scene(0, [0, 0, 0])), 'min length 35 against all tracts');
+      expectMatch(filtered, referenceRender(scene(35, [0, 0, 0])), KEY, 'min length 35');
+      expectMismatch(filtered, referenceRender(scene(0, [0, 0, 0])), KEY, 'min length 35 against all tracts');
 
       viewer.minTractLength = 50;
-      expectMatch(await viewerPixels(viewer), referenceRender(scene(50, [0, 0, 0])), 'min length 50');
+      expectMatch(await viewerPixels(viewer), referenceRender(scene(50, [0, 0, 0])), KEY, 'min length 50');
 
       viewer.setAttribute('tract-offset', '8 0 -6');
       const moved = await viewerPixels(viewer);
-      expectMatch(moved, referenceRender(scene(50, [8, 0, -6])), 'offset');
-      expectMismatch(moved, referenceRender(scene(50, [0, 0, 0])), 'offset against no offset');
+      expectMatch(moved, referenceRender(scene(50, [8, 0, -6])), KEY, 'offset');
+      expectMismatch(moved, referenceRender(scene(50, [0, 0, 0])), KEY, 'offset against no offset');
 
       expect(uploads, 'buffer/texture uploads while moving the sliders').to.equal(0);
       expect(viewer.gpuResources).to.deep.equal(resourcesBefore);
@@ -126,20 +148,27 @@ describe('<brain-volume-viewer> element', function () {
 
   it('renderComplete after a property change gives the new picture', async () => {
     const viewer = mountViewer({ window: '0 255' });
-    viewer.volume = syntheticVolume('uint8');
+    const volume = syntheticVolume('uint8');
+    viewer.volume = volume;
+    const window = { min: 0, max: 255 };
     const front = await viewerPixels(viewer);
+    expectMatch(front, referenceRender(defaultScene(volume, window)), 'property-change', 'front view');
     viewer.azimuth = 90;
     const side = await viewerPixels(viewer);
-    expect(difference(front, side).meanAbs).to.be.greaterThan(2);
+    const sideScene = defaultScene(volume, window, undefined, { pose: { azimuthDeg: 90, elevationDeg: 0, zoom: 1 } });
+    expectMatch(side, referenceRender(sideScene), 'property-change', 'after azimuth = 90');
+    expectMismatch(side, referenceRender(defaultScene(volume, window)), 'property-change', 'after azimuth = 90, against the front view');
     viewer.azimuth = 0;
-    expect(difference(front, await viewerPixels(viewer)).maxAbs).to.equal(0);
+    expect(difference(front, await viewerPixels(viewer)).maxAbs, 'back at azimuth 0: the same picture').to.equal(0);
   });
 
   it('removing the element frees every GPU resource it made', async () => {
     const base = BrainVolumeViewer.pageGpuResources;
     const viewer = mountViewer({ window: '0 255' });
-    viewer.volume = syntheticVolume('int16');
-    viewer.tractogram = tractsFrom([straight([-20, 0, -25], [20, 0, 25])]);
+    const volume = syntheticVolume('int16');
+    const tracts = tractsFrom([straight([-20.3, 0, -25], [20.4, 0, 25])]);
+    viewer.volume = volume;
+    viewer.tractogram = tracts;
     await viewer.renderComplete;
     const live = BrainVolumeViewer.pageGpuResources;
     expect(live.textures).to.be.greaterThan(base.textures);
@@ -150,7 +179,7 @@ describe('<brain-volume-viewer> element', function () {
     expect(viewer.gpuResources.bytes).to.equal(0);
     // Back on the page, it rebuilds from the data it kept.
     document.body.append(viewer);
-    expectNotBlank(await viewerPixels(viewer), 're-attached');
+    expectMatch(await viewerPixels(viewer), referenceRender(defaultScene(volume, { min: 0, max: 255 }, tracts)), 're-attached', 're-attached');
     expect(BrainVolumeViewer.pageGpuResources).to.deep.equal(live);
   });
 

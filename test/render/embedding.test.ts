@@ -4,7 +4,9 @@
 // bundle twice. The built files (dist/, docs/examples/*/dist/) must exist: `npm run build` first.
 import { expect } from '@esm-bundle/chai';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
-import { decodePng, difference, expectNotBlank } from './support/images.js';
+import { decodePng, expectMatch, expectMismatch } from './support/images.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 
 /** Small files, so that each page loads in well under a second. */
 const FIXTURE_DATA = '?src=/test/fixtures/mni152_brain_mask_2mm.nii.gz&tracts=/test/fixtures/tracks300.trk';
@@ -46,10 +48,21 @@ async function viewerIn({ win, doc }: Frame): Promise<BrainVolumeViewer> {
   return waitFor('the element on the page', () => doc.querySelector('brain-volume-viewer'));
 }
 
-/** RGBA pixels of the viewer's current picture (snapshot() after renderComplete). */
-async function pixelsOf(viewer: BrainVolumeViewer): Promise<Uint8ClampedArray> {
+/** RGBA pixels of the viewer's current picture (snapshot() after renderComplete), and its size. */
+async function pictureOf(viewer: BrainVolumeViewer): Promise<{ pixels: Uint8ClampedArray; width: number; height: number }> {
   await viewer.renderComplete;
-  return (await decodePng(await viewer.snapshot())).pixels;
+  return decodePng(await viewer.snapshot());
+}
+
+/**
+ * Compares a page's viewer with the CPU reference of what its attributes and data say it shows (the
+ * mask volume at its default window, the tracts). The examples' canvases are larger than the tests'
+ * own: the reference renders every second pixel (its rays are independent, so those are exact).
+ */
+async function expectPageMatches(viewer: BrainVolumeViewer, key: string, label: string): Promise<Uint8ClampedArray> {
+  const { pixels, width, height } = await pictureOf(viewer);
+  expectMatch(pixels, referenceRender(referenceOfViewer(viewer, width, height, { pixelStep: 2 })), key, label);
+  return pixels;
 }
 
 /** Waits for the example page's own `load` listener to have seen both layers (it writes data-loaded). */
@@ -86,11 +99,11 @@ describe('embedding: the published bundles on their own pages', function () {
   it('the CDN bundle (dist/brain-volume-viewer.min.js) on a bare HTML page renders the tag', async () => {
     const page = await openFrame('/test/fixtures/embed/bare.html');
     const viewer = await viewerIn(page);
-    const pixels = await pixelsOf(viewer);
+    await viewer.renderComplete;
     expect(viewer.volume?.dims, 'volume from the src attribute').to.deep.equal([99, 117, 95]);
     expect(viewer.tractogram, 'tracts from the tracts attribute').to.not.equal(null);
     expect(viewer.opacity).to.equal(4);
-    expectNotBlank(pixels, 'bare page');
+    await expectPageMatches(viewer, 'embedded-mask-tracks300', 'bare page');
   });
 
   it('loading the bundle twice (minified and plain) throws nothing and the element works', async () => {
@@ -99,9 +112,9 @@ describe('embedding: the published bundles on their own pages', function () {
     await waitFor('both scripts to run', () => page.win.bvvScripts?.length === 2 || page.win.bvvErrors?.length);
     expect(page.win.bvvErrors, 'errors on the page').to.deep.equal([]);
     expect(page.win.bvvScripts).to.have.members(['min', 'plain']);
-    const pixels = await pixelsOf(viewer);
+    await viewer.renderComplete;
     expect(viewer.volume?.dims).to.deep.equal([99, 117, 95]);
-    expectNotBlank(pixels, 'bundle loaded twice');
+    await expectPageMatches(viewer, 'embedded-mask-tracks300', 'bundle loaded twice');
     expect(page.win.bvvErrors, 'errors on the page after rendering').to.deep.equal([]);
   });
 
@@ -112,14 +125,14 @@ describe('embedding: the published bundles on their own pages', function () {
       await bothLayersLoaded(page);
       expect(viewer.volume?.dims, 'the volume given by the page').to.deep.equal([99, 117, 95]);
       expect(viewer.opacity, 'opacity from the page state').to.equal(4);
-      const before = await pixelsOf(viewer);
-      expectNotBlank(before, `${name} example`);
+      await expectPageMatches(viewer, 'embedded-mask-tracks300', `${name} example`);
+      const { width, height } = await pictureOf(viewer);
+      const atOpacity4 = referenceRender(referenceOfViewer(viewer, width, height, { pixelStep: 2 }));
 
       moveSlider(page, '20');
       await waitFor('opacity 20 on the element', () => viewer.opacity === 20);
-      const after = await pixelsOf(viewer);
-      expectNotBlank(after, `${name} example at opacity 20`);
-      expect(difference(before, after).maxAbs, 'the picture changes with the opacity').to.be.greaterThan(0);
+      const after = await expectPageMatches(viewer, 'embedded-mask-tracks300', `${name} example at opacity 20`);
+      expectMismatch(after, atOpacity4, 'embedded-mask-tracks300', `${name} example at opacity 20 against opacity 4`);
       expect(page.doc.getElementById('status')?.textContent).to.match(/^Loaded (volume and tracts|tracts and volume)\./);
     });
   }

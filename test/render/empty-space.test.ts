@@ -5,18 +5,23 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import { setEmptySpaceSkippingForTesting, type EmptySpaceSkipping } from '../../src/render/volume-samplers.js';
-import { difference, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
-import { SCENES } from './support/scenes.js';
+import { difference, expectMatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { referenceRender, type ReferenceScene } from './support/reference-raycaster.js';
+import { referenceSceneOf, SCENES } from './support/scenes.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 
 /** What skipping may change: no pixel by more than 1/255 (the issue's bound). */
 const SKIP_MAX_LEVELS = 1;
 const MNI = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
+
+let lastReference: ReferenceScene | null = null;
 
 async function render(mode: EmptySpaceSkipping, setup: (viewer: ReturnType<typeof mountViewer>) => void, attributes: Record<string, string>): Promise<Uint8ClampedArray> {
   setEmptySpaceSkippingForTesting(mode);
   const viewer = mountViewer({ renderer: 'webgl2', ...attributes });
   setup(viewer);
   const pixels = await viewerPixels(viewer);
+  lastReference = referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX);
   viewer.remove();
   return pixels;
 }
@@ -46,7 +51,7 @@ describe('empty-space skipping (WebGL2)', function () {
       };
       const skipped = await render('on', setup, attributes);
       const full = await render('off', setup, attributes);
-      expectNotBlank(skipped, scene.name);
+      expectMatch(skipped, referenceRender(referenceSceneOf(scene, 'webgl2')), scene.name, `${scene.name} with skipping`);
       expectSame(skipped, full, scene.name);
     });
   }
@@ -64,7 +69,10 @@ describe('empty-space skipping (WebGL2)', function () {
     const full = await render('off', () => {}, attributes);
     await saveImage('mni-skipping-on', skipped);
     await saveImage('mni-skipping-off', full);
-    expectNotBlank(skipped, 'MNI');
+    // The reference: the MNI T1 at its default window with the pial surface at opacity 0.4.
+    const reference = referenceRender(lastReference!);
+    await saveImage('mni-skipping.reference', reference);
+    expectMatch(skipped, reference, 'mni1mm-translucent-pial', 'MNI T1 + translucent surface, skipping');
     expectSame(skipped, full, 'MNI T1 + translucent surface');
   });
 
@@ -73,7 +81,7 @@ describe('empty-space skipping (WebGL2)', function () {
     const skipped = await render('on', () => {}, attributes);
     const full = await render('off', () => {}, attributes);
     await saveImage('paper-skipping-on', skipped);
-    expectNotBlank(skipped, 'paper T1');
+    expectMatch(skipped, referenceRender(lastReference!), 'paper-t1-256-steps', 'paper T1, skipping');
     expectSame(skipped, full, 'paper T1');
   });
 

@@ -7,7 +7,9 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import { setFibreSimplificationForTesting } from '../../src/render/fibre-pass.js';
-import { difference, expectMismatch, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
+import { difference, expectDifferentFromGpu, expectMatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { referenceRender, type ReferenceScene } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 import { PIXEL_TOLERANCE } from './support/tolerance.js';
 
 /** Share of pixels simplification may recolour (beyond PIXEL_TOLERANCE). */
@@ -24,10 +26,13 @@ const SCENE = {
   elevation: '15',
 };
 
+let lastReference: ReferenceScene | null = null;
+
 async function render(attributes: Record<string, string>, simplify: boolean): Promise<Uint8ClampedArray> {
   setFibreSimplificationForTesting(simplify);
   const viewer = mountViewer(attributes);
   const pixels = await viewerPixels(viewer);
+  lastReference = referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX);
   viewer.remove();
   return pixels;
 }
@@ -43,6 +48,10 @@ describe('simplified tracts', function () {
       const attributes = { ...SCENE, renderer };
       const simplified = await render(attributes, true);
       const full = await render(attributes, false);
+      // Every point drawn: the picture the reference draws (the MNI T1 at its default window, the 10k tracts).
+      const reference = referenceRender(lastReference!);
+      await saveImage(`tracts-full.${renderer}.reference`, reference);
+      expectMatch(full, reference, 'mni2mm-10k-tracts', `MNI T1 with the 10k tracts, every point (${renderer})`);
       const volumeOnly = await render({ ...attributes, 'hide-tracts': '' }, true);
       await saveImage(`tracts-simplified.${renderer}`, simplified);
       await saveImage(`tracts-full.${renderer}`, full);
@@ -54,7 +63,7 @@ describe('simplified tracts', function () {
       const detailFull = await render({ ...attributes, 'tract-detail': 'full' }, true);
       expect(difference(detailFull, full).maxAbs, 'tract-detail="full"').to.equal(0);
       // The fibres are a large part of this picture: losing or moving them would show.
-      expectMismatch(full, volumeOnly, 'the tracts change the picture');
+      expectDifferentFromGpu(full, volumeOnly, 'the tracts change the picture');
       expect(difference(full, volumeOnly).meanAbs).to.be.greaterThan(5);
     });
   }

@@ -8,7 +8,9 @@ import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail } from '../../src/events.js';
-import { difference, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { difference, expectMatch, mountViewer, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 
 const BAD = '/test/fixtures/bad';
 const GOOD = { volume: '/test/fixtures/mni152_brain_mask_2mm.nii.gz', tracts: '/test/fixtures/nibabel_standard.trk' } as const;
@@ -101,7 +103,7 @@ describe('<brain-volume-viewer> with hostile files', function () {
         viewer.tracts = GOOD.tracts;
         for (const outcome of await Promise.all(loaded)) expect(outcome.type).to.equal('load');
         baseline = await firstPixels(viewer);
-        expectNotBlank(baseline, 'the good scene');
+        expectMatch(baseline, referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'mask-and-trk', 'the good scene');
       });
       after(unmountAll);
 

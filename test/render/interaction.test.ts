@@ -3,7 +3,9 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { RenderEventDetail } from '../../src/events.js';
-import { difference, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { difference, expectMatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 import { syntheticVolume } from './support/synthetic.js';
 
 /** What refinement may change against an untouched viewer: nothing beyond float rounding. */
@@ -47,7 +49,7 @@ describe('interactive drafts and refinement', function () {
       const expected = await viewerPixels(untouched);
       await saveImage(`interaction-draft.${renderer}`, draft!);
       await saveImage(`interaction-refined.${renderer}`, refined);
-      expectNotBlank(refined, 'refined');
+      expectMatch(refined, referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'refined-after-keys', `refined frame at azimuth 30 (${renderer})`);
       const refinedDiff = difference(refined, expected);
       expect(refinedDiff.maxAbs, 'refined frame vs untouched viewer').to.be.at.most(REFINED_MAX_LEVELS);
       // The comparison can tell a draft from the full picture: the test fails if refinement is skipped.

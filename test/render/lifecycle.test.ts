@@ -3,7 +3,9 @@
 import { expect } from '@esm-bundle/chai';
 import { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import { GpuContext } from '../../src/render/gpu-context.js';
-import { decodePng, difference, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { decodePng, difference, expectMatch, expectMismatch, mountViewer, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 import { affineFor, straight, syntheticVolume, tractsFrom } from './support/synthetic.js';
 
 /** Many viewers: more than the ~16 live WebGL contexts a browser allows a page. */
@@ -40,8 +42,9 @@ describe('lifecycle', function () {
     it(`rebuilds everything after a lost context and draws the same picture (${renderer})`, async () => {
       const viewer = mountViewer({ renderer, window: '0 255', opacity: '3' });
       viewer.volume = syntheticVolume('uint8');
-      viewer.tractogram = tractsFrom([straight([-20, 0, -25], [20, 5, 25])]);
+      viewer.tractogram = tractsFrom([straight([-20.3, 0, -25], [20.2, 5, 25])]);
       const before = await viewerPixels(viewer);
+      expectMatch(before, referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'lifecycle-restore', `before the context is lost (${renderer})`);
       const context = GpuContext.live().find((c) => c.kind === renderer)!;
       const lose = context.gl.getExtension('WEBGL_lose_context')!;
       const lost = nextEvent(context.canvas, 'webglcontextlost');
@@ -83,11 +86,14 @@ describe('lifecycle', function () {
       viewers.push(viewer);
     }
     const pictures = await Promise.all(viewers.map((v) => viewerPixels(v)));
-    pictures.forEach((p, n) => expectNotBlank(p, `viewer ${n}`));
     expect(viewers.every((v) => v.activeRenderer === 'webgl2')).to.equal(true);
     expect(GpuContext.live(), 'one context for all').to.have.length(1);
-    // Each shows its own scene.
-    expect(difference(pictures[0]!, pictures[VIEWER_COUNT - 1]!).meanAbs).to.be.greaterThan(1);
+    // Each shows its own scene: its own reference, and not its neighbour's.
+    const references = viewers.map((v) => referenceRender(referenceOfViewer(v, SMALL_PX, SMALL_PX)));
+    pictures.forEach((p, n) => {
+      expectMatch(p, references[n]!, 'many-viewers', `viewer ${n}`);
+      expectMismatch(p, references[(n + 1) % VIEWER_COUNT]!, 'many-viewers', `viewer ${n} against viewer ${(n + 1) % VIEWER_COUNT}'s scene`);
+    });
     const perViewer = viewers[0]!.gpuResources;
     expect(perViewer.textures, "a viewer's volume and its brick grid").to.equal(2);
     expect(perViewer.buffers, "a viewer's vertex buffer and its full, simplified and draft index buffers").to.equal(4);
@@ -95,7 +101,7 @@ describe('lifecycle', function () {
     const total = BrainVolumeViewer.pageGpuResources.bytes;
     for (const viewer of viewers.splice(0, VIEWER_COUNT / 2)) viewer.remove();
     expect(BrainVolumeViewer.pageGpuResources.bytes).to.equal(total - (VIEWER_COUNT / 2) * perViewer.bytes);
-    expectNotBlank(await viewerPixels(viewers[0]!), 'a remaining viewer');
+    expectMatch(await viewerPixels(viewers[0]!), references[VIEWER_COUNT / 2]!, 'many-viewers', 'a remaining viewer');
     grid.remove();
     expectNoGpuObjects();
   });
@@ -126,7 +132,7 @@ describe('lifecycle', function () {
     viewer.setAttribute('window', '0 255');
     root.append(viewer);
     viewer.volume = syntheticVolume('uint8');
-    expectNotBlank(await viewerPixels(viewer), 'in a shadow root');
+    expectMatch(await viewerPixels(viewer), referenceRender(referenceOfViewer(viewer, 128, 128)), 'shadow-root', 'in a shadow root');
     host.remove();
   });
 
@@ -145,8 +151,8 @@ describe('lifecycle', function () {
       await win.customElements.whenDefined('brain-volume-viewer');
       const viewer = win.document.querySelector('brain-volume-viewer') as BrainVolumeViewer;
       await viewer.renderComplete;
-      const { pixels } = await decodePng(await viewer.snapshot());
-      expectNotBlank(pixels, label);
+      const { pixels, width, height } = await decodePng(await viewer.snapshot());
+      expectMatch(pixels, referenceRender(referenceOfViewer(viewer, width, height)), 'csp-iframe', label);
       expect(viewer.volume?.dims).to.deep.equal([99, 117, 95]);
       expect(violations, 'CSP violations').to.deep.equal([]);
       frame.remove();

@@ -1,7 +1,9 @@
 // The paper's own input format: a 4096² PNG of 16 x 16 slices of 256², read as a volume.
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
-import { expectMatch, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
+import { expectMatch, expectSameAsGpu, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 
 const PAPER = '/shared-data/paper';
 
@@ -20,8 +22,8 @@ describe('mosaic images as src', function () {
       const niftiPixels = await viewerPixels(fromNifti);
       await saveImage(`paper-mosaic.${renderer}`, mosaicPixels);
       await saveImage(`paper-nifti.${renderer}`, niftiPixels);
-      expectNotBlank(mosaicPixels, 'paper mosaic');
-      expectMatch(mosaicPixels, niftiPixels, 'mosaic vs NIfTI');
+      expectMatch(niftiPixels, referenceRender(referenceOfViewer(fromNifti, TEST_SIZE_PX, TEST_SIZE_PX)), 'paper-t1', `paper T1 NIfTI (${renderer})`);
+      expectSameAsGpu(mosaicPixels, niftiPixels, 'mosaic vs NIfTI');
     });
   }
 
@@ -36,8 +38,10 @@ describe('mosaic images as src', function () {
 
   it('max-mosaic-size 1024 packs the paper volume as 128 x 128 x 64 (the paper\'s mobile size)', async () => {
     const viewer = mountViewer({ renderer: 'webgl1', 'max-mosaic-size': '1024', src: `${PAPER}/orig_T1_256.nii.gz` });
-    expectNotBlank(await viewerPixels(viewer), 'mobile-sized mosaic');
+    const pixels = await viewerPixels(viewer);
     const layout = viewer.mosaicLayout!;
+    // The reference box-filters by the reported factors itself (reference/volume.ts mosaicStorage).
+    expectMatch(pixels, referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'paper-t1-mosaic-1024', 'mobile-sized mosaic');
     expect([layout.tileWidth, layout.tileHeight, layout.slices]).to.deep.equal([128, 128, 64]);
     expect(layout.downsample).to.deep.equal([2, 2, 4]);
     expect([layout.textureWidth, layout.textureHeight]).to.deep.equal([1024, 1024]);

@@ -5,7 +5,9 @@ import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail } from '../../src/events.js';
 import { lastParseThread, setParseWorkerForTesting } from '../../src/parse/client.js';
-import { difference, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { difference, expectMatch, mountViewer, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 
 const VOLUME = '/test/fixtures/mni152_brain_mask_2mm.nii.gz';
 const TRACTS = '/shared-data/tracts/synthetic_10k.trk';
@@ -17,14 +19,16 @@ describe('the parse worker', function () {
   });
 
   it('parses and packs in the worker, with the picture of parsing on the page', async () => {
-    const attributes = { src: VOLUME, tracts: TRACTS, opacity: '2', azimuth: '20' };
-    const inWorker = await viewerPixels(mountViewer(attributes));
+    // tract-detail="full": the reference draws every point.
+    const attributes = { src: VOLUME, tracts: TRACTS, opacity: '2', azimuth: '20', 'tract-detail': 'full' };
+    const viewer = mountViewer(attributes);
+    const inWorker = await viewerPixels(viewer);
     expect(lastParseThread).to.equal('worker');
+    expectMatch(inWorker, referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'mask-10k-tracts', 'parsed in the worker');
     unmountAll();
     setParseWorkerForTesting(false);
     const onPage = await viewerPixels(mountViewer(attributes));
     expect(lastParseThread).to.equal('page');
-    expectNotBlank(inWorker, 'worker');
     expect(difference(inWorker, onPage).maxAbs).to.equal(0);
   });
 

@@ -4,7 +4,6 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import {
-  difference,
   expectMatch,
   expectMismatch,
   expectNotBlank,
@@ -15,11 +14,11 @@ import {
   viewerPixels,
   TEST_SIZE_PX,
 } from './support/images.js';
-import { referenceRender, type ReferenceDefects } from './support/reference-raycaster.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { expectDefectsCaught } from './support/defects.js';
 import { edgeVolume, straight, syntheticVolume, tractsFrom, uniformVolume } from './support/synthetic.js';
 import { setDisabledExtensionsForTesting } from '../../src/render/capabilities.js';
 import { referenceSceneOf, sceneAttributes, SCENES, type Scene } from './support/scenes.js';
-import { DEFECTS, INVISIBLE_DEFECTS, defectVisible, type DefectName } from './support/tolerance.js';
 
 type Renderer = 'webgl2' | 'webgl1';
 
@@ -34,38 +33,12 @@ async function gpuRender(scene: Scene, renderer: Renderer = 'webgl2', extra: Rec
   return pixels;
 }
 
-/**
- * The defect `name` for a scene: a 5 % opacity error, the fibres moved by half a voxel of the scene's
- * volume (of a 2 mm voxel when there is none), a ray that ignores the geometry's depth, sampling half
- * a voxel off, slices read in reverse or one off.
- */
-function defectFor(name: DefectName, scene: Scene): ReferenceDefects {
-  switch (name) {
-    case 'opacity-5%':
-      return { opacityFactor: 1.05 };
-    case 'fibres-half-voxel': {
-      const voxel = scene.volume?.voxelSize ?? [2, 2, 2];
-      return { fibreShiftMm: [voxel[0]! / 2, voxel[1]! / 2, voxel[2]! / 2] };
-    }
-    case 'ray-ignores-fibres':
-      return { ignoreGeometryDepth: true };
-    case 'half-texel-shift':
-      return { halfTexelShift: true };
-    case 'reversed-slices':
-      return { reversedSlices: true };
-    case 'slice-off-by-one':
-      return { sliceOffByOne: true };
-    case 'tile-bleed':
-      return { tileBleed: true };
-  }
-}
-
 const RENDERERS: Renderer[] = ['webgl2', 'webgl1'];
+/** WebGL2 images by scene name, so each WebGL1 image is also compared with its WebGL2 twin. */
+const webgl2Images = new Map<string, Uint8ClampedArray>();
 
 for (const renderer of RENDERERS) {
   describe(`GPU ray caster vs the CPU reference (${renderer})`, function () {
-    /** WebGL2 images by scene name, so each WebGL1 image is also compared with its WebGL2 twin. */
-    const webgl2Images = new Map<string, Uint8ClampedArray>();
     afterEach(unmountAll);
 
     for (const scene of SCENES) {
@@ -79,28 +52,7 @@ for (const renderer of RENDERERS) {
         console.log(`${renderer} ${scene.name}: mean ${d.meanAbs.toFixed(3)} max ${d.maxAbs} outliers ${d.outliers}`);
         if (renderer === 'webgl2') webgl2Images.set(scene.name, gpu);
 
-        const invisible: string[] = [];
-        const caught: string[] = [];
-        for (const defect of DEFECTS) {
-          if (defect === 'tile-bleed' && (renderer !== 'webgl1' || !scene.volume)) continue;
-          const defective = referenceRender(referenceSceneOf(scene, renderer, defectFor(defect, scene)));
-          const change = difference(defective, reference);
-          if (!defectVisible(change)) {
-            invisible.push(defect);
-            continue;
-          }
-          await saveImage(`${scene.name}.${renderer}.defect-${defect}`, defective);
-          console.log(`${renderer} ${scene.name} ${defect} changes the reference: mean ${change.meanAbs.toFixed(3)} max ${change.maxAbs} outliers ${change.outliers}`);
-          try {
-            expectMismatch(gpu, defective, scene.name, `${scene.name} (${renderer}) with ${defect}`);
-          } catch (error) {
-            // Every defect is tried before the test fails, so one run shows all that slip through.
-            caught.push((error as Error).message);
-          }
-        }
-        expect(caught, 'defects within the tolerance').to.deep.equal([]);
-        const expected = DEFECTS.filter((defect) => INVISIBLE_DEFECTS[defect]?.[scene.name] !== undefined && (defect !== 'tile-bleed' || renderer === 'webgl1'));
-        expect(invisible, `defects that do not change ${scene.name} (tolerance.ts INVISIBLE_DEFECTS)`).to.deep.equal(expected);
+        await expectDefectsCaught(gpu, referenceSceneOf(scene, renderer), reference, scene.name, `${scene.name}.${renderer}`);
       });
     }
 

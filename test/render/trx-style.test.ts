@@ -1,19 +1,40 @@
 // TRX tracts: per-streamline (dps) and per-point (dpv) arrays as colouring choices, groups as
 // toggles (attribute and controls panel), unknown names reported as `error` without losing the scene.
+// Each picture is compared with the CPU reference of what docs/api.md says it shows (`tract-color`,
+// `tract-groups`), so a swapped group or a reversed colour scale fails.
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail } from '../../src/events.js';
-import { difference, expectMismatch, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
+import type { TrxTractogram } from '../../src/loaders/types.js';
+import { difference, expectMatch, expectMismatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { referenceRender, type ReferenceScene, type ReferenceTracts } from './support/reference-raycaster.js';
 
 const TRX = '/shared-data/tracts/synthetic_10k.trx';
+const KEY = 'trx-10k';
+
+/** The reference of the TRX tracts alone at azimuth 30, in a colouring and a group selection. */
+function trxScene(trx: TrxTractogram, colour: ReferenceTracts['colour'] | undefined, groups: string[] = []): ReferenceScene {
+  const include = groups.length ? new Set(groups.flatMap((g) => [...trx.groups[g]!])) : undefined;
+  return {
+    widthPx: TEST_SIZE_PX,
+    heightPx: TEST_SIZE_PX,
+    pose: { azimuthDeg: 30, elevationDeg: 0, zoom: 1 },
+    background: [0, 0, 0],
+    tracts: { data: trx, minLengthMm: 0, offsetMm: [0, 0, 0], ...(colour ? { colour } : {}), ...(include ? { include } : {}) },
+  };
+}
 
 describe('TRX colouring and groups', function () {
   afterEach(unmountAll);
 
   it('tract-color="dps:length_mm" and "dpv:arc_mm" recolour the tracts; tract-groups shows one group', async () => {
-    const viewer = mountViewer({ tracts: TRX, azimuth: '30' });
+    // tract-detail="full": the reference draws every point (simplification has its own test, fibre-lod).
+    const viewer = mountViewer({ tracts: TRX, azimuth: '30', 'tract-detail': 'full' });
     const direction = await viewerPixels(viewer);
-    expectNotBlank(direction, 'direction colours');
+    const trx = viewer.tractogram as TrxTractogram;
+    const byLengthColour = { kind: 'dps' as const, ...trx.dps.length_mm! };
+    const byArcColour = { kind: 'dpv' as const, ...trx.dpv.arc_mm! };
+    expectMatch(direction, referenceRender(trxScene(trx, undefined)), KEY, 'direction colours');
     viewer.tractColor = 'dps:length_mm';
     const byLength = await viewerPixels(viewer);
     viewer.tractColor = 'dpv:arc_mm';
@@ -21,16 +42,13 @@ describe('TRX colouring and groups', function () {
     await saveImage('trx-direction', direction);
     await saveImage('trx-dps-length', byLength);
     await saveImage('trx-dpv-arc', byArc);
-    expectMismatch(byLength, direction, 'dps colouring');
-    expectMismatch(byArc, byLength, 'dpv colouring');
-    // Blue to red: no green-dominant pixel is left, unlike the direction colours.
-    const greenDominant = (p: Uint8ClampedArray) => {
-      let n = 0;
-      for (let i = 0; i < p.length; i += 4) if (p[i + 1]! > 100 && p[i + 1]! > p[i]! + 40 && p[i + 1]! > p[i + 2]! + 40) n++;
-      return n;
-    };
-    expect(greenDominant(direction)).to.be.greaterThan(100);
-    expect(greenDominant(byLength)).to.equal(0);
+    const lengthReference = referenceRender(trxScene(trx, byLengthColour));
+    await saveImage('trx-dps-length.reference', lengthReference);
+    expectMatch(byLength, lengthReference, KEY, 'dps:length_mm');
+    expectMatch(byArc, referenceRender(trxScene(trx, byArcColour)), KEY, 'dpv:arc_mm');
+    // A reversed scale (red for the minimum) must not pass.
+    const reversed = { ...byLengthColour, values: trx.dps.length_mm!.values.map((v) => -v) };
+    expectMismatch(byLength, referenceRender(trxScene(trx, reversed)), KEY, 'dps:length_mm with the scale reversed');
 
     viewer.tractColor = 'direction';
     viewer.tractGroups = 'long';
@@ -40,8 +58,14 @@ describe('TRX colouring and groups', function () {
     viewer.tractGroups = '';
     const all = await viewerPixels(viewer);
     expect(difference(all, direction).maxAbs, 'all groups = no filter').to.equal(0);
-    expectMismatch(long, all, 'the long group alone');
-    expectMismatch(short, long, 'short vs long');
+    const longReference = referenceRender(trxScene(trx, undefined, ['long']));
+    const shortReference = referenceRender(trxScene(trx, undefined, ['short']));
+    await saveImage('trx-group-long', long);
+    await saveImage('trx-group-long.reference', longReference);
+    expectMatch(long, longReference, KEY, 'the long group alone');
+    expectMatch(short, shortReference, KEY, 'the short group alone');
+    expectMismatch(long, shortReference, KEY, 'the long group against the short one');
+    expectMismatch(short, longReference, KEY, 'the short group against the long one');
   });
 
   it('an unknown array or group fires error "unsupported" naming the choices, and keeps drawing the tracts', async () => {
@@ -54,6 +78,7 @@ describe('TRX colouring and groups', function () {
     expect(errors).to.have.length(1);
     expect(errors[0]).to.include({ layer: 'tracts', code: 'unsupported' });
     expect(errors[0]!.message).to.contain('dps:length_mm');
+    // An invariant: the rejected request changes no pixel (the colours themselves are compared above).
     expect(difference(after, before).maxAbs, 'direction colours kept').to.equal(0);
     viewer.tractColor = 'direction';
     viewer.tractGroups = 'medium';

@@ -4,9 +4,12 @@
 import { expect } from '@esm-bundle/chai';
 import { executeServerCommand } from '@web/test-runner-commands';
 import '../../../src/brain-volume-viewer.js';
+import type { BrainVolumeViewer } from '../../../src/brain-volume-viewer.js';
 import { MAX_PIXEL_RATIO, MOBILE_MOSAIC_SIZE } from '../../../src/brain-volume-viewer.js';
 import { setDisabledExtensionsForTesting } from '../../../src/render/capabilities.js';
-import { expectNotBlank, unmountAll, viewerPixels } from '../support/images.js';
+import { decodePng, expectMatch, unmountAll } from '../support/images.js';
+import { referenceRender } from '../support/reference-raycaster.js';
+import { referenceOfViewer } from '../support/viewer-reference.js';
 import { syntheticVolume } from '../support/synthetic.js';
 
 type Point = { x: number; y: number };
@@ -24,6 +27,16 @@ function gesture(from: Point[], to: Point[], steps = 8): TouchEvent[] {
   for (let s = 1; s <= steps; s++) events.push({ type: 'touchMove', points: at(s / steps), pauseMs: 20 });
   events.push({ type: 'touchEnd', points: [] });
   return events;
+}
+
+/**
+ * Compares a phone viewer's picture (drawing-buffer pixels) with the reference at that size; the
+ * reference renders every fourth pixel of every fourth row (its rays are independent).
+ */
+async function expectPhoneMatches(viewer: BrainVolumeViewer, key: string, label: string): Promise<void> {
+  await viewer.renderComplete;
+  const { pixels, width, height } = await decodePng(await viewer.snapshot());
+  expectMatch(pixels, referenceRender(referenceOfViewer(viewer, width, height, { pixelStep: 4 })), key, label);
 }
 
 function mountPhoneViewer(attributes: Record<string, string> = {}) {
@@ -60,7 +73,7 @@ describe('on an emulated phone', function () {
   it(`caps the drawing buffer at devicePixelRatio ${MAX_PIXEL_RATIO}`, async () => {
     const viewer = mountPhoneViewer({ window: '0 255' });
     viewer.volume = syntheticVolume('uint8');
-    expectNotBlank(await viewerPixels(viewer), 'phone viewer');
+    await expectPhoneMatches(viewer, 'phone-synthetic', 'phone viewer');
     const canvas = viewer.shadowRoot!.querySelector('canvas')!;
     expect(viewer.clientWidth).to.be.greaterThan(300);
     expect(canvas.width, 'not 3 device pixels per CSS pixel').to.equal(viewer.clientWidth * MAX_PIXEL_RATIO);
@@ -100,7 +113,7 @@ describe('on an emulated phone', function () {
   it(`renderer="auto" without WebGL2 picks the mosaic path with the ${MOBILE_MOSAIC_SIZE}² mobile mosaic`, async () => {
     setDisabledExtensionsForTesting(['webgl2']);
     const viewer = mountPhoneViewer({ src: '/shared-data/paper/orig_T1_256.nii.gz' });
-    expectNotBlank(await viewerPixels(viewer), 'mosaic path on a phone');
+    await expectPhoneMatches(viewer, 'phone-paper-t1-mosaic', 'mosaic path on a phone');
     expect(viewer.activeRenderer).to.equal('webgl1');
     const layout = viewer.mosaicLayout!;
     expect(Math.max(layout.textureWidth, layout.textureHeight)).to.be.at.most(MOBILE_MOSAIC_SIZE);

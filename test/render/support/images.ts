@@ -2,6 +2,18 @@ import { expect } from '@esm-bundle/chai';
 import { executeServerCommand } from '@web/test-runner-commands';
 import type { BrainVolumeViewer } from '../../../src/brain-volume-viewer.js';
 import { GPU_TOLERANCE, PIXEL_TOLERANCE, referenceTolerance, type Tolerance } from './tolerance.js';
+import { setSubpixelBits } from './reference-raycaster.js';
+
+/** The engine's GL_SUBPIXEL_BITS (the reference snaps triangle vertices to that grid, as the GPU does). */
+export const SUBPIXEL_BITS: number | undefined = (() => {
+  const canvas = document.createElement('canvas');
+  const gl = canvas.getContext('webgl2') ?? canvas.getContext('webgl');
+  if (!gl) return undefined;
+  const bits = gl.getParameter(gl.SUBPIXEL_BITS) as number;
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return bits;
+})();
+setSubpixelBits(SUBPIXEL_BITS);
 
 /** Canvas side of the render tests, CSS px at devicePixelRatio 1. */
 export const TEST_SIZE_PX = 128;
@@ -71,7 +83,8 @@ export function difference(a: ArrayLike<number>, b: ArrayLike<number>): ImageDif
   return { meanAbs: pixels ? sum / (pixels * 3) : 0, maxAbs: max, outliers, pixels };
 }
 
-function within(d: ImageDifference, t: Tolerance): boolean {
+/** Whether a difference is within a tolerance. */
+export function withinTolerance(d: ImageDifference, t: Tolerance): boolean {
   return d.meanAbs <= t.mean && d.outliers <= t.outliers;
 }
 
@@ -99,8 +112,13 @@ export function expectMatch(gpu: ArrayLike<number>, reference: ArrayLike<number>
   const d = difference(gpu, reference);
   const t = referenceTolerance(key);
   record({ key, label, kind: 'clean', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
-  expect(within(d, t), `${label}: ${summary(d, t)}`).to.equal(true);
+  expect(withinTolerance(d, t), `${label}: ${summary(d, t)}`).to.equal(true);
   return d;
+}
+
+/** Notes how far a defect-injected reference is from the GPU picture (agreement.jsonl). */
+export function recordDefect(key: string, label: string, d: ImageDifference): void {
+  record({ key, label, kind: 'defect', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
 }
 
 /** Asserts that a defect-injected reference is NOT within the tolerance of `key` of the GPU picture. */
@@ -108,7 +126,7 @@ export function expectMismatch(gpu: ArrayLike<number>, defective: ArrayLike<numb
   const d = difference(gpu, defective);
   const t = referenceTolerance(key);
   record({ key, label, kind: 'defect', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
-  expect(within(d, t), `${label} should exceed the tolerance of ${key}: ${summary(d, t)}`).to.equal(false);
+  expect(withinTolerance(d, t), `${label} should exceed the tolerance of ${key}: ${summary(d, t)}`).to.equal(false);
   return d;
 }
 
@@ -121,7 +139,7 @@ function gpuTolerance(pixels: number): Tolerance {
 export function expectSameAsGpu(a: ArrayLike<number>, b: ArrayLike<number>, label: string): ImageDifference {
   const d = difference(a, b);
   const t = gpuTolerance(d.pixels);
-  expect(within(d, t), `${label}: ${summary(d, t)}`).to.equal(true);
+  expect(withinTolerance(d, t), `${label}: ${summary(d, t)}`).to.equal(true);
   return d;
 }
 
@@ -129,7 +147,7 @@ export function expectSameAsGpu(a: ArrayLike<number>, b: ArrayLike<number>, labe
 export function expectDifferentFromGpu(a: ArrayLike<number>, b: ArrayLike<number>, label: string): ImageDifference {
   const d = difference(a, b);
   const t = gpuTolerance(d.pixels);
-  expect(within(d, t), `${label} should differ: ${summary(d, t)}`).to.equal(false);
+  expect(withinTolerance(d, t), `${label} should differ: ${summary(d, t)}`).to.equal(false);
   return d;
 }
 

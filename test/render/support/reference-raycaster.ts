@@ -15,6 +15,7 @@ import { tractLines, tractsBox, type ReferenceTracts } from './reference/tracts.
 import { mosaicStorage, placeVolume, scaledValues, trilinearSampler, type SamplingDefects } from './reference/volume.js';
 
 export type { Pose } from './reference/camera.js';
+export { defaultWindow } from './reference/volume.js';
 export type { ReferenceTracts } from './reference/tracts.js';
 export type { ReferenceNetwork, ReferenceSurface, SurfaceSettings } from './reference/meshes.js';
 
@@ -63,9 +64,22 @@ export interface ReferenceScene {
   /**
    * Render only pixels whose x and y are multiples of this (others are left with alpha 0, which
    * `difference` skips): every pixel's ray is independent, so a sparse grid is exact and large
-   * canvases stay cheap.
+   * canvases stay cheap. Line pixels that are the implementation's choice (reference/raster.ts
+   * AMBIGUOUS_PX) have alpha 0 too.
    */
   pixelStep?: number;
+  /** GL_SUBPIXEL_BITS of the GL implementation the picture is compared with (default: setSubpixelBits). */
+  subpixelBits?: number;
+}
+
+let implementationSubpixelBits: number | undefined;
+
+/**
+ * The sub-pixel precision of the engine under test (its GL_SUBPIXEL_BITS, which images.ts reads from
+ * a WebGL context): triangle vertices snap to that grid before rasterisation, as the GPU's do.
+ */
+export function setSubpixelBits(bits: number | undefined): void {
+  implementationSubpixelBits = bits;
 }
 
 /** What the camera frames (docs/api.md): the volume, else the tracts, else the meshes, else nothing. */
@@ -93,7 +107,7 @@ export function projectToPixel(scene: ReferenceScene, p: V3): [number, number] |
 
 /** The geometry pass: fibres, then opaque meshes into colour + depth; translucent fragments kept. */
 function drawGeometry(scene: ReferenceScene, camera: ReferenceCamera): GeometryTarget {
-  const target = new GeometryTarget(scene.widthPx, scene.heightPx);
+  const target = new GeometryTarget(scene.widthPx, scene.heightPx, scene.subpixelBits ?? implementationSubpixelBits);
   if (scene.tracts) {
     for (const line of tractLines(scene.tracts, scene.defects?.fibreShiftMm)) {
       for (let i = 1; i < line.points.length; i++) {
@@ -220,7 +234,8 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
       const alpha = Math.min(acc[3]!, 1);
       const o = (y * w + x) * 4;
       for (let c = 0; c < 3; c++) out[o + c] = Math.round(Math.min(1, acc[c]! + (1 - alpha) * behind[c]!) * 255);
-      out[o + 3] = 255;
+      // Alpha 0: the implementation chooses whether a line covers this pixel (AMBIGUOUS_PX); `difference` skips it.
+      out[o + 3] = geometry.ambiguous[gi] ? 0 : 255;
     }
   }
   return out;

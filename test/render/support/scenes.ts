@@ -32,7 +32,7 @@ const crossingTracts = tractsFrom([
   straight([-10, -5, -30], [-10, -5, 30]),
   straight([-35, 10, -20], [30, -12, 25], 12),
   straight([15, 20, 5], [22, 20, 12], 3),
-  straight([-24.6, 31.3, -14.2], [25.8, 29.1, 15.7], 10),
+  straight([-24.6, 31.3, -14.2], [24.9, 29.6, 17.3], 10),
 ]);
 
 export const SCENES: Scene[] = [

@@ -32,10 +32,9 @@ export const GPU_TOLERANCE = { mean: 0.5, outlierFraction: 0.002 };
 export const DEFECTS = ['opacity-5%', 'fibres-half-voxel', 'ray-ignores-fibres', 'half-texel-shift', 'reversed-slices', 'slice-off-by-one', 'tile-bleed'] as const;
 export type DefectName = (typeof DEFECTS)[number];
 
-/** Where a defect does not change the reference's picture at all, and why. */
-export const INVISIBLE_DEFECTS: Partial<Record<DefectName, Record<string, string>>> = {};
-
-/** Whether a defect changes the reference's picture (its difference from the clean reference). */
-export function defectVisible(change: { maxAbs: number }): boolean {
-  return change.maxAbs > 0;
-}
+/**
+ * Where a defect is NOT caught, and why (by defect, then comparison key). raycast.test.ts and the other
+ * render tests inject every defect into every scene's reference and require: caught exactly where
+ * the defect is not listed here. A stale entry (a listed defect that is caught) fails too.
+ */
+export const UNCAUGHT_DEFECTS: Partial<Record<DefectName, Record<string, string>>> = {};

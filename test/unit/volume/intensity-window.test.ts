@@ -52,10 +52,16 @@ test('parseWindow reads "min max" and refuses malformed text', () => {
   assert.equal(parseWindow(''), null);
 });
 
-test('texture data: uint8 stays 8-bit; int16 beyond 2048 needs R32F, else R16F is exact; NaN becomes the lowest value', () => {
-  const u8 = volumeTextureData(volume(new Uint8Array([1, 2, 3]), 'uint8'), true);
+test('texture data: uint8 stays 8-bit unless it spans few levels; int16 beyond 2048 needs R32F, else R16F is exact; NaN becomes the lowest value', () => {
+  const u8 = volumeTextureData(volume(new Uint8Array([1, 128, 255]), 'uint8'), true);
   assert.equal(u8.format, 'r8');
   assert.equal(u8.rawPerTexel, 255);
+  // A 0/1 mask: 8-bit filtering (Mesa llvmpipe) would step between its two levels; floats ramp.
+  const mask = volumeTextureData(volume(new Uint8Array([0, 1, 1, 0]), 'uint8'), true);
+  assert.equal(mask.format, 'r16f');
+  assert.equal(mask.rawPerTexel, 1);
+  assert.deepEqual(Array.from(mask.texels), [0, 1, 1, 0]);
+  assert.equal(mask.lossy, false);
   const small = volumeTextureData(volume(new Int16Array([-2048, 0, 2048]), 'int16'), true);
   assert.equal(small.format, 'r16f');
   assert.equal(small.lossy, false);

@@ -92,6 +92,12 @@ function surfaceToWorld(surface: Surface, transform: number[] | undefined): M4 |
   return shift ?? user;
 }
 
+/** docs/architecture.md: a vertex normal is stored as a unit vector, 8 signed bits per component. */
+function storedNormal(n: V3): V3 {
+  const unit = normalize(n);
+  return [Math.round(unit[0] * 127) / 127, Math.round(unit[1] * 127) / 127, Math.round(unit[2] * 127) / 127];
+}
+
 /** Area-weighted vertex normals (the sum of the adjacent faces' cross products). */
 function vertexNormals(positions: Float32Array, indices: Uint32Array): Float64Array {
   const normals = new Float64Array(positions.length);
@@ -113,7 +119,7 @@ export function surfaceLayers(surfaces: ReferenceSurface[], settings: SurfaceSet
     const vertices: MeshVertex[] = [];
     for (let v = 0; v < data.positions.length / 3; v++) {
       const p: V3 = [data.positions[3 * v]!, data.positions[3 * v + 1]!, data.positions[3 * v + 2]!];
-      const n: V3 = [normals[3 * v]!, normals[3 * v + 1]!, normals[3 * v + 2]!];
+      const n = storedNormal([normals[3 * v]!, normals[3 * v + 1]!, normals[3 * v + 2]!]);
       const value = overlay ? overlay[v]! : 0;
       vertices.push({
         position: toWorld ? transformPoint(toWorld, ...p) : p,
@@ -173,7 +179,7 @@ export function networkLayer(network: ReferenceNetwork): MeshLayer {
       const phi = (seg / SPHERE_SEGMENTS) * 2 * Math.PI;
       const n: V3 = [Math.sin(theta) * Math.cos(phi), Math.sin(theta) * Math.sin(phi), Math.cos(theta)];
       const p = node.position;
-      return { position: place([p[0] + r * n[0], p[1] + r * n[1], p[2] + r * n[2]]), normal: turn(n), colour, scalar: NEVER_HIDDEN };
+      return { position: place([p[0] + r * n[0], p[1] + r * n[1], p[2] + r * n[2]]), normal: turn(storedNormal(n)), colour, scalar: NEVER_HIDDEN };
     };
     for (let ring = 0; ring < SPHERE_RINGS; ring++) {
       for (let seg = 0; seg < SPHERE_SEGMENTS; seg++) {
@@ -203,7 +209,7 @@ export function networkLayer(network: ReferenceNetwork): MeshLayer {
     const vertex = (end: V3, side: number): MeshVertex => {
       const angle = (side / TUBE_SIDES) * 2 * Math.PI;
       const n = [0, 1, 2].map((a) => Math.cos(angle) * u[a]! + Math.sin(angle) * v[a]!) as V3;
-      return { position: place([end[0] + r * n[0], end[1] + r * n[1], end[2] + r * n[2]]), normal: turn(n), colour, scalar: edge.weight };
+      return { position: place([end[0] + r * n[0], end[1] + r * n[1], end[2] + r * n[2]]), normal: turn(storedNormal(n)), colour, scalar: edge.weight };
     };
     for (let side = 0; side < TUBE_SIDES; side++) {
       const a = vertex(p, side);

@@ -7,6 +7,14 @@ import { colormap, type MeshLayer, type MeshVertex } from './meshes.js';
 
 /** docs/api.md: ambient share of the headlight. */
 const AMBIENT = 0.3;
+/**
+ * Line pixels whose choice a sub-pixel move of this much (window px) would flip are left out of the
+ * comparison. OpenGL ES requires 4 bits of sub-pixel precision (GL_SUBPIXEL_BITS ≥ 4), so line ends
+ * may move by up to 1/32 px, and engines implement the diamond-exit rule differently (ANGLE, under
+ * Chromium, emulates it in a fragment shader on unsnapped positions; Mesa snaps them): near such a
+ * tie, which of two pixels a fibre covers is the implementation's choice.
+ */
+export const AMBIGUOUS_PX = 1 / 32;
 
 /** A translucent fragment: window depth and premultiplied colour with its opacity, 8 bits each. */
 export interface LayerFragment {
@@ -19,14 +27,23 @@ export class GeometryTarget {
   readonly colour: Float64Array;
   readonly depth: Float64Array;
   readonly fragments: (LayerFragment[] | undefined)[];
+  /** 1 where a line's pixel is the implementation's choice (see AMBIGUOUS_PX). */
+  readonly ambiguous: Uint8Array;
 
   constructor(
     readonly width: number,
     readonly height: number,
+    /** GL_SUBPIXEL_BITS of the implementation: triangle vertices snap to 2^-bits px (not at all when undefined). */
+    readonly subpixelBits?: number,
   ) {
     this.colour = new Float64Array(width * height * 3);
     this.depth = new Float64Array(width * height).fill(1);
     this.fragments = new Array(width * height);
+    this.ambiguous = new Uint8Array(width * height);
+  }
+
+  markAmbiguous(x: number, y: number): void {
+    if (x >= 0 && y >= 0 && x < this.width && y < this.height) this.ambiguous[y * this.width + x] = 1;
   }
 
   /** An opaque fragment through the depth test LESS; the target stores 8 bits per channel. */
@@ -57,10 +74,21 @@ interface WindowPoint {
   w: number;
 }
 
-function toWindow(worldToClip: M4, p: ArrayLike<number>, width: number, height: number): WindowPoint | null {
+/**
+ * Window coordinates of a world point; with `subpixelBits`, x and y snapped to the nearest point of
+ * the implementation's sub-pixel grid (2^-bits px), as triangle set-up does.
+ */
+function toWindow(worldToClip: M4, p: ArrayLike<number>, target: GeometryTarget, subpixelBits?: number): WindowPoint | null {
   const c = transform(worldToClip, p[0]!, p[1]!, p[2]!);
   if (!(c[3] > 0)) return null;
-  return { x: ((c[0] / c[3] + 1) / 2) * width, y: ((c[1] / c[3] + 1) / 2) * height, z: (c[2] / c[3] + 1) / 2, w: c[3] };
+  let x = ((c[0] / c[3] + 1) / 2) * target.width;
+  let y = ((c[1] / c[3] + 1) / 2) * target.height;
+  if (subpixelBits !== undefined) {
+    const grid = 2 ** subpixelBits;
+    x = Math.round(x * grid) / grid;
+    y = Math.round(y * grid) / grid;
+  }
+  return { x, y, z: (c[2] / c[3] + 1) / 2, w: c[3] };
 }
 
 /** Smallest L1 distance from the centre (cx, cy) to the segment a-b. */
@@ -82,8 +110,8 @@ function l1Distance(a: WindowPoint, b: WindowPoint, cx: number, cy: number): num
  * centre's projection onto the segment.
  */
 export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, colourA: V3, colourB: V3): void {
-  const pa = toWindow(worldToClip, a, target.width, target.height);
-  const pb = toWindow(worldToClip, b, target.width, target.height);
+  const pa = toWindow(worldToClip, a, target);
+  const pb = toWindow(worldToClip, b, target);
   if (!pa || !pb) return;
   const dx = pb.x - pa.x;
   const dy = pb.y - pa.y;
@@ -100,8 +128,10 @@ export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, 
       const [px, py] = xMajor ? [major, m] : [m, major];
       const cx = px + 0.5;
       const cy = py + 0.5;
-      if (l1Distance(pa, pb, cx, cy) >= 0.5) continue;
-      if (Math.abs(pb.x - cx) + Math.abs(pb.y - cy) < 0.5) continue;
+      const reach = l1Distance(pa, pb, cx, cy);
+      const endInside = Math.abs(pb.x - cx) + Math.abs(pb.y - cy);
+      if (Math.abs(reach - 0.5) < AMBIGUOUS_PX || (reach < 0.5 && Math.abs(endInside - 0.5) < AMBIGUOUS_PX)) target.markAmbiguous(px, py);
+      if (reach >= 0.5 || endInside < 0.5) continue;
       const s = Math.min(1, Math.max(0, ((cx - pa.x) * dx + (cy - pa.y) * dy) / length2));
       const z = pa.z + s * (pb.z - pa.z);
       const wa = (1 - s) / pa.w;
@@ -130,12 +160,17 @@ function topLeft(ax: number, ay: number, bx: number, by: number): boolean {
   return ay === by ? bx < ax : by > ay;
 }
 
-/** Rasterises a mesh layer: opaque layers into colour + depth, translucent ones as fragment lists. */
+/**
+ * Rasterises a mesh layer: opaque layers into colour + depth, translucent ones as fragment lists.
+ * Vertices snap to the implementation's sub-pixel grid first: at 128 px the network's tubes are a
+ * pixel or two wide, and which pixel centres they cover depends on it (SwiftShader snaps to 1/16 px,
+ * Mesa llvmpipe to 1/256).
+ */
 export function drawMeshLayer(target: GeometryTarget, worldToClip: M4, eye: V3, layer: MeshLayer): void {
   const { width, height } = target;
   const opaque = layer.opacity >= 1;
   for (const triangle of layer.triangles) {
-    const p = triangle.map((v) => toWindow(worldToClip, v.position, width, height));
+    const p = triangle.map((v) => toWindow(worldToClip, v.position, target, target.subpixelBits));
     if (!p[0] || !p[1] || !p[2]) continue;
     let [p0, p1, p2] = p as [WindowPoint, WindowPoint, WindowPoint];
     let [v0, v1, v2] = triangle as [MeshVertex, MeshVertex, MeshVertex];

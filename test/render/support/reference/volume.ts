@@ -39,7 +39,7 @@ export function placeVolume(volume: Volume, transform?: ArrayLike<number>): Volu
 /** A grid of scaled values (value = raw · slope + inter) that the ray caster samples. */
 export interface ValueGrid {
   dims: [number, number, number];
-  values: Float64Array;
+  values: Float32Array;
   /** Texture coordinate of the source cube -> texture coordinate of this grid (1 unless a partial block grew it). */
   scale: [number, number, number];
 }
@@ -48,7 +48,8 @@ export interface ValueGrid {
 export function scaledValues(volume: Volume): ValueGrid {
   const dims: [number, number, number] = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
   const n = dims[0] * dims[1] * dims[2];
-  const values = new Float64Array(n);
+  // float32, as the GPU's textures: 16 M voxels stay 64 MB.
+  const values = new Float32Array(n);
   let lowest = Infinity;
   for (let i = 0; i < n; i++) {
     const v = volume.data[i]! * volume.slope + volume.inter;
@@ -89,7 +90,7 @@ export function mosaicStorage(volume: Volume, window: { min: number; max: number
   const [sx, sy, sz] = source.dims;
   const [fx, fy, fz] = factors;
   const dims: [number, number, number] = [Math.ceil(sx / fx), Math.ceil(sy / fy), Math.ceil(sz / fz)];
-  const values = new Float64Array(dims[0] * dims[1] * dims[2]);
+  const values = new Float32Array(dims[0] * dims[1] * dims[2]);
   for (let k = 0; k < dims[2]; k++) {
     for (let j = 0; j < dims[1]; j++) {
       for (let i = 0; i < dims[0]; i++) {
@@ -205,4 +206,55 @@ function bleedingMosaicSampler(grid: ValueGrid, voxel: (i: number, j: number, k:
     const f = w - k0;
     return slice(x * nx, y * ny, k0) * (1 - f) + slice(x * nx, y * ny, k1) * f;
   };
+}
+
+/** docs/api.md's share of voxels below and above the default window. */
+const DEFAULT_WINDOW_TAIL = 0.005;
+
+/**
+ * The default window of docs/api.md (`window`): cal_min..cal_max when the header sets a real range,
+ * else the 0.5 %–99.5 % range of the first frame's finite scaled values (here exact quantiles).
+ */
+export function defaultWindow(volume: Volume): { min: number; max: number } {
+  const calMin = Number(volume.header.cal_min);
+  const calMax = Number(volume.header.cal_max);
+  if (Number.isFinite(calMin) && Number.isFinite(calMax) && calMax > calMin) return { min: calMin, max: calMax };
+  const n = (volume.dims[0] ?? 1) * (volume.dims[1] ?? 1) * (volume.dims[2] ?? 1);
+  if (['uint8', 'int8', 'uint16', 'int16'].includes(volume.datatype) && volume.slope !== 0) return integerQuantiles(volume, n);
+  const values = new Float64Array(n);
+  let count = 0;
+  for (let i = 0; i < n; i++) {
+    const v = volume.data[i]! * volume.slope + volume.inter;
+    if (Number.isFinite(v)) values[count++] = v;
+  }
+  if (count === 0) return { min: 0, max: 1 };
+  const sorted = values.subarray(0, count).sort();
+  const lo = sorted[Math.floor(DEFAULT_WINDOW_TAIL * (count - 1))]!;
+  const hi = sorted[Math.ceil((1 - DEFAULT_WINDOW_TAIL) * (count - 1))]!;
+  if (hi > lo) return { min: lo, max: hi };
+  return sorted[count - 1]! > sorted[0]! ? { min: sorted[0]!, max: sorted[count - 1]! } : { min: sorted[0]!, max: sorted[0]! + 1 };
+}
+
+/** The same quantiles by counting, for 8- and 16-bit integers (sorting 16 M values takes seconds). */
+function integerQuantiles(volume: Volume, n: number): { min: number; max: number } {
+  const offset = 32768;
+  const counts = new Uint32Array(offset + 65536); // int16 down to -32768, uint16 up to 65535
+  for (let i = 0; i < n; i++) counts[volume.data[i]! + offset]!++;
+  // Rank r (0-based) of the scaled values, which run in raw order when slope > 0 and reversed otherwise.
+  const rawAtRank = (rank: number) => {
+    let seen = 0;
+    for (let b = 0; b < counts.length; b++) {
+      const bin = volume.slope > 0 ? b : counts.length - 1 - b;
+      seen += counts[bin]!;
+      if (seen > rank) return bin - offset;
+    }
+    return 0;
+  };
+  const scaled = (raw: number) => raw * volume.slope + volume.inter;
+  const lo = scaled(rawAtRank(Math.floor(DEFAULT_WINDOW_TAIL * (n - 1))));
+  const hi = scaled(rawAtRank(Math.ceil((1 - DEFAULT_WINDOW_TAIL) * (n - 1))));
+  if (hi > lo) return { min: lo, max: hi };
+  const first = scaled(rawAtRank(0));
+  const last = scaled(rawAtRank(n - 1));
+  return last > first ? { min: first, max: last } : { min: first, max: first + 1 };
 }
