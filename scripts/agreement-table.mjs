@@ -22,7 +22,7 @@ for (const engine of readdirSync(root).filter((e) => existsSync(join(root, e, 'a
       c.mean = Math.max(c.mean, r.mean);
       c.outliers = Math.max(c.outliers, r.outliers);
       c.n++;
-    } else row.defect.push({ engine, ...r });
+    } else if (r.changeMax !== 0) row.defect.push({ engine, ...r }); // a defect that changes nothing is listed apart
     rows.set(r.key, row);
   }
 }

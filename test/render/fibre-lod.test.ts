@@ -48,13 +48,14 @@ describe('simplified tracts', function () {
       const attributes = { ...SCENE, renderer };
       const simplified = await render(attributes, true);
       const full = await render(attributes, false);
-      // Every point drawn: the picture the reference draws (the MNI T1 at its default window, the 10k tracts).
-      const reference = referenceRender(lastReference!);
-      await saveImage(`tracts-full.${renderer}.reference`, reference);
-      expectMatch(full, reference, 'mni2mm-10k-tracts', `MNI T1 with the 10k tracts, every point (${renderer})`);
+      const fullReference = lastReference!;
       const volumeOnly = await render({ ...attributes, 'hide-tracts': '' }, true);
       await saveImage(`tracts-simplified.${renderer}`, simplified);
       await saveImage(`tracts-full.${renderer}`, full);
+      // Every point drawn: the picture the reference draws (the MNI T1 at its default window, the 10k tracts).
+      const reference = referenceRender(fullReference);
+      await saveImage(`tracts-full.${renderer}.reference`, reference);
+      expectMatch(full, reference, 'mni2mm-10k-tracts', `MNI T1 with the 10k tracts, every point (${renderer})`);
       const d = difference(simplified, full);
       console.log(`${renderer} simplified vs full: mean ${d.meanAbs.toFixed(3)} max ${d.maxAbs} outliers ${d.outliers} (> ${PIXEL_TOLERANCE} levels)`);
       expect(d.outliers / d.pixels, 'share of recoloured pixels').to.be.at.most(LOD_OUTLIER_FRACTION);

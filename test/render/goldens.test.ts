@@ -1,30 +1,15 @@
-// Golden images: every scene of the render suite, and scenes of real data with surfaces, curvature,
-// the network and a translucent layer, compared with the PNGs in test/render/goldens/ (one per scene,
-// the same for every engine and for both WebGL paths) within the one tolerance of
-// support/tolerance.ts. The CPU reference (raycast.test.ts) says the pictures are right; the goldens
-// catch any later change of the picture, including in what the reference does not model (meshes,
-// lighting, labels). Regenerate on purpose: rm the file, then BVV_UPDATE_GOLDENS=1 npm test.
+// Golden images, the second net: every scene of the render suite, and scenes of real data with
+// surfaces, curvature, the network and a translucent layer, compared with the PNGs in
+// test/render/goldens/ (one per scene, the same for every engine and for both WebGL paths) within
+// GPU_TOLERANCE of support/tolerance.ts. The CPU reference (raycast.test.ts, meshes.test.ts, which
+// draw the same scenes) says the pictures are right; the goldens catch any later change of the
+// picture, at the engine's own precision. Regenerate on purpose: rm the file, then
+// BVV_UPDATE_GOLDENS=1 npm test.
 import '../../src/brain-volume-viewer.js';
 import { expectGolden, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
-import { SCENES, type Scene } from './support/scenes.js';
+import { sceneAttributes, SCENES } from './support/scenes.js';
 
 const DATA = '/shared-data';
-
-function hex(rgb: [number, number, number]): string {
-  return `#${rgb.map((c) => Math.round(c * 255).toString(16).padStart(2, '0')).join('')}`;
-}
-
-function attributesOf(scene: Scene, renderer: string): Record<string, string> {
-  const attributes: Record<string, string> = { renderer };
-  if (scene.window) attributes.window = scene.window.join(' ');
-  for (const key of ['opacity', 'light', 'steps', 'azimuth', 'elevation', 'zoom'] as const) {
-    if (scene[key] !== undefined) attributes[key] = String(scene[key]);
-  }
-  if (scene.minTractLength !== undefined) attributes['min-tract-length'] = String(scene.minTractLength);
-  if (scene.tractOffset) attributes['tract-offset'] = scene.tractOffset.join(' ');
-  if (scene.background) attributes.background = hex(scene.background);
-  return attributes;
-}
 
 /** Scenes of the reference data, by URL. */
 const DATA_SCENES: { name: string; attributes: Record<string, string> }[] = [
@@ -54,10 +39,10 @@ const DATA_SCENES: { name: string; attributes: Record<string, string> }[] = [
 describe('golden images', function () {
   afterEach(unmountAll);
 
-  for (const renderer of ['webgl2', 'webgl1']) {
+  for (const renderer of ['webgl2', 'webgl1'] as const) {
     for (const scene of SCENES) {
       it(`${scene.name} (${renderer}) matches its golden`, async () => {
-        const viewer = mountViewer(attributesOf(scene, renderer));
+        const viewer = mountViewer(sceneAttributes(scene, renderer));
         if (scene.volume) viewer.volume = scene.volume;
         if (scene.tracts) viewer.tractogram = scene.tracts;
         const pixels = await viewerPixels(viewer);

@@ -46,14 +46,18 @@ function volumeState(renderer: Renderer): ReferenceVolume {
 }
 const surfaces = (opacity: number, ...planes: P[][]) => ({ layers: planes.map((p) => ({ data: quad(p) })), settings: { opacity } });
 
-/** Compares a GPU picture with its reference, saves both, and runs every defect on the scene. */
+/**
+ * Compares a GPU picture with its reference, saves both, and runs every defect on the scene (on the
+ * WebGL2 picture; a WebGL1 one is held to the same tolerance, and the tile bleed, WebGL1's own
+ * defect, is tried on raycast.test.ts's scenes).
+ */
 async function expectModel(gpu: Uint8ClampedArray, reference: ReferenceScene, key: string, label: string): Promise<void> {
   const expected = referenceRender(reference);
   await saveImage(`${label}.gpu`, gpu, reference.widthPx, reference.heightPx);
   await saveImage(`${label}.reference`, expected, reference.widthPx, reference.heightPx);
   const d = expectMatch(gpu, expected, key, label);
   console.log(`${label}: mean ${d.meanAbs.toFixed(3)} max ${d.maxAbs} outliers ${d.outliers} of ${d.pixels}`);
-  await expectDefectsCaught(gpu, reference, expected, key, label);
+  if (!reference.volume?.mosaic) await expectDefectsCaught(gpu, reference, expected, key, label);
 }
 
 const NETWORK: Network = {

@@ -5,7 +5,7 @@ import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail } from '../../src/events.js';
 import { lastParseThread, setParseWorkerForTesting } from '../../src/parse/client.js';
-import { difference, expectMatch, mountViewer, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { difference, expectMatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { referenceRender } from './support/reference-raycaster.js';
 import { referenceOfViewer } from './support/viewer-reference.js';
 
@@ -24,7 +24,10 @@ describe('the parse worker', function () {
     const viewer = mountViewer(attributes);
     const inWorker = await viewerPixels(viewer);
     expect(lastParseThread).to.equal('worker');
-    expectMatch(inWorker, referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'mask-10k-tracts', 'parsed in the worker');
+    const reference = referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX));
+    await saveImage('mask-10k-tracts.gpu', inWorker);
+    await saveImage('mask-10k-tracts.reference', reference);
+    expectMatch(inWorker, reference, 'mask-10k-tracts', 'parsed in the worker');
     unmountAll();
     setParseWorkerForTesting(false);
     const onPage = await viewerPixels(mountViewer(attributes));

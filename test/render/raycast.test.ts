@@ -1,6 +1,7 @@
 // The GPU ray caster against the CPU reference of the paper's equations, scene by scene, on both
-// WebGL paths; then every injected defect on every scene: each must exceed the scene's tolerance
-// wherever it changes the reference's picture (tolerance.ts lists where it does not, and why).
+// WebGL paths; then every injected defect on every scene (against the WebGL2 picture; the tile bleed,
+// WebGL1's own, against the WebGL1 picture): each must exceed the scene's tolerance, except where
+// tolerance.ts lists it as uncaught and says why.
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import {
@@ -12,10 +13,12 @@ import {
   saveImage,
   unmountAll,
   viewerPixels,
+  ENGINE_RASTERISATION,
   TEST_SIZE_PX,
 } from './support/images.js';
 import { referenceRender } from './support/reference-raycaster.js';
 import { expectDefectsCaught } from './support/defects.js';
+import { DEFECTS } from './support/tolerance.js';
 import { edgeVolume, straight, syntheticVolume, tractsFrom, uniformVolume } from './support/synthetic.js';
 import { setDisabledExtensionsForTesting } from '../../src/render/capabilities.js';
 import { referenceSceneOf, sceneAttributes, SCENES, type Scene } from './support/scenes.js';
@@ -32,6 +35,16 @@ async function gpuRender(scene: Scene, renderer: Renderer = 'webgl2', extra: Rec
   viewer.remove();
   return pixels;
 }
+
+describe('the engine under test', function () {
+  it('has a measured sub-pixel precision and line rule, which the reference models', () => {
+    const { subpixelBits, lineRule } = ENGINE_RASTERISATION;
+    console.log(`rasterisation: triangle vertices snap to ${subpixelBits} sub-pixel bits; lines by the ${lineRule} rule`);
+    // OpenGL ES requires at least 4 bits; the probe tells up to 10.
+    expect(subpixelBits).to.be.within(4, 10);
+    expect(['diamond', 'rectangle']).to.include(lineRule);
+  });
+});
 
 const RENDERERS: Renderer[] = ['webgl2', 'webgl1'];
 /** WebGL2 images by scene name, so each WebGL1 image is also compared with its WebGL2 twin. */
@@ -52,7 +65,8 @@ for (const renderer of RENDERERS) {
         console.log(`${renderer} ${scene.name}: mean ${d.meanAbs.toFixed(3)} max ${d.maxAbs} outliers ${d.outliers}`);
         if (renderer === 'webgl2') webgl2Images.set(scene.name, gpu);
 
-        await expectDefectsCaught(gpu, referenceSceneOf(scene, renderer), reference, scene.name, `${scene.name}.${renderer}`);
+        // Every defect against the WebGL2 picture; the WebGL1 picture (same tolerance) against its own, the tile bleed.
+        await expectDefectsCaught(gpu, referenceSceneOf(scene, renderer), reference, scene.name, `${scene.name}.${renderer}`, renderer === 'webgl2' ? DEFECTS : ['tile-bleed']);
       });
     }
 

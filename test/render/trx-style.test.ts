@@ -34,7 +34,6 @@ describe('TRX colouring and groups', function () {
     const trx = viewer.tractogram as TrxTractogram;
     const byLengthColour = { kind: 'dps' as const, ...trx.dps.length_mm! };
     const byArcColour = { kind: 'dpv' as const, ...trx.dpv.arc_mm! };
-    expectMatch(direction, referenceRender(trxScene(trx, undefined)), KEY, 'direction colours');
     viewer.tractColor = 'dps:length_mm';
     const byLength = await viewerPixels(viewer);
     viewer.tractColor = 'dpv:arc_mm';
@@ -42,8 +41,11 @@ describe('TRX colouring and groups', function () {
     await saveImage('trx-direction', direction);
     await saveImage('trx-dps-length', byLength);
     await saveImage('trx-dpv-arc', byArc);
+    const directionReference = referenceRender(trxScene(trx, undefined));
     const lengthReference = referenceRender(trxScene(trx, byLengthColour));
+    await saveImage('trx-direction.reference', directionReference);
     await saveImage('trx-dps-length.reference', lengthReference);
+    expectMatch(direction, directionReference, KEY, 'direction colours');
     expectMatch(byLength, lengthReference, KEY, 'dps:length_mm');
     expectMatch(byArc, referenceRender(trxScene(trx, byArcColour)), KEY, 'dpv:arc_mm');
     // A reversed scale (red for the minimum) must not pass.
@@ -62,6 +64,8 @@ describe('TRX colouring and groups', function () {
     const shortReference = referenceRender(trxScene(trx, undefined, ['short']));
     await saveImage('trx-group-long', long);
     await saveImage('trx-group-long.reference', longReference);
+    await saveImage('trx-group-short', short);
+    await saveImage('trx-group-short.reference', shortReference);
     expectMatch(long, longReference, KEY, 'the long group alone');
     expectMatch(short, shortReference, KEY, 'the short group alone');
     expectMismatch(long, shortReference, KEY, 'the long group against the short one');

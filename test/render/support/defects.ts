@@ -12,6 +12,13 @@ function halfVoxel(scene: ReferenceScene): [number, number, number] {
   return [voxel[0]! / 2, voxel[1]! / 2, voxel[2]! / 2];
 }
 
+/** Whether the scene has the part a defect breaks (fibres to move, geometry to stop at, a volume to sample). */
+function applies(name: DefectName, scene: ReferenceScene): boolean {
+  if (name === 'fibres-half-voxel') return scene.tracts !== undefined;
+  if (name === 'ray-ignores-fibres') return scene.volume !== undefined && (scene.tracts !== undefined || scene.surfaces !== undefined || scene.network !== undefined);
+  return scene.volume !== undefined;
+}
+
 /** The reference's mistake that a defect names. */
 export function defectFor(name: DefectName, scene: ReferenceScene): ReferenceDefects {
   switch (name) {
@@ -33,20 +40,29 @@ export function defectFor(name: DefectName, scene: ReferenceScene): ReferenceDef
 }
 
 /**
- * Injects every defect into `scene`'s reference (tile bleed only where a mosaic is sampled) and
+ * Injects every defect (or those given) into `scene`'s reference (tile bleed only where a mosaic is
+ * sampled) and
  * compares each defective reference with the GPU picture: outside the tolerance of `key` exactly
  * where tolerance.ts does not list the defect as uncaught for `key`.
  */
-export async function expectDefectsCaught(gpu: Uint8ClampedArray, scene: ReferenceScene, clean: Uint8ClampedArray, key: string, label: string): Promise<void> {
+export async function expectDefectsCaught(
+  gpu: Uint8ClampedArray,
+  scene: ReferenceScene,
+  clean: Uint8ClampedArray,
+  key: string,
+  label: string,
+  defects: readonly DefectName[] = DEFECTS,
+): Promise<void> {
   const wrong: string[] = [];
   const mosaic = scene.volume?.mosaic !== undefined;
-  for (const defect of DEFECTS.filter((d) => d !== 'tile-bleed' || mosaic)) {
-    const defective = referenceRender({ ...scene, defects: defectFor(defect, scene) });
+  for (const defect of defects.filter((d) => d !== 'tile-bleed' || mosaic)) {
+    // A defect of a part the scene does not have changes nothing: its picture is the clean one.
+    const defective = applies(defect, scene) ? referenceRender({ ...scene, defects: defectFor(defect, scene) }) : clean;
     const change = difference(defective, clean);
     const d = difference(gpu, defective);
     const caught = !withinTolerance(d, referenceTolerance(key));
     const listed = UNCAUGHT_DEFECTS[defect]?.[key];
-    recordDefect(key, `${label} with ${defect}`, d);
+    recordDefect(key, `${label} with ${defect}`, d, change);
     console.log(
       `${label} ${defect}: changes the reference by mean ${change.meanAbs.toFixed(3)}, ${change.outliers} outliers, max ${change.maxAbs}; ` +
         `GPU vs defective mean ${d.meanAbs.toFixed(3)}, ${d.outliers} outliers: ${caught ? 'caught' : 'NOT caught'}`,

@@ -2,18 +2,67 @@ import { expect } from '@esm-bundle/chai';
 import { executeServerCommand } from '@web/test-runner-commands';
 import type { BrainVolumeViewer } from '../../../src/brain-volume-viewer.js';
 import { GPU_TOLERANCE, PIXEL_TOLERANCE, referenceTolerance, type Tolerance } from './tolerance.js';
-import { setSubpixelBits } from './reference-raycaster.js';
+import { setEngineRasterisation, type LineRule } from './reference-raycaster.js';
 
-/** The engine's GL_SUBPIXEL_BITS (the reference snaps triangle vertices to that grid, as the GPU does). */
-export const SUBPIXEL_BITS: number | undefined = (() => {
+/**
+ * How the engine rasterises where OpenGL ES lets implementations choose, measured by drawing probes
+ * into a 12 × 1 canvas (the reference then models that choice):
+ * - sub-pixel precision: the reported GL_SUBPIXEL_BITS is not it everywhere (WebKit reports ANGLE's 4
+ *   over Mesa llvmpipe, which snaps to 8 bits). Pixel i gets a triangle whose right edge lies 2^-(i+1)
+ *   px right of the pixel's centre: rounded to a grid of 2^-bits px the edge lands on the centre
+ *   (which a right edge does not cover) exactly when 2^-(i+1) < 2^-(bits+1), so pixels 0..bits are
+ *   covered.
+ * - the line rule: a line from x = 0.2 to x = 2.7 along the row's centre ends inside pixel 2's
+ *   diamond, past its centre; the diamond-exit rule leaves pixel 2 out, the rectangle rule draws it.
+ */
+export const ENGINE_RASTERISATION: { subpixelBits?: number; lineRule: LineRule } = (() => {
+  const PROBES = 12;
   const canvas = document.createElement('canvas');
-  const gl = canvas.getContext('webgl2') ?? canvas.getContext('webgl');
-  if (!gl) return undefined;
-  const bits = gl.getParameter(gl.SUBPIXEL_BITS) as number;
+  canvas.width = PROBES;
+  canvas.height = 1;
+  const gl = canvas.getContext('webgl', { antialias: false, preserveDrawingBuffer: true });
+  if (!gl) return { lineRule: 'diamond' };
+  const shader = (type: number, text: string) => {
+    const s = gl.createShader(type)!;
+    gl.shaderSource(s, text);
+    gl.compileShader(s);
+    return s;
+  };
+  const program = gl.createProgram()!;
+  gl.attachShader(program, shader(gl.VERTEX_SHADER, 'attribute vec2 p; void main() { gl_Position = vec4(p, 0.0, 1.0); }'));
+  gl.attachShader(program, shader(gl.FRAGMENT_SHADER, 'void main() { gl_FragColor = vec4(1.0); }'));
+  gl.linkProgram(program);
+  gl.useProgram(program);
+  gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
+  const location = gl.getAttribLocation(program, 'p');
+  gl.enableVertexAttribArray(location);
+  gl.viewport(0, 0, PROBES, 1);
+  const ndc = (x: number, y: number) => [(x / PROBES) * 2 - 1, y * 2 - 1];
+  const draw = (mode: number, vertices: number[]) => {
+    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(vertices), gl.STATIC_DRAW);
+    gl.vertexAttribPointer(location, 2, gl.FLOAT, false, 0, 0);
+    gl.clearColor(0, 0, 0, 1);
+    gl.clear(gl.COLOR_BUFFER_BIT);
+    gl.drawArrays(mode, 0, vertices.length / 2);
+    const pixels = new Uint8Array(4 * PROBES);
+    gl.readPixels(0, 0, PROBES, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
+    return Array.from({ length: PROBES }, (_, i) => pixels[4 * i]! > 127);
+  };
+  const triangles: number[] = [];
+  for (let i = 0; i < PROBES; i++) {
+    const edge = i + 0.5 + 2 ** -(i + 1);
+    triangles.push(...ndc(i + 0.1, -10), ...ndc(edge, -10), ...ndc(edge, 10));
+  }
+  const covered = draw(gl.TRIANGLES, triangles).indexOf(false);
+  const line = draw(gl.LINES, [...ndc(0.2, 0.5), ...ndc(2.7, 0.5)]);
   gl.getExtension('WEBGL_lose_context')?.loseContext();
-  return bits;
+  return {
+    // All covered: finer than the probe can tell (treated as unsnapped).
+    ...(covered >= 0 ? { subpixelBits: covered - 1 } : {}),
+    lineRule: line[2] ? 'rectangle' : 'diamond',
+  };
 })();
-setSubpixelBits(SUBPIXEL_BITS);
+setEngineRasterisation(ENGINE_RASTERISATION);
 
 /** Canvas side of the render tests, CSS px at devicePixelRatio 1. */
 export const TEST_SIZE_PX = 128;
@@ -117,8 +166,8 @@ export function expectMatch(gpu: ArrayLike<number>, reference: ArrayLike<number>
 }
 
 /** Notes how far a defect-injected reference is from the GPU picture (agreement.jsonl). */
-export function recordDefect(key: string, label: string, d: ImageDifference): void {
-  record({ key, label, kind: 'defect', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
+export function recordDefect(key: string, label: string, d: ImageDifference, change?: ImageDifference): void {
+  record({ key, label, kind: 'defect', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels, ...(change ? { changeMean: change.meanAbs, changeOutliers: change.outliers, changeMax: change.maxAbs } : {}) });
 }
 
 /** Asserts that a defect-injected reference is NOT within the tolerance of `key` of the GPU picture. */

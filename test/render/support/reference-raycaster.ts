@@ -10,11 +10,12 @@ import type { Volume } from '../../../src/loaders/types.js';
 import { pixelNdc, referenceCamera, type Box, type Pose, type ReferenceCamera } from './reference/camera.js';
 import { transformDirection, transformPoint, multiply, invert, type M4, type V3 } from './reference/matrix.js';
 import { meshesBox, networkLayer, surfaceLayers, type ReferenceNetwork, type ReferenceSurface, type SurfaceSettings } from './reference/meshes.js';
-import { drawLine, drawMeshLayer, GeometryTarget, quantise, type LayerFragment } from './reference/raster.js';
+import { drawLine, drawMeshLayer, GeometryTarget, quantise, type LayerFragment, type LineRule } from './reference/raster.js';
 import { tractLines, tractsBox, type ReferenceTracts } from './reference/tracts.js';
 import { mosaicStorage, placeVolume, scaledValues, trilinearSampler, type SamplingDefects } from './reference/volume.js';
 
 export type { Pose } from './reference/camera.js';
+export type { LineRule } from './reference/raster.js';
 export { defaultWindow } from './reference/volume.js';
 export type { ReferenceTracts } from './reference/tracts.js';
 export type { ReferenceNetwork, ReferenceSurface, SurfaceSettings } from './reference/meshes.js';
@@ -68,18 +69,23 @@ export interface ReferenceScene {
    * AMBIGUOUS_PX) have alpha 0 too.
    */
   pixelStep?: number;
-  /** GL_SUBPIXEL_BITS of the GL implementation the picture is compared with (default: setSubpixelBits). */
+  /** The sub-pixel precision of the rasteriser the picture is compared with (default: setEngineRasterisation). */
   subpixelBits?: number;
+  /** Its line rule (default: setEngineRasterisation). */
+  lineRule?: LineRule;
 }
 
-let implementationSubpixelBits: number | undefined;
+/** What OpenGL ES leaves to the implementation, as the engine under test does it (images.ts measures it). */
+const engine: { subpixelBits?: number; lineRule: LineRule } = { lineRule: 'diamond' };
 
 /**
- * The sub-pixel precision of the engine under test (its GL_SUBPIXEL_BITS, which images.ts reads from
- * a WebGL context): triangle vertices snap to that grid before rasterisation, as the GPU's do.
+ * The engine's rasterisation where OpenGL ES lets implementations differ: the sub-pixel grid triangle
+ * vertices snap to, and the line rule. Both are measured by drawing probes (images.ts), so the
+ * reference models the engine's choice within the spec rather than one engine's picture.
  */
-export function setSubpixelBits(bits: number | undefined): void {
-  implementationSubpixelBits = bits;
+export function setEngineRasterisation(settings: { subpixelBits?: number; lineRule: LineRule }): void {
+  engine.subpixelBits = settings.subpixelBits;
+  engine.lineRule = settings.lineRule;
 }
 
 /** What the camera frames (docs/api.md): the volume, else the tracts, else the meshes, else nothing. */
@@ -105,9 +111,35 @@ export function projectToPixel(scene: ReferenceScene, p: V3): [number, number] |
   return [((c[0]! / c[3]! + 1) / 2) * scene.widthPx, ((1 - c[1]! / c[3]!) / 2) * scene.heightPx];
 }
 
+/**
+ * The last geometry pass, reused while only the volume changes: the defect sweeps render a scene
+ * again with a denser or shifted volume, and the surfaces' thousands of triangles need not be
+ * rasterised again for that.
+ */
+let lastGeometry: { inputs: unknown[]; target: GeometryTarget } | null = null;
+
+function geometryOf(scene: ReferenceScene, camera: ReferenceCamera): GeometryTarget {
+  const inputs = [
+    scene.tracts,
+    scene.surfaces,
+    scene.network,
+    scene.widthPx,
+    scene.heightPx,
+    ...camera.worldToClip,
+    ...camera.eye,
+    ...(scene.defects?.fibreShiftMm ?? [0, 0, 0]),
+    scene.subpixelBits ?? engine.subpixelBits,
+    scene.lineRule ?? engine.lineRule,
+  ];
+  if (lastGeometry && lastGeometry.inputs.length === inputs.length && lastGeometry.inputs.every((v, i) => v === inputs[i])) return lastGeometry.target;
+  const target = drawGeometry(scene, camera);
+  lastGeometry = { inputs, target };
+  return target;
+}
+
 /** The geometry pass: fibres, then opaque meshes into colour + depth; translucent fragments kept. */
 function drawGeometry(scene: ReferenceScene, camera: ReferenceCamera): GeometryTarget {
-  const target = new GeometryTarget(scene.widthPx, scene.heightPx, scene.subpixelBits ?? implementationSubpixelBits);
+  const target = new GeometryTarget(scene.widthPx, scene.heightPx, scene.subpixelBits ?? engine.subpixelBits, scene.lineRule ?? engine.lineRule);
   if (scene.tracts) {
     for (const line of tractLines(scene.tracts, scene.defects?.fibreShiftMm)) {
       for (let i = 1; i < line.points.length; i++) {
@@ -150,7 +182,7 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
   const step = Math.max(1, Math.floor(scene.pixelStep ?? 1));
   const background = scene.background.map(quantise);
   const camera = sceneCamera(scene);
-  const geometry = drawGeometry(scene, camera);
+  const geometry = geometryOf(scene, camera);
   const out = new Uint8ClampedArray(w * h * 4);
 
   const vol = scene.volume;

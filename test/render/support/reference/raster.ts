@@ -2,7 +2,7 @@
 // rule) and triangles (pixel centres inside, perspective-correct interpolation), into a colour +
 // depth target with the depth test LESS; translucent triangles keep every fragment per pixel so that
 // the nearest layers can be peeled afterwards.
-import { dot, normalize, sub, transform, type M4, type V3 } from './matrix.js';
+import { dot, normalize, transform, type M4, type V3 } from './matrix.js';
 import { colormap, type MeshLayer, type MeshVertex } from './meshes.js';
 
 /** docs/api.md: ambient share of the headlight. */
@@ -15,6 +15,13 @@ const AMBIENT = 0.3;
  * tie, which of two pixels a fibre covers is the implementation's choice.
  */
 export const AMBIGUOUS_PX = 1 / 32;
+
+/**
+ * How the engine draws a one-pixel line, of the two rules OpenGL ES allows (a fragment more or less
+ * at each end): 'diamond', the spec's diamond-exit rule (Mesa llvmpipe), or 'rectangle', the pixel
+ * centres inside the segment's one-pixel-wide rectangle (ANGLE's emulation over Vulkan, SwiftShader).
+ */
+export type LineRule = 'diamond' | 'rectangle';
 
 /** A translucent fragment: window depth and premultiplied colour with its opacity, 8 bits each. */
 export interface LayerFragment {
@@ -33,8 +40,9 @@ export class GeometryTarget {
   constructor(
     readonly width: number,
     readonly height: number,
-    /** GL_SUBPIXEL_BITS of the implementation: triangle vertices snap to 2^-bits px (not at all when undefined). */
+    /** The implementation's sub-pixel precision: triangle vertices snap to 2^-bits px (not at all when undefined). */
     readonly subpixelBits?: number,
+    readonly lineRule: LineRule = 'diamond',
   ) {
     this.colour = new Float64Array(width * height * 3);
     this.depth = new Float64Array(width * height).fill(1);
@@ -104,10 +112,10 @@ function l1Distance(a: WindowPoint, b: WindowPoint, cx: number, cy: number): num
 }
 
 /**
- * A one-pixel line from a to b (world mm) with per-end 8-bit colours: OpenGL's diamond-exit rule (a
- * fragment for each pixel whose diamond |x − xc| + |y − yc| < ½ the segment leaves, none where b lies
- * inside it). Depth is linear in window space, colour perspective-correct, both at the fragment
- * centre's projection onto the segment.
+ * A one-pixel line from a to b (world mm) with per-end 8-bit colours, by the target's line rule:
+ * OpenGL's diamond-exit rule (a fragment for each pixel whose diamond |x − xc| + |y − yc| < ½ the
+ * segment leaves, none where b lies inside it) or the rectangle rule. Depth is linear in window
+ * space, colour perspective-correct, both at the fragment centre's projection onto the segment.
  */
 export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, colourA: V3, colourB: V3): void {
   const pa = toWindow(worldToClip, a, target);
@@ -128,10 +136,21 @@ export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, 
       const [px, py] = xMajor ? [major, m] : [m, major];
       const cx = px + 0.5;
       const cy = py + 0.5;
-      const reach = l1Distance(pa, pb, cx, cy);
-      const endInside = Math.abs(pb.x - cx) + Math.abs(pb.y - cy);
-      if (Math.abs(reach - 0.5) < AMBIGUOUS_PX || (reach < 0.5 && Math.abs(endInside - 0.5) < AMBIGUOUS_PX)) target.markAmbiguous(px, py);
-      if (reach >= 0.5 || endInside < 0.5) continue;
+      if (target.lineRule === 'rectangle') {
+        // The pixel centres inside the segment's one-pixel-wide rectangle whose minor-axis distance
+        // to the line is at most ½ (ANGLE's emulation of the diamond-exit rule, as SwiftShader draws).
+        const along = ((cx - pa.x) * dx + (cy - pa.y) * dy) / length2;
+        const at = xMajor ? (cx - pa.x) / dx : (cy - pa.y) / dy;
+        const off = Math.abs((xMajor ? pa.y + at * dy - cy : pa.x + at * dx - cx));
+        const tieAlong = AMBIGUOUS_PX / Math.sqrt(length2);
+        if (Math.abs(off - 0.5) < AMBIGUOUS_PX || (off <= 0.5 && (Math.abs(along) < tieAlong || Math.abs(along - 1) < tieAlong))) target.markAmbiguous(px, py);
+        if (!(along >= 0 && along <= 1 && off <= 0.5)) continue;
+      } else {
+        const reach = l1Distance(pa, pb, cx, cy);
+        const endInside = Math.abs(pb.x - cx) + Math.abs(pb.y - cy);
+        if (Math.abs(reach - 0.5) < AMBIGUOUS_PX || (reach < 0.5 && Math.abs(endInside - 0.5) < AMBIGUOUS_PX)) target.markAmbiguous(px, py);
+        if (reach >= 0.5 || endInside < 0.5) continue;
+      }
       const s = Math.min(1, Math.max(0, ((cx - pa.x) * dx + (cy - pa.y) * dy) / length2));
       const z = pa.z + s * (pb.z - pa.z);
       const wa = (1 - s) / pa.w;
@@ -142,15 +161,19 @@ export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, 
   }
 }
 
-/** The mesh shader's colour of a fragment: overlay or vertex colour, then the two-sided headlight. */
-function shade(layer: MeshLayer, v: MeshVertex, eye: V3): V3 {
-  let base = v.colour;
+/**
+ * The mesh shader's colour of a fragment: overlay or vertex colour, then the two-sided headlight.
+ * `n` is the interpolated normal, `toEye` the interpolated eye - position, `colour` and `scalar` the
+ * interpolated vertex colour and overlay value.
+ */
+function shade(layer: MeshLayer, n: V3, toEye: V3, colour: V3, scalar: number): V3 {
+  let base = colour;
   const overlay = layer.overlay;
-  if (overlay && Math.abs(v.scalar) >= overlay.threshold) {
+  if (overlay && Math.abs(scalar) >= overlay.threshold) {
     const span = overlay.range[1] - overlay.range[0];
-    base = colormap(overlay.colormap, (v.scalar - overlay.range[0]) / (Math.abs(span) > 1e-9 ? span : 1e-9));
+    base = colormap(overlay.colormap, (scalar - overlay.range[0]) / (Math.abs(span) > 1e-9 ? span : 1e-9));
   }
-  const facing = Math.abs(dot(normalize(v.normal), normalize(sub(eye, v.position))));
+  const facing = Math.abs(dot(normalize(n), normalize(toEye)));
   const light = AMBIENT + (1 - AMBIENT) * facing;
   return [base[0] * light, base[1] * light, base[2] * light];
 }
@@ -202,14 +225,13 @@ export function drawMeshLayer(target: GeometryTarget, worldToClip: M4, eye: V3, 
         const q1 = l1 / p1.w;
         const q2 = l2 / p2.w;
         const sum = q0 + q1 + q2;
-        const mix = (f: (v: MeshVertex) => number) => (q0 * f(v0) + q1 * f(v1) + q2 * f(v2)) / sum;
-        const fragment: MeshVertex = {
-          position: [mix((v) => v.position[0]), mix((v) => v.position[1]), mix((v) => v.position[2])],
-          normal: [mix((v) => v.normal[0]), mix((v) => v.normal[1]), mix((v) => v.normal[2])],
-          colour: [mix((v) => v.colour[0]), mix((v) => v.colour[1]), mix((v) => v.colour[2])],
-          scalar: mix((v) => v.scalar),
-        };
-        const lit = shade(layer, fragment, eye);
+        const m0 = q0 / sum;
+        const m1 = q1 / sum;
+        const m2 = q2 / sum;
+        const mix3 = (a: V3, b: V3, c: V3): V3 => [m0 * a[0] + m1 * b[0] + m2 * c[0], m0 * a[1] + m1 * b[1] + m2 * c[1], m0 * a[2] + m1 * b[2] + m2 * c[2]];
+        const position = mix3(v0.position, v1.position, v2.position);
+        const toEye: V3 = [eye[0] - position[0], eye[1] - position[1], eye[2] - position[2]];
+        const lit = shade(layer, mix3(v0.normal, v1.normal, v2.normal), toEye, mix3(v0.colour, v1.colour, v2.colour), m0 * v0.scalar + m1 * v1.scalar + m2 * v2.scalar);
         if (opaque) target.plot(x, y, z, lit);
         else target.addFragment(x, y, z, [lit[0] * layer.opacity, lit[1] * layer.opacity, lit[2] * layer.opacity, layer.opacity]);
       }

@@ -135,6 +135,40 @@ export function trilinearSampler(grid: ValueGrid, defects: SamplingDefects = {})
   if (defects.tileBleed) return bleedingMosaicSampler(grid, at);
   const shift = defects.halfTexelShift ? 0.5 : 0;
   const [scx, scy, scz] = grid.scale;
+  if (!defects.reversedSlices && !defects.sliceOffByOne) {
+    // The same filter with the clamping done once per axis and nothing allocated per sample: most of
+    // a reference render's time is spent here.
+    const plane = nx * ny;
+    const clamp = (v: number, n: number) => (v < 0 ? 0 : v > n - 1 ? n - 1 : v);
+    return (x, y, z) => {
+      const u = x * scx * nx - 0.5 + shift;
+      const v = y * scy * ny - 0.5 + shift;
+      const w = z * scz * nz - 0.5 + shift;
+      const fi = Math.floor(u);
+      const fj = Math.floor(v);
+      const fk = Math.floor(w);
+      const fu = u - fi;
+      const fv = v - fj;
+      const fw = w - fk;
+      const i0 = clamp(fi, nx);
+      const i1 = clamp(fi + 1, nx);
+      const j0 = clamp(fj, ny) * nx;
+      const j1 = clamp(fj + 1, ny) * nx;
+      const k0 = clamp(fk, nz) * plane;
+      const k1 = clamp(fk + 1, nz) * plane;
+      const a = values[i0 + j0 + k0]!;
+      const c00 = a + (values[i1 + j0 + k0]! - a) * fu;
+      const b = values[i0 + j1 + k0]!;
+      const c10 = b + (values[i1 + j1 + k0]! - b) * fu;
+      const c = values[i0 + j0 + k1]!;
+      const c01 = c + (values[i1 + j0 + k1]! - c) * fu;
+      const d = values[i0 + j1 + k1]!;
+      const c11 = d + (values[i1 + j1 + k1]! - d) * fu;
+      const c0 = c00 + (c10 - c00) * fv;
+      const c1 = c01 + (c11 - c01) * fv;
+      return c0 + (c1 - c0) * fw;
+    };
+  }
   return (x, y, z) => {
     const u = x * scx * nx - 0.5 + shift;
     const v = y * scy * ny - 0.5 + shift;

@@ -1,0 +1,251 @@
+// npm run test:mutations: is every small mistake in the rendering code caught by a render test?
+//
+// Applies each mutation below, one at a time, to a temporary copy of the repository (the files git
+// tracks or would track, plus dist/; node_modules linked), runs the render suite there in Chromium
+// (SwiftShader: one engine is enough to see whether a test notices, and the mutations are the
+// same code in every engine), and reports which test files fail. The working tree is never
+// modified, so Ctrl-C (or a crash) cannot leave it mutated; the copy is removed on exit.
+//
+//   npm run test:mutations                      # every mutation, after an unmutated baseline run
+//   npm run test:mutations -- --only=camera-distance,opacity-factor
+//   npm run test:mutations -- --files=test/render/raycast.test.ts --no-baseline
+//   npm run test:mutations -- --check            # only check that every mutation still applies
+//
+// Exits 1 when a mutation is caught by no test (or the baseline fails). Not part of `npm test`: a
+// full run takes about ten minutes per mutation on a 2-core machine without a GPU.
+import { spawn, execFileSync } from 'node:child_process';
+import { cpSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const root = join(dirname(fileURLToPath(import.meta.url)), '..');
+
+/**
+ * Each mutation: a file, one exact text it must find there once, and what replaces it. Small, the
+ * kind of slip a change could bring in.
+ */
+export const MUTATIONS = [
+  {
+    name: 'camera-distance',
+    what: 'camera 7 % closer than the framing rule (distance × 0.93)',
+    file: 'src/scene/camera.ts',
+    find: 'const distance = fitRadius / Math.sin(halfFov) / Math.max(pose.zoom, 1e-3);',
+    replace: 'const distance = (0.93 * fitRadius) / Math.sin(halfFov) / Math.max(pose.zoom, 1e-3);',
+  },
+  {
+    name: 'field-of-view',
+    what: 'field of view 32° instead of 30°',
+    file: 'src/scene/camera.ts',
+    find: 'export const FIELD_OF_VIEW_DEG = 30;',
+    replace: 'export const FIELD_OF_VIEW_DEG = 32;',
+  },
+  {
+    name: 'half-voxel',
+    what: 'texture cube placed at voxel centres instead of voxel corners (half a voxel off)',
+    file: 'src/scene/volume-space.ts',
+    find: 'mat4.translate(textureToVoxel, textureToVoxel, [-0.5, -0.5, -0.5]);',
+    replace: 'mat4.translate(textureToVoxel, textureToVoxel, [0, 0, 0]);',
+  },
+  {
+    name: 'step-length',
+    what: 'samples 10 % further apart than longest edge / steps',
+    file: 'src/render/raymarch-pass.ts',
+    find: 'u_stepMm: space.longestEdgeMm / steps,',
+    replace: 'u_stepMm: (1.1 * space.longestEdgeMm) / steps,',
+  },
+  {
+    name: 'opacity-factor',
+    what: 'opacity factor Of 5 % too high in equation 1',
+    file: 'glsl/raymarch-main.glsl',
+    find: 'float sampleAlpha = u_opacity / u_steps;',
+    replace: 'float sampleAlpha = u_opacity * 1.05 / u_steps;',
+  },
+  {
+    name: 'fibre-depth',
+    what: 'the ray ignores the fibres\' depth (runs on to the exit)',
+    file: 'glsl/raymarch-main.glsl',
+    find: 'if (windowDepth < 1.0) {',
+    replace: 'if (windowDepth < 0.0) {',
+  },
+  {
+    name: 'fibre-half-voxel',
+    what: 'fibres drawn 1 mm (half a 2 mm voxel) off along every axis',
+    file: 'glsl/fibre-main.glsl',
+    find: 'worldMm.xyz += u_tractOffsetMm * worldMm.w;',
+    replace: 'worldMm.xyz += (u_tractOffsetMm + 1.0) * worldMm.w;',
+  },
+  {
+    name: 'fibre-colour',
+    what: 'tract colour channels swapped (|dy|, |dx|, |dz|)',
+    file: 'src/tracts/fibre-geometry.ts',
+    find: 'return [Math.round((d[0]! / norm) * 255), Math.round((d[1]! / norm) * 255), Math.round((d[2]! / norm) * 255)];',
+    replace: 'return [Math.round((d[1]! / norm) * 255), Math.round((d[0]! / norm) * 255), Math.round((d[2]! / norm) * 255)];',
+  },
+  {
+    name: 'slice-order',
+    what: 'WebGL1 mosaic: slices stored in reverse order',
+    file: 'src/volume/mosaic.ts',
+    find: 'const z0 = k * fz;',
+    replace: 'const z0 = (nz - 1 - k) * fz;',
+  },
+  {
+    name: 'tile-clamp',
+    what: 'WebGL1 mosaic: samples not clamped inside their tile (filtering bleeds across tiles)',
+    file: 'glsl/mosaic.glsl',
+    find: 'vec2 inTile = clamp(texel, vec2(0.5), u_volumeTexels.xy - 0.5);',
+    replace: 'vec2 inTile = texel;',
+  },
+  {
+    name: 'nan-as-zero',
+    what: 'NaN/Inf voxels drawn as 0 instead of the lowest value (WebGL2)',
+    file: 'src/volume/volume-texture.ts',
+    find: 'replacement = Number.isFinite(replacement) ? sign * replacement : 0;',
+    replace: 'replacement = 0;',
+  },
+  {
+    name: 'lut-index',
+    what: 'overlay colour-map index: grey reads the hot map',
+    file: 'src/render/mesh-pass.ts',
+    find: "export const COLORMAPS = { grey: 0, 'red-blue': 1, hot: 2 } as const;",
+    replace: "export const COLORMAPS = { grey: 2, 'red-blue': 1, hot: 0 } as const;",
+  },
+  {
+    name: 'headlight-ambient',
+    what: 'mesh headlight ambient share 0.35 instead of 0.3',
+    file: 'glsl/mesh-frag-main.glsl',
+    find: 'const float AMBIENT = 0.3;',
+    replace: 'const float AMBIENT = 0.35;',
+  },
+  {
+    name: 'node-radius',
+    what: 'network node spheres 10 % larger',
+    file: 'src/render/mesh-geometry.ts',
+    find: 'export const DEFAULT_NETWORK_STYLE: NetworkStyle = { nodeRadiusMm: 3, edgeRadiusMm: 1.2 };',
+    replace: 'export const DEFAULT_NETWORK_STYLE: NetworkStyle = { nodeRadiusMm: 3.3, edgeRadiusMm: 1.2 };',
+  },
+];
+
+function option(name) {
+  const arg = process.argv.find((a) => a.startsWith(`--${name}=`));
+  return arg ? arg.slice(name.length + 3) : null;
+}
+const only = option('only')?.split(',') ?? null;
+const checkOnly = process.argv.includes('--check');
+const files = option('files');
+const baseline = !process.argv.includes('--no-baseline');
+const selected = MUTATIONS.filter((m) => !only || only.includes(m.name));
+if (only && selected.length !== only.length) {
+  console.error(`unknown mutation in --only; known: ${MUTATIONS.map((m) => m.name).join(', ')}`);
+  process.exit(2);
+}
+
+const work = mkdtempSync(join(tmpdir(), 'bvv-mutations-'));
+let child = null;
+function cleanUp() {
+  rmSync(work, { recursive: true, force: true });
+}
+for (const signal of ['SIGINT', 'SIGTERM', 'SIGHUP']) {
+  process.on(signal, () => {
+    console.error(`\nmutations: ${signal}, stopping the test run and removing ${work}`);
+    if (child) child.kill('SIGINT');
+    setTimeout(() => {
+      cleanUp();
+      process.exit(130);
+    }, 3000).unref();
+  });
+}
+process.on('exit', cleanUp);
+
+/** A fresh copy of the repository at `dir`, with the mutation (if any) applied. */
+function copyRepository(dir, mutation) {
+  const listed = execFileSync('git', ['ls-files', '-co', '--exclude-standard', '-z'], { cwd: root, encoding: 'utf8' }).split('\0').filter(Boolean);
+  for (const file of listed) {
+    if (file === 'node_modules' || file.startsWith('node_modules/') || !existsSync(join(root, file))) continue;
+    mkdirSync(dirname(join(dir, file)), { recursive: true });
+    cpSync(join(root, file), join(dir, file));
+  }
+  if (existsSync(join(root, 'dist'))) cpSync(join(root, 'dist'), join(dir, 'dist'), { recursive: true });
+  symlinkSync(join(root, 'node_modules'), join(dir, 'node_modules'));
+  if (!mutation) return;
+  const path = join(dir, mutation.file);
+  const text = readFileSync(path, 'utf8');
+  const count = text.split(mutation.find).length - 1;
+  if (count !== 1) throw new Error(`${mutation.name}: "${mutation.find}" occurs ${count} times in ${mutation.file}; update the mutation`);
+  writeFileSync(path, text.replace(mutation.find, mutation.replace));
+}
+
+/** Runs the render suite in `dir` (Chromium); resolves to the failing tests by file. */
+function runRenderSuite(dir, label) {
+  return new Promise((resolve) => {
+    const env = {
+      ...process.env,
+      ENGINES: 'chromium',
+      BVV_UNIT: '0',
+      BVV_GL_PROBE: '0',
+      BVV_RENDER_OUT: join(work, `renders-${label}`),
+      ...(files ? { BVV_RENDER_FILES: files } : {}),
+    };
+    delete env.CI;
+    child = spawn(process.execPath, ['scripts/run-tests.mjs'], { cwd: dir, env, stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    child.stdout.on('data', (d) => (out += d));
+    child.stderr.on('data', (d) => (out += d));
+    child.on('close', (code) => {
+      child = null;
+      const failing = new Map();
+      for (const line of out.split('\n')) {
+        const m = /^\s*FAIL (\S+) > /.exec(line);
+        if (m) failing.set(m[1], (failing.get(m[1]) ?? 0) + 1);
+      }
+      const summary = out.trim().split('\n').pop() ?? '';
+      resolve({ code, failing, summary });
+    });
+  });
+}
+
+if (checkOnly) {
+  for (const m of MUTATIONS) {
+    const count = readFileSync(join(root, m.file), 'utf8').split(m.find).length - 1;
+    console.log(`${count === 1 ? 'ok  ' : 'STALE'} ${m.name}: ${m.file}${count === 1 ? '' : ` (found ${count} times)`}`);
+  }
+  process.exit(MUTATIONS.every((m) => readFileSync(join(root, m.file), 'utf8').split(m.find).length === 2) ? 0 : 1);
+}
+
+const started = Date.now();
+const results = [];
+if (baseline) {
+  const dir = join(work, 'baseline');
+  copyRepository(dir, null);
+  process.stdout.write('baseline (no mutation) ... ');
+  const r = await runRenderSuite(dir, 'baseline');
+  rmSync(dir, { recursive: true, force: true });
+  console.log(r.summary);
+  if (r.code !== 0 || r.failing.size > 0) {
+    console.log(`the unmutated render suite fails (${[...r.failing.keys()].join(', ') || `exit ${r.code}`}): fix that first`);
+    process.exit(1);
+  }
+}
+for (const mutation of selected) {
+  const dir = join(work, mutation.name);
+  copyRepository(dir, mutation);
+  process.stdout.write(`${mutation.name} ... `);
+  const r = await runRenderSuite(dir, mutation.name);
+  rmSync(dir, { recursive: true, force: true });
+  // A run that failed without naming a failing test (a mutation that breaks the build) says nothing.
+  const broken = r.failing.size === 0 && r.code !== 0;
+  results.push({ mutation, broken, ...r });
+  console.log(r.failing.size ? `caught by ${[...r.failing].map(([f, n]) => `${f.replace('test/render/', '')} (${n})`).join(', ')}` : broken ? `RUN FAILED (${r.summary})` : `NOT CAUGHT (${r.summary})`);
+}
+
+const minutes = ((Date.now() - started) / 60000).toFixed(0);
+console.log(`\nMutations of the rendering code, render suite in Chromium (${files ?? 'every render test file'}), ${minutes} min:`);
+console.log('| mutation | what | failing test files (failing tests) |');
+console.log('|---|---|---|');
+for (const r of results) {
+  const caught = r.failing.size ? [...r.failing].map(([f, n]) => `${f.replace('test/render/', '')} (${n})`).join(', ') : r.broken ? `**run failed**: ${r.summary}` : '**not caught**';
+  console.log(`| \`${r.mutation.name}\` | ${r.mutation.what} (\`${r.mutation.file}\`) | ${caught} |`);
+}
+const survivors = results.filter((r) => r.failing.size === 0);
+console.log(survivors.length ? `\n${survivors.length} of ${results.length} mutations caught by no test: ${survivors.map((r) => r.mutation.name).join(', ')}` : `\nall ${results.length} mutations caught`);
+process.exit(survivors.length ? 1 : 0);
