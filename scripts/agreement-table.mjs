@@ -5,14 +5,16 @@
 // first (it empties each engine's folder), then:
 //   node scripts/agreement-table.mjs            # $BVV_RENDER_OUT or <tmp>/bvv-renders
 //   node scripts/agreement-table.mjs <folder>
+//   node scripts/agreement-table.mjs --ts        # the MEASURED entries of tolerance.ts
 import { existsSync, readdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { RENDER_OUT } from './save-render-plugin.mjs';
 
-const root = process.argv[2] ?? RENDER_OUT;
-const ENGINES = ['chromium', 'firefox', 'webkit'];
+const asTs = process.argv.includes('--ts');
+const root = process.argv.slice(2).find((a) => !a.startsWith('--')) ?? RENDER_OUT;
+const ENGINES = readdirSync(root).filter((e) => existsSync(join(root, e, 'agreement.jsonl'))).sort();
 const rows = new Map();
-for (const engine of readdirSync(root).filter((e) => existsSync(join(root, e, 'agreement.jsonl')))) {
+for (const engine of ENGINES) {
   for (const line of readFileSync(join(root, engine, 'agreement.jsonl'), 'utf8').split('\n')) {
     if (!line.trim()) continue;
     const r = JSON.parse(line);
@@ -25,6 +27,15 @@ for (const engine of readdirSync(root).filter((e) => existsSync(join(root, e, 'a
     } else if (r.changeMax !== 0) row.defect.push({ engine, ...r }); // a defect that changes nothing is listed apart
     rows.set(r.key, row);
   }
+}
+if (asTs) {
+  for (const [key, row] of [...rows].sort(([a], [b]) => a.localeCompare(b))) {
+    const cells = Object.entries(row.clean)
+      .sort(([a], [b]) => a.localeCompare(b))
+      .map(([e, c]) => `${/^[a-z]+$/.test(e) ? e : `'${e}'`}: [${c.mean.toFixed(3)}, ${c.outliers}]`);
+    console.log(`  '${key}': { ${cells.join(', ')} },`);
+  }
+  process.exit(0);
 }
 const pad = (s, n) => String(s).padEnd(n);
 console.log(pad('key', 36), ...ENGINES.map((e) => pad(`${e} mean/outliers`, 22)), 'worst clean', ' | weakest defect (mean, outliers)');

@@ -7,7 +7,7 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import { setFibreSimplificationForTesting } from '../../src/render/fibre-pass.js';
-import { difference, expectDifferentFromGpu, expectMatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { difference, expectMatch, expectMismatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { referenceRender, type ReferenceScene } from './support/reference-raycaster.js';
 import { referenceOfViewer } from './support/viewer-reference.js';
 import { PIXEL_TOLERANCE } from './support/tolerance.js';
@@ -49,7 +49,6 @@ describe('simplified tracts', function () {
       const simplified = await render(attributes, true);
       const full = await render(attributes, false);
       const fullReference = lastReference!;
-      const volumeOnly = await render({ ...attributes, 'hide-tracts': '' }, true);
       await saveImage(`tracts-simplified.${renderer}`, simplified);
       await saveImage(`tracts-full.${renderer}`, full);
       // Every point drawn: the picture the reference draws (the MNI T1 at its default window, the 10k tracts).
@@ -63,9 +62,8 @@ describe('simplified tracts', function () {
       // tract-detail="full" draws exactly what the element draws with simplification off.
       const detailFull = await render({ ...attributes, 'tract-detail': 'full' }, true);
       expect(difference(detailFull, full).maxAbs, 'tract-detail="full"').to.equal(0);
-      // The fibres are a large part of this picture: losing or moving them would show.
-      expectDifferentFromGpu(full, volumeOnly, 'the tracts change the picture');
-      expect(difference(full, volumeOnly).meanAbs).to.be.greaterThan(5);
+      // The fibres are a large part of this picture: the reference without them must not match.
+      expectMismatch(full, referenceRender({ ...fullReference, tracts: undefined } as ReferenceScene), 'mni2mm-10k-tracts', 'the MNI T1 without its tracts');
     });
   }
 });

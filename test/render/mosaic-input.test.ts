@@ -23,7 +23,7 @@ describe('mosaic images as src', function () {
       await saveImage(`paper-mosaic.${renderer}`, mosaicPixels);
       await saveImage(`paper-nifti.${renderer}`, niftiPixels);
       expectMatch(niftiPixels, referenceRender(referenceOfViewer(fromNifti, TEST_SIZE_PX, TEST_SIZE_PX)), 'paper-t1', `paper T1 NIfTI (${renderer})`);
-      expectSameAsGpu(mosaicPixels, niftiPixels, 'mosaic vs NIfTI');
+      expectSameAsGpu(mosaicPixels, niftiPixels, 'paper-mosaic-vs-nifti', `mosaic vs NIfTI (${renderer})`);
     });
   }
 

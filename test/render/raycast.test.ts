@@ -75,7 +75,7 @@ for (const renderer of RENDERERS) {
         for (const scene of SCENES) {
           const gpu = await gpuRender(scene, 'webgl1');
           const twin = webgl2Images.get(scene.name) ?? (await gpuRender(scene, 'webgl2'));
-          expectSameAsGpu(gpu, twin, `${scene.name}: WebGL1 vs WebGL2`);
+          expectSameAsGpu(gpu, twin, 'webgl1-vs-webgl2', `${scene.name}: WebGL1 vs WebGL2`);
         }
       });
     }

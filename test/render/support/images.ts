@@ -1,17 +1,17 @@
 import { expect } from '@esm-bundle/chai';
 import { executeServerCommand } from '@web/test-runner-commands';
 import type { BrainVolumeViewer } from '../../../src/brain-volume-viewer.js';
-import { GPU_TOLERANCE, PIXEL_TOLERANCE, referenceTolerance, type Tolerance } from './tolerance.js';
+import { PIXEL_TOLERANCE, referenceTolerance, type Tolerance } from './tolerance.js';
 import { setEngineRasterisation, type LineRule } from './reference-raycaster.js';
 
 /**
  * How the engine rasterises where OpenGL ES lets implementations choose, measured by drawing probes
  * into a 12 × 1 canvas (the reference then models that choice):
  * - sub-pixel precision: the reported GL_SUBPIXEL_BITS is not it everywhere (WebKit reports ANGLE's 4
- *   over Mesa llvmpipe, which snaps to 8 bits). Pixel i gets a triangle whose right edge lies 2^-(i+1)
- *   px right of the pixel's centre: rounded to a grid of 2^-bits px the edge lands on the centre
- *   (which a right edge does not cover) exactly when 2^-(i+1) < 2^-(bits+1), so pixels 0..bits are
- *   covered.
+ *   over Mesa llvmpipe, which snaps to 8 bits). Pixel i gets a triangle whose right edge lies
+ *   0.75 · 2^-i px right of the pixel's centre: rounded to a grid of 2^-bits px the edge lands on the
+ *   centre (which a right edge does not cover) exactly when 0.75 · 2^-i < 2^-(bits+1), so pixels
+ *   0..bits are covered.
  * - the line rule: a line from x = 0.2 to x = 2.7 along the row's centre ends inside pixel 2's
  *   diamond, past its centre; the diamond-exit rule leaves pixel 2 out, the rectangle rule draws it.
  */
@@ -50,8 +50,8 @@ export const ENGINE_RASTERISATION: { subpixelBits?: number; lineRule: LineRule }
   };
   const triangles: number[] = [];
   for (let i = 0; i < PROBES; i++) {
-    const edge = i + 0.5 + 2 ** -(i + 1);
-    triangles.push(...ndc(i + 0.1, -10), ...ndc(edge, -10), ...ndc(edge, 10));
+    const edge = i + 0.5 + 0.75 * 2 ** -i;
+    triangles.push(...ndc(i - 0.4, -10), ...ndc(edge, -10), ...ndc(edge, 10));
   }
   const covered = draw(gl.TRIANGLES, triangles).indexOf(false);
   const line = draw(gl.LINES, [...ndc(0.2, 0.5), ...ndc(2.7, 0.5)]);
@@ -179,24 +179,15 @@ export function expectMismatch(gpu: ArrayLike<number>, defective: ArrayLike<numb
   return d;
 }
 
-/** The GPU-against-GPU bound (goldens, WebGL1 against WebGL2) for an image of `pixels` pixels. */
-function gpuTolerance(pixels: number): Tolerance {
-  return { mean: GPU_TOLERANCE.mean, outliers: Math.floor(pixels * GPU_TOLERANCE.outlierFraction) };
-}
-
-/** Asserts that two GPU pictures agree within GPU_TOLERANCE. */
-export function expectSameAsGpu(a: ArrayLike<number>, b: ArrayLike<number>, label: string): ImageDifference {
+/**
+ * Asserts that two GPU pictures (a golden, the other WebGL path, the same volume from another file)
+ * agree within the measured tolerance of `key`, and records the agreement.
+ */
+export function expectSameAsGpu(a: ArrayLike<number>, b: ArrayLike<number>, key: string, label: string): ImageDifference {
   const d = difference(a, b);
-  const t = gpuTolerance(d.pixels);
+  const t = referenceTolerance(key);
+  record({ key, label, kind: 'clean', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
   expect(withinTolerance(d, t), `${label}: ${summary(d, t)}`).to.equal(true);
-  return d;
-}
-
-/** Asserts that two GPU pictures do NOT agree within GPU_TOLERANCE. */
-export function expectDifferentFromGpu(a: ArrayLike<number>, b: ArrayLike<number>, label: string): ImageDifference {
-  const d = difference(a, b);
-  const t = gpuTolerance(d.pixels);
-  expect(withinTolerance(d, t), `${label} should differ: ${summary(d, t)}`).to.equal(false);
   return d;
 }
 
@@ -252,5 +243,5 @@ export async function expectGolden(name: string, pixels: Uint8ClampedArray): Pro
   }
   const bytes = Uint8Array.from(atob(golden.base64), (c) => c.charCodeAt(0));
   const { pixels: expected } = await decodePng(new Blob([bytes], { type: 'image/png' }));
-  return expectSameAsGpu(pixels, expected, `${name} vs golden ${golden.file}`);
+  return expectSameAsGpu(pixels, expected, `golden-${name}`, `${name} vs golden ${golden.file}`);
 }
