@@ -30,7 +30,9 @@ describe('my page shows the brain', () => {
 
     const pixels = await pixelsOf(await viewer.snapshot());
     expect(pixels.length).to.equal(128 * 128 * 4);
-    // Not one flat colour: something was drawn.
+    // Not one flat colour: something was drawn. (No reference picture applies here: a page's own test
+    // has none to compare with. This project's render tests compare every picture with a CPU model of
+    // the documented conventions instead, test/render/support/reference-raycaster.ts.)
     const first = pixels.slice(0, 3).join();
     let distinct = false;
     for (let i = 4; i < pixels.length && !distinct; i += 4) distinct = pixels.slice(i, i + 3).join() !== first;

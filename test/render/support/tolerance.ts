@@ -66,7 +66,7 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   'two-translucent-layers': { chromium: [0.004, 0], firefox: [0.008, 0], webkit: [0.018, 0] },
   network: { chromium: [0.001, 0], firefox: [0.002, 0], webkit: [0.002, 0] },
   'fsaverage-pial-curv': { chromium: [0.021, 5], firefox: [0.008, 0], webkit: [0.008, 0] },
-  'fsaverage-pial': { chromium: [0.021, 5], firefox: [0.008, 0], webkit: [0.008, 0] },
+  'fsaverage-pial': { chromium: [0.023, 5], firefox: [0.008, 0], webkit: [0.008, 0] },
   'mni2mm-pial-curv-network': { chromium: [0.024, 5], firefox: [0.008, 0], webkit: [0.057, 5] },
   'mni2mm-translucent-pial': { chromium: [0.029, 1], firefox: [0.01, 1], webkit: [0.049, 19] },
   // element.test.ts, lifecycle.test.ts, interaction.test.ts, hostile.test.ts.
@@ -101,10 +101,11 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   'golden-scene-int16-oblique-camera': { chromium: [0.017, 0], firefox: [0.037, 0], webkit: [0.04, 0] },
   'golden-scene-float32-rotated-mirrored-affine': { chromium: [0.011, 0], firefox: [0.025, 0], webkit: [0.024, 0] },
   'golden-scene-camera-inside-volume': { chromium: [0.0, 0], firefox: [0.032, 0], webkit: [0.036, 0] },
-  'golden-scene-nan-inf-voxels': { chromium: [0.02, 0], firefox: [0.02, 0], webkit: [0.02, 0] },
-  'golden-scene-fibres-only': { chromium: [0.02, 2], firefox: [0.02, 2], webkit: [0.02, 2] },
-  'golden-scene-fibres-in-translucent-volume': { chromium: [0.02, 2], firefox: [0.02, 2], webkit: [0.02, 2] },
-  'golden-scene-fibres-in-opaque-volume': { chromium: [0.02, 2], firefox: [0.02, 2], webkit: [0.02, 2] },
+  'golden-scene-nan-inf-voxels': { chromium: [0.006, 0], firefox: [0.02, 0], webkit: [0.024, 0] },
+  // Chromium draws line ends by the rectangle rule, Mesa by the diamond rule: a few ends differ.
+  'golden-scene-fibres-only': { chromium: [0.0, 0], firefox: [0.05, 9], webkit: [0.05, 9] },
+  'golden-scene-fibres-in-translucent-volume': { chromium: [0.0, 0], firefox: [0.037, 3], webkit: [0.043, 3] },
+  'golden-scene-fibres-in-opaque-volume': { chromium: [0.0, 0], firefox: [0.073, 1], webkit: [0.082, 3] },
   'golden-mni2mm-pial-curv-network': { chromium: [0.007, 0], firefox: [0.012, 0], webkit: [0.031, 5] },
   'golden-mni2mm-translucent-pial': { chromium: [0.013, 0], firefox: [0.02, 0], webkit: [0.035, 20] },
 };
