@@ -11,8 +11,9 @@
 //   npm run test:mutations -- --files=test/render/raycast.test.ts --no-baseline
 //   npm run test:mutations -- --check            # only check that every mutation still applies
 //
-// Exits 1 when a mutation is caught by no test (or the baseline fails). Not part of `npm test`: a
-// full run takes about ten minutes per mutation on a 2-core machine without a GPU.
+// Tests that already fail without a mutation are listed and not counted. Exits 1 when a mutation is
+// caught by no test. Not part of `npm test`: each mutation runs the whole render suite (about four
+// minutes in Chromium on a 2-core machine without a GPU).
 import { spawn, execFileSync } from 'node:child_process';
 import { cpSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -142,30 +143,41 @@ if (only && selected.length !== only.length) {
 
 const work = mkdtempSync(join(tmpdir(), 'bvv-mutations-'));
 let child = null;
+let interrupted = false;
 function cleanUp() {
   rmSync(work, { recursive: true, force: true });
 }
 for (const signal of ['SIGINT', 'SIGTERM', 'SIGHUP']) {
   process.on(signal, () => {
+    if (interrupted) return;
+    interrupted = true;
     console.error(`\nmutations: ${signal}, stopping the test run and removing ${work}`);
-    if (child) child.kill('SIGINT');
-    setTimeout(() => {
-      cleanUp();
-      process.exit(130);
-    }, 3000).unref();
+    if (!child) process.exit(130);
+    child.kill('SIGINT');
+    // The exit handler removes the copy; web-test-runner gets a moment to close its browser.
+    setTimeout(() => process.exit(130), 10000).unref();
   });
 }
 process.on('exit', cleanUp);
 
-/** A fresh copy of the repository at `dir`, with the mutation (if any) applied. */
-function copyRepository(dir, mutation) {
+/**
+ * The repository as it is now, copied once (the files git tracks or would track, and dist/): every
+ * mutation starts from this snapshot, so editing the working tree during a run changes nothing.
+ */
+const pristine = join(work, 'pristine');
+function snapshotRepository() {
   const listed = execFileSync('git', ['ls-files', '-co', '--exclude-standard', '-z'], { cwd: root, encoding: 'utf8' }).split('\0').filter(Boolean);
   for (const file of listed) {
     if (file === 'node_modules' || file.startsWith('node_modules/') || !existsSync(join(root, file))) continue;
-    mkdirSync(dirname(join(dir, file)), { recursive: true });
-    cpSync(join(root, file), join(dir, file));
+    mkdirSync(dirname(join(pristine, file)), { recursive: true });
+    cpSync(join(root, file), join(pristine, file));
   }
-  if (existsSync(join(root, 'dist'))) cpSync(join(root, 'dist'), join(dir, 'dist'), { recursive: true });
+  if (existsSync(join(root, 'dist'))) cpSync(join(root, 'dist'), join(pristine, 'dist'), { recursive: true });
+}
+
+/** A copy of the snapshot at `dir`, with the mutation (if any) applied. */
+function copyRepository(dir, mutation) {
+  cpSync(pristine, dir, { recursive: true });
   symlinkSync(join(root, 'node_modules'), join(dir, 'node_modules'));
   if (!mutation) return;
   const path = join(dir, mutation.file);
@@ -175,45 +187,53 @@ function copyRepository(dir, mutation) {
   writeFileSync(path, text.replace(mutation.find, mutation.replace));
 }
 
-/** Runs the render suite in `dir` (Chromium); resolves to the failing tests by file. */
+/**
+ * Runs the render suite in `dir` in Chromium (web-test-runner directly: Chromium needs no display or
+ * driver); resolves to the failing tests ("file > suite > test") from the summary reporter's file.
+ */
 function runRenderSuite(dir, label) {
+  const summaryFile = join(work, `summary-${label}.json`);
   return new Promise((resolve) => {
     const env = {
       ...process.env,
       ENGINES: 'chromium',
-      BVV_UNIT: '0',
       BVV_GL_PROBE: '0',
+      BVV_SUMMARY_FILE: summaryFile,
       BVV_RENDER_OUT: join(work, `renders-${label}`),
       ...(files ? { BVV_RENDER_FILES: files } : {}),
     };
     delete env.CI;
-    child = spawn(process.execPath, ['scripts/run-tests.mjs'], { cwd: dir, env, stdio: ['ignore', 'pipe', 'pipe'] });
+    child = spawn(process.execPath, [join(dir, 'node_modules/@web/test-runner/dist/bin.js'), '--config', 'web-test-runner.config.mjs'], {
+      cwd: dir,
+      env,
+      stdio: ['ignore', 'pipe', 'pipe'],
+    });
     let out = '';
     child.stdout.on('data', (d) => (out += d));
     child.stderr.on('data', (d) => (out += d));
     child.on('close', (code) => {
       child = null;
-      const failing = new Map();
-      for (const line of out.split('\n')) {
-        const m = /^\s*FAIL (\S+) > /.exec(line);
-        if (m) failing.set(m[1], (failing.get(m[1]) ?? 0) + 1);
+      if (interrupted) process.exit(130);
+      const perBrowser = existsSync(summaryFile) ? JSON.parse(readFileSync(summaryFile, 'utf8')) : {};
+      const tests = new Set();
+      let passed = 0;
+      let failed = 0;
+      for (const counts of Object.values(perBrowser)) {
+        passed += counts.passed;
+        failed += counts.failed;
+        for (const f of counts.failures) tests.add(`${String(f.file).replace(/^.*?(?=test\/)/, '')} > ${f.test}`);
       }
-      const summary = out.trim().split('\n').pop() ?? '';
-      resolve({ code, failing, summary });
+      const summary = existsSync(summaryFile) ? `${passed} passed, ${failed} failed` : `no results (exit ${code}): ${out.trim().split('\n').slice(-3).join(' / ')}`;
+      resolve({ code, tests, summary });
     });
   });
 }
 
-if (checkOnly) {
-  for (const m of MUTATIONS) {
-    const count = readFileSync(join(root, m.file), 'utf8').split(m.find).length - 1;
-    console.log(`${count === 1 ? 'ok  ' : 'STALE'} ${m.name}: ${m.file}${count === 1 ? '' : ` (found ${count} times)`}`);
-  }
-  process.exit(MUTATIONS.every((m) => readFileSync(join(root, m.file), 'utf8').split(m.find).length === 2) ? 0 : 1);
-}
-
 const started = Date.now();
+snapshotRepository();
 const results = [];
+/** Tests that fail without any mutation: not counted for any mutation (reported). */
+let baselineFailures = new Set();
 if (baseline) {
   const dir = join(work, 'baseline');
   copyRepository(dir, null);
@@ -221,10 +241,22 @@ if (baseline) {
   const r = await runRenderSuite(dir, 'baseline');
   rmSync(dir, { recursive: true, force: true });
   console.log(r.summary);
-  if (r.code !== 0 || r.failing.size > 0) {
-    console.log(`the unmutated render suite fails (${[...r.failing.keys()].join(', ') || `exit ${r.code}`}): fix that first`);
+  if (r.tests.size === 0 && r.code !== 0) {
+    console.log(`the unmutated render suite did not run (exit ${r.code}): fix that first`);
     process.exit(1);
   }
+  baselineFailures = r.tests;
+  for (const t of baselineFailures) console.log(`  fails without a mutation too, not counted below: ${t}`);
+}
+/** Failing tests by file, without the baseline's. */
+function byFile(tests) {
+  const files = new Map();
+  for (const t of tests) {
+    if (baselineFailures.has(t)) continue;
+    const file = t.split(' > ')[0];
+    files.set(file, (files.get(file) ?? 0) + 1);
+  }
+  return files;
 }
 for (const mutation of selected) {
   const dir = join(work, mutation.name);
@@ -232,10 +264,11 @@ for (const mutation of selected) {
   process.stdout.write(`${mutation.name} ... `);
   const r = await runRenderSuite(dir, mutation.name);
   rmSync(dir, { recursive: true, force: true });
+  const failing = byFile(r.tests);
   // A run that failed without naming a failing test (a mutation that breaks the build) says nothing.
-  const broken = r.failing.size === 0 && r.code !== 0;
-  results.push({ mutation, broken, ...r });
-  console.log(r.failing.size ? `caught by ${[...r.failing].map(([f, n]) => `${f.replace('test/render/', '')} (${n})`).join(', ')}` : broken ? `RUN FAILED (${r.summary})` : `NOT CAUGHT (${r.summary})`);
+  const broken = r.tests.size === 0 && r.code !== 0;
+  results.push({ mutation, broken, failing, ...r });
+  console.log(failing.size ? `caught by ${[...failing].map(([f, n]) => `${f.replace('test/render/', '')} (${n})`).join(', ')}` : broken ? `RUN FAILED (${r.summary})` : `NOT CAUGHT (${r.summary})`);
 }
 
 const minutes = ((Date.now() - started) / 60000).toFixed(0);
