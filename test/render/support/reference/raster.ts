@@ -1,7 +1,8 @@
 // A CPU rasteriser for the geometry the ray caster stops at: one-pixel lines (OpenGL's diamond-exit
-// rule) and triangles (pixel centres inside, perspective-correct interpolation), into a colour +
-// depth target with the depth test LESS; translucent triangles keep every fragment per pixel so that
-// the nearest layers can be peeled afterwards.
+// rule, or the one-pixel rectangle some implementations use) and triangles (pixel centres inside,
+// vertices on the implementation's sub-pixel grid, perspective-correct interpolation), into a colour
+// + depth target with the depth test LESS; translucent triangles keep every fragment per pixel so
+// that the nearest layers can be peeled afterwards.
 import { dot, normalize, transform, type M4, type V3 } from './matrix.js';
 import { colormap, type MeshLayer, type MeshVertex } from './meshes.js';
 
