@@ -1,7 +1,7 @@
 // npm run test:mutations: is every small mistake in the rendering code caught by a render test?
 //
 // Applies each mutation below, one at a time, to a temporary copy of the repository (the files git
-// tracks or would track, plus dist/; node_modules linked), runs the render suite there in Chromium
+// tracks or would track, plus the built bundles; node_modules linked), runs the render suite there in Chromium
 // (SwiftShader: one engine is enough to see whether a test notices, and the mutations are the
 // same code in every engine), and reports which test files fail. The working tree is never
 // modified, so Ctrl-C (or a crash) cannot leave it mutated; the copy is removed on exit.
@@ -172,7 +172,11 @@ function snapshotRepository() {
     mkdirSync(dirname(join(pristine, file)), { recursive: true });
     cpSync(join(root, file), join(pristine, file));
   }
-  if (existsSync(join(root, 'dist'))) cpSync(join(root, 'dist'), join(pristine, 'dist'), { recursive: true });
+  // The built bundles, as they are (git ignores them): the embedding tests load them. They are not
+  // rebuilt with a mutation; the tests that import the sources see it.
+  for (const built of ['dist', ...['react', 'vue', 'svelte'].map((name) => `docs/examples/${name}/dist`)]) {
+    if (existsSync(join(root, built))) cpSync(join(root, built), join(pristine, built), { recursive: true });
+  }
 }
 
 /** A copy of the snapshot at `dir`, with the mutation (if any) applied. */

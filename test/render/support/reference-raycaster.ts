@@ -20,7 +20,7 @@ export { defaultWindow } from './reference/volume.js';
 export type { ReferenceTracts } from './reference/tracts.js';
 export type { ReferenceNetwork, ReferenceSurface, SurfaceSettings } from './reference/meshes.js';
 
-/** docs/architecture.md: translucent layers the GPU peels, and the depth step that makes a new one. */
+/** docs/api.md: translucent layers the GPU peels, and the depth step that makes a new one. */
 const MAX_LAYERS = 4;
 const PEEL_EPSILON = 2e-7;
 /** A ray takes at most this many samples per `steps` (the longest ray of a box is its diagonal). */
