@@ -5,7 +5,9 @@ import { sendKeys } from '@web/test-runner-commands';
 import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail } from '../../src/events.js';
-import { difference, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { expectMatch, expectMismatch, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 import { straight, syntheticVolume, tractsFrom } from './support/synthetic.js';
 
 /** The token scripts/test-server-routes.mjs wants for /secure. */
@@ -33,7 +35,7 @@ describe('controls, status display, accessibility, portals', function () {
     it('is off by default; on, it shows labelled sliders that change the picture', async () => {
       const viewer = mountViewer({ window: '0 255', opacity: '2' }, 320);
       viewer.volume = syntheticVolume('uint8');
-      viewer.tractogram = tractsFrom([straight([-20, 0, -25], [20, 5, 25])]);
+      viewer.tractogram = tractsFrom([straight([-20.3, 0, -25], [20.2, 5, 25])]);
       await viewerPixels(viewer);
       expect(part(viewer, 'controls'), 'hidden by default').to.equal(null);
       viewer.controls = true;
@@ -44,11 +46,15 @@ describe('controls, status display, accessibility, portals', function () {
       expect(inputs.length).to.be.greaterThan(6);
       for (const input of inputs) expect(input.labels?.length, `${input.id} has a label`).to.be.greaterThan(0);
       const before = await viewerPixels(viewer);
+      // The reference at every second pixel of the 320 px canvas (its rays are independent).
+      const atOpacity2 = referenceRender(referenceOfViewer(viewer, 320, 320, { pixelStep: 2 }));
+      expectMatch(before, atOpacity2, 'controls-panel', 'before the opacity slider moves');
       slide(panel.querySelector<HTMLInputElement>('#bvv-opacity')!, 20);
       await viewer.updateComplete;
       expect(viewer.opacity).to.equal(20);
       const after = await viewerPixels(viewer);
-      expect(difference(before, after).meanAbs, 'the opacity slider changed the picture').to.be.greaterThan(1);
+      expectMatch(after, referenceRender(referenceOfViewer(viewer, 320, 320, { pixelStep: 2 })), 'controls-panel', 'the opacity slider at 20');
+      expectMismatch(after, atOpacity2, 'controls-panel', 'the opacity slider at 20 against opacity 2');
       const showTracts = panel.querySelector<HTMLInputElement>('#bvv-show-tracts')!;
       showTracts.click();
       await viewer.updateComplete;

@@ -104,6 +104,7 @@ describe('<brain-volume-viewer> with hostile files', function () {
         for (const outcome of await Promise.all(loaded)) expect(outcome.type).to.equal('load');
         baseline = await firstPixels(viewer);
         expectMatch(baseline, referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'mask-and-trk', 'the good scene');
+        // Below, "picture unchanged" is an invariant against this baseline, which matches the reference.
       });
       after(unmountAll);
 

@@ -53,6 +53,8 @@ describe('interactive drafts and refinement', function () {
       const refinedDiff = difference(refined, expected);
       expect(refinedDiff.maxAbs, 'refined frame vs untouched viewer').to.be.at.most(REFINED_MAX_LEVELS);
       // The comparison can tell a draft from the full picture: the test fails if refinement is skipped.
+      // (No reference for the draft itself: it is drawn at half resolution and scaled up by the 2D
+      // canvas, whose filter is the browser's, not one the documents state.)
       expect(draft!.length).to.equal(TEST_SIZE_PX * TEST_SIZE_PX * 4);
       expect(difference(draft!, expected).maxAbs, 'the draft differs from the full picture').to.be.greaterThan(REFINED_MAX_LEVELS);
     });

@@ -159,8 +159,9 @@ afterEach(async () => {
  */
 export function expectMatch(gpu: ArrayLike<number>, reference: ArrayLike<number>, key: string, label = key): ImageDifference {
   const d = difference(gpu, reference);
-  const t = referenceTolerance(key);
+  // Recorded before the bound is looked up: a new key gets measured before it has a bound.
   record({ key, label, kind: 'clean', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
+  const t = referenceTolerance(key);
   expect(withinTolerance(d, t), `${label}: ${summary(d, t)}`).to.equal(true);
   return d;
 }
@@ -185,8 +186,8 @@ export function expectMismatch(gpu: ArrayLike<number>, defective: ArrayLike<numb
  */
 export function expectSameAsGpu(a: ArrayLike<number>, b: ArrayLike<number>, key: string, label: string): ImageDifference {
   const d = difference(a, b);
-  const t = referenceTolerance(key);
   record({ key, label, kind: 'clean', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
+  const t = referenceTolerance(key);
   expect(withinTolerance(d, t), `${label}: ${summary(d, t)}`).to.equal(true);
   return d;
 }
