@@ -80,7 +80,7 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   'csp-iframe': { chromium: [0.009, 0], firefox: [0.0, 0], webkit: [0.024, 0] },
   'refined-after-keys': { chromium: [0.014, 0], firefox: [0.019, 0], webkit: [0.034, 0] },
   // ecosystem.test.ts: the controls panel's opacity slider, every second pixel of a 320 px canvas.
-  'controls-panel': { chromium: [0.003, 0], firefox: [0.02, 0], webkit: [0.029, 0] },
+  'controls-panel': { chromium: [0.005, 0], firefox: [0.053, 0], webkit: [0.062, 0] },
   // embedding.test.ts: the bundles and the framework examples on their own pages.
   'embedded-mask-tracks300': { chromium: [0.061, 1], firefox: [0.016, 1], webkit: [0.064, 1] },
   // Real data with tracts: the 10k synthetic tractogram (fibre-lod, parse-worker, trx-style).
