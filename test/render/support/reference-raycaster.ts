@@ -267,7 +267,7 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
       const o = (y * w + x) * 4;
       for (let c = 0; c < 3; c++) out[o + c] = Math.round(Math.min(1, acc[c]! + (1 - alpha) * behind[c]!) * 255);
       // Alpha 0: the implementation chooses whether a line covers this pixel (AMBIGUOUS_PX); `difference` skips it.
-      out[o + 3] = geometry.ambiguous[gi] ? 0 : 255;
+      out[o + 3] = geometry.isAmbiguous(gi) ? 0 : 255;
     }
   }
   return out;

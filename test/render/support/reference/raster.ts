@@ -35,8 +35,11 @@ export class GeometryTarget {
   readonly colour: Float64Array;
   readonly depth: Float64Array;
   readonly fragments: (LayerFragment[] | undefined)[];
-  /** 1 where a line's pixel is the implementation's choice (see AMBIGUOUS_PX). */
-  readonly ambiguous: Uint8Array;
+  /**
+   * Nearest window depth of a line pixel that is the implementation's choice (see AMBIGUOUS_PX), 1 where
+   * there is none: the pixel is undecided only where that fragment would be in front (isAmbiguous).
+   */
+  readonly ambiguousDepth: Float64Array;
 
   constructor(
     readonly width: number,
@@ -48,11 +51,21 @@ export class GeometryTarget {
     this.colour = new Float64Array(width * height * 3);
     this.depth = new Float64Array(width * height).fill(1);
     this.fragments = new Array(width * height);
-    this.ambiguous = new Uint8Array(width * height);
+    this.ambiguousDepth = new Float64Array(width * height).fill(1);
   }
 
-  markAmbiguous(x: number, y: number): void {
-    if (x >= 0 && y >= 0 && x < this.width && y < this.height) this.ambiguous[y * this.width + x] = 1;
+  markAmbiguous(x: number, y: number, z: number): void {
+    if (x < 0 || y < 0 || x >= this.width || y >= this.height || !(z >= 0 && z <= 1)) return;
+    const i = y * this.width + x;
+    if (z < this.ambiguousDepth[i]!) this.ambiguousDepth[i] = z;
+  }
+
+  /**
+   * Whether pixel i (bottom-up rows) depends on a tie: an undecided line fragment at or in front of
+   * what the pixel shows. Behind the nearest drawn fragment, whether the GPU drew it changes nothing.
+   */
+  isAmbiguous(i: number): boolean {
+    return this.ambiguousDepth[i]! < 1 && this.ambiguousDepth[i]! <= this.depth[i]!;
   }
 
   /** An opaque fragment through the depth test LESS; the target stores 8 bits per channel. */
@@ -137,23 +150,24 @@ export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, 
       const [px, py] = xMajor ? [major, m] : [m, major];
       const cx = px + 0.5;
       const cy = py + 0.5;
+      // Depth where the fragment would be: linear in window space at the centre's projection.
+      const s = Math.min(1, Math.max(0, ((cx - pa.x) * dx + (cy - pa.y) * dy) / length2));
+      const z = pa.z + s * (pb.z - pa.z);
       if (target.lineRule === 'rectangle') {
         // The pixel centres inside the segment's one-pixel-wide rectangle whose minor-axis distance
         // to the line is at most ½ (ANGLE's emulation of the diamond-exit rule, as SwiftShader draws).
         const along = ((cx - pa.x) * dx + (cy - pa.y) * dy) / length2;
         const at = xMajor ? (cx - pa.x) / dx : (cy - pa.y) / dy;
-        const off = Math.abs((xMajor ? pa.y + at * dy - cy : pa.x + at * dx - cx));
+        const off = Math.abs(xMajor ? pa.y + at * dy - cy : pa.x + at * dx - cx);
         const tieAlong = AMBIGUOUS_PX / Math.sqrt(length2);
-        if (Math.abs(off - 0.5) < AMBIGUOUS_PX || (off <= 0.5 && (Math.abs(along) < tieAlong || Math.abs(along - 1) < tieAlong))) target.markAmbiguous(px, py);
+        if (Math.abs(off - 0.5) < AMBIGUOUS_PX || (off <= 0.5 && (Math.abs(along) < tieAlong || Math.abs(along - 1) < tieAlong))) target.markAmbiguous(px, py, z);
         if (!(along >= 0 && along <= 1 && off <= 0.5)) continue;
       } else {
         const reach = l1Distance(pa, pb, cx, cy);
         const endInside = Math.abs(pb.x - cx) + Math.abs(pb.y - cy);
-        if (Math.abs(reach - 0.5) < AMBIGUOUS_PX || (reach < 0.5 && Math.abs(endInside - 0.5) < AMBIGUOUS_PX)) target.markAmbiguous(px, py);
+        if (Math.abs(reach - 0.5) < AMBIGUOUS_PX || (reach < 0.5 && Math.abs(endInside - 0.5) < AMBIGUOUS_PX)) target.markAmbiguous(px, py, z);
         if (reach >= 0.5 || endInside < 0.5) continue;
       }
-      const s = Math.min(1, Math.max(0, ((cx - pa.x) * dx + (cy - pa.y) * dy) / length2));
-      const z = pa.z + s * (pb.z - pa.z);
       const wa = (1 - s) / pa.w;
       const wb = s / pb.w;
       const rgb = [0, 1, 2].map((c) => (wa * colourA[c]! + wb * colourB[c]!) / (wa + wb) / 255);
