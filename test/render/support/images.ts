@@ -218,9 +218,14 @@ async function pngBase64(pixels: Uint8ClampedArray, width: number, height: numbe
   return btoa(binary);
 }
 
-/** Saves an image (RGBA, top row first) into the temp render folder, for a person to look at. */
+/**
+ * Saves an image (RGBA, top row first) into the temp render folder, for a person to look at. Pixels a
+ * reference leaves out of the comparison (alpha 0) are saved magenta.
+ */
 export async function saveImage(name: string, pixels: Uint8ClampedArray, width = TEST_SIZE_PX, height = TEST_SIZE_PX): Promise<void> {
-  await executeServerCommand('bvv-save-render', { name, base64: await pngBase64(pixels, width, height) });
+  const shown = new Uint8ClampedArray(pixels);
+  for (let p = 0; p < shown.length; p += 4) if (shown[p + 3] === 0) shown.set([255, 0, 255, 255], p);
+  await executeServerCommand('bvv-save-render', { name, base64: await pngBase64(shown, width, height) });
 }
 
 interface GoldenReply {
