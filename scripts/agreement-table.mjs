@@ -2,7 +2,9 @@
 // key and engine, from the agreement.jsonl files the render tests write (scripts/save-render-plugin.mjs):
 // the worst clean mean and outlier count (the basis of test/render/support/tolerance.ts) and, for the
 // injected defects, the closest any of them came to the bound. Run the render suite in the engines
-// first (it empties each engine's folder), then:
+// first (it empties each engine's folder); to measure comparisons that do not pass yet, run it in a
+// copy of the tree with `MEASURING = true` in test/render/support/tolerance.ts (nothing asserted,
+// everything recorded). Then:
 //   node scripts/agreement-table.mjs            # $BVV_RENDER_OUT or <tmp>/bvv-renders
 //   node scripts/agreement-table.mjs <folder>
 //   node scripts/agreement-table.mjs --ts        # the MEASURED entries of tolerance.ts

@@ -4,7 +4,7 @@
 import { expect } from '@esm-bundle/chai';
 import { difference, recordDefect, saveImage, withinTolerance } from './images.js';
 import { referenceRender, type ReferenceDefects, type ReferenceScene } from './reference-raycaster.js';
-import { DEFECTS, UNCAUGHT_DEFECTS, referenceTolerance, type DefectName } from './tolerance.js';
+import { DEFECTS, MEASURING, UNCAUGHT_DEFECTS, referenceTolerance, type DefectName } from './tolerance.js';
 
 /** Half a voxel of the scene's volume, or of a 2 mm voxel when it has none. */
 function halfVoxel(scene: ReferenceScene): [number, number, number] {
@@ -72,5 +72,5 @@ export async function expectDefectsCaught(
     if (!caught && listed === undefined) wrong.push(`${defect} is not caught: mean ${d.meanAbs.toFixed(3)}, ${d.outliers} outliers (change: mean ${change.meanAbs.toFixed(3)}, max ${change.maxAbs})`);
   }
   // Every defect is tried before the test fails, so one run shows all that slip through.
-  expect(wrong, `${label}: defects against tolerance.ts UNCAUGHT_DEFECTS for "${key}"`).to.deep.equal([]);
+  if (!MEASURING) expect(wrong, `${label}: defects against tolerance.ts UNCAUGHT_DEFECTS for "${key}"`).to.deep.equal([]);
 }

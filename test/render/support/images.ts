@@ -1,7 +1,7 @@
 import { expect } from '@esm-bundle/chai';
 import { executeServerCommand } from '@web/test-runner-commands';
 import type { BrainVolumeViewer } from '../../../src/brain-volume-viewer.js';
-import { PIXEL_TOLERANCE, referenceTolerance, type Tolerance } from './tolerance.js';
+import { MEASURING, PIXEL_TOLERANCE, referenceTolerance, type Tolerance } from './tolerance.js';
 import { setEngineRasterisation, type LineRule } from './reference-raycaster.js';
 
 /**
@@ -176,7 +176,7 @@ export function expectMismatch(gpu: ArrayLike<number>, defective: ArrayLike<numb
   const d = difference(gpu, defective);
   const t = referenceTolerance(key);
   record({ key, label, kind: 'defect', mean: d.meanAbs, outliers: d.outliers, max: d.maxAbs, pixels: d.pixels });
-  expect(withinTolerance(d, t), `${label} should exceed the tolerance of ${key}: ${summary(d, t)}`).to.equal(false);
+  if (!MEASURING) expect(withinTolerance(d, t), `${label} should exceed the tolerance of ${key}: ${summary(d, t)}`).to.equal(false);
   return d;
 }
 

@@ -26,6 +26,13 @@
 // 0.15: the opaque surfaces cover most of the volume) and on fibres-in-opaque-volume (0.239 against
 // 0.19); the half-voxel shift of the fibres on translucent-surface (9 outliers against 2).
 
+/**
+ * true only in a measuring run's copy of the tree (`node scripts/agreement-table.mjs` explains how):
+ * every comparison is recorded and none is asserted, so a test that would fail early still measures
+ * all its comparisons. Always false in the repository.
+ */
+export const MEASURING = false;
+
 /** A pixel "differs" (is an outlier) when one of its channels is off by more than this (levels of 255). */
 export const PIXEL_TOLERANCE = 8;
 
@@ -125,6 +132,7 @@ export function boundOf(measured: Partial<Record<string, Measurement>>): Toleran
 
 /** The bound for a comparison key; a key without a measurement fails, so every comparison has one. */
 export function referenceTolerance(key: string): Tolerance {
+  if (MEASURING) return { mean: Infinity, outliers: Infinity };
   const measured = MEASURED[key];
   if (!measured) throw new Error(`no measured tolerance for "${key}" in test/render/support/tolerance.ts: measure it (node scripts/agreement-table.mjs --ts)`);
   return boundOf(measured);
