@@ -12,11 +12,12 @@
 // (the reference in float64), rounds to 8 bits per channel, and Mesa's 8-bit fixed-point texture
 // filtering gives the 1-level noise of Firefox and WebKit (means 0.01–0.08). The reference models
 // what OpenGL ES leaves to the implementation as each engine does it, measured by probes
-// (support/images.ts: the sub-pixel grid triangle vertices snap to, the line rule); line pixels at a
-// tie closer than 1/32 px are left out (reference/raster.ts). What is left are a few line ends and
-// silhouette pixels where float32 and float64 disagree, and, on Chromium, the dense tractograms
-// (10k tracts in 128 px, mean up to 0.30, 27 pixels): SwiftShader clips and interpolates the many
-// one-pixel segments in float32 and ties between overlapping fibres go either way.
+// (support/images.ts: the sub-pixel grid triangle vertices snap to, the line rule); a line pixel at a
+// tie closer than 1/32 px is left out where that fibre would be in front (reference/raster.ts). What
+// is left are a few line ends and silhouette pixels where float32 and float64 disagree, and the
+// dense tractograms (10k tracts in 128 px: means 0.26–0.64, 61–108 pixels of about 15,000 in every
+// engine): their segments are shorter than a pixel, and which of the dozens of fibres crossing a
+// pixel ends up in front there follows each engine's handling of such short segments.
 //
 // The defects raycast.test.ts, meshes.test.ts and support/defects.ts inject into every scene's
 // reference (a 5 % opacity error, the fibres half a voxel off, a ray that ignores the fibres' and
@@ -89,11 +90,11 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   // ecosystem.test.ts: the controls panel's opacity slider, every second pixel of a 320 px canvas.
   'controls-panel': { chromium: [0.005, 0], firefox: [0.053, 0], webkit: [0.062, 0] },
   // embedding.test.ts: the bundles and the framework examples on their own pages.
-  'embedded-mask-tracks300': { chromium: [0.061, 1], firefox: [0.016, 1], webkit: [0.064, 1] },
+  'embedded-mask-tracks300': { chromium: [0.062, 3], firefox: [0.029, 4], webkit: [0.07, 5] },
   // Real data with tracts: the 10k synthetic tractogram (fibre-lod, parse-worker, trx-style).
-  'mni2mm-10k-tracts': { chromium: [0.089, 10], firefox: [0.016, 2], webkit: [0.022, 2] },
-  'mask-10k-tracts': { chromium: [0.098, 14], firefox: [0.012, 3], webkit: [0.025, 3] },
-  'trx-10k': { chromium: [0.3, 27], firefox: [0.052, 5], webkit: [0.052, 5] },
+  'mni2mm-10k-tracts': { chromium: [0.401, 72], firefox: [0.271, 61], webkit: [0.282, 61] },
+  'mask-10k-tracts': { chromium: [0.429, 95], firefox: [0.255, 105], webkit: [0.278, 108] },
+  'trx-10k': { chromium: [0.638, 102], firefox: [0.492, 79], webkit: [0.492, 79] },
   // The paper's T1 (mosaic-input.test.ts, empty-space.test.ts) and the MNI 1 mm T1.
   'paper-t1': { chromium: [0.039, 0], firefox: [0.05, 0], webkit: [0.082, 0] },
   'paper-t1-mosaic-1024': { chromium: [0.015, 0], firefox: [0.018, 0], webkit: [0.039, 0] },
