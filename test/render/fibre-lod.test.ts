@@ -7,7 +7,9 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import { setFibreSimplificationForTesting } from '../../src/test-hooks.js';
-import { difference, expectMismatch, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
+import { difference, expectMatch, expectMismatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { referenceRender, type ReferenceScene } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 import { PIXEL_TOLERANCE } from './support/tolerance.js';
 
 /** Share of pixels simplification may recolour (beyond PIXEL_TOLERANCE). */
@@ -24,10 +26,13 @@ const SCENE = {
   elevation: '15',
 };
 
+let lastReference: ReferenceScene | null = null;
+
 async function render(attributes: Record<string, string>, simplify: boolean): Promise<Uint8ClampedArray> {
   setFibreSimplificationForTesting(simplify);
   const viewer = mountViewer(attributes);
   const pixels = await viewerPixels(viewer);
+  lastReference = referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX);
   viewer.remove();
   return pixels;
 }
@@ -43,9 +48,13 @@ describe('simplified tracts', function () {
       const attributes = { ...SCENE, renderer };
       const simplified = await render(attributes, true);
       const full = await render(attributes, false);
-      const volumeOnly = await render({ ...attributes, 'hide-tracts': '' }, true);
+      const fullReference = lastReference!;
       await saveImage(`tracts-simplified.${renderer}`, simplified);
       await saveImage(`tracts-full.${renderer}`, full);
+      // Every point drawn: the picture the reference draws (the MNI T1 at its default window, the 10k tracts).
+      const reference = referenceRender(fullReference);
+      await saveImage(`tracts-full.${renderer}.reference`, reference);
+      expectMatch(full, reference, 'mni2mm-10k-tracts', `MNI T1 with the 10k tracts, every point (${renderer})`);
       const d = difference(simplified, full);
       console.log(`${renderer} simplified vs full: mean ${d.meanAbs.toFixed(3)} max ${d.maxAbs} outliers ${d.outliers} (> ${PIXEL_TOLERANCE} levels)`);
       expect(d.outliers / d.pixels, 'share of recoloured pixels').to.be.at.most(LOD_OUTLIER_FRACTION);
@@ -53,9 +62,8 @@ describe('simplified tracts', function () {
       // tract-detail="full" draws exactly what the element draws with simplification off.
       const detailFull = await render({ ...attributes, 'tract-detail': 'full' }, true);
       expect(difference(detailFull, full).maxAbs, 'tract-detail="full"').to.equal(0);
-      // The fibres are a large part of this picture: losing or moving them would show.
-      expectMismatch(full, volumeOnly, 'the tracts change the picture');
-      expect(difference(full, volumeOnly).meanAbs).to.be.greaterThan(5);
+      // The fibres are a large part of this picture: the reference without them must not match.
+      expectMismatch(full, referenceRender({ ...fullReference, tracts: undefined } as ReferenceScene), 'mni2mm-10k-tracts', 'the MNI T1 without its tracts');
     });
   }
 });

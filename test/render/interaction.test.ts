@@ -3,9 +3,11 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { RenderEventDetail } from '../../src/events.js';
+import { difference, expectMatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX, animationFrames } from './support/images.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { referenceOfViewer } from './support/viewer-reference.js';
 import { IDLE_REFINE_DELAY_MS } from '../../src/brain-volume-viewer.js';
 import { setClockForTesting } from '../../src/test-hooks.js';
-import { animationFrames, difference, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { syntheticVolume } from './support/synthetic.js';
 
 /** What refinement may change against an untouched viewer: nothing beyond float rounding. */
@@ -58,10 +60,12 @@ describe('interactive drafts and refinement', function () {
       const expected = await viewerPixels(untouched);
       await saveImage(`interaction-draft.${renderer}`, draft!);
       await saveImage(`interaction-refined.${renderer}`, refined);
-      expectNotBlank(refined, 'refined');
+      expectMatch(refined, referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'refined-after-keys', `refined frame at azimuth 30 (${renderer})`);
       const refinedDiff = difference(refined, expected);
       expect(refinedDiff.maxAbs, 'refined frame vs untouched viewer').to.be.at.most(REFINED_MAX_LEVELS);
       // The comparison can tell a draft from the full picture: the test fails if refinement is skipped.
+      // (No reference for the draft itself: it is drawn at half resolution and scaled up by the 2D
+      // canvas, whose filter is the browser's, not one the documents state.)
       expect(draft!.length).to.equal(TEST_SIZE_PX * TEST_SIZE_PX * 4);
       expect(difference(draft!, expected).maxAbs, 'the draft differs from the full picture').to.be.greaterThan(REFINED_MAX_LEVELS);
     });

@@ -3,40 +3,34 @@
 // surface, translucent bundles composed in depth order, fraction / max-tracts / threshold, colour
 // bars, weights and TSF files (real fixtures and the hostile corpus), mismatches.
 import { expect } from '@esm-bundle/chai';
-import { vec3, vec4, type mat4 } from 'gl-matrix';
 import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { BvvTracts } from '../../src/layers/bvv-tracts.js';
 import type { ErrorEventDetail, LoadEventDetail } from '../../src/events.js';
 import type { Tractogram } from '../../src/loaders/types.js';
-import { cameraMatrices, type CameraPose } from '../../src/scene/camera.js';
-import { boundsOfBox } from '../../src/scene/volume-space.js';
-import { fractionHash, randomTractColour } from '../../src/tracts/tract-hash.js';
 import { MAX_PEELED_LAYERS } from '../../src/limits.js';
 import { setDisabledExtensionsForTesting } from '../../src/test-hooks.js';
 import { difference, expectMismatch, expectNotBlank, mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { straight, tractsFrom, uniformVolume } from './support/synthetic.js';
+import { boxOfPoints, referenceCamera, type Pose } from './support/reference/camera.js';
+import { transform, type M4 } from './support/reference/matrix.js';
+import { referenceFractionHash as fractionHash, referenceRandomColour as randomTractColour } from './support/reference/tract-hash.js';
 
 type P = [number, number, number];
 type RGB = [number, number, number];
-const FRONT: CameraPose = { azimuthDeg: 0, elevationDeg: 0, zoom: 1 };
+const RERENDER = 'tract-layers-rerender';
+const FRONT: Pose = { azimuthDeg: 0, elevationDeg: 0, zoom: 1 };
 const BAD = '/test/fixtures/bad';
 
-/** The camera the element frames tracts alone with: their points' box. */
-function tractCamera(tracts: Tractogram, pose: CameraPose = FRONT) {
-  const min = [Infinity, Infinity, Infinity];
-  const max = [-Infinity, -Infinity, -Infinity];
-  tracts.points.forEach((v, i) => {
-    min[i % 3] = Math.min(min[i % 3]!, v);
-    max[i % 3] = Math.max(max[i % 3]!, v);
-  });
-  return cameraMatrices(pose, boundsOfBox(min, max), 1);
+/** The camera the element frames tracts alone with (docs/api.md: their points' box), from the reference. */
+function tractCamera(tracts: Tractogram, pose: Pose = FRONT) {
+  return referenceCamera(pose, boxOfPoints(tracts.points), TEST_SIZE_PX, TEST_SIZE_PX);
 }
 
 /** Pixel (x, y from the top) of a world point. */
-function pixelOf(worldToClip: mat4, p: P, size = TEST_SIZE_PX): [number, number] {
-  const c = vec4.transformMat4(vec4.create(), [...p, 1], worldToClip);
-  return [Math.floor(((c[0]! / c[3]! + 1) / 2) * size), Math.floor(((1 - c[1]! / c[3]!) / 2) * size)];
+function pixelOf(worldToClip: M4, p: P, size = TEST_SIZE_PX): [number, number] {
+  const [x, y, , w] = transform(worldToClip, ...p);
+  return [Math.floor(((x / w + 1) / 2) * size), Math.floor(((1 - y / w) / 2) * size)];
 }
 
 /** Largest channel difference between `expected` and the closest pixel within `radius` of (x, y). */
@@ -176,9 +170,12 @@ describe('tract layers', function () {
         await saveImage(`tract-tube-width.${renderer}`, tube);
         expect(viewer.activeRenderer).to.equal(renderer);
         // The silhouette of a cylinder of radius r at distance D: tan(asin(r / D)) from the axis.
+        // The axis passes through the framed box's centre; docs/api.md: a 30° vertical field of view.
         const camera = tractCamera(axis);
-        const distance = vec3.length(camera.eye);
-        const expectedPx = 2 * Math.tan(Math.asin(radiusMm / distance)) * camera.projection[0]! * (TEST_SIZE_PX / 2);
+        const box = boxOfPoints(axis.points)!;
+        const distance = Math.hypot(...camera.eye.map((e, a) => e - (box.min[a]! + box.max[a]!) / 2));
+        const focalPx = TEST_SIZE_PX / 2 / Math.tan((15 * Math.PI) / 180);
+        const expectedPx = 2 * Math.tan(Math.asin(radiusMm / distance)) * focalPx;
         expect(Math.abs(bandWidth(tube) - expectedPx), `tube ${bandWidth(tube)} px, projected ${expectedPx.toFixed(2)} px`).to.be.at.most(1);
         layer.shape = 'lines';
         layer.width = 7;
@@ -406,8 +403,8 @@ describe('tract layers', function () {
       await saveImage('tract-tsf', byTsf);
       await saveImage('tract-weights', byWeights);
       expectNotBlank(byTsf, 'tsf');
-      expectMismatch(byTsf, direction, 'TSF colours');
-      expectMismatch(byWeights, byTsf, 'weights colours');
+      expectMismatch(byTsf, direction, RERENDER, 'TSF colours');
+      expectMismatch(byWeights, byTsf, RERENDER, 'weights colours');
     });
 
     it('a weights file of another tractogram is error "mismatch": the tracts keep their direction colours', async () => {
@@ -512,12 +509,12 @@ describe('tract layers', function () {
       // Offset towards the eye too: no pixel has two layers at one depth (where draw order would decide).
       const second = addLayer(viewer, { color: '#00ff00', width: '3', offset: '4 3 4' }, tracts);
       const two = await viewerPixels(viewer);
-      expectMismatch(two, one, 'a second layer');
+      expectMismatch(two, one, RERENDER, 'a second layer');
       viewer.insertBefore(second, first);
       expect(difference(await viewerPixels(viewer), two).maxAbs, 'reordered opaque layers').to.equal(0);
       second.color = '#0000ff';
       const recoloured = await viewerPixels(viewer);
-      expectMismatch(recoloured, two, 'recoloured');
+      expectMismatch(recoloured, two, RERENDER, 'recoloured');
       const blue = (pixels: Uint8ClampedArray) => {
         let n = 0;
         for (let i = 0; i < pixels.length; i += 4) if (pixels[i + 2]! > 200 && pixels[i]! < 50) n++;
