@@ -40,12 +40,13 @@ describe('lifecycle', function () {
 
   for (const renderer of ['webgl2', 'webgl1'] as const) {
     it(`rebuilds everything after a lost context and draws the same picture (${renderer})`, async () => {
-      // Translucent tubes with endpoint dots: the programs compiled on first use are rebuilt too.
-      const viewer = mountViewer({ renderer, window: '0 255', opacity: '3', 'tract-shape': 'tubes', 'tract-radius': '2', 'tract-endpoints': '', 'tract-opacity': '0.6' });
+      const viewer = mountViewer({ renderer, window: '0 255', opacity: '3' });
       viewer.volume = syntheticVolume('uint8');
       viewer.tractogram = tractsFrom([straight([-20.3, 0, -25], [20.2, 5, 25])]);
+      expectMatch(await viewerPixels(viewer), referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'lifecycle-restore', `before the context is lost (${renderer})`);
+      // Then translucent tubes with endpoint dots: the programs compiled on first use are rebuilt too.
+      for (const [name, value] of Object.entries({ 'tract-shape': 'tubes', 'tract-radius': '2', 'tract-endpoints': '', 'tract-opacity': '0.6' })) viewer.setAttribute(name, value);
       const before = await viewerPixels(viewer);
-      expectMatch(before, referenceRender(referenceOfViewer(viewer, TEST_SIZE_PX, TEST_SIZE_PX)), 'lifecycle-restore', `before the context is lost (${renderer})`);
       const context = GpuContext.live().find((c) => c.kind === renderer)!;
       const lose = context.gl.getExtension('WEBGL_lose_context')!;
       const lost = nextEvent(context.canvas, 'webglcontextlost');

@@ -5,11 +5,13 @@ import { sendKeys } from '@web/test-runner-commands';
 import '../../src/brain-volume-viewer.js';
 import { MIN_ZOOM, SnapshotError, type BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { AbortEventDetail, ErrorEventDetail } from '../../src/events.js';
-import { animationFrames, difference, expectMatch, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { animationFrames, difference, expectSameAsGpu, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
 import { syntheticVolume } from './support/synthetic.js';
 
 const MNI_1MM = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
 const TRACTS = '/test/fixtures/nibabel_standard.trk';
+/** support/tolerance.ts: two states that must draw the same scene. */
+const SAME_SCENE = 'same-scene';
 
 function nextEvent<T>(viewer: BrainVolumeViewer, type: string, accept: (detail: T) => boolean = () => true): Promise<T> {
   return new Promise((resolve) => {
@@ -87,7 +89,7 @@ describe('loose ends', function () {
       // The same picture as a viewer that had its size from the start.
       const twin = mountViewer({ window: '0 255', opacity: '4' });
       twin.volume = syntheticVolume('uint8');
-      expectMatch(pixels, await viewerPixels(twin), 'sized later vs sized at once');
+      expectSameAsGpu(pixels, await viewerPixels(twin), SAME_SCENE, 'sized later vs sized at once');
     });
 
     it('a display:none viewer: renderComplete resolves, snapshot() rejects with no-size', async () => {
@@ -140,11 +142,11 @@ describe('loose ends', function () {
       expect(viewer.activeRenderer, 'the renderer lives on').to.equal('webgl1');
       // The scene without the volume: what a viewer with the volume hidden draws.
       const twin = mountViewer({ ...attributes, 'hide-volume': '' });
-      expectMatch(pixels, await viewerPixels(twin), 'lowered mosaic size vs the volume hidden');
+      expectSameAsGpu(pixels, await viewerPixels(twin), SAME_SCENE, 'lowered mosaic size vs the volume hidden');
       // Raised again, the volume is back.
       viewer.setAttribute('max-mosaic-size', '4096');
       const withVolume = mountViewer(attributes);
-      expectMatch(await viewerPixels(viewer), await viewerPixels(withVolume), 'raised again');
+      expectSameAsGpu(await viewerPixels(viewer), await viewerPixels(withVolume), SAME_SCENE, 'raised again');
     });
   });
 
@@ -158,7 +160,7 @@ describe('loose ends', function () {
         reference.volume = syntheticVolume('uint8');
         const pixels = await viewerPixels(viewer);
         expectNotBlank(pixels, `zoom ${zoom}`);
-        expectMatch(pixels, await viewerPixels(reference), `zoom ${zoom} vs ${MIN_ZOOM}`);
+        expectSameAsGpu(pixels, await viewerPixels(reference), SAME_SCENE, `zoom ${zoom} vs ${MIN_ZOOM}`);
       });
     }
 
@@ -172,7 +174,7 @@ describe('loose ends', function () {
       const detail = await refused;
       expect(detail).to.include({ layer: 'volume', code: 'bad-attribute', attribute: 'volume-transform' });
       expect(detail.message).to.match(/singular/);
-      expectMatch(await viewerPixels(viewer), before, 'the previous transform stays');
+      expectSameAsGpu(await viewerPixels(viewer), before, SAME_SCENE, 'the previous transform stays');
     });
 
     it('tracts with two URLs loads both, as two tract layers', async () => {

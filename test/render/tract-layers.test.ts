@@ -18,7 +18,8 @@ import { referenceFractionHash as fractionHash, referenceRandomColour as randomT
 
 type P = [number, number, number];
 type RGB = [number, number, number];
-const RERENDER = 'tract-layers-rerender';
+/** support/tolerance.ts: the same engine drawing the same scene twice. */
+const SAME_SCENE = 'same-scene';
 const FRONT: Pose = { azimuthDeg: 0, elevationDeg: 0, zoom: 1 };
 const BAD = '/test/fixtures/bad';
 
@@ -403,8 +404,8 @@ describe('tract layers', function () {
       await saveImage('tract-tsf', byTsf);
       await saveImage('tract-weights', byWeights);
       expectNotBlank(byTsf, 'tsf');
-      expectMismatch(byTsf, direction, RERENDER, 'TSF colours');
-      expectMismatch(byWeights, byTsf, RERENDER, 'weights colours');
+      expectMismatch(byTsf, direction, SAME_SCENE, 'TSF colours');
+      expectMismatch(byWeights, byTsf, SAME_SCENE, 'weights colours');
     });
 
     it('a weights file of another tractogram is error "mismatch": the tracts keep their direction colours', async () => {
@@ -509,12 +510,12 @@ describe('tract layers', function () {
       // Offset towards the eye too: no pixel has two layers at one depth (where draw order would decide).
       const second = addLayer(viewer, { color: '#00ff00', width: '3', offset: '4 3 4' }, tracts);
       const two = await viewerPixels(viewer);
-      expectMismatch(two, one, RERENDER, 'a second layer');
+      expectMismatch(two, one, SAME_SCENE, 'a second layer');
       viewer.insertBefore(second, first);
       expect(difference(await viewerPixels(viewer), two).maxAbs, 'reordered opaque layers').to.equal(0);
       second.color = '#0000ff';
       const recoloured = await viewerPixels(viewer);
-      expectMismatch(recoloured, two, RERENDER, 'recoloured');
+      expectMismatch(recoloured, two, SAME_SCENE, 'recoloured');
       const blue = (pixels: Uint8ClampedArray) => {
         let n = 0;
         for (let i = 0; i < pixels.length; i += 4) if (pixels[i + 2]! > 200 && pixels[i]! < 50) n++;

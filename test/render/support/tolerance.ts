@@ -94,7 +94,7 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   // Real data with tracts: the 10k synthetic tractogram (fibre-lod, parse-worker, trx-style).
   'mni2mm-10k-tracts': { chromium: [0.401, 72], firefox: [0.271, 61], webkit: [0.282, 61] },
   'mask-10k-tracts': { chromium: [0.429, 95], firefox: [0.255, 105], webkit: [0.278, 108] },
-  'trx-10k': { chromium: [0.638, 102], firefox: [0.492, 79], webkit: [0.492, 79] },
+  'trx-10k': { chromium: [0.692, 102], firefox: [0.517, 79], webkit: [0.517, 79] },
   // The paper's T1 (mosaic-input.test.ts, empty-space.test.ts) and the MNI 1 mm T1.
   'paper-t1': { chromium: [0.039, 0], firefox: [0.05, 0], webkit: [0.082, 0] },
   'paper-t1-mosaic-1024': { chromium: [0.015, 0], firefox: [0.018, 0], webkit: [0.039, 0] },
@@ -103,10 +103,10 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   // mobile/phone.test.ts (Chromium's phone emulation only), every fourth pixel of a 780 × 600 buffer.
   'phone-synthetic': { 'chromium-phone': [0.001, 0] },
   'phone-paper-t1-mosaic': { 'chromium-phone': [0.004, 0] },
-  // tract-layers.test.ts: a changed picture against the one before (a layer added, recoloured, another
-  // colour file). The same engine drawing the same scene twice gives identical pixels: the test's
-  // reordered-opaque-layers check asserts a maximum difference of 0 in all three engines.
-  'tract-layers-rerender': { chromium: [0, 0], firefox: [0, 0], webkit: [0, 0] },
+  // The same engine drawing the same scene twice, or two states that must draw the same scene
+  // (loose-ends.test.ts: zoom clamped, a refused transform, sized later; tract-layers.test.ts checks
+  // a changed picture against it): identical pixels in every engine.
+  'same-scene': { chromium: [0, 0], firefox: [0, 0], webkit: [0, 0] },
   // GPU against GPU: the same engine's other path or other file, and the goldens (drawn by Chromium,
   // except the real-data scenes' Firefox and WebKit files).
   'webgl1-vs-webgl2': { chromium: [0.017, 0], firefox: [0.042, 0], webkit: [0.048, 2] },

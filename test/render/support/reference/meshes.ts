@@ -60,17 +60,29 @@ export interface MeshLayer {
   overlay: { range: [number, number]; threshold: number; colormap: Colormap } | null;
 }
 
-/** docs/api.md's colour maps at t (clamped to 0..1). */
+/** docs/api.md: a colour map is looked up at the nearest of 256 colours, position k / 255. */
+const COLORMAP_COLOURS = 256;
+
+/** The nearest of the map's 256 positions to `position` (0..1). */
+function nearestColour(position: number): number {
+  return Math.round(position * (COLORMAP_COLOURS - 1)) / (COLORMAP_COLOURS - 1);
+}
+
+/** docs/api.md's colour maps at t (clamped to 0..1), at the nearest of their 256 colours. */
 export function colormap(name: Colormap, t: number): V3 {
   t = Math.min(1, Math.max(0, t));
+  if (name === 'grey') {
+    // The curvature grey uses the grey map from 25 % to 90 %.
+    const g = nearestColour(0.25 + 0.65 * t);
+    return [g, g, g];
+  }
+  t = nearestColour(t);
   if (name === 'red-blue') {
     const [from, to, f]: [V3, V3, number] =
       t < 0.5 ? [[0.15, 0.3, 0.9], [0.95, 0.95, 0.95], t * 2] : [[0.95, 0.95, 0.95], [0.9, 0.15, 0.1], t * 2 - 1];
     return [0, 1, 2].map((c) => from[c]! + (to[c]! - from[c]!) * f) as V3;
   }
-  if (name === 'hot') return [t * 3, t * 3 - 1, t * 3 - 2].map((c) => Math.min(1, Math.max(0, c))) as V3;
-  const g = 0.25 + 0.65 * t;
-  return [g, g, g];
+  return [t * 3, t * 3 - 1, t * 3 - 2].map((c) => Math.min(1, Math.max(0, c))) as V3;
 }
 
 /** docs/api.md: (m, −m), m the ⌊0.98 n⌋-th smallest |value| of all overlays' finite values (1 if 0). */
