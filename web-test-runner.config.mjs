@@ -21,6 +21,7 @@ import { saveRenderPlugin } from './scripts/save-render-plugin.mjs';
 import { sharedDataMiddleware } from './scripts/shared-data-middleware.mjs';
 import { rangeRouteMiddleware, secureFixtureMiddleware, slowFixtureMiddleware } from './scripts/test-server-routes.mjs';
 import { touchPlugin } from './scripts/touch-plugin.mjs';
+import { freePort } from './scripts/test-services.mjs';
 import { summaryReporter } from './scripts/summary-reporter.mjs';
 
 const rootDir = dirname(fileURLToPath(import.meta.url));
@@ -185,21 +186,9 @@ if (browsers.some((b) => b.name === 'Chromium') && !process.env.BVV_RENDER_FILES
   groups.push({ name: 'phone', files: MOBILE_FILES, browsers: [named(phone, 'Chromium (phone)')] });
 }
 
-/** A free TCP port: the default 8000 may be taken by another run on the same machine. */
-async function freePort() {
-  const { createServer } = await import('node:net');
-  return new Promise((resolve, reject) => {
-    const server = createServer();
-    server.once('error', reject);
-    server.listen(0, '127.0.0.1', () => {
-      const { port } = server.address();
-      server.close(() => resolve(port));
-    });
-  });
-}
-
 export default {
   rootDir,
+  // A free port: the default 8000 may be taken by another run on the same machine.
   port: Number(process.env.BVV_TEST_PORT) || (await freePort()),
   // The GL probe first: it has no tests, it only records the engine's WebGL renderer strings.
   files: process.env.BVV_GL_PROBE === '0' ? testFiles : [GL_PROBE_FILE, ...testFiles],

@@ -12,13 +12,13 @@
 // Writes {passed, failed, skipped, details} to $BVV_PYTHON_SUMMARY when set, and exits 1 on failure.
 import { spawn, spawnSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
-import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import { basename, dirname, join, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { TEST_WIDGET_SIZE, newToken, runNotebookChecks, writeNotebook } from './python-notebook.mjs';
 import { PYTHON_INSTALL_HINT, ensurePythonEnv, findBasePython } from './python-venv.mjs';
 import { RENDER_OUT } from './save-render-plugin.mjs';
+import { freePort } from './test-services.mjs';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
 const pythonDir = join(root, 'python');
@@ -178,17 +178,6 @@ await timed('pytest', async () => {
 });
 
 // --- JupyterLab ---------------------------------------------------------------------------------------
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const server = createServer();
-    server.once('error', reject);
-    server.listen(0, '127.0.0.1', () => {
-      const { port } = server.address();
-      server.close(() => resolve(port));
-    });
-  });
-}
 
 function writeKernel(dataDir, name, pythonPath, extraEnv) {
   const dir = join(dataDir, 'kernels', name);
