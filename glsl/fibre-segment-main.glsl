@@ -36,8 +36,11 @@ VARYING vec3 v_toEye;
 
 /** Most a cut plane's ellipse reaches beyond the tube's radius (a turn of 120°); sharper joints are cut short. */
 const float MAX_CUT_STRETCH = 2.0;
-/** Quad margin for the perspective stretch of a tube's outline off the view axis, and one pixel of slack. */
-const float OUTLINE_MARGIN = 1.25;
+/**
+ * Quad margins: a round outline at angle a off the view axis is stretched by 1 / cos a along the
+ * radius on screen (OUTLINE_MARGIN covers the rest of the small-angle approximation), and one pixel of slack.
+ */
+const float OUTLINE_MARGIN = 1.1;
 const float SLACK_PX = 1.0;
 
 vec3 viewOf(vec3 world) {
@@ -104,12 +107,19 @@ void main() {
   v_endView = vec4(e, endCap ? 1.0 : 0.0);
   v_startCut = startCut;
   v_endCut = endCut;
-  // Around each end, the cut ellipse lies within a sphere of radius r / cos(half the turn).
-  float reach = u_radiusMm * min(MAX_CUT_STRETCH, 1.0 / max(dot(atEnd ? endCut : startCut, d), 1.0 / MAX_CUT_STRETCH));
-  // That sphere's outline, measured where it comes nearest the eye.
+  // The cut at this end leans by half the turn: its ellipse reaches r / cos(turn) from the axis in
+  // all (the depth bound below) and r tan(turn) along the axis past the end.
+  float cosTurn = max(dot(atEnd ? endCut : startCut, d), 1.0 / MAX_CUT_STRETCH);
+  float reach = u_radiusMm / cosTurn;
+  float tanTurn = sqrt(max(0.0, 1.0 - cosTurn * cosTurn)) / cosTurn;
+  // Sizes are measured where the tube comes nearest the eye, and stretched for the angle off the axis.
   float z = min(q.z + reach, zLimit);
-  float halfPx = OUTLINE_MARGIN * pixelsOf(reach, z) + SLACK_PX;
-  vec2 corner = (atEnd ? pe : ps) + side * a_corner.y * halfPx + along * (atEnd ? halfPx : -halfPx);
+  float stretch = OUTLINE_MARGIN * length(q) / max(-q.z, 1e-6 * u_nearMm);
+  // Across: the tube's radius. Along, past the end: the lean of the cut, and the round cross-section
+  // seen at an angle (r |d . toEye| on screen along the segment).
+  float acrossPx = stretch * pixelsOf(u_radiusMm, z) + SLACK_PX;
+  float alongPx = stretch * pixelsOf(u_radiusMm * (tanTurn + abs(dot(d, normalize(-q)))), z) + SLACK_PX;
+  vec2 corner = (atEnd ? pe : ps) + side * a_corner.y * acrossPx + along * (atEnd ? alongPx : -alongPx);
   vec4 clip = u_viewToClip * vec4(0.0, 0.0, z, 1.0);
   gl_Position = vec4(corner / (0.5 * u_viewportPx), clip.z / clip.w, 1.0);
 #else
