@@ -32,5 +32,9 @@ void main() {
   FRAG_COLOUR = packDepth(depth);
   return;
 #endif
+#ifdef FRAG_PACKED_DEPTH
+  // Peel layers on WebGL2: the packed depth into the second colour attachment, in the same draw.
+  FRAG_PACKED_DEPTH = packDepth(depth);
+#endif
   FRAG_COLOUR = fibreOutput(litSurface(fibreColour(v_colour, v_scalar), normal, -surface));
 }

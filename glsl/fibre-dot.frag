@@ -4,5 +4,12 @@ precision highp float;
 #define TEXTURE2D texture
 #define FRAG_COLOUR o_colour
 #define FRAG_DEPTH gl_FragDepth
+#ifdef BVV_MRT_DEPTH
+// Peel layers: colour, and the packed window depth (src/render/render-targets.ts, ColourDepthTargets).
+layout(location = 0) out vec4 o_colour;
+layout(location = 1) out vec4 o_packedDepth;
+#define FRAG_PACKED_DEPTH o_packedDepth
+#else
 out vec4 o_colour;
+#endif
 #include "fibre-dot-frag-main.glsl"

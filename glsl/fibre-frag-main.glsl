@@ -18,5 +18,9 @@ void main() {
   FRAG_COLOUR = packDepth(gl_FragCoord.z);
   return;
 #endif
+#ifdef FRAG_PACKED_DEPTH
+  // Peel layers on WebGL2: the packed depth into the second colour attachment, in the same draw.
+  FRAG_PACKED_DEPTH = packDepth(gl_FragCoord.z);
+#endif
   FRAG_COLOUR = fibreOutput(litAlongLine(fibreColour(v_colour, v_scalar), v_tangent, v_toEye));
 }

@@ -98,6 +98,10 @@ void main() {
   FRAG_COLOUR = packDepth(depth);
   return;
 #endif
+#ifdef FRAG_PACKED_DEPTH
+  // Peel layers on WebGL2: the packed depth into the second colour attachment, in the same draw.
+  FRAG_PACKED_DEPTH = packDepth(depth);
+#endif
   vec3 colour = fibreColour(mix(v_startColour, v_endColour, along), scalar);
 #ifdef BVV_TUBES
   FRAG_COLOUR = fibreOutput(litSurface(colour, normal, -hit));

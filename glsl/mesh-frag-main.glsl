@@ -27,6 +27,10 @@ void main() {
   FRAG_COLOUR = packDepth(gl_FragCoord.z);
   return;
 #endif
+#ifdef FRAG_PACKED_DEPTH
+  // Peel layers on WebGL2: the packed depth into the second colour attachment, in the same draw.
+  FRAG_PACKED_DEPTH = packDepth(gl_FragCoord.z);
+#endif
   vec3 base = v_colour.rgb;
   if (u_overlay && abs(v_scalar) >= u_overlayThreshold) {
     float span = u_overlayRange.y - u_overlayRange.x;

@@ -173,7 +173,7 @@ export class FibrePass {
     this.corners = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, QUAD_CORNERS);
     this.maxPointSizePx = (gl.getParameter(gl.ALIASED_POINT_SIZE_RANGE) as Float32Array)[1] ?? 1;
     // The 1-pixel lines are compiled now: a context that cannot build them fails at once, not mid-frame.
-    this.program('lines', false);
+    this.program('lines', false, false);
   }
 
   /** Whether `tubes` and wide `lines` are drawn as such on this context (else as 1-pixel lines). */
@@ -181,13 +181,14 @@ export class FibrePass {
     return this.options.instancing !== null;
   }
 
-  private program(shape: FibreShape, packDepth: boolean): twgl.ProgramInfo {
-    const key = `${shape}:${packDepth}`;
+  /** `packDepth`: the second draw of a packed target; `mrt`: colour and packed depth in one draw. */
+  private program(shape: FibreShape, packDepth: boolean, mrt: boolean): twgl.ProgramInfo {
+    const key = `${shape}:${packDepth}:${mrt}`;
     let program = this.programs.get(key);
     if (!program) {
       const shaders = SHADERS[shape];
       const { vertex, fragment } = this.webgl2 ? shaders.webgl2 : shaders.webgl1;
-      const defines = { ...shaders.defines, BVV_PACK_DEPTH: packDepth, BVV_FRAG_DEPTH: !this.webgl2 && this.options.fragDepth };
+      const defines = { ...shaders.defines, BVV_PACK_DEPTH: packDepth, BVV_MRT_DEPTH: mrt, BVV_FRAG_DEPTH: !this.webgl2 && this.options.fragDepth };
       program = trackedProgram(this.gl, this.registry, withDefines(vertex, defines), withDefines(fragment, defines));
       this.programs.set(key, program);
     }
@@ -206,13 +207,13 @@ export class FibrePass {
     gl.depthMask(true);
     gl.depthFunc(gl.LESS);
     targets.colour.bind(widthPx, heightPx);
-    for (const layer of layers) this.drawLayer(false, layer, request);
+    for (const layer of layers) this.drawLayer(targets.mrt ? 'mrt' : 'colour', layer, request);
     if (targets.packed) {
       // Same geometry, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
       targets.packed.bind(widthPx, heightPx);
       gl.depthFunc(gl.LEQUAL);
       gl.depthMask(false);
-      for (const layer of layers) this.drawLayer(true, layer, request);
+      for (const layer of layers) this.drawLayer('packed-depth', layer, request);
       gl.depthMask(true);
     }
     gl.disable(gl.DEPTH_TEST);
@@ -226,7 +227,7 @@ export class FibrePass {
     return widthPx * pixelRatio > 1 ? 'wide' : 'lines';
   }
 
-  private drawLayer(packDepth: boolean, { buffers, state }: FibreDraw, request: FibrePassDraw): void {
+  private drawLayer(output: FibreOutput, { buffers, state }: FibreDraw, request: FibrePassDraw): void {
     const { camera, peel, widthPx, heightPx, pixelRatio } = request;
     const style = state.style;
     const { geometry } = buffers;
@@ -279,13 +280,13 @@ export class FibrePass {
     const shape = this.shapeOf(state, pixelRatio);
     const vertices = simplified ? this.simplifiedVertexSource(buffers) : this.vertexSource(buffers);
     const vertexCount = (simplified ? geometry.simplifiedVertexStarts : geometry.vertexStarts)[tracts]!;
-    if (shape === 'lines') this.drawLines(this.use(shape, packDepth, uniforms), buffers, simplified, tracts);
-    else this.drawSegments(this.use(shape, packDepth, uniforms), vertices, vertexCount);
-    if (style.endpoints) this.drawDots(this.use('dots', packDepth, uniforms), vertices, vertexCount);
+    if (shape === 'lines') this.drawLines(this.use(shape, output, uniforms), buffers, simplified, tracts);
+    else this.drawSegments(this.use(shape, output, uniforms), vertices, vertexCount);
+    if (style.endpoints) this.drawDots(this.use('dots', output, uniforms), vertices, vertexCount);
   }
 
-  private use(shape: FibreShape, packDepth: boolean, uniforms: Record<string, unknown>): twgl.ProgramInfo {
-    const program = this.program(shape, packDepth);
+  private use(shape: FibreShape, output: FibreOutput, uniforms: Record<string, unknown>): twgl.ProgramInfo {
+    const program = this.program(shape, output === 'packed-depth', output === 'mrt');
     this.gl.useProgram(program.program);
     twgl.setUniforms(program, uniforms);
     return program;
@@ -394,6 +395,12 @@ export class FibrePass {
     });
   }
 }
+
+/**
+ * What a fibre draw writes: the colour; the packed depth (the second draw of a packed target); or both
+ * at once into two render targets (WebGL2 peel layers).
+ */
+type FibreOutput = 'colour' | 'packed-depth' | 'mrt';
 
 /** A vertex buffer (full or simplified) and its scalars. */
 interface VertexSource {

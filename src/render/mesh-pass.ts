@@ -93,12 +93,16 @@ export class MeshPass {
   private readonly program: twgl.ProgramInfo;
   /** The same meshes again, writing their packed window depth into a target pair's packed half. */
   private readonly depthProgram: twgl.ProgramInfo;
+  /** Colour and packed depth in one draw (WebGL2 peel layers); compiled on first use. */
+  private mrtProgram: twgl.ProgramInfo | null = null;
+  private readonly fragmentSource: string;
+  private readonly vertexSource: string;
   private readonly layerToWorld = mat4.create();
   private readonly normalToWorld = mat3.create();
 
   constructor(
     private readonly gl: GL,
-    registry: GpuResourceRegistry,
+    private readonly registry: GpuResourceRegistry,
     webgl2: boolean,
     /** The colour-map lookup texture (src/colour/colormaps.ts). */
     private readonly colormaps: WebGLTexture,
@@ -106,6 +110,8 @@ export class MeshPass {
     private readonly emptyTexture2d: WebGLTexture,
   ) {
     const [vertex, fragment] = webgl2 ? [meshVert2, meshFrag2] : [meshVert1, meshFrag1];
+    this.vertexSource = vertex;
+    this.fragmentSource = fragment;
     this.program = trackedProgram(gl, registry, vertex, fragment);
     this.depthProgram = trackedProgram(gl, registry, vertex, withDefines(fragment, { BVV_PACK_DEPTH: true }));
   }
@@ -123,7 +129,7 @@ export class MeshPass {
     gl.depthMask(true);
     gl.depthFunc(gl.LESS);
     targets.colour.bind(widthPx, heightPx);
-    this.drawWith(this.program, request);
+    this.drawWith(targets.mrt ? this.mrtProgramInfo() : this.program, request);
     if (targets.packed) {
       // Same meshes, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
       targets.packed.bind(widthPx, heightPx);
@@ -133,6 +139,11 @@ export class MeshPass {
       gl.depthMask(true);
     }
     gl.disable(gl.DEPTH_TEST);
+  }
+
+  private mrtProgramInfo(): twgl.ProgramInfo {
+    this.mrtProgram ??= trackedProgram(this.gl, this.registry, this.vertexSource, withDefines(this.fragmentSource, { BVV_MRT_DEPTH: true }));
+    return this.mrtProgram;
   }
 
   private drawWith(program: twgl.ProgramInfo, { meshes, worldToClip, eyeWorld, peel }: MeshPassDraw): void {

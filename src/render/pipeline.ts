@@ -20,7 +20,7 @@ import { GpuResourceRegistry } from './gpu-resources.js';
 import { MeshBuffers, MeshPass, clearTargets, type MeshDraw } from './mesh-pass.js';
 import type { MeshGeometry } from './mesh-geometry.js';
 import { RaymarchPass } from './raymarch-pass.js';
-import { ColourDepthTargets, exitTarget, webgl1ExitTarget, type RenderTarget } from './render-targets.js';
+import { ColourDepthTargets, exitTarget, webgl1ExitTarget, type DepthStorage, type RenderTarget } from './render-targets.js';
 import { MosaicSampler, Texture3dSampler, type VolumeSampler } from './volume-samplers.js';
 
 /** Texture units the raymarch needs besides the layers: exit, geometry colour, geometry depth, volume. */
@@ -86,9 +86,9 @@ export abstract class Pipeline {
     );
   }
 
-  /** Creates `count` layer targets for depth peeling (colour + packed depth, see MeshPass). */
-  protected createLayers(count: number): void {
-    for (let i = 0; i < count; i++) this.layers.push(ColourDepthTargets.create(this.gl, this.registry, true));
+  /** Creates `count` layer targets for depth peeling (colour + packed depth, see MeshPass and DepthStorage). */
+  protected createLayers(count: number, storage: DepthStorage): void {
+    for (let i = 0; i < count; i++) this.layers.push(ColourDepthTargets.create(this.gl, this.registry, storage));
   }
 
   /** Uploads a viewer's volume into `registry`; throws RangeError if the device cannot hold it. */
@@ -139,7 +139,7 @@ export abstract class Pipeline {
       const peel = {
         previousDepth: i === 0 ? null : layers[i - 1]!.depthTexture,
         opaqueDepth: this.geometry.depthTexture,
-        opaquePacked: this.geometry.packed !== null,
+        opaquePacked: this.geometry.depthPacked,
         targetSize: this.geometry.size,
       };
       this.meshPass.draw({ targets: layer, widthPx: w, heightPx: h, meshes: translucent, worldToClip, eyeWorld: eye, peel });
@@ -152,7 +152,7 @@ export abstract class Pipeline {
       exit: this.exit,
       geometryColour: this.geometry.colourTexture,
       geometryDepth: this.geometry.depthTexture,
-      packedDepth: this.geometry.packed !== null,
+      packedDepth: this.geometry.depthPacked,
       layers: layers.map((t) => ({ colour: t.colourTexture, depth: t.depthTexture })),
     });
   }
@@ -199,8 +199,9 @@ export class Webgl2Pipeline extends Pipeline {
         emptyVolumeUniforms: { u_volume: emptyVolume, u_bricks: emptyVolume, u_skipEmpty: false },
       });
       this.exit = exitTarget(gl, this.registry, capabilities.exitFormat);
-      this.geometry = ColourDepthTargets.create(gl, this.registry, false);
-      this.createLayers(MAX_PEELED_LAYERS);
+      this.geometry = ColourDepthTargets.create(gl, this.registry, 'textures');
+      // One draw per peel: colour and packed depth as two render targets.
+      this.createLayers(MAX_PEELED_LAYERS, 'packed-mrt');
     } catch (error) {
       this.registry.releaseAll();
       throw error;
@@ -273,12 +274,12 @@ export class Webgl1Pipeline extends Pipeline {
         instancing: capabilities.instancing ? instancing(gl) : null,
         fragDepth: capabilities.fragDepth,
       });
-      this.geometry = ColourDepthTargets.create(gl, this.registry, packed);
+      this.geometry = ColourDepthTargets.create(gl, this.registry, packed ? 'packed' : 'textures');
       this.meshPass = new MeshPass(gl, this.registry, false, this.colormaps, this.emptyTexture2d);
       // Each peeled layer takes two of the fragment shader's texture units.
       const units = gl.getParameter(gl.MAX_TEXTURE_IMAGE_UNITS) as number;
       const layers = Math.max(0, Math.min(MAX_PEELED_LAYERS, Math.floor((units - RAYMARCH_BASE_UNITS) / 2)));
-      this.createLayers(layers);
+      this.createLayers(layers, 'packed');
       this.raymarch = new RaymarchPass(gl, this.registry, {
         shaders: { vertex: raymarchVert1, fragment: raymarchFrag1 },
         maxSteps: WEBGL1_MAX_STEPS,

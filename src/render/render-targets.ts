@@ -147,27 +147,55 @@ function packedDepthTargets(gl: WebGLRenderingContext, registry: GpuResourceRegi
 }
 
 /**
- * A colour target and where its depth can be sampled: its own depth texture, or (without depth
- * textures) an RGBA8 target sharing its depth renderbuffer, into which a second draw packs the depth.
+ * WebGL2 peel layers: colour and the packed window depth as two colour attachments written by one
+ * draw (multiple render targets), over a 24-bit depth texture for the depth test (never sampled).
  */
+function packedDepthMrtTarget(gl: WebGL2RenderingContext, registry: GpuResourceRegistry): RenderTarget {
+  const rgba = { internalFormat: gl.RGBA8, format: gl.RGBA, type: gl.UNSIGNED_BYTE, minMag: gl.NEAREST, bytesPerPixel: 4 };
+  const depth = { internalFormat: gl.DEPTH_COMPONENT24, format: gl.DEPTH_COMPONENT, type: gl.UNSIGNED_INT, attachmentPoint: gl.DEPTH_ATTACHMENT, minMag: gl.NEAREST, bytesPerPixel: 4 };
+  const target = new RenderTarget(gl, registry, [rgba, { ...rgba, attachmentPoint: gl.COLOR_ATTACHMENT1 }, depth], 1, 1);
+  gl.bindFramebuffer(gl.FRAMEBUFFER, target.info.framebuffer);
+  gl.drawBuffers([gl.COLOR_ATTACHMENT0, gl.COLOR_ATTACHMENT1]);
+  gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  return target;
+}
+
+/**
+ * How a target pair keeps its depth for sampling: `textures`, a depth texture; `packed`, an RGBA8
+ * target sharing the depth renderbuffer, into which a second draw packs the depth (WebGL1, and
+ * WebGL1 peel layers); `packed-mrt`, the packed depth as a second colour attachment written in the
+ * same draw (WebGL2 peel layers). Peel layers pack their depth because the peel compares a surface
+ * with itself and needs it exactly (WebKit's depth textures did not read back exactly enough).
+ */
+export type DepthStorage = 'textures' | 'packed' | 'packed-mrt';
+
+/** A colour target and where its depth can be sampled (see DepthStorage). */
 export class ColourDepthTargets {
   private constructor(
     readonly colour: RenderTarget,
+    /** The second target a second draw packs the depth into (`packed` only). */
     readonly packed: RenderTarget | null,
+    /** The depth is packed into the colour target's second attachment by the same draw. */
+    readonly mrt: boolean,
   ) {}
 
-  /** Colour + depth textures, or the packed pair when `packed`. */
-  static create(gl: GL, registry: GpuResourceRegistry, packed: boolean): ColourDepthTargets {
-    if (!packed) return new ColourDepthTargets(geometryTarget(gl, registry), null);
+  static create(gl: GL, registry: GpuResourceRegistry, storage: DepthStorage): ColourDepthTargets {
+    if (storage === 'textures') return new ColourDepthTargets(geometryTarget(gl, registry), null, false);
+    if (storage === 'packed-mrt') return new ColourDepthTargets(packedDepthMrtTarget(gl as WebGL2RenderingContext, registry), null, true);
     const targets = packedDepthTargets(gl as WebGLRenderingContext, registry);
-    return new ColourDepthTargets(targets.colour, targets.depth);
+    return new ColourDepthTargets(targets.colour, targets.depth, false);
+  }
+
+  /** The sampled depth is packed RGBA8 (else a depth texture). */
+  get depthPacked(): boolean {
+    return this.packed !== null || this.mrt;
   }
 
   get colourTexture(): WebGLTexture {
     return this.colour.texture(0);
   }
 
-  /** The depth texture, or the packed-depth colour texture. */
+  /** The depth texture, or the packed-depth colour texture (the second attachment with `mrt`). */
   get depthTexture(): WebGLTexture {
     return this.packed ? this.packed.texture(0) : this.colour.texture(1);
   }
