@@ -27,7 +27,7 @@ void main() {
   float scale = u_viewToClip[1][1] * 0.5 * u_viewportPx.y / max(-centre.z, 1e-6);
   float radiusPx = min(u_dotInMm ? u_dotRadiusMm * scale : u_dotRadiusPx, 0.5 * u_maxPointSizePx);
   v_centreView = vec4(centre, radiusPx / scale);
-  v_colour = vertexColour(a_colourFlags.rgb, tangentAt(a_previous, a_positionLength, a_next, flags));
+  v_colour = vertexColourAt(a_colourFlags.rgb, a_previous, a_positionLength, a_next, flags);
   v_scalar = a_scalar;
   gl_PointSize = 2.0 * radiusPx;
   bool end = firstPoint(flags) || lastPoint(flags);

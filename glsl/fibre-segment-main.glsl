@@ -1,6 +1,6 @@
 // Fibre segments as screen-space quads (GLSL ES 1.00 and 3.00: the including file defines ATTRIBUTE
 // and VARYING): one instance per pair of consecutive vertices of the buffer, four corners each (a
-// triangle strip). A pair whose start is the last point of its tract joins two tracts and is culled.
+// triangle strip), or on WebGL2 (BVV_PULL) six corners per pair fetched by gl_VertexID. A pair whose start is the last point of its tract joins two tracts and is culled.
 // BVV_TUBES: the quad covers the segment's piece of a tube of radius u_radiusMm, cut at each joint
 // by the plane that halves the turn (so consecutive pieces meet without gap or overlap), and the
 // fragment shader ray-casts it. Otherwise a line u_halfWidthPx wide, drawn flat.
@@ -34,6 +34,54 @@ VARYING vec3 v_toEye;
 
 #include "fibre-vertex.glsl"
 
+#ifdef BVV_PULL
+// WebGL2 (src/render/vertex-textures.ts): six corners (two triangles) per segment, drawn without
+// instancing; each corner fetches its segment's four vertices (before, start, end, after) and their
+// scalars from texture copies of the vertex buffer: texel i = buffer vertex i, RGB32UI holding the
+// 12 bytes of a vertex (16-bit x, y, z, length; 8-bit r, g, b, flags), as the attributes read them.
+uniform highp usampler2D u_vertexData;
+uniform highp sampler2D u_scalarData;
+uniform bool u_pullScalars;
+
+const vec2 PULL_CORNERS[6] = vec2[6](vec2(0.0, -1.0), vec2(1.0, -1.0), vec2(0.0, 1.0), vec2(0.0, 1.0), vec2(1.0, -1.0), vec2(1.0, 1.0));
+/** Buffer vertices before the first tract's first point (src/tracts/fibre-geometry.ts, PADDING_VERTICES). */
+const int PULL_PADDING = 1;
+
+uvec3 pulledVertex(int vertex) {
+  int width = textureSize(u_vertexData, 0).x;
+  return texelFetch(u_vertexData, ivec2(vertex % width, vertex / width), 0).xyz;
+}
+
+vec4 pulledPosition(uvec3 v) {
+  return vec4(float(v.x & 0xFFFFu), float(v.x >> 16u), float(v.y & 0xFFFFu), float(v.y >> 16u)) / 65535.0;
+}
+
+vec4 pulledColourFlags(uvec3 v) {
+  return vec4(float(v.z & 0xFFu), float((v.z >> 8u) & 0xFFu), float((v.z >> 16u) & 0xFFu), float(v.z >> 24u)) / 255.0;
+}
+
+float pulledScalar(int vertex) {
+  int width = textureSize(u_scalarData, 0).x;
+  return texelFetch(u_scalarData, ivec2(vertex % width, vertex / width), 0).r;
+}
+
+/** Fills the per-segment inputs the instanced path reads from attributes. */
+void pullSegment() {
+  int segment = gl_VertexID / 6;
+  a_corner = PULL_CORNERS[gl_VertexID - 6 * segment];
+  int start = segment + PULL_PADDING;
+  uvec3 startVertex = pulledVertex(start);
+  uvec3 endVertex = pulledVertex(start + 1);
+  a_before = pulledPosition(pulledVertex(start - 1));
+  a_start = pulledPosition(startVertex);
+  a_end = pulledPosition(endVertex);
+  a_after = pulledPosition(pulledVertex(start + 2));
+  a_startColourFlags = pulledColourFlags(startVertex);
+  a_endColourFlags = pulledColourFlags(endVertex);
+  a_scalars = u_pullScalars ? vec2(pulledScalar(start), pulledScalar(start + 1)) : vec2(0.0);
+}
+#endif
+
 /** Most a cut plane's ellipse reaches beyond the tube's radius (a turn of 120°); sharper joints are cut short. */
 const float MAX_CUT_STRETCH = 2.0;
 /**
@@ -65,6 +113,9 @@ vec3 unitOr(vec3 v, vec3 fallback) {
 }
 
 void main() {
+#ifdef BVV_PULL
+  pullSegment();
+#endif
   float startFlags = vertexFlags(a_startColourFlags);
   float endFlags = vertexFlags(a_endColourFlags);
   if (lastPoint(startFlags) || tooShort(a_start)) {
@@ -75,8 +126,8 @@ void main() {
   bool endCap = lastPoint(endFlags);
   vec3 startWorld = worldMm(a_start);
   vec3 endWorld = worldMm(a_end);
-  v_startColour = vertexColour(a_startColourFlags.rgb, tangentAt(a_before, a_start, a_end, startFlags));
-  v_endColour = vertexColour(a_endColourFlags.rgb, tangentAt(a_start, a_end, a_after, endFlags));
+  v_startColour = vertexColourAt(a_startColourFlags.rgb, a_before, a_start, a_end, startFlags);
+  v_endColour = vertexColourAt(a_endColourFlags.rgb, a_start, a_end, a_after, endFlags);
   v_scalars = a_scalars;
 
   vec3 s = viewOf(startWorld);

@@ -54,3 +54,8 @@ vec3 vertexColour(vec3 baked, vec3 tangent) {
   if (u_colourMode == 2) return abs(normalize(tangent + vec3(1e-20)));
   return baked;
 }
+
+/** vertexColour at a vertex, the tangent from its neighbours computed only for the local colour mode. */
+vec3 vertexColourAt(vec3 baked, vec4 previous, vec4 here, vec4 next, float flags) {
+  return vertexColour(baked, u_colourMode == 2 ? tangentAt(previous, here, next, flags) : vec3(0.0));
+}

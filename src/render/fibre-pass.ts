@@ -31,6 +31,7 @@ import { peelUniforms, type PeelInputs } from './mesh-pass.js';
 import type { ColourDepthTargets } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
 import { withDefines } from './shader-source.js';
+import { createVertexTextures, type VertexTextures } from './vertex-textures.js';
 import { disableAttributes, trackedBuffer, trackedProgram, type ShaderPair } from './twgl-tracking.js';
 
 /**
@@ -66,9 +67,13 @@ export class FibreBuffers {
   readonly draftTracts: number;
   /** The scalars are per point (dpv, TSF): the colour changes along a tract, which simplification would smear. */
   readonly perPointScalars: boolean;
+  /** Vertices (padding included) in each vertex buffer. */
+  private readonly vertexCounts: Map<WebGLBuffer, number>;
+  /** Texture copies of a vertex buffer for WebGL2's pulled segments, made on first use (null: too large). */
+  private readonly textures = new Map<WebGLBuffer, VertexTextures | null>();
 
   constructor(
-    gl: GL,
+    private readonly gl: GL,
     private readonly registry: GpuResourceRegistry,
     geometry: FibreGeometry,
     mode: FibreIndexMode,
@@ -87,12 +92,30 @@ export class FibreBuffers {
     this.geometry = { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, vertexStarts, simplifiedVertexStarts, tractCount };
     this.draftTracts = draftTracts(geometry);
     this.perPointScalars = geometry.scalarInfo?.perPoint ?? false;
+    this.vertexCounts = new Map([
+      [this.vertices, geometry.vertices.byteLength / FIBRE_VERTEX_BYTES],
+      [this.simplifiedVertices, geometry.simplifiedVertices.byteLength / FIBRE_VERTEX_BYTES],
+    ]);
+  }
+
+  /** The textures holding `source` for pulled segments (WebGL2), made on first use; null when they cannot be. */
+  vertexTextures(source: VertexSource): VertexTextures | null {
+    if (!this.textures.has(source.vertices)) {
+      const count = this.vertexCounts.get(source.vertices)!;
+      this.textures.set(source.vertices, createVertexTextures(this.gl as WebGL2RenderingContext, this.registry, source.vertices, source.scalars, count));
+    }
+    return this.textures.get(source.vertices)!;
   }
 
   dispose(): void {
     for (const buffer of [this.vertices, this.indices, this.simplified, this.scalars, this.simplifiedVertices, this.simplifiedScalars]) {
       if (buffer) this.registry.release(buffer);
     }
+    for (const textures of this.textures.values()) {
+      this.registry.release(textures?.vertices.texture);
+      this.registry.release(textures?.scalars?.texture);
+    }
+    this.textures.clear();
   }
 }
 
@@ -173,7 +196,12 @@ export class FibrePass {
     this.corners = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, QUAD_CORNERS);
     this.maxPointSizePx = (gl.getParameter(gl.ALIASED_POINT_SIZE_RANGE) as Float32Array)[1] ?? 1;
     // The 1-pixel lines are compiled now: a context that cannot build them fails at once, not mid-frame.
-    this.program('lines', false, false);
+    this.program('lines', false, false, false);
+  }
+
+  /** Segments of `shape` fetch their vertices by gl_VertexID from textures (WebGL2) rather than per instance. */
+  private pulls(shape: FibreShape): boolean {
+    return this.webgl2 && (shape === 'tubes' || shape === 'wide');
   }
 
   /** Whether `tubes` and wide `lines` are drawn as such on this context (else as 1-pixel lines). */
@@ -182,13 +210,19 @@ export class FibrePass {
   }
 
   /** `packDepth`: the second draw of a packed target; `mrt`: colour and packed depth in one draw. */
-  private program(shape: FibreShape, packDepth: boolean, mrt: boolean): twgl.ProgramInfo {
-    const key = `${shape}:${packDepth}:${mrt}`;
+  private program(shape: FibreShape, packDepth: boolean, mrt: boolean, pull: boolean): twgl.ProgramInfo {
+    const key = `${shape}:${packDepth}:${mrt}:${pull}`;
     let program = this.programs.get(key);
     if (!program) {
       const shaders = SHADERS[shape];
       const { vertex, fragment } = this.webgl2 ? shaders.webgl2 : shaders.webgl1;
-      const defines = { ...shaders.defines, BVV_PACK_DEPTH: packDepth, BVV_MRT_DEPTH: mrt, BVV_FRAG_DEPTH: !this.webgl2 && this.options.fragDepth };
+      const defines = {
+        ...shaders.defines,
+        BVV_PACK_DEPTH: packDepth,
+        BVV_MRT_DEPTH: mrt,
+        BVV_FRAG_DEPTH: !this.webgl2 && this.options.fragDepth,
+        BVV_PULL: pull,
+      };
       program = trackedProgram(this.gl, this.registry, withDefines(vertex, defines), withDefines(fragment, defines));
       this.programs.set(key, program);
     }
@@ -281,12 +315,13 @@ export class FibrePass {
     const vertices = simplified ? this.simplifiedVertexSource(buffers) : this.vertexSource(buffers);
     const vertexCount = (simplified ? geometry.simplifiedVertexStarts : geometry.vertexStarts)[tracts]!;
     if (shape === 'lines') this.drawLines(this.use(shape, output, uniforms), buffers, simplified, tracts);
+    else if (this.pulls(shape)) this.drawPulledSegments(shape, output, uniforms, buffers, vertices, vertexCount);
     else this.drawSegments(this.use(shape, output, uniforms), vertices, vertexCount);
     if (style.endpoints) this.drawDots(this.use('dots', output, uniforms), vertices, vertexCount);
   }
 
-  private use(shape: FibreShape, output: FibreOutput, uniforms: Record<string, unknown>): twgl.ProgramInfo {
-    const program = this.program(shape, output === 'packed-depth', output === 'mrt');
+  private use(shape: FibreShape, output: FibreOutput, uniforms: Record<string, unknown>, pull = this.pulls(shape)): twgl.ProgramInfo {
+    const program = this.program(shape, output === 'packed-depth', output === 'mrt', pull);
     this.gl.useProgram(program.program);
     twgl.setUniforms(program, uniforms);
     return program;
@@ -361,6 +396,28 @@ export class FibrePass {
     disableAttributes(gl, program);
   }
 
+  /**
+   * WebGL2 wide lines and tubes: six corners (two triangles) per pair of consecutive vertices among the
+   * first `vertexCount`, each corner fetching its segment's vertices from the buffer's texture copy by
+   * gl_VertexID; without the textures (too many vertices for one texture), instanced quads.
+   */
+  private drawPulledSegments(shape: FibreShape, output: FibreOutput, uniforms: Record<string, unknown>, buffers: FibreBuffers, source: VertexSource, vertexCount: number): void {
+    const segments = vertexCount - 1;
+    if (segments <= 0) return;
+    const textures = buffers.vertexTextures(source);
+    if (!textures) {
+      this.drawSegments(this.use(shape, output, uniforms, false), source, vertexCount);
+      return;
+    }
+    this.use(shape, output, {
+      ...uniforms,
+      u_vertexData: textures.vertices.texture,
+      u_scalarData: textures.scalars?.texture ?? this.options.emptyTexture2d,
+      u_pullScalars: textures.scalars !== null,
+    });
+    this.gl.drawArrays(this.gl.TRIANGLES, 0, 6 * segments);
+  }
+
   /** Endpoint dots: POINTS over the first `vertexCount` vertices; the shader culls all but each tract's ends. */
   private drawDots(program: twgl.ProgramInfo, source: VertexSource, vertexCount: number): void {
     if (vertexCount === 0) return;
@@ -403,7 +460,7 @@ export class FibrePass {
 type FibreOutput = 'colour' | 'packed-depth' | 'mrt';
 
 /** A vertex buffer (full or simplified) and its scalars. */
-interface VertexSource {
+export interface VertexSource {
   vertices: WebGLBuffer;
   scalars: WebGLBuffer | null;
 }
