@@ -230,6 +230,28 @@ describe('tract layers', function () {
       }
     });
 
+    it('WebGL2 tubes copy the drawn vertex buffer into one texture (12 bytes a vertex) once, and free it with the layer', async () => {
+      // Tracts with a per-point scalar colour draw the full tracts: the copy holds every point and its scalar.
+      const tracts: Tractogram = { ...axis, dataPerPoint: { h: { components: 1, values: new Float32Array(axis.points.length / 3).map((_, i) => i) } } };
+      const viewer = mountViewer({ renderer: 'webgl2' });
+      const layer = addLayer(viewer, { color: 'dpv:h', colormap: 'grey' }, tracts);
+      await viewerPixels(viewer);
+      const lines = viewer.gpuResources;
+      layer.shape = 'tubes';
+      await viewerPixels(viewer);
+      const tubes = viewer.gpuResources;
+      // The points and the two padding vertices, as RGB32UI (12 bytes) and R32F (4 bytes) texels.
+      const vertices = axis.points.length / 3 + 2;
+      expect(tubes.textures - lines.textures, 'textures made for the tubes').to.equal(2);
+      expect(tubes.bytes - lines.bytes, 'bytes of the copies').to.equal(vertices * (12 + 4));
+      viewer.azimuth = 10;
+      await viewerPixels(viewer);
+      expect(viewer.gpuResources, 'another frame makes nothing new').to.deep.equal(tubes);
+      layer.remove();
+      await viewerPixels(viewer);
+      expect(viewer.gpuResources.bytes, 'the layer and its copies freed').to.be.below(lines.bytes);
+    });
+
     it('endpoint dots at both ends of every shown streamline, none in between', async () => {
       const viewer = mountViewer();
       const layer = addLayer(viewer, { color: '#ffffff', endpoints: '' }, axis);
