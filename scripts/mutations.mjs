@@ -179,12 +179,13 @@ for (const mutation of selected) {
 }
 
 const minutes = ((Date.now() - started) / 60000).toFixed(0);
-console.log(`\nMutations of the rendering code, render suite in Chromium (${files ?? 'every render test file'}), ${minutes} min:`);
+console.log(`\nMutations of the rendering code, render suite in Chromium (${files ?? 'every render test file'}), ${minutes} min:\n`);
 console.log('| mutation | what | failing test files (failing tests) |');
 console.log('|---|---|---|');
 for (const r of results) {
   const caught = r.failing.size ? [...r.failing].map(([f, n]) => `${f.replace('test/render/', '')} (${n})`).join(', ') : r.broken ? `**run failed**: ${r.summary}` : '**not caught**';
-  console.log(`| \`${r.mutation.name}\` | ${r.mutation.what} (\`${r.mutation.file}\`) | ${caught} |`);
+  // A | inside a cell would end it in Markdown.
+  console.log(`| \`${r.mutation.name}\` | ${r.mutation.what.replaceAll('|', '\\|')} (\`${r.mutation.file}\`) | ${caught} |`);
 }
 const survivors = results.filter((r) => r.failing.size === 0);
 console.log(survivors.length ? `\n${survivors.length} of ${results.length} mutations caught by no test: ${survivors.map((r) => r.mutation.name).join(', ')}` : `\nall ${results.length} mutations caught`);
