@@ -363,18 +363,28 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
         expect(difference < 0.5, `the failed loads changed the scene (mean difference ${difference.toFixed(2)} levels)`);
         return `${state.loads.length} loads, errors ${state.errors.map((e) => e.code).join(', ')}`;
       });
-      await checks.run('a list of two tract sources (a file and streamlines) shows as one tract layer', async () => {
+      await checks.run('a list of two tract sources (a file and streamlines) shows as two tract layers', async () => {
+        // The element's load events of this cell's tract layers (the root's: no target).
+        await page.evaluate(() => {
+          const el = document.querySelector('brain-volume-viewer');
+          window.__bvvTractLoads = [];
+          el.addEventListener('load', (e) => {
+            if (e.detail.layer === 'tracts' && !e.detail.target) window.__bvvTractLoads.push(e.detail.url);
+          });
+        });
         const code = [
           'import numpy as np',
           'extra = [np.array([[0, 0, 0], [0, 0, 40]], np.float32) + i for i in range(3)]',
           'viewer.tracts = ["data/synthetic_10k.trk", extra]',
         ].join('\n');
         await runCell(2, code);
-        await page.waitForFunction(() => document.querySelector('brain-volume-viewer')?.tractogram?.offsets.length === 10_004, null, { timeout: CELL_TIMEOUT_MS });
+        await page.waitForFunction(() => window.__bvvTractLoads.length === 2, null, { timeout: CELL_TIMEOUT_MS });
         await frameDone(page);
+        const first = await page.evaluate(() => document.querySelector('brain-volume-viewer').tractogram?.offsets.length - 1);
+        expect(first === 10_000, `the first layer has ${first} streamlines, not the file's 10 000`);
         const stats = await pictureStats(page);
-        expect(stats.coloured > 0.05, 'no fibres on screen after the joined tracts loaded');
-        return '10 000 + 3 streamlines in the element';
+        expect(stats.coloured > 0.05, 'no fibres on screen after the two tract layers loaded');
+        return 'two load events, the first layer with the file\'s 10 000 streamlines';
       });
       await checks.run('surfaces, overlays and a network given as local files reach the element', async () => {
         const code = [

@@ -326,11 +326,14 @@ export class BrainVolumeViewer extends LitElement {
     this.layers.load('volume', source);
   }
 
-  /** The parsed tractogram on show; set it to a parsed Tractogram, a File/Blob or the bytes of a file. */
+  /**
+   * The parsed tractogram on show (the root's first tract layer); set it to a parsed Tractogram, a
+   * File/Blob or the bytes of a file, or to an array of those (and URLs) for one root layer each.
+   */
   get tractogram(): Tractogram | null {
     return this.layers.tracts;
   }
-  set tractogram(source: LayerSource<Tractogram> | null) {
+  set tractogram(source: LayerSource<Tractogram> | readonly LayerSource<Tractogram>[] | null) {
     this.layers.setRootTracts(source);
   }
 

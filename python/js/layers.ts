@@ -1,7 +1,7 @@
 // The one place that maps the widget's layer lists onto the element. Python sends, per layer kind, a
-// list of sources, each a URL or the bytes of a file. Today the element has one layer of each kind
-// (URL attributes and data properties); when the layer children (<bvv-tracts>, <bvv-volume>) land,
-// a list becomes one child per source here, and nothing changes on the Python side.
+// list of sources, each a URL or the bytes of a file. Tracts: one root tract layer per source (the
+// element's `tracts` URLs or its `tractogram` array), all styled by the `tract_*` traits. Surfaces
+// and overlays are lists on the element already; the volume takes one source.
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail, LayerName, ViewerErrorCode } from '../../src/events.js';
 import {
@@ -10,8 +10,6 @@ import {
   parseFreeSurferSurface,
   parseNetworkJson,
   parsePaperNetwork,
-  parseTractogram,
-  type Tractogram,
 } from '../../src/loaders/index.js';
 
 export const LAYER_KINDS = ['volume', 'tracts', 'surfaces', 'overlays', 'network'] as const;
@@ -77,22 +75,6 @@ async function parseAll<T>(element: BrainVolumeViewer, specs: LayerSpec[], parse
   );
 }
 
-/** One tractogram of several (the element shows one tract layer until <bvv-tracts>): points and offsets end to end. */
-export function concatTractograms(parts: Tractogram[]): Tractogram {
-  const pointCount = parts.reduce((n, t) => n + t.points.length / 3, 0);
-  const tractCount = parts.reduce((n, t) => n + t.offsets.length - 1, 0);
-  const points = new Float32Array(pointCount * 3);
-  const offsets = new Uint32Array(tractCount + 1);
-  let p = 0;
-  let s = 0;
-  for (const t of parts) {
-    points.set(t.points, p * 3);
-    for (let i = 1; i < t.offsets.length; i++) offsets[++s] = t.offsets[i]! + p;
-    p += t.points.length / 3;
-  }
-  return { points, offsets, header: { sources: parts.length } };
-}
-
 /** Applies at once, or parses first and resolves to what applies the result. */
 type Step = () => void | Promise<() => void>;
 
@@ -117,18 +99,10 @@ function plan(element: BrainVolumeViewer, kind: LayerKind, specs: LayerSpec[]): 
         element.volume = specs[0] ? bytesOf(specs[0].bytes ?? new Uint8Array(0)) : null;
       };
     case 'tracts':
-      if (specs.length <= 1) {
-        return () => {
-          clearUrl();
-          element.tractogram = specs[0] ? bytesOf(specs[0].bytes ?? new Uint8Array(0)) : null;
-        };
-      }
-      return async () => {
-        const parts = await parseAll(element, specs, parseTractogram);
-        return () => {
-          clearUrl();
-          element.tractogram = concatTractograms(parts);
-        };
+      // One root layer per source; the element fetches the URLs among them itself.
+      return () => {
+        clearUrl();
+        element.tractogram = specs.length === 0 ? null : specs.map((s) => (isUrl(s) ? s.url : bytesOf(s.bytes ?? new Uint8Array(0))));
       };
     case 'surfaces':
       return async () => {

@@ -164,10 +164,10 @@ export class ViewerLayers {
 
   /**
    * The root's `tracts` attribute (one implicit layer per URL) or `tractogram` property (one layer
-   * of that data); null removes them all.
+   * of that data, or one per element of an array); null removes them all.
    */
-  setRootTracts(source: LayerSource<Tractogram> | null): void {
-    const sources = typeof source === 'string' ? splitUrls(source) : source === null ? [] : [source];
+  setRootTracts(source: LayerSource<Tractogram> | readonly LayerSource<Tractogram>[] | null): void {
+    const sources = typeof source === 'string' ? splitUrls(source) : source === null ? [] : isSourceList(source) ? [...source] : [source];
     while (this.rootTracts.length > sources.length) this.rootTracts.pop()!.dispose();
     while (this.rootTracts.length < sources.length) {
       const layer = this.newTractLayer(null);
@@ -402,4 +402,9 @@ function childTractAttributes(child: BvvTracts): Record<string, unknown> {
     values[attribute] = property === 'maxTracts' && value === 0 ? '' : value;
   }
   return values;
+}
+
+/** An array of tract sources (a parsed Tractogram, a typed array or a Blob is one source). */
+function isSourceList(source: LayerSource<Tractogram> | readonly LayerSource<Tractogram>[]): source is readonly LayerSource<Tractogram>[] {
+  return Array.isArray(source);
 }

@@ -123,8 +123,8 @@ export type BrainVolumeViewerProperties = Partial<
 > & {
   /** A parsed Volume, a File/Blob, an ArrayBuffer or typed array of a file's bytes; null removes it. */
   volume?: LayerSource<Volume> | null;
-  /** A parsed Tractogram, a File/Blob, an ArrayBuffer or typed array of a file's bytes; null removes it. */
-  tractogram?: LayerSource<Tractogram> | null;
+  /** A parsed Tractogram, a File/Blob, an ArrayBuffer or typed array of a file's bytes, or an array of those (one layer each); null removes them. */
+  tractogram?: LayerSource<Tractogram> | readonly LayerSource<Tractogram>[] | null;
 };
 
 /** Everything a template may set on the element: its attributes and its assignable properties. */

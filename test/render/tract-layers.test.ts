@@ -524,6 +524,29 @@ describe('tract layers', function () {
       expect(layers[2]!.summary!.scalar).to.deep.equal({ name: 'dps:length_mm', range: [40, 90] });
     });
 
+    it('the root takes an array of tractograms as one layer each, all styled by its tract-* attributes', async () => {
+      const leftLine = straight([-20, 0, -20], [-20, 0, 20], 8);
+      const rightLine = straight([20, 0, -20], [20, 0, 20], 8);
+      const viewer = mountViewer({ background: '#000000', 'tract-color': '#00ff00' });
+      const loads: LoadEventDetail[] = [];
+      viewer.addEventListener('load', (e) => loads.push(e.detail));
+      viewer.tractogram = [tractsFrom([leftLine]), tractsFrom([rightLine])];
+      const pixels = await viewerPixels(viewer);
+      await saveImage('tract-root-array', pixels);
+      expect(loads.filter((d) => d.layer === 'tracts'), 'a load event per layer').to.have.length(2);
+      // The camera frames the tracts of both layers.
+      const { worldToClip } = tractCamera(tractsFrom([leftLine, rightLine]));
+      for (const [name, line] of [['left', leftLine], ['right', rightLine]] as const) {
+        expect(closest(pixels, pixelOf(worldToClip, line[4]!), [0, 255, 0]), `${name} layer in tract-color`).to.be.at.most(3);
+      }
+      viewer.tractColor = '#ff0000';
+      const red = await viewerPixels(viewer);
+      for (const line of [leftLine, rightLine]) expect(closest(red, pixelOf(worldToClip, line[4]!), [255, 0, 0])).to.be.at.most(3);
+      viewer.tractogram = null;
+      const cleared = await viewerPixels(viewer);
+      expect(cleared.every((v, i) => (i % 4 === 3 ? v === 255 : v === 0)), 'only the background after tractogram = null').to.equal(true);
+    });
+
     it('adding, editing, hiding and removing a child updates the picture; reordering keeps it', async () => {
       const tracts = lScene();
       const viewer = mountViewer();

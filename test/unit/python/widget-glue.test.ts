@@ -1,32 +1,13 @@
-// The Python widget's front-end helpers that run without a page: joining several tract sources
-// into the element's one tract layer, JSON-safe event details, the attribute table build step.
+// The Python widget's front-end helpers that run without a page: JSON-safe event details, the
+// attribute table build step. (Several tract sources become one root layer each: the JupyterLab checks.)
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { test } from 'node:test';
-import { parseTrk } from '../../../src/loaders/trk.js';
-import { parseTck } from '../../../src/loaders/tck.js';
 import { jsonSafe, MAX_DETAIL_ARRAY } from '../../../python/js/events.js';
-import { concatTractograms } from '../../../python/js/layers.js';
 // @ts-expect-error: a plain .mjs build script without types
 import { reduceManifest } from '../../../scripts/build-python-static.mjs';
-import { REPO_ROOT, readShared } from '../../helpers/shared-data.js';
-
-test('several tract sources join end to end: every streamline of each, in order', () => {
-  const a = parseTrk(readShared('tracts/nibabel_standard.trk'));
-  const b = parseTck(readShared('tracts/fornix.tck'));
-  const joined = concatTractograms([a, b]);
-  const count = (t: { offsets: Uint32Array }) => t.offsets.length - 1;
-  assert.equal(count(joined), count(a) + count(b));
-  assert.equal(joined.points.length, a.points.length + b.points.length);
-  assert.equal(joined.offsets[0], 0);
-  assert.equal(joined.offsets[joined.offsets.length - 1], joined.points.length / 3);
-  // The first streamline of b starts where a's points end, with the same coordinates.
-  const start = joined.offsets[count(a)]!;
-  assert.equal(start, a.points.length / 3);
-  assert.deepEqual(Array.from(joined.points.subarray(start * 3, start * 3 + 6)), Array.from(b.points.subarray(0, 6)));
-  for (let i = 1; i < joined.offsets.length; i++) assert.ok(joined.offsets[i]! >= joined.offsets[i - 1]!);
-});
+import { REPO_ROOT } from '../../helpers/shared-data.js';
 
 test('event details become JSON values', () => {
   const detail = {
