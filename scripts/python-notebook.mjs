@@ -363,6 +363,22 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
         expect(difference < 0.5, `the failed loads changed the scene (mean difference ${difference.toFixed(2)} levels)`);
         return `${state.loads.length} loads, errors ${state.errors.map((e) => e.code).join(', ')}`;
       });
+      await checks.run('on_pick gets the detail of a pick event the element fires', async () => {
+        // The element fires no pick yet (picking is its own issue): the page fires one as the element
+        // will, and the callback must get its detail as JSON (the Float32Array as a list).
+        await runCell(2, 'picks = []\nviewer.on_pick(picks.append)');
+        await page.evaluate(() => {
+          const detail = { layer: 'tracts', streamline: 7, point: new Float32Array([1.5, -2, 30]) };
+          document.querySelector('brain-volume-viewer').dispatchEvent(new CustomEvent('pick', { detail }));
+        });
+        let picks = [];
+        for (let i = 0; i < POLL_CELL_TRIES && picks.length === 0; i++) {
+          picks = JSON.parse(await runCell(2, 'print(json.dumps(picks))'));
+          if (picks.length === 0) await page.waitForTimeout(250);
+        }
+        expect(JSON.stringify(picks) === '[{"layer":"tracts","streamline":7,"point":[1.5,-2,30]}]', `picks ${JSON.stringify(picks)}`);
+        return JSON.stringify(picks[0]);
+      });
       await checks.run('a list of two tract sources (a file and streamlines) shows as two tract layers', async () => {
         // The element's load events of this cell's tract layers (the root's: no target).
         await page.evaluate(() => {

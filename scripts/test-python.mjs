@@ -280,7 +280,7 @@ async function prepareWheel() {
   });
   if (!wheel) return null;
   return timed('wheel venv', async () => {
-    const dir = join(work, 'wheel-venv');
+    const dir = WHEEL_VENV;
     const made = await run(python, ['-m', 'venv', dir], { quiet: true });
     // The wheel pulls its own dependencies (anywidget, nibabel, numpy, ...) from the index; ipykernel runs the notebook.
     const pip = made.code === 0
@@ -291,6 +291,8 @@ async function prepareWheel() {
   });
 }
 
+/** Where the wheel is installed (its kernel is registered before JupyterLab lists kernels, see below). */
+const WHEEL_VENV = join(work, 'wheel-venv');
 const wheelVenv = prepareWheel();
 
 // --- 4. JupyterLab: the notebook on the source tree, then on the installed wheel ------------------------
@@ -310,6 +312,9 @@ try {
 
 if (server) {
   writeKernel(server.dataDir, 'bvv-source', py, { PYTHONPATH: join(pythonDir, 'src') });
+  // Both kernels before the first page asks for the kernel list: a kernel registered later was not
+  // always seen under load, and the wheel's notebook then ran in the server's default kernel.
+  writeKernel(server.dataDir, 'bvv-wheel', venvPython(WHEEL_VENV), {});
   // BVV_PYTHON_SCREENSHOT=<png>: a larger widget, and the notebook's picture copied there (docs/images/).
   const size = process.env.BVV_PYTHON_SCREENSHOT ? DOCS_WIDGET_SIZE : TEST_WIDGET_SIZE;
   writeNotebook(join(notebookDir, 'source.ipynb'), { kernel: 'bvv-source', volume: volumeInNotebook, tracts: tractsInNotebook, size });
@@ -328,7 +333,6 @@ if (server) {
 
 const wheelDir = await wheelVenv;
 if (server && wheelDir) {
-  writeKernel(server.dataDir, 'bvv-wheel', venvPython(wheelDir), {});
   writeNotebook(join(notebookDir, 'wheel.ipynb'), { kernel: 'bvv-wheel', volume: volumeInNotebook, tracts: tractsInNotebook });
   await timed('notebook (wheel)', async () => {
     try {

@@ -10,8 +10,10 @@ import type { ErrorEventDetail, LoadEventDetail } from '../../src/events.js';
 import type { Tractogram } from '../../src/loaders/types.js';
 import { MAX_PEELED_LAYERS } from '../../src/limits.js';
 import { setDisabledExtensionsForTesting } from '../../src/test-hooks.js';
-import { difference, expectMismatch, expectNotBlank, mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { difference, expectMatch, expectMismatch, expectNotBlank, mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { straight, tractsFrom, uniformVolume } from './support/synthetic.js';
+import { referenceRender } from './support/reference-raycaster.js';
+import { referenceSceneOf, sceneAttributes, SCENES } from './support/scenes.js';
 import { boxOfPoints, referenceCamera, type Pose } from './support/reference/camera.js';
 import { transform, type M4 } from './support/reference/matrix.js';
 import { referenceFractionHash as fractionHash, referenceRandomColour as randomTractColour } from './support/reference/tract-hash.js';
@@ -273,6 +275,26 @@ describe('tract layers', function () {
   });
 
   describe('translucent bundles in depth order', function () {
+    for (const renderer of ['webgl2', 'webgl1'] as const) {
+      it(`${renderer}: a translucent bundle inside a translucent volume matches the reference compositor`, async () => {
+        // The ray caster's crossing fibres in the synthetic volume, at tract-opacity 0.5: each fibre
+        // fragment is composed at its depth between the volume samples in front of and behind it.
+        const scene = SCENES.find((s) => s.name === 'fibres-in-translucent-volume')!;
+        const viewer = mountViewer({ ...sceneAttributes(scene, renderer), 'tract-opacity': '0.5' });
+        viewer.volume = scene.volume!;
+        viewer.tractogram = scene.tracts!;
+        const pixels = await viewerPixels(viewer);
+        expect(viewer.activeRenderer).to.equal(renderer);
+        const reference = referenceSceneOf(scene, renderer);
+        const translucent = referenceRender({ ...reference, tracts: { ...reference.tracts!, opacity: 0.5 } });
+        await saveImage(`tract-translucent-in-volume.${renderer}`, pixels);
+        await saveImage(`tract-translucent-in-volume.${renderer}.reference`, translucent);
+        expectMatch(pixels, translucent, 'translucent-tracts-in-volume', `${renderer}: bundle at 0.5 in the volume`);
+        // The same bundle opaque, or composed over the volume instead of inside it, is another picture.
+        expectMismatch(pixels, referenceRender(reference), 'translucent-tracts-in-volume', `${renderer}: the bundle drawn opaque`);
+      });
+    }
+
     /** A sheet of tubes that touch without overlapping, at depth y, along `along`. */
     const sheet = (y: number, along: 'x' | 'z'): Tractogram =>
       tractsFrom(

@@ -143,7 +143,7 @@ function drawGeometry(scene: ReferenceScene, camera: ReferenceCamera): GeometryT
   if (scene.tracts) {
     for (const line of tractLines(scene.tracts, scene.defects?.fibreShiftMm)) {
       for (let i = 1; i < line.points.length; i++) {
-        drawLine(target, camera.worldToClip, line.points[i - 1]!, line.points[i]!, line.colours[i - 1]!, line.colours[i]!);
+        drawLine(target, camera.worldToClip, line.points[i - 1]!, line.points[i]!, line.colours[i - 1]!, line.colours[i]!, scene.tracts.opacity ?? 1);
       }
     }
   }

@@ -130,8 +130,9 @@ function l1Distance(a: WindowPoint, b: WindowPoint, cx: number, cy: number): num
  * OpenGL's diamond-exit rule (a fragment for each pixel whose diamond |x − xc| + |y − yc| < ½ the
  * segment leaves, none where b lies inside it) or the rectangle rule. Depth is linear in window
  * space, colour perspective-correct, both at the fragment centre's projection onto the segment.
+ * With `opacity` below 1 each fragment is a translucent one (premultiplied), peeled like a surface's.
  */
-export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, colourA: V3, colourB: V3): void {
+export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, colourA: V3, colourB: V3, opacity = 1): void {
   const pa = toWindow(worldToClip, a, target);
   const pb = toWindow(worldToClip, b, target);
   if (!pa || !pb) return;
@@ -171,7 +172,8 @@ export function drawLine(target: GeometryTarget, worldToClip: M4, a: V3, b: V3, 
       const wa = (1 - s) / pa.w;
       const wb = s / pb.w;
       const rgb = [0, 1, 2].map((c) => (wa * colourA[c]! + wb * colourB[c]!) / (wa + wb) / 255);
-      target.plot(px, py, z, rgb);
+      if (opacity >= 1) target.plot(px, py, z, rgb);
+      else target.addFragment(px, py, z, [rgb[0]! * opacity, rgb[1]! * opacity, rgb[2]! * opacity, opacity]);
     }
   }
 }

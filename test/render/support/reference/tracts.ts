@@ -32,6 +32,8 @@ export interface ReferenceTracts {
   include?: ReadonlySet<number>;
   /** `tracts-transform`, row-major. */
   transform?: number[];
+  /** `tract-opacity` (1 when absent): below 1 the lines are peeled with translucent surfaces (docs/api.md). */
+  opacity?: number;
 }
 
 /** A polyline to rasterise: world points and an 8-bit colour per point. */
