@@ -224,35 +224,43 @@ for (const id of selected) {
   const started = Date.now();
   const notes = [];
   const env = { ENGINES: id, BVV_SUMMARY_FILE: join(work, `render-${id}.json`) };
-  let driver = null;
   let setupError = null;
-  try {
-    // Headful engines get a display; Playwright's Firefox/WebKit use it too when Xvfb is there.
-    if (engine.needsDisplay || (engine.via === 'playwright' && id !== 'chromium' && (xvfbPath() || process.env.DISPLAY))) {
-      Object.assign(env, (await ensureDisplay()).env);
-      notes.push(`display: ${display.what}`);
-    }
-    if (id === 'webkit' && engine.via === 'system') {
-      driver = await startWebKitDriver({ driver: engine.driverPath, env, workDir: work });
-      env.WEBKIT_DRIVER_PORT = String(driver.port);
-      console.log(`run-tests: started WebKitWebDriver on 127.0.0.1:${driver.port} (pid ${driver.pid})`);
-      notes.push(`WebKitWebDriver 127.0.0.1:${driver.port}`);
-    }
-  } catch (error) {
-    setupError = error.message;
-  }
-  await haltIfInterrupted();
   let result;
-  if (setupError) {
-    result = { code: 1, timedOut: false };
-  } else {
-    console.log(`\nrun-tests: ${engine.label} (${engine.via}${engine.executablePath ? ` ${engine.executablePath}` : ''})`);
-    result = await run(renderBin, ['--config', 'web-test-runner.config.mjs'], env, ENGINE_TIMEOUT_MS);
-  }
-  await haltIfInterrupted();
-  if (driver) {
-    await driver.stop();
-    console.log(`run-tests: stopped WebKitWebDriver (pid ${driver.pid})`);
+  // A run whose browser or driver died before web-test-runner reported anything (no summary at all,
+  // not a test failure, not the time limit) is run once more, and the summary says so.
+  for (let attempt = 1; attempt <= 2; attempt++) {
+    let driver = null;
+    try {
+      // Headful engines get a display; Playwright's Firefox/WebKit use it too when Xvfb is there.
+      if (engine.needsDisplay || (engine.via === 'playwright' && id !== 'chromium' && (xvfbPath() || process.env.DISPLAY))) {
+        Object.assign(env, (await ensureDisplay()).env);
+        notes.push(`display: ${display.what}`);
+      }
+      if (id === 'webkit' && engine.via === 'system') {
+        driver = await startWebKitDriver({ driver: engine.driverPath, env, workDir: work });
+        env.WEBKIT_DRIVER_PORT = String(driver.port);
+        console.log(`run-tests: started WebKitWebDriver on 127.0.0.1:${driver.port} (pid ${driver.pid})`);
+        notes.push(`WebKitWebDriver 127.0.0.1:${driver.port}`);
+      }
+    } catch (error) {
+      setupError = error.message;
+    }
+    await haltIfInterrupted();
+    if (setupError) {
+      result = { code: 1, timedOut: false };
+    } else {
+      console.log(`\nrun-tests: ${engine.label} (${engine.via}${engine.executablePath ? ` ${engine.executablePath}` : ''})`);
+      result = await run(renderBin, ['--config', 'web-test-runner.config.mjs'], env, ENGINE_TIMEOUT_MS);
+    }
+    await haltIfInterrupted();
+    if (driver) {
+      await driver.stop();
+      console.log(`run-tests: stopped WebKitWebDriver (pid ${driver.pid})`);
+    }
+    const crashed = !setupError && !result.timedOut && result.code !== 0 && !existsSync(env.BVV_SUMMARY_FILE);
+    if (!crashed || attempt === 2) break;
+    notes.push(`the first run exited with code ${result.code} before reporting any result; ran again`);
+    console.log(`run-tests: ${engine.label} exited with code ${result.code} before reporting any result; running it again`);
   }
   const summaryFile = env.BVV_SUMMARY_FILE;
   const perBrowser = existsSync(summaryFile) ? JSON.parse(readFileSync(summaryFile, 'utf8')) : {};
