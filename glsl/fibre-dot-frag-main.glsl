@@ -28,13 +28,7 @@ void main() {
 #endif
   if (thresholdedAway(v_scalar)) discard;
   if (peeledAway(depth)) discard;
-#ifdef BVV_PACK_DEPTH
-  FRAG_COLOUR = packDepth(depth);
-  return;
-#endif
-#ifdef FRAG_PACKED_DEPTH
-  // Peel layers on WebGL2: the packed depth into the second colour attachment, in the same draw.
-  FRAG_PACKED_DEPTH = packDepth(depth);
-#endif
+  // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.
+  WRITE_PACKED_DEPTH(depth);
   FRAG_COLOUR = fibreOutput(litSurface(fibreColour(v_colour, v_scalar), normal, -surface));
 }

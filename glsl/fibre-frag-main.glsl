@@ -14,13 +14,7 @@ VARYING vec3 v_toEye;
 void main() {
   if (thresholdedAway(v_scalar)) discard;
   if (peeledAway(gl_FragCoord.z)) discard;
-#ifdef BVV_PACK_DEPTH
-  FRAG_COLOUR = packDepth(gl_FragCoord.z);
-  return;
-#endif
-#ifdef FRAG_PACKED_DEPTH
-  // Peel layers on WebGL2: the packed depth into the second colour attachment, in the same draw.
-  FRAG_PACKED_DEPTH = packDepth(gl_FragCoord.z);
-#endif
+  // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.
+  WRITE_PACKED_DEPTH(gl_FragCoord.z);
   FRAG_COLOUR = fibreOutput(litAlongLine(fibreColour(v_colour, v_scalar), v_tangent, v_toEye));
 }

@@ -94,14 +94,8 @@ void main() {
   float scalar = mix(v_scalars.x, v_scalars.y, along);
   if (thresholdedAway(scalar)) discard;
   if (peeledAway(depth)) discard;
-#ifdef BVV_PACK_DEPTH
-  FRAG_COLOUR = packDepth(depth);
-  return;
-#endif
-#ifdef FRAG_PACKED_DEPTH
-  // Peel layers on WebGL2: the packed depth into the second colour attachment, in the same draw.
-  FRAG_PACKED_DEPTH = packDepth(depth);
-#endif
+  // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.
+  WRITE_PACKED_DEPTH(depth);
   vec3 colour = fibreColour(mix(v_startColour, v_endColour, along), scalar);
 #ifdef BVV_TUBES
   FRAG_COLOUR = fibreOutput(litSurface(colour, normal, -hit));

@@ -22,15 +22,8 @@ const float AMBIENT = 0.3;
 
 void main() {
   if (peeledAway(gl_FragCoord.z)) discard;
-#ifdef BVV_PACK_DEPTH
-  // The second draw of a packed-depth target: its window depth instead of its colour.
-  FRAG_COLOUR = packDepth(gl_FragCoord.z);
-  return;
-#endif
-#ifdef FRAG_PACKED_DEPTH
-  // Peel layers on WebGL2: the packed depth into the second colour attachment, in the same draw.
-  FRAG_PACKED_DEPTH = packDepth(gl_FragCoord.z);
-#endif
+  // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.
+  WRITE_PACKED_DEPTH(gl_FragCoord.z);
   vec3 base = v_colour.rgb;
   if (u_overlay && abs(v_scalar) >= u_overlayThreshold) {
     float span = u_overlayRange.y - u_overlayRange.x;

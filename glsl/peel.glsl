@@ -21,3 +21,15 @@ bool peeledAway(float depth) {
   if (depth <= previous + PEEL_EPSILON) return true;
   return depth >= depthFromTexel(TEXTURE2D(u_opaqueDepth, uv), u_opaquePacked);
 }
+
+// What a fragment that survived the peel writes of its window depth, in the main function before its
+// colour: BVV_PACK_DEPTH (the second draw of a packed target) writes the packed depth instead of the
+// colour and returns; FRAG_PACKED_DEPTH (WebGL2 peel layers, two render targets) writes it beside the
+// colour; otherwise nothing.
+#if defined(BVV_PACK_DEPTH)
+#define WRITE_PACKED_DEPTH(depth) FRAG_COLOUR = packDepth(depth); return
+#elif defined(FRAG_PACKED_DEPTH)
+#define WRITE_PACKED_DEPTH(depth) FRAG_PACKED_DEPTH = packDepth(depth)
+#else
+#define WRITE_PACKED_DEPTH(depth)
+#endif

@@ -173,7 +173,8 @@ const DOT_MIN_RADIUS_PX = 2;
  * geometry target the raymarch stops at, translucent ones peeled into the layer targets it composes
  * in depth order. 1-pixel lines are LINES from the vertex buffer and one index buffer (one draw call
  * a layer, or one per 65536-vertex chunk on WebGL1 without 32-bit indices); wider lines and tubes are
- * a quad per segment, instanced over consecutive vertices; endpoint dots are POINTS. Colour modes,
+ * a quad per segment of consecutive vertices (WebGL2: two triangles whose corners fetch the segment
+ * by gl_VertexID from a texture copy of the vertices; WebGL1: instanced); endpoint dots are POINTS. Colour modes,
  * colour map, range, threshold, minimum length, offset, transform, shape and the subset shown are
  * uniforms, programs or draw counts: changing them uploads nothing.
  */
