@@ -110,6 +110,33 @@ export const ENGINES = [
     linesRow: 'ours-s50',
     noPsnr: 'translucent tracts',
   },
+  // Slices and clipping (issue 13): three opaque slices through the centre, and a clip plane cutting
+  // away the right half of the volume, each against the same frame without them (aims: at most 1.1x,
+  // and no slower).
+  {
+    id: 'ours-slices',
+    engine: 'ours',
+    steps: 50,
+    opacity: 6,
+    renderer: 'auto',
+    showSlices: 'axial coronal sagittal',
+    cases: ['mni-t1', 'mni-t1-10k'],
+    linesRow: 'ours-s50',
+    costLabel: 'no slices',
+    noPsnr: 'slices shown',
+  },
+  {
+    id: 'ours-clipped',
+    engine: 'ours',
+    steps: 50,
+    opacity: 6,
+    renderer: 'auto',
+    clipPlanes: '1 0 0 0',
+    cases: ['mni-t1', 'mni-t1-10k'],
+    linesRow: 'ours-s50',
+    costLabel: 'unclipped',
+    noPsnr: 'half the volume cut away',
+  },
   // Four samples per voxel: the picture the other rows' PSNR is taken against (its time is not compared).
   { id: 'ours-reference', engine: 'ours', steps: 'reference', opacity: 6, renderer: 'webgl2', tractDetail: 'full', qualityReference: true },
 ];

@@ -17,6 +17,8 @@ window.benchmark = async (p) => {
   v.tractShape = p.tractShape;
   v.tractRadius = p.tractRadius;
   v.tractOpacity = p.tractOpacity;
+  v.showSlices = p.showSlices ?? '';
+  v.clipPlanes = p.clipPlanes ?? '';
   v.azimuth = p.azimuthDeg;
   v.elevation = p.elevationDeg;
   const errors = [];
@@ -88,6 +90,14 @@ window.benchmark = async (p) => {
   }
   // An even number of key presses ends on the front view; the refined frame follows.
   await v.renderComplete;
+  // pickAt latency: a 3 x 3 grid of points over the middle of the canvas, each timed alone.
+  const pickMs = [];
+  const rect = v.getBoundingClientRect();
+  for (let i = 0; i < 9; i++) {
+    const t = performance.now();
+    await v.pickAt(rect.left + rect.width * (0.35 + 0.15 * (i % 3)), rect.top + rect.height * (0.35 + 0.15 * Math.floor(i / 3)));
+    pickMs.push(performance.now() - t);
+  }
   const peakJsHeapBytes = heap.stop();
 
   // The element renders on demand: nothing should be drawn while nothing changes.
@@ -117,6 +127,8 @@ window.benchmark = async (p) => {
     draftWallMs,
     medianDraftMs: draftWallMs.length ? median(draftWallMs) : null,
     medianDraftRenderEventMs: draftRenderMs.length ? median(draftRenderMs) : null,
+    medianPickMs: median(pickMs),
+    maxPickMs: Math.max(...pickMs),
     gpuBytes: v.gpuResources.bytes,
     activeRenderer: v.activeRenderer,
     mosaic: v.mosaicLayout

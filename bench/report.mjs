@@ -33,7 +33,7 @@ export function observations(rows) {
       if (lines) {
         const cost = r.result.medianFrameMs / lines.result.medianFrameMs;
         notes.push(
-          `${caseId} / ${r.engineId}: frame ${fmtMs(r.result.medianFrameMs)} ms = ${fmtRatio(cost)} our lines (${r.linesRow}, ${fmtMs(lines.result.medianFrameMs)} ms); load ${fmtMs(r.result.loadToFirstFrameMs)} ms = ${fmtRatio(r.result.loadToFirstFrameMs / lines.result.loadToFirstFrameMs)} theirs.`,
+          `${caseId} / ${r.engineId}: frame ${fmtMs(r.result.medianFrameMs)} ms = ${fmtRatio(cost)} ${r.costLabel ?? 'our lines'} (${r.linesRow}, ${fmtMs(lines.result.medianFrameMs)} ms); load ${fmtMs(r.result.loadToFirstFrameMs)} ms = ${fmtRatio(r.result.loadToFirstFrameMs / lines.result.loadToFirstFrameMs)} theirs.`,
         );
       }
       if (r.result.extraDraws !== 0 || r.result.idleDraws !== 0) {
@@ -94,6 +94,7 @@ export function detailTable(rows) {
     'median `render` event ms',
     'draws per frame / idle draws',
     'median interactive draft ms (wall / `render` event)',
+    'pickAt ms median / max',
     'longest main-thread task during load ms',
     'peak JS heap MB (load and frames)',
     'retained after GC: JS / ArrayBuffers MB',
@@ -116,6 +117,7 @@ export function detailTable(rows) {
         res.medianRenderEventMs === null ? 'n/a' : fmtMs(res.medianRenderEventMs),
         `${+(1 + res.extraDraws / (res.frameWallMs.length / (r.passes?.length ?? 1))).toFixed(2)} / ${res.idleDraws}`,
         Number.isFinite(res.medianDraftMs) ? `${fmtMs(res.medianDraftMs)} / ${fmtMs(res.medianDraftRenderEventMs)}` : 'n/a',
+        Number.isFinite(res.medianPickMs) ? `${res.medianPickMs.toFixed(1)} / ${res.maxPickMs.toFixed(1)}` : 'n/a',
         fmtMs(res.longestLoadTaskMs),
         fmtMb(res.jsHeapBytes),
         `${fmtMb(r.retainedJsHeapBytes)} / ${fmtMb(r.retainedArrayBufferBytes)}`,

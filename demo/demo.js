@@ -20,8 +20,28 @@ for (const input of document.querySelectorAll('#controls input')) {
     if (input.dataset.hide) viewer.toggleAttribute(input.dataset.hide, !input.checked);
     if (input.dataset.flag) viewer.toggleAttribute(input.dataset.flag, input.checked);
     if (input.dataset.layer) setLayer(input.dataset.layer, input.checked);
+    if (input.dataset.slice) {
+      const shown = [...document.querySelectorAll('[data-slice]')].filter((box) => box.checked).map((box) => box.dataset.slice);
+      viewer.setAttribute('show-slices', shown.join(' '));
+    }
+    if (input.dataset.clip !== undefined) viewer.setAttribute('clip-planes', input.checked ? input.dataset.clip : '');
+    if (input.dataset.clipLayers) viewer.setAttribute('clip-layers', input.checked ? input.dataset.clipLayers : 'volume');
   });
 }
+
+// The picked-value readout: what a click (not a drag) points at.
+const picked = document.getElementById('picked');
+const mm = (p) => p.map((v) => v.toFixed(1)).join(', ');
+viewer.addEventListener('pick', (event) => {
+  const { layer, rasMm, voxel, value, streamline, plane } = event.detail;
+  if (!layer) {
+    picked.textContent = 'Background: nothing under the pointer.';
+    return;
+  }
+  const what = layer === 'tracts' ? `streamline ${streamline}` : layer === 'slice' ? `the ${plane} slice` : layer;
+  const inVolume = voxel ? ` · voxel [${voxel.join(', ')}] = ${value.toFixed(1)}` : '';
+  picked.textContent = `${what} at (${mm(rasMm)}) mm${inVolume}`;
+});
 
 /** Optional layers: the attributes each one sets when switched on. */
 const LAYERS = {

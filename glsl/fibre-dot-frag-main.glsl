@@ -11,6 +11,7 @@ VARYING vec4 v_centreView;
 #include "peel.glsl"
 #include "colormap.glsl"
 #include "fibre-colour.glsl"
+#include "cut.glsl"
 
 void main() {
   // gl_PointCoord runs down the sprite; view y runs up.
@@ -19,6 +20,7 @@ void main() {
   if (r2 > 1.0) discard;
   vec3 normal = vec3(disc, sqrt(1.0 - r2));
   vec3 surface = v_centreView.xyz + v_centreView.w * normal;
+  if (cutAwayView(surface)) discard;
   vec4 clip = u_viewToClip * vec4(surface, 1.0);
   float depth = 0.5 * clip.z / clip.w + 0.5;
 #ifdef FRAG_DEPTH

@@ -5,14 +5,16 @@ VARYING vec3 v_colour;
 VARYING float v_scalar;
 VARYING vec3 v_tangent;
 VARYING vec3 v_toEye;
+VARYING vec3 v_world;
 
 #include "depth-packing.glsl"
 #include "peel.glsl"
 #include "colormap.glsl"
 #include "fibre-colour.glsl"
+#include "cut.glsl"
 
 void main() {
-  if (thresholdedAway(v_scalar)) discard;
+  if (thresholdedAway(v_scalar) || cutAway(v_world)) discard;
   if (peeledAway(gl_FragCoord.z)) discard;
   // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.
   WRITE_PACKED_DEPTH(gl_FragCoord.z);

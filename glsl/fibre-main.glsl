@@ -14,6 +14,7 @@ VARYING vec3 v_colour;
 VARYING float v_scalar;
 VARYING vec3 v_tangent;           // world direction of the tract here
 VARYING vec3 v_toEye;
+VARYING vec3 v_world;           // RAS+ mm, for the cuts
 
 #include "fibre-vertex.glsl"
 
@@ -21,6 +22,7 @@ void main() {
   vec3 world = worldMm(a_positionLength);
   v_tangent = tangentAt(a_previous, a_positionLength, a_next, vertexFlags(a_colourFlags));
   v_toEye = u_eyeWorld - world;
+  v_world = world;
   v_scalar = a_scalar;
   v_colour = vertexColour(a_colourFlags.rgb, v_tangent);
   // Every vertex of a short tract lands outside the clip volume, so the whole tract is culled.

@@ -26,6 +26,7 @@ VARYING vec3 v_toEye;
 #include "peel.glsl"
 #include "colormap.glsl"
 #include "fibre-colour.glsl"
+#include "cut.glsl"
 
 /** Window depth of a view-space point (the default depth range, 0 to 1). */
 float windowDepth(vec3 view) {
@@ -81,6 +82,7 @@ void main() {
   if (t < 0.0) discard;
   vec3 hit = ray * t;
   float along = segmentMm > 1e-6 ? clamp(dot(hit - s, axis) / segmentMm, 0.0, 1.0) : 0.0;
+  if (cutAwayView(hit)) discard;
   float depth = windowDepth(hit);
 #ifdef FRAG_DEPTH
   FRAG_DEPTH = depth;
@@ -90,6 +92,7 @@ void main() {
 #else
   float along = v_along;
   float depth = gl_FragCoord.z;
+  if (cutAwayView(-v_toEye)) discard;
 #endif
   float scalar = mix(v_scalars.x, v_scalars.y, along);
   if (thresholdedAway(scalar)) discard;

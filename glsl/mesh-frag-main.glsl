@@ -6,6 +6,7 @@ VARYING vec3 v_normal;
 VARYING vec3 v_toEye;
 VARYING vec4 v_colour;
 VARYING float v_scalar;
+VARYING vec3 v_world;
 uniform float u_opacity;
 uniform bool u_overlay;
 uniform vec2 u_overlayRange;      // scalar at the start and end of the colour map (may be reversed)
@@ -16,12 +17,13 @@ uniform vec2 u_colormapSpan;      // the part of the map used (the curvature gre
 #include "depth-packing.glsl"
 #include "peel.glsl"
 #include "colormap.glsl"
+#include "cut.glsl"
 
 /** Ambient share of the headlight, so faces seen edge-on stay visible. */
 const float AMBIENT = 0.3;
 
 void main() {
-  if (peeledAway(gl_FragCoord.z)) discard;
+  if (cutAway(v_world) || peeledAway(gl_FragCoord.z)) discard;
   // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.
   WRITE_PACKED_DEPTH(gl_FragCoord.z);
   vec3 base = v_colour.rgb;

@@ -14,11 +14,13 @@ VARYING vec3 v_normal;
 VARYING vec3 v_toEye;
 VARYING vec4 v_colour;
 VARYING float v_scalar;
+VARYING vec3 v_world;             // RAS+ mm, for the clip planes
 
 void main() {
   vec4 world = u_layerToWorld * vec4(a_position, 1.0);
   v_normal = u_normalToWorld * a_normal;
   v_toEye = u_eyeWorld - world.xyz;
+  v_world = world.xyz;
   v_colour = a_colour;
   v_scalar = a_scalar;
   gl_Position = a_scalar < u_minScalar ? vec4(2.0, 2.0, 2.0, 1.0) : u_worldToClip * world;

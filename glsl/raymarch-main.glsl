@@ -22,6 +22,10 @@ uniform float u_light;               // Lf
 uniform float u_steps;               // s
 uniform int u_maxSamples;
 uniform vec2 u_texelToIntensity;     // windowed intensity = texel * x + y, then clamped to 0..1
+// Clip planes in texture space (src/scene/scene-cuts.ts, textureSpacePlanes): dot(xyz, p) > w is cut.
+#define MAX_CLIP_PLANES 6
+uniform int u_volumeClipCount;
+uniform vec4 u_volumeClipPlanes[MAX_CLIP_PLANES];
 #ifdef BVV_BRICKS
 // Empty-space skipping: the including file defines `vec2 brickRange(vec3 cell)`, the min and max
 // texel of a brick (and its apron) of the grid in src/volume/brick-grid.ts.
@@ -34,6 +38,24 @@ uniform vec3 u_brickCount;           // bricks along each axis (integers)
 #include "ray.glsl"
 #include "depth-packing.glsl"
 #include "raymarch-layers.glsl"
+
+// Narrows [sStart, sStop] of the ray to what no clip plane cuts; false when nothing is left.
+bool clipRay(Ray ray, inout float sStart, inout float sStop) {
+  for (int i = 0; i < MAX_CLIP_PLANES; i++) {
+    if (i >= u_volumeClipCount) break;
+    vec4 plane = u_volumeClipPlanes[i];
+    float inside = plane.w - dot(plane.xyz, ray.origin);  // > 0 where the ray starts uncut
+    float rate = dot(plane.xyz, ray.direction);
+    if (abs(rate) < 1e-12) {
+      if (inside < 0.0) return false;
+    } else if (rate > 0.0) {
+      sStop = min(sStop, inside / rate);
+    } else {
+      sStart = max(sStart, inside / rate);
+    }
+  }
+  return sStop > sStart;
+}
 
 #ifdef BVV_BRICKS
 // Where the ray leaves the brick holding `p`, and whether the window maps all of that brick to 0.
@@ -77,6 +99,10 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
   float ds = u_stepMm / max(rayMm, 1e-6);
   float sampleAlpha = u_opacity / u_steps;
   float maxSamples = float(u_maxSamples);
+  // Clip planes shorten the ray rather than drop samples: a cut costs nothing. The samples left keep
+  // their places on the unclipped ray's grid, so what the planes do not cut is unchanged.
+  float sClipStart = ray.sEnter;
+  if (!clipRay(ray, sClipStart, sEnd)) return false;
 
   // Samples sit at sEnter + k ds whatever the layers. One loop, each step either composes the next
   // layer (once the march has passed it, or has ended) or takes a sample: no nested loops, which
@@ -85,7 +111,7 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
   int layer = 0;
   float nextS = u_layerCount > 0 ? layerParameter(ray, layerDepthAt(0)) : S_NEVER;
 #endif
-  float k = 0.0;
+  float k = max(0.0, ceil((sClipStart - ray.sEnter) / ds - 1e-4));
 #ifdef BVV_BRICKS
   float brickEndS = -1.0;  // the samples before this lie in the current (non-empty) brick
 #endif

@@ -51,6 +51,23 @@ const SHOTS = [
       { src: '/shared-data/tracts/synthetic_10k.trx', groups: 'short', fraction: '0.1', color: 'dps:length_mm', colormap: 'viridis', range: '40 90' },
     ],
   },
+  {
+    // docs/api.md, "Slices, slab, clip planes and picking": three slices with the crosshair, the tracts
+    // within 6 mm of them, the front of the volume cut away (the demo's checkbox); then a click.
+    file: 'slices.png',
+    attributes: {
+      'show-slices': 'axial coronal sagittal',
+      slices: '-8 -18 6',
+      crosshair: '',
+      'tract-slab': '6',
+      'clip-planes': '0 1 0 -18',
+      opacity: '3',
+      azimuth: '35',
+      elevation: '35',
+    },
+    click: [0.42, 0.62],
+    fullPage: true,
+  },
   { file: 'paper-scene.png', page: 'paper.html', attributes: {} },
   { file: 'paper-scene-labels.png', page: 'paper.html', attributes: { 'network-labels': '', 'hide-tracts': '', opacity: '1.5' } },
 ];
@@ -85,9 +102,24 @@ try {
           input.dispatchEvent(new Event('input'));
         }
       }
+      // The demo's checkboxes show what the attributes set.
+      for (const box of document.querySelectorAll('#controls input[type="checkbox"]')) {
+        const { flag, slice, clip } = box.dataset;
+        if (flag && flag in attributes) box.checked = true;
+        if (slice && (attributes['show-slices'] ?? '').split(' ').includes(slice)) box.checked = true;
+        if (clip && attributes['clip-planes'] === clip) box.checked = true;
+      }
       await viewer.renderComplete;
       return { renderer: viewer.activeRenderer, layout: viewer.mosaicLayout };
     }, { attributes: shot.attributes, children: shot.children ?? [] }).then((info) => info.layout && console.log(`  ${info.renderer}: mosaic ${JSON.stringify(info.layout)}`));
+    if (shot.click) {
+      // A real click (not a drag) on the viewer: the demo's readout shows what `pick` reported.
+      const box = await page.locator('brain-volume-viewer').boundingBox();
+      const picked = page.evaluate(() => new Promise((resolve) => document.querySelector('brain-volume-viewer').addEventListener('pick', (e) => resolve(e.detail.layer), { once: true })));
+      await page.mouse.click(box.x + box.width * shot.click[0], box.y + box.height * shot.click[1]);
+      console.log(`  picked: ${await picked}`);
+      await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);
+    }
     const target = shot.fullPage ? page : page.locator('brain-volume-viewer');
     await target.screenshot({ path: join(out, shot.file) });
     console.log(`docs/images/${shot.file}`);

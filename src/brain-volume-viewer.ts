@@ -6,6 +6,12 @@ import { controlsPanel, controlsStyles } from './element/controls-panel.js';
 import { DraftPolicy } from './element/drafts.js';
 import { DrawingSize } from './element/drawing-size.js';
 import { buildFrameState } from './element/frame-builder.js';
+import { CUT_ATTRIBUTES, CUT_PROPERTIES, CutSettings, type CutProperty } from './element/cut-settings.js';
+import { SliceControls, planeName, type SliceView } from './element/slice-controls.js';
+import type { SliceControlsRow } from './element/controls-panel.js';
+import { volumeBox } from './render/slice-pass.js';
+import { pickScene, type PickResult } from './scene/picking.js';
+import { CutAttributeError, SLICE_PLANES } from './scene/scene-cuts.js';
 import { DEFAULT_OPACITY, DEFAULT_STEPS } from './limits.js';
 import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
 import { colourBarStyles, colourBars, paintColourBars } from './element/colour-bar.js';
@@ -16,7 +22,7 @@ import { canvasPng } from './element/snapshot.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
 import { parseVolumeBytes } from './element/volume-bytes.js';
 import { ViewerLayers, type TransformedLayer } from './element/viewer-layers.js';
-import type { BrainVolumeViewerEventMap, ErrorEventDetail, LayerName, RenderEventDetail } from './events.js';
+import type { BrainVolumeViewerEventMap, ErrorEventDetail, LayerName, RenderEventDetail, SliceChangeEventDetail } from './events.js';
 import { RendererUnavailableError } from './render/gpu-context.js';
 import { pageGpuResources } from './render/gpu-resources.js';
 import { ViewerSlot } from './render/viewer-slot.js';
@@ -61,6 +67,7 @@ const DOM_ONLY_PROPERTIES: ReadonlySet<PropertyKey> = new Set([
   'fetchBytes',
   'interactionScale',
   'hideColorbar',
+  'pickMovesSlices',
 ]);
 /** URL attributes, by the layer they load (`tracts` has implicit tract layers of its own). */
 const URL_ATTRIBUTES = { src: 'volume', surfaces: 'surfaces', overlays: 'overlays', network: 'network' } as const;
@@ -247,6 +254,25 @@ export class BrainVolumeViewer extends LitElement {
   @property({ attribute: 'tract-groups' }) tractGroups = '';
   /** Hides the colour bars of scalar tract colours. */
   @property({ type: Boolean, attribute: 'hide-colorbar' }) hideColorbar = false;
+  /** "x y z" RAS+ mm: where the three slice planes cross; empty = the volume's centre. */
+  @property() slices = '';
+  /** The slice planes drawn: any of `axial coronal sagittal` (space-separated); empty draws none. */
+  @property({ attribute: 'show-slices' }) showSlices = '';
+  /** 1: opaque slices, a surface the raymarch stops at; below 1 they are composited in depth order. */
+  @property({ type: Number, attribute: 'slice-opacity' }) sliceOpacity = 1;
+  /** Three lines through the slices' crossing point, drawn with depth. */
+  @property({ type: Boolean }) crosshair = false;
+  /** mm: with slices shown, only tract points this close to a shown plane are drawn; 0 = off. */
+  @property({ type: Number, attribute: 'tract-slab' }) tractSlab = 0;
+  /** "a b c d, ...": up to 6 half-spaces cut away, the points with a*x + b*y + c*z > d (RAS+ mm). */
+  @property({ attribute: 'clip-planes' }) clipPlanes = '';
+  /** "x0 y0 z0 x1 y1 z1" RAS+ mm: everything outside the box is cut away (six of the clip planes). */
+  @property({ attribute: 'clip-box' }) clipBox = '';
+  /** What the clip planes cut: any of `volume tracts surfaces network slices`; empty = `volume`. */
+  @property({ attribute: 'clip-layers' }) clipLayers = 'volume';
+  /** With slices shown, a click (pick) moves their crossing point to the picked position; `pick-moves-slices="false"` turns it off. */
+  @property({ attribute: 'pick-moves-slices', converter: { fromAttribute: (value: string | null) => value === null || value !== 'false' } })
+  pickMovesSlices = true;
   /** `anonymous` or `use-credentials`: the credentials mode of every fetch. */
   @property() crossorigin: 'anonymous' | 'use-credentials' | null = null;
   /** Merged into every fetch (headers such as an authorization token). */
@@ -268,9 +294,18 @@ export class BrainVolumeViewer extends LitElement {
   private readonly size = new DrawingSize(this, () => this.scheduler.requestFrame());
   private readonly drafts = new DraftPolicy();
   private readonly layers = this.createLayers();
+  private readonly cutSettings = new CutSettings();
+  private readonly sliceControls: SliceControls;
 
   constructor() {
     super();
+    // Before the orbit controls: a press on a slice plane's edge drags the plane, not the camera.
+    this.sliceControls = new SliceControls(this, {
+      view: () => this.sliceView(),
+      step: (axis, steps) => this.stepSlice(axis, steps),
+      moveTo: (axis, mm) => this.moveSlice(axis, mm),
+      click: (x, y) => void this.pickAndReport(x, y),
+    });
     new LayerChildren(this, {
       tractChildren: (children) => this.layers.syncTractChildren(children),
       tractChanged: (child, changed) => {
@@ -492,6 +527,81 @@ export class BrainVolumeViewer extends LitElement {
     }
   }
 
+  /**
+   * What the pointer at (clientX, clientY) points at, as drawn: the first fibre, surface, network
+   * node or opaque slice its ray meets, or the volume (or a translucent slice) where the composited
+   * opacity first passes 0.5 in front of them; `layer: null` on the background or outside the viewer.
+   * Computed on the CPU from the data on show: no extra draw, the same answer on WebGL2 and WebGL1.
+   */
+  async pickAt(clientX: number, clientY: number): Promise<PickResult> {
+    await this.childrenSettled();
+    this.size.measureNow();
+    const rect = this.getBoundingClientRect();
+    const x = clientX - rect.left;
+    const y = clientY - rect.top;
+    const none: PickResult = { x, y, rasMm: null, voxel: null, value: null, layer: null, target: null };
+    const sizePx = this.size.sizePx;
+    if (rect.width === 0 || rect.height === 0 || x < 0 || y < 0 || x > rect.width || y > rect.height) return none;
+    const frame = buildFrameState(this, this.layers, sizePx, this.size.ratio, false, this.cutSettings);
+    if (!frame) return none;
+    const found = pickScene(this.layers.pickScene(frame, this), (x / rect.width) * sizePx[0], (y / rect.height) * sizePx[1]);
+    return { x, y, ...found };
+  }
+
+  /** A click's pick: the `pick` event, and with slices shown (and pick-moves-slices) the crossing point moved there. */
+  private async pickAndReport(clientX: number, clientY: number): Promise<void> {
+    const result = await this.pickAt(clientX, clientY);
+    this.dispatchEvent(new CustomEvent('pick', { detail: result }));
+    if (result.rasMm && this.pickMovesSlices && this.cutSettings.shown.some(Boolean)) {
+      const plane = result.plane ? SLICE_PLANES.indexOf(result.plane) : null;
+      this.setSlicePoint(result.rasMm, plane ?? this.sliceControls.activeAxis(this.cutSettings.shown) ?? 2);
+    }
+  }
+
+  /** The slices as drawn now, for the slice controls; null without a volume or with no plane shown. */
+  private sliceView(): SliceView | null {
+    const placement = this.layers.volumePlacement;
+    if (!placement || !this.cutSettings.shown.some(Boolean)) return null;
+    const frame = buildFrameState(this, this.layers, this.size.sizePx, this.size.ratio, false, this.cutSettings);
+    if (!frame) return null;
+    return { worldToClip: frame.camera.worldToClip, textureToWorld: placement.textureToWorld, point: frame.cuts.slices.point, shown: this.cutSettings.shown };
+  }
+
+  /** The slices' crossing point now (RAS+ mm): the attribute's, else the scene's centre. */
+  private slicePoint(): [number, number, number] {
+    const frame = buildFrameState(this, this.layers, [1, 1], 1, false, this.cutSettings);
+    return frame ? frame.cuts.slices.point : [0, 0, 0];
+  }
+
+  private stepSlice(axis: number, steps: number): void {
+    const placement = this.layers.volumePlacement;
+    const affine = this.layers.volume?.affine;
+    if (!placement || !affine) return;
+    // One voxel along this world axis: the length of the affine's row for it.
+    const voxelMm = Math.hypot(affine[4 * axis]!, affine[4 * axis + 1]!, affine[4 * axis + 2]!) || 1;
+    this.moveSlice(axis, this.slicePoint()[axis]! + steps * voxelMm);
+  }
+
+  /** Moves plane `axis` to `mm`, kept inside the volume's box. */
+  private moveSlice(axis: number, mm: number): void {
+    const placement = this.layers.volumePlacement;
+    const point = this.slicePoint();
+    if (placement) {
+      const box = volumeBox(placement.textureToWorld);
+      point[axis] = Math.min(box.max[axis]!, Math.max(box.min[axis]!, mm));
+    } else point[axis] = mm;
+    this.setSlicePoint(point, axis);
+  }
+
+  /** Sets the crossing point from the user's input and fires `slice-change`. */
+  private setSlicePoint(point: readonly number[], axis: number): void {
+    const rounded = point.map((v) => Math.round(v * 1000) / 1000 || 0) as [number, number, number];
+    this.sliceControls.activate(axis);
+    this.slices = rounded.join(' ');
+    const detail: SliceChangeEventDetail = { slices: rounded, plane: planeName(axis) };
+    this.dispatchEvent(new CustomEvent('slice-change', { detail }));
+  }
+
   protected override render() {
     const layers = this.layers;
     const tractLayers = layers.tractLayers.filter((l) => l.fibres && l.fibres.tractCount > 0);
@@ -512,6 +622,7 @@ export class BrainVolumeViewer extends LitElement {
               longestTractMm: root?.fibres?.maxLengthMm ?? 0,
               tractGroups: tractGroupNames(layers.tracts),
               tractLayers: tractLayers.map((layer) => tractLayerRow(this, layer)),
+              slices: this.sliceControlsRow(),
             },
             { collapsed: this.controlsCollapsed, setCollapsed: (collapsed) => (this.controlsCollapsed = collapsed) },
           )
@@ -521,6 +632,25 @@ export class BrainVolumeViewer extends LitElement {
         showErrors: !this.hideErrors,
         onDismiss: (layer) => this.onStatus(() => this.status.dismiss(layer)),
       })}`;
+  }
+
+  /** The panel's slice row: a slider and a toggle per plane (with a volume). */
+  private sliceControlsRow(): SliceControlsRow | null {
+    const placement = this.layers.volumePlacement;
+    if (!placement) return null;
+    const box = volumeBox(placement.textureToWorld);
+    const shown = this.cutSettings.shown;
+    return {
+      point: this.slicePoint(),
+      min: [box.min[0]!, box.min[1]!, box.min[2]!],
+      max: [box.max[0]!, box.max[1]!, box.max[2]!],
+      shown,
+      setPosition: (axis, mm) => this.moveSlice(axis, mm),
+      setShown: (axis, on) => {
+        const next = shown.map((s, a) => (a === axis ? on : s));
+        this.showSlices = SLICE_PLANES.filter((_, a) => next[a]).join(' ');
+      },
+    };
   }
 
   protected override willUpdate(changed: PropertyValues<this>): void {
@@ -557,12 +687,27 @@ export class BrainVolumeViewer extends LitElement {
       if (this.tracts) this.layers.setRootTracts(this.tracts);
       else if (changed.get('tracts')) this.layers.abortRootTracts();
     }
+    for (const property of CUT_PROPERTIES) {
+      if (changed.has(property)) this.applyCutAttribute(property);
+    }
     for (const [property, layer] of Object.entries(TRANSFORM_ATTRIBUTES) as [keyof typeof TRANSFORM_ATTRIBUTES, TransformedLayer][]) {
       if (changed.has(property)) this.layers.setTransform(layer, this[property]);
     }
     // Progress, notices and the panel are DOM: redrawing the brain for each progress event of a
     // large download cost a whole frame each (8 frames while the 100k tracts loaded).
     if ([...changed.keys()].some((key) => !DOM_ONLY_PROPERTIES.has(key))) this.scheduler.requestFrame();
+  }
+
+  /** Parses a slice or clip attribute; a refused value fires `error` (code `bad-attribute`) and the previous one stays. */
+  private applyCutAttribute(property: CutProperty): void {
+    try {
+      this.cutSettings.apply(property, this[property] ?? '');
+    } catch (error) {
+      if (!(error instanceof CutAttributeError)) throw error;
+      const attribute = CUT_ATTRIBUTES[property];
+      const detail: ErrorEventDetail = { layer: 'view', url: '', code: 'bad-attribute', attribute, message: `${error.message}; the previous value stays.` };
+      this.dispatchEvent(new CustomEvent('error', { detail }));
+    }
   }
 
   private createRenderer(): void {
@@ -614,7 +759,7 @@ export class BrainVolumeViewer extends LitElement {
     if (size.sizePx[0] === 0 || size.sizePx[1] === 0) return size.measured ? 'empty' : 'deferred';
     const scale = this.drafts.scale(this.interactionScale);
     const sizePx = size.sizePx.map((n) => Math.max(1, Math.round(n * scale))) as [number, number];
-    const frame = buildFrameState(this, this.layers, sizePx, size.ratio * scale, scale < 1);
+    const frame = buildFrameState(this, this.layers, sizePx, size.ratio * scale, scale < 1, this.cutSettings);
     if (!frame || gpu.contextLost) return 'deferred';
     gpu.resize(size.sizePx[0], size.sizePx[1]);
     const start = performance.now();

@@ -1,4 +1,7 @@
 import type { RendererKind } from './types.js';
+import type { PickResult } from './scene/picking.js';
+
+export type { PickResult };
 
 /** Layers that load data. */
 export type LayerName = 'volume' | 'tracts' | 'surfaces' | 'overlays' | 'network';
@@ -37,8 +40,11 @@ export interface ProgressEventDetail extends LayerTarget {
 }
 
 export interface ErrorEventDetail extends LayerTarget {
-  /** The layer that failed (or whose attribute was refused), or 'renderer' when no WebGL context could be had. */
-  layer: LayerName | 'renderer';
+  /**
+   * The layer that failed (or whose attribute was refused), 'renderer' when no WebGL context could be
+   * had, or 'view' for a refused view attribute (slices, clip planes).
+   */
+  layer: LayerName | 'renderer' | 'view';
   url: string;
   code: ViewerErrorCode;
   message: string;
@@ -66,8 +72,17 @@ export interface RenderEventDetail {
   scale: number;
 }
 
+/** The user moved the slices (keys, a plane's edge, the panel, a pick): the new crossing point and the plane moved. */
+export interface SliceChangeEventDetail {
+  /** RAS+ mm, as the `slices` attribute now holds it. */
+  slices: [number, number, number];
+  plane: 'sagittal' | 'coronal' | 'axial';
+}
+
 /** The element's events, for typed addEventListener. */
 export interface BrainVolumeViewerEventMap {
+  pick: CustomEvent<PickResult>;
+  'slice-change': CustomEvent<SliceChangeEventDetail>;
   load: CustomEvent<LoadEventDetail>;
   progress: CustomEvent<ProgressEventDetail>;
   error: CustomEvent<ErrorEventDetail>;

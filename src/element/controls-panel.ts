@@ -33,7 +33,28 @@ export interface ControlsData {
   tractGroups: string[];
   /** A row per tract layer: visibility, its colour, opacity and fraction. */
   tractLayers: TractLayerRow[];
+  /** The slice planes (with a volume): a position slider and a toggle each. */
+  slices: SliceControlsRow | null;
 }
+
+/** The slice planes' positions (RAS+ mm) within the volume's box, which are shown, and how to change them. */
+export interface SliceControlsRow {
+  point: [number, number, number];
+  min: [number, number, number];
+  max: [number, number, number];
+  shown: [boolean, boolean, boolean];
+  setPosition(axis: number, mm: number): void;
+  setShown(axis: number, shown: boolean): void;
+}
+
+/** Slider and toggle names of the planes, in axis order (x, y, z). */
+const SLICE_LABELS = [
+  ['Sagittal', 'x'],
+  ['Coronal', 'y'],
+  ['Axial', 'z'],
+] as const;
+/** Steps of a slice slider across the volume's box. */
+const SLICE_SLIDER_STEPS = 500;
 
 /** What the panel shows and moves of one tract layer. */
 export interface TractLayerRow {
@@ -132,6 +153,7 @@ export function controlsPanel(host: ControlsHost, data: ControlsData, fold: Cont
           slider(`Tract offset ${axis} (mm)`, `bvv-offset-${axis}`, offset[i]!, -OFFSET_MM, OFFSET_MM, 1, (v) => setOffset(i, v)),
         )}`
       : nothing}
+    ${data.slices ? sliceControls(data.slices) : nothing}
     ${data.surfaces ? slider('Surface opacity', 'bvv-surface-opacity', host.surfaceOpacity, 0, 1, 0.05, (v) => (host.surfaceOpacity = v)) : nothing}
     <fieldset part="layers">
       <legend>Layers</legend>
@@ -144,6 +166,18 @@ export function controlsPanel(host: ControlsHost, data: ControlsData, fold: Cont
     ${data.tractLayers.length > 0 ? html`<fieldset part="tract-layers"><legend>Tract layers</legend>${data.tractLayers.map(tractLayerRow)}</fieldset>` : nothing}
     </div>
   </form>`;
+}
+
+/** A toggle and a position slider per slice plane. */
+function sliceControls(row: SliceControlsRow): TemplateResult {
+  return html`<fieldset part="slices">
+    <legend>Slices</legend>
+    ${SLICE_LABELS.map(([name, axis], i) => {
+      const step = (row.max[i]! - row.min[i]!) / SLICE_SLIDER_STEPS || 1;
+      return html`${toggle(name, `bvv-slice-${axis}-shown`, row.shown[i]!, (on) => row.setShown(i, on))}
+      ${row.shown[i] ? slider(`${name} ${axis} (mm)`, `bvv-slice-${axis}`, row.point[i]!, row.min[i]!, row.max[i]!, step, (v) => row.setPosition(i, v)) : nothing}`;
+    })}
+  </fieldset>`;
 }
 
 /** One tract layer's controls: visibility (children), the colour swatch or mode, opacity and fraction. */

@@ -4,6 +4,7 @@ import { colormapByName, type ColormapName } from '../colour/colormaps.js';
 import { cameraMatrices, type SceneBounds } from '../scene/camera.js';
 import { parseWindow } from '../volume/intensity-window.js';
 import { finiteOr, parseHexColour, parsePair } from './attributes.js';
+import { CutSettings } from './cut-settings.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import type { ViewerLayers } from './viewer-layers.js';
 
@@ -31,6 +32,9 @@ export interface ViewSettings {
   overlayThreshold: number;
   overlayColormap: ColormapName;
   networkMinWeight: number;
+  sliceOpacity: number;
+  crosshair: boolean;
+  tractSlab: number;
 }
 
 /** How the mesh layers are drawn, from the attributes (malformed values fall back to the defaults). */
@@ -50,35 +54,45 @@ export function meshSettings(view: ViewSettings, layers: ViewerLayers): MeshLaye
  * The whole state of the next frame at `sizePx` (device pixels, `pixelRatio` of them per CSS pixel;
  * `draft`: an interactive draft), or null when there is nothing to draw into.
  */
-export function buildFrameState(view: ViewSettings, layers: ViewerLayers, sizePx: [number, number], pixelRatio = 1, draft = false): FrameState | null {
+export function buildFrameState(
+  view: ViewSettings,
+  layers: ViewerLayers,
+  sizePx: [number, number],
+  pixelRatio = 1,
+  draft = false,
+  cutSettings: CutSettings = new CutSettings(),
+): FrameState | null {
   const [widthPx, heightPx] = sizePx;
   if (widthPx === 0 || heightPx === 0) return null;
   const meshes = meshSettings(view, layers);
+  const bounds = layers.bounds(meshes, EMPTY_SCENE);
   const camera = cameraMatrices(
     { azimuthDeg: finiteOr(view.azimuth, 0), elevationDeg: finiteOr(view.elevation, 0), zoom: finiteOr(view.zoom, 1) },
-    layers.bounds(meshes, EMPTY_SCENE),
+    bounds,
     widthPx / heightPx,
   );
   const window = parseWindow(view.window) ?? layers.volumeStats?.robust ?? { min: 0, max: 1 };
+  const volume = layers.volumePlacement
+    ? {
+        space: layers.volumePlacement,
+        window,
+        opacity: Math.max(0, finiteOr(view.opacity, DEFAULT_OPACITY)),
+        light: Math.max(0, finiteOr(view.light, 1)),
+        steps: Math.min(MAX_STEPS, Math.max(1, Math.round(finiteOr(view.steps, DEFAULT_STEPS)))),
+      }
+    : null;
   return {
     widthPx,
     heightPx,
     pixelRatio,
     camera,
     background: parseHexColour(view.background, BLACK),
-    volume:
-      layers.volumePlacement && !view.hideVolume
-        ? {
-            space: layers.volumePlacement,
-            window,
-            opacity: Math.max(0, finiteOr(view.opacity, DEFAULT_OPACITY)),
-            light: Math.max(0, finiteOr(view.light, 1)),
-            steps: Math.min(MAX_STEPS, Math.max(1, Math.round(finiteOr(view.steps, DEFAULT_STEPS)))),
-          }
-        : null,
+    volume: view.hideVolume ? null : volume,
+    sliceSource: volume,
     tracts: layers.tractFrameStates(view.hideTracts, view.tractDetail === 'full', draft),
     meshes: layers.meshes
       .frameStates(meshes)
       .filter((state) => !(state.key === MeshLayers.networkKey ? view.hideNetwork : view.hideSurfaces)),
+    cuts: cutSettings.cuts(view, bounds.center),
   };
 }

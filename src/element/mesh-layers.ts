@@ -62,6 +62,8 @@ export class MeshLayers {
       const transform = surfaceTransform(settings.surfacesTransform, surface.header.volumeInfo);
       states.push({
         key: surfaceKey(i),
+        kind: 'surfaces',
+        index: i,
         opacity: Math.min(1, Math.max(0, settings.surfaceOpacity)),
         ...(transform ? { transform } : {}),
         overlay: this.overlays[i]
@@ -73,6 +75,8 @@ export class MeshLayers {
     if (this.network) {
       states.push({
         key: NETWORK_KEY,
+        kind: 'network',
+        index: 0,
         opacity: 1,
         ...(settings.networkTransform ? { transform: settings.networkTransform } : {}),
         overlay: null,

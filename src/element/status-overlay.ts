@@ -3,7 +3,7 @@ import type { ErrorEventDetail, LayerName, ProgressEventDetail } from '../events
 
 /** What a person sees of one layer's load. */
 export interface LayerStatus {
-  layer: LayerName | 'renderer';
+  layer: ErrorEventDetail['layer'];
   /** The layer child's label (or file name), for layers that are children. */
   name?: string;
   state: 'loading' | 'error';
@@ -21,6 +21,7 @@ const LAYER_LABELS: Record<LayerStatus['layer'], string> = {
   overlays: 'Overlays',
   network: 'Network',
   renderer: 'Renderer',
+  view: 'View',
 };
 
 /**

@@ -8,7 +8,7 @@ import type { TractFrameState } from '../render/frame-state.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import { boundsOfBox } from '../scene/volume-space.js';
 import type { SceneBounds } from '../scene/camera.js';
-import { tractsShown, type FibreGeometry } from '../tracts/fibre-geometry.js';
+import { tractsShown, type FibreGeometry, type TractColouring } from '../tracts/fibre-geometry.js';
 import {
   DEFAULT_TRACT_STYLE,
   applyTractAttributes,
@@ -18,7 +18,7 @@ import {
   type TractLayerStyle,
   type TractPacking,
 } from '../tracts/tract-layer-style.js';
-import { packTracts, type ScalarFiles, type StyleIssue } from '../tracts/tract-style.js';
+import { packTracts, resolveTractStyle, type ScalarFiles, type StyleIssue } from '../tracts/tract-style.js';
 import { LayerLoader, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
 import type { LayerSource } from '../types.js';
 
@@ -185,6 +185,12 @@ export class TractLayer {
       return;
     }
     this.setTracts(this.tracts);
+  }
+
+  /** The values of the layer's scalar colouring as packed (dps, dpv, a weights or TSF file), or null; for picking under a threshold. */
+  scalarColouring(): TractColouring | null {
+    if (!this.tracts || !this.packed) return null;
+    return resolveTractStyle(this.tracts, this.packed, this.files).options.colouring ?? null;
   }
 
   /** The tracts packed again with the current style (no events: they fired when first packed). */

@@ -4,7 +4,8 @@ import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePap
 import { LoaderError } from '../loaders/errors.js';
 import type { BvvTracts } from '../layers/bvv-tracts.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
-import type { TractFrameState } from '../render/frame-state.js';
+import type { FrameState, TractFrameState } from '../render/frame-state.js';
+import type { PickScene, PickTracts } from '../scene/picking.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { SceneBounds } from '../scene/camera.js';
 import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
@@ -330,6 +331,39 @@ export class ViewerLayers {
       const detail: ErrorEventDetail = { layer, url: '', code: errorCode(error), message: error instanceof Error ? error.message : String(error) };
       this.host.dispatchEvent(new CustomEvent('error', { detail }));
     }
+  }
+
+  /** The scene of `frame` as the picker reads it (src/scene/picking.ts); root tract layers' target is `viewer`. */
+  pickScene(frame: FrameState, viewer: Element): PickScene {
+    const layers = new Map(this.tractLayers.map((layer) => [layer.key, layer]));
+    const tracts: PickTracts[] = [];
+    for (const state of frame.tracts) {
+      const layer = layers.get(state.key);
+      if (layer?.fibres && layer.tracts) {
+        tracts.push({ state, tracts: layer.tracts, geometry: layer.fibres, colouring: state.style.threshold ? layer.scalarColouring() : null, target: layer.element ?? viewer });
+      }
+    }
+    const meshes = this.meshes;
+    const surfaces: PickScene['surfaces'] = [];
+    let network: PickScene['network'] = null;
+    for (const state of frame.meshes) {
+      if (state.opacity <= 0) continue;
+      if (state.kind === 'network') {
+        if (meshes.network) network = { state, network: meshes.network };
+        continue;
+      }
+      const surface = meshes.surfaces[state.index];
+      if (surface) surfaces.push({ state, surface, overlay: meshes.overlays[state.index] ?? null, index: state.index });
+    }
+    return {
+      frame,
+      volume: this.volume && frame.sliceSource ? { data: this.volume, frame: frame.sliceSource } : null,
+      volumeShown: frame.volume !== null,
+      tracts,
+      surfaces,
+      network,
+      viewer,
+    };
   }
 
   /** What the camera frames: the volume, else the tracts, else the surfaces and network, else `empty`. */

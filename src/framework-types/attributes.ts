@@ -61,6 +61,23 @@ export interface BrainVolumeViewerAttributes {
   'tract-groups'?: string;
   /** Boolean attribute, as `hide-volume`. */
   'hide-colorbar'?: boolean | '';
+  /** "x y z" RAS+ mm: where the slice planes cross. */
+  slices?: string;
+  /** Any of "axial coronal sagittal". */
+  'show-slices'?: string;
+  'slice-opacity'?: NumberAttribute;
+  /** Boolean attribute, as `hide-volume`. */
+  crosshair?: boolean | '';
+  /** mm around the shown slice planes. */
+  'tract-slab'?: NumberAttribute;
+  /** "a b c d, ...": half-spaces a x + b y + c z > d cut away. */
+  'clip-planes'?: string;
+  /** "x0 y0 z0 x1 y1 z1" RAS+ mm. */
+  'clip-box'?: string;
+  /** Any of "volume tracts surfaces network slices". */
+  'clip-layers'?: string;
+  /** On unless "false". */
+  'pick-moves-slices'?: 'true' | 'false' | '';
 }
 
 /** The colour maps of the scalar colourings. */

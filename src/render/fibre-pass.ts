@@ -28,7 +28,7 @@ import {
 import type { TractColourMode } from '../tracts/tract-layer-style.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import { peelUniforms, type PeelInputs } from './mesh-pass.js';
-import type { ColourDepthTargets } from './render-targets.js';
+import { drawWithDepth, type ColourDepthTargets, type GeometryOutput } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
 import { withDefines } from './shader-source.js';
 import { createVertexTextures, type VertexTextures } from './vertex-textures.js';
@@ -137,6 +137,8 @@ export interface FibrePassDraw {
   camera: CameraMatrices;
   /** Depth peeling of translucent layers; null for opaque ones. */
   peel: PeelInputs | null;
+  /** The uniforms of glsl/cut.glsl for tracts (src/scene/scene-cuts.ts, cutUniforms). */
+  cuts: Record<string, unknown>;
 }
 
 /** How FibrePass is built on a context. */
@@ -185,6 +187,7 @@ export class FibrePass {
   private readonly corners: WebGLBuffer;
   private readonly maxPointSizePx: number;
   private readonly tractsToWorld = mat4.create();
+  private readonly viewToWorldMatrix = mat4.create();
   readonly mode: FibreIndexMode;
 
   constructor(
@@ -237,21 +240,9 @@ export class FibrePass {
   draw(request: FibrePassDraw): void {
     const { targets, widthPx, heightPx, layers } = request;
     if (layers.length === 0) return;
-    const gl = this.gl;
-    gl.enable(gl.DEPTH_TEST);
-    gl.depthMask(true);
-    gl.depthFunc(gl.LESS);
-    targets.colour.bind(widthPx, heightPx);
-    for (const layer of layers) this.drawLayer(targets.mrt ? 'mrt' : 'colour', layer, request);
-    if (targets.packed) {
-      // Same geometry, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
-      targets.packed.bind(widthPx, heightPx);
-      gl.depthFunc(gl.LEQUAL);
-      gl.depthMask(false);
-      for (const layer of layers) this.drawLayer('packed-depth', layer, request);
-      gl.depthMask(true);
-    }
-    gl.disable(gl.DEPTH_TEST);
+    drawWithDepth(this.gl, targets, widthPx, heightPx, (output) => {
+      for (const layer of layers) this.drawLayer(output, layer, request);
+    });
   }
 
   /** The shape a layer's tracts are drawn with on this context. */
@@ -262,7 +253,7 @@ export class FibrePass {
     return widthPx * pixelRatio > 1 ? 'wide' : 'lines';
   }
 
-  private drawLayer(output: FibreOutput, { buffers, state }: FibreDraw, request: FibrePassDraw): void {
+  private drawLayer(output: GeometryOutput, { buffers, state }: FibreDraw, request: FibrePassDraw): void {
     const { camera, peel, widthPx, heightPx, pixelRatio } = request;
     const style = state.style;
     const { geometry } = buffers;
@@ -311,6 +302,8 @@ export class FibrePass {
       u_lighting: style.lighting,
       u_opacity: peel ? style.opacity : 1,
       ...peelUniforms(peel, empty),
+      ...request.cuts,
+      u_viewToWorld: this.viewToWorld(camera),
     };
     const shape = this.shapeOf(state, pixelRatio);
     const vertices = simplified ? this.simplifiedVertexSource(buffers) : this.vertexSource(buffers);
@@ -321,7 +314,11 @@ export class FibrePass {
     if (style.endpoints) this.drawDots(this.use('dots', output, uniforms), vertices, vertexCount);
   }
 
-  private use(shape: FibreShape, output: FibreOutput, uniforms: Record<string, unknown>, pull = this.pulls(shape)): twgl.ProgramInfo {
+  private viewToWorld(camera: CameraMatrices): mat4 {
+    return mat4.invert(this.viewToWorldMatrix, camera.view) ?? mat4.identity(this.viewToWorldMatrix);
+  }
+
+  private use(shape: FibreShape, output: GeometryOutput, uniforms: Record<string, unknown>, pull = this.pulls(shape)): twgl.ProgramInfo {
     const program = this.program(shape, output === 'packed-depth', output === 'mrt', pull);
     this.gl.useProgram(program.program);
     twgl.setUniforms(program, uniforms);
@@ -402,7 +399,7 @@ export class FibrePass {
    * first `vertexCount`, each corner fetching its segment's vertices from the buffer's texture copy by
    * gl_VertexID; without the textures (too many vertices for one texture), instanced quads.
    */
-  private drawPulledSegments(shape: FibreShape, output: FibreOutput, uniforms: Record<string, unknown>, buffers: FibreBuffers, source: VertexSource, vertexCount: number): void {
+  private drawPulledSegments(shape: FibreShape, output: GeometryOutput, uniforms: Record<string, unknown>, buffers: FibreBuffers, source: VertexSource, vertexCount: number): void {
     const segments = vertexCount - 1;
     if (segments <= 0) return;
     const textures = buffers.vertexTextures(source);
@@ -453,12 +450,6 @@ export class FibrePass {
     });
   }
 }
-
-/**
- * What a fibre draw writes: the colour; the packed depth (the second draw of a packed target); or both
- * at once into two render targets (WebGL2 peel layers).
- */
-type FibreOutput = 'colour' | 'packed-depth' | 'mrt';
 
 /** A vertex buffer (full or simplified) and its scalars. */
 export interface VertexSource {

@@ -4,6 +4,7 @@ import type { TractLayerStyle } from '../tracts/tract-layer-style.js';
 import type { CameraMatrices } from '../scene/camera.js';
 import type { VolumeSpace } from '../scene/volume-space.js';
 import type { IntensityWindow } from '../volume/intensity-window.js';
+import type { SceneCuts } from '../scene/scene-cuts.js';
 
 /** Everything one frame depends on; the pipeline draws exactly this and keeps no other scene state. */
 export interface FrameState {
@@ -15,15 +16,23 @@ export interface FrameState {
   /** Linear RGB 0..1 shown where nothing is. */
   background: [number, number, number];
   volume: VolumeFrameState | null;
+  /** The volume the slices sample: as `volume`, but also when the volume itself is hidden. */
+  sliceSource: VolumeFrameState | null;
   /** The tract layers drawn, in order (the root's implicit layers first, then the children). */
   tracts: TractFrameState[];
   /** Surfaces and the network, keyed to the viewer's mesh buffers by `key`. */
   meshes: MeshFrameState[];
+  /** Slices, the tract slab and the clip planes. */
+  cuts: SceneCuts;
 }
 
 /** How one mesh layer (a surface, the network) is drawn this frame. */
 export interface MeshFrameState {
   key: string;
+  /** Which `clip-layers` name covers it. */
+  kind: 'surfaces' | 'network';
+  /** Surfaces: the surface's place in the viewer's list (0 for the network). */
+  index: number;
   /** 1 = opaque (drawn with the fibres); below 1 = translucent (depth-peeled). */
   opacity: number;
   /** Layer mm -> world RAS+ mm (e.g. FreeSurfer tkr-RAS -> scanner RAS); identity when absent. */

@@ -116,6 +116,16 @@ const SPHERE_SEGMENTS = 12;
 /** Sides of an edge tube. */
 const TUBE_SIDES = 8;
 
+/** Each node's sphere radius in mm: the style's radius scaled by the cube root of its value over the median value (0.4 to 3 times). */
+export function networkNodeRadii(network: Network, style: NetworkStyle = DEFAULT_NETWORK_STYLE): number[] {
+  const values = network.nodes.map((n) => n.value).filter((v): v is number => v !== undefined && Number.isFinite(v) && v > 0);
+  const medianValue = values.length > 0 ? [...values].sort((a, b) => a - b)[values.length >> 1]! : 1;
+  return network.nodes.map((node) => {
+    const scale = node.value !== undefined && node.value > 0 ? Math.cbrt(node.value / medianValue) : 1;
+    return style.nodeRadiusMm * Math.min(3, Math.max(0.4, scale));
+  });
+}
+
 /**
  * Nodes as spheres (radius by value, colour by group) and edges as tubes (radius and colour by
  * weight, the weight as the scalar so a minimum-weight threshold hides them in the vertex shader).
@@ -123,8 +133,7 @@ const TUBE_SIDES = 8;
 export function buildNetworkMesh(network: Network, style: NetworkStyle = DEFAULT_NETWORK_STYLE): MeshGeometry {
   const nodes = network.nodes;
   const edges = network.edges.filter((e) => e.source !== e.target && Number.isFinite(e.weight));
-  const values = nodes.map((n) => n.value).filter((v): v is number => v !== undefined && Number.isFinite(v) && v > 0);
-  const medianValue = values.length > 0 ? [...values].sort((a, b) => a - b)[values.length >> 1]! : 1;
+  const radii = networkNodeRadii(network, style);
   const maxWeight = Math.max(1e-9, ...edges.map((e) => Math.abs(e.weight)));
   const groups = [...new Set(nodes.map((n) => n.group ?? ''))];
 
@@ -148,9 +157,8 @@ export function buildNetworkMesh(network: Network, style: NetworkStyle = DEFAULT
     return v++;
   };
 
-  for (const node of nodes) {
-    const scale = node.value !== undefined && node.value > 0 ? Math.cbrt(node.value / medianValue) : 1;
-    const r = style.nodeRadiusMm * Math.min(3, Math.max(0.4, scale));
+  for (const [index, node] of nodes.entries()) {
+    const r = radii[index]!;
     const colour = groupColour(groups.indexOf(node.group ?? ''), groups.length);
     const first = v;
     for (let ring = 0; ring <= SPHERE_RINGS; ring++) {

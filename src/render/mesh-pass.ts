@@ -9,8 +9,9 @@ import type { GL } from './capabilities.js';
 import type { MeshFrameState } from './frame-state.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import { MESH_VERTEX_BYTES, type MeshGeometry } from './mesh-geometry.js';
-import type { ColourDepthTargets } from './render-targets.js';
+import { drawWithDepth, type ColourDepthTargets } from './render-targets.js';
 import { withDefines } from './shader-source.js';
+import { cutUniforms, type SceneCuts } from '../scene/scene-cuts.js';
 import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-tracking.js';
 
 /** Colour maps the mesh shader knows, by their uniform value. */
@@ -77,6 +78,7 @@ export interface MeshPassDraw {
   eyeWorld: ArrayLike<number>;
   /** Depth peeling of translucent meshes; null for opaque ones. */
   peel: PeelInputs | null;
+  cuts: SceneCuts;
 }
 
 /**
@@ -124,21 +126,9 @@ export class MeshPass {
   draw(request: MeshPassDraw): void {
     const { targets, widthPx, heightPx, meshes } = request;
     if (meshes.length === 0) return;
-    const gl = this.gl;
-    gl.enable(gl.DEPTH_TEST);
-    gl.depthMask(true);
-    gl.depthFunc(gl.LESS);
-    targets.colour.bind(widthPx, heightPx);
-    this.drawWith(targets.mrt ? this.mrtProgramInfo() : this.program, request);
-    if (targets.packed) {
-      // Same meshes, same depths: LEQUAL keeps exactly the nearest fragment of each pixel.
-      targets.packed.bind(widthPx, heightPx);
-      gl.depthFunc(gl.LEQUAL);
-      gl.depthMask(false);
-      this.drawWith(this.depthProgram, request);
-      gl.depthMask(true);
-    }
-    gl.disable(gl.DEPTH_TEST);
+    drawWithDepth(this.gl, targets, widthPx, heightPx, (output) => {
+      this.drawWith(output === 'mrt' ? this.mrtProgramInfo() : output === 'packed-depth' ? this.depthProgram : this.program, request);
+    });
   }
 
   private mrtProgramInfo(): twgl.ProgramInfo {
@@ -146,7 +136,7 @@ export class MeshPass {
     return this.mrtProgram;
   }
 
-  private drawWith(program: twgl.ProgramInfo, { meshes, worldToClip, eyeWorld, peel }: MeshPassDraw): void {
+  private drawWith(program: twgl.ProgramInfo, { meshes, worldToClip, eyeWorld, peel, cuts }: MeshPassDraw): void {
     const gl = this.gl;
     const empty = this.emptyTexture2d;
     gl.useProgram(program.program);
@@ -162,6 +152,7 @@ export class MeshPass {
       else mat4.identity(this.layerToWorld);
       mat3.normalFromMat4(this.normalToWorld, this.layerToWorld);
       twgl.setUniforms(program, {
+        ...cutUniforms(cuts, state.kind),
         u_layerToWorld: this.layerToWorld,
         u_normalToWorld: this.normalToWorld,
         u_minScalar: state.minScalar,

@@ -17,9 +17,11 @@ import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 import { FibreBuffers, FibrePass, type FibreDraw } from './fibre-pass.js';
 import type { FrameState } from './frame-state.js';
 import { GpuResourceRegistry } from './gpu-resources.js';
-import { MeshBuffers, MeshPass, clearTargets, type MeshDraw } from './mesh-pass.js';
+import { MeshBuffers, MeshPass, clearTargets, type MeshDraw, type PeelInputs } from './mesh-pass.js';
 import type { MeshGeometry } from './mesh-geometry.js';
 import { RaymarchPass } from './raymarch-pass.js';
+import { SlicePass } from './slice-pass.js';
+import { cutUniforms } from '../scene/scene-cuts.js';
 import { ColourDepthTargets, exitTarget, webgl1ExitTarget, type DepthStorage, type RenderTarget } from './render-targets.js';
 import { MosaicSampler, Texture3dSampler, type VolumeSampler } from './volume-samplers.js';
 
@@ -51,6 +53,7 @@ export abstract class Pipeline {
   /** Fibres and opaque meshes: colour + depth (packed on WebGL1 without depth textures). */
   protected abstract readonly geometry: ColourDepthTargets;
   protected abstract readonly meshPass: MeshPass;
+  protected abstract readonly slicePass: SlicePass;
   /** Colour + depth targets of the peeled translucent layers (empty where peeling is impossible). */
   protected layers: ColourDepthTargets[] = [];
   /** 1x1 transparent 2D texture: "depth 0" before the first peel, and a stand-in for unused 2D samplers. */
@@ -126,26 +129,42 @@ export abstract class Pipeline {
       if (!buffers) continue;
       (state.style.opacity < 1 && this.layers.length > 0 ? translucentTracts : opaqueTracts).push({ buffers, state });
     }
-    const layerCount = translucent.length + translucentTracts.length > 0 ? this.layers.length : 0;
+    const volume = resources.volume && frame.volume ? resources.volume : null;
+    const sliced = resources.volume && frame.sliceSource ? resources.volume : null;
+    const cuts = frame.cuts;
+    // Slices need the volume they show; without peel targets translucent ones are drawn opaque.
+    const showsSlices = sliced !== null && (cuts.slices.shown.some(Boolean) || cuts.slices.crosshair);
+    const translucentSlices = showsSlices && cuts.slices.opacity < 1 && this.layers.length > 0;
+    const slices = (peel: PeelInputs | null, targets: ColourDepthTargets) => {
+      if (!showsSlices || (peel !== null) !== translucentSlices) return;
+      this.slicePass.draw({ targets, widthPx: w, heightPx: h, worldToClip, volume: sliced!, volumeFrame: frame.sliceSource!, cuts, peel });
+    };
+    const tractCuts = cutUniforms(cuts, 'tracts');
+    const layerCount = translucent.length + translucentTracts.length > 0 || translucentSlices ? this.layers.length : 0;
     const layers = this.layers.slice(0, layerCount);
     for (const target of [this.exit, this.geometry, ...layers]) target?.ensureSize(w, h);
     const worldToClip = camera.worldToClip;
     const eye = camera.eye;
     clearTargets(gl, this.geometry, w, h);
-    this.fibres.draw({ targets: this.geometry, widthPx: w, heightPx: h, pixelRatio, layers: opaqueTracts, camera, peel: null });
-    this.meshPass.draw({ targets: this.geometry, widthPx: w, heightPx: h, meshes: opaque, worldToClip, eyeWorld: eye, peel: null });
+    this.fibres.draw({ targets: this.geometry, widthPx: w, heightPx: h, pixelRatio, layers: opaqueTracts, camera, peel: null, cuts: tractCuts });
+    this.meshPass.draw({ targets: this.geometry, widthPx: w, heightPx: h, meshes: opaque, worldToClip, eyeWorld: eye, peel: null, cuts });
+    slices(null, this.geometry);
+    // The crosshair of translucent slices is opaque.
+    if (translucentSlices && cuts.slices.crosshair) {
+      this.slicePass.draw({ targets: this.geometry, widthPx: w, heightPx: h, worldToClip, volume: sliced!, volumeFrame: frame.sliceSource!, cuts: { ...cuts, slices: { ...cuts.slices, shown: [false, false, false] } }, peel: null });
+    }
     layers.forEach((layer, i) => {
       clearTargets(gl, layer, w, h);
-      const peel = {
+      const peel: PeelInputs = {
         previousDepth: i === 0 ? null : layers[i - 1]!.depthTexture,
         opaqueDepth: this.geometry.depthTexture,
         opaquePacked: this.geometry.depthPacked,
         targetSize: this.geometry.size,
       };
-      this.meshPass.draw({ targets: layer, widthPx: w, heightPx: h, meshes: translucent, worldToClip, eyeWorld: eye, peel });
-      this.fibres.draw({ targets: layer, widthPx: w, heightPx: h, pixelRatio, layers: translucentTracts, camera, peel });
+      this.meshPass.draw({ targets: layer, widthPx: w, heightPx: h, meshes: translucent, worldToClip, eyeWorld: eye, peel, cuts });
+      this.fibres.draw({ targets: layer, widthPx: w, heightPx: h, pixelRatio, layers: translucentTracts, camera, peel, cuts: tractCuts });
+      slices(peel, layer);
     });
-    const volume = resources.volume && frame.volume ? resources.volume : null;
     if (this.cube && this.exit) this.cube.draw(this.exit, w, h, worldToClip, volume ? frame.volume!.space.textureToWorld : null);
     this.raymarch.draw(frame, volume, {
       targetSize: this.geometry.size,
@@ -171,6 +190,7 @@ export class Webgl2Pipeline extends Pipeline {
   protected readonly exit: RenderTarget;
   protected readonly geometry: ColourDepthTargets;
   protected readonly meshPass: MeshPass;
+  protected readonly slicePass: SlicePass;
 
   constructor(
     protected override readonly gl: WebGL2RenderingContext,
@@ -190,6 +210,7 @@ export class Webgl2Pipeline extends Pipeline {
         fragDepth: true,
       });
       this.meshPass = new MeshPass(gl, this.registry, true, this.colormaps, this.emptyTexture2d);
+      this.slicePass = new SlicePass(gl, this.registry, true, this.emptyTexture2d);
       const emptyVolume = this.emptyVolumeTexture();
       this.raymarch = new RaymarchPass(gl, this.registry, {
         shaders: { vertex: raymarchVert2, fragment: raymarchFrag2 },
@@ -244,6 +265,7 @@ export class Webgl1Pipeline extends Pipeline {
   protected readonly exit: RenderTarget | null;
   protected readonly geometry: ColourDepthTargets;
   protected readonly meshPass: MeshPass;
+  protected readonly slicePass: SlicePass;
   /** Largest mosaic side the device allows (texture limit; 1024 without highp). */
   readonly deviceMaxMosaicSize: number;
 
@@ -276,6 +298,7 @@ export class Webgl1Pipeline extends Pipeline {
       });
       this.geometry = ColourDepthTargets.create(gl, this.registry, packed ? 'packed' : 'textures');
       this.meshPass = new MeshPass(gl, this.registry, false, this.colormaps, this.emptyTexture2d);
+      this.slicePass = new SlicePass(gl, this.registry, false, this.emptyTexture2d);
       // Each peeled layer takes two of the fragment shader's texture units.
       const units = gl.getParameter(gl.MAX_TEXTURE_IMAGE_UNITS) as number;
       const layers = Math.max(0, Math.min(MAX_PEELED_LAYERS, Math.floor((units - RAYMARCH_BASE_UNITS) / 2)));

@@ -5,6 +5,7 @@ import type { FrameState } from './frame-state.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { RenderTarget } from './render-targets.js';
 import { withDefines } from './shader-source.js';
+import { planeArray, textureSpacePlanes } from '../scene/scene-cuts.js';
 import { disableAttributes, trackedBufferInfo, trackedProgram, type ShaderPair } from './twgl-tracking.js';
 import type { VolumeSampler } from './volume-samplers.js';
 
@@ -105,6 +106,7 @@ export class RaymarchPass {
       u_hasVolume: false,
       u_clipToTexture: this.clipToTexture,
       u_layerCount: inputs.layers.length,
+      u_volumeClipCount: 0,
       ...this.emptyVolumeUniforms,
     };
     // NOTE: every sampler gets a texture even when unused: an unset one stays on unit 0, and if a
@@ -133,6 +135,9 @@ export class RaymarchPass {
         u_steps: steps,
         u_maxSamples: maxSamplesFor(steps),
       });
+      const clip = frame.cuts.clipLayers.has('volume') ? textureSpacePlanes(frame.cuts.clipPlanes, space.textureToWorld) : [];
+      uniforms.u_volumeClipCount = clip.length;
+      uniforms.u_volumeClipPlanes = planeArray(clip);
     }
     twgl.setBuffersAndAttributes(gl, program, this.triangle);
     twgl.setUniforms(program, uniforms);

@@ -209,3 +209,30 @@ export class ColourDepthTargets {
     this.packed?.ensureSize(width, height);
   }
 }
+
+/**
+ * What a geometry draw writes: the colour; the packed depth (the second draw of a packed target); or
+ * both at once into two render targets (WebGL2 peel layers).
+ */
+export type GeometryOutput = 'colour' | 'packed-depth' | 'mrt';
+
+/**
+ * Draws geometry into the corner of a target pair with depth test and depth writes; where the
+ * depth is packed into a second target (no depth textures, WebGL1 peel layers) the same geometry is
+ * drawn again to write it, and LEQUAL keeps exactly the nearest fragment of each pixel.
+ */
+export function drawWithDepth(gl: GL, targets: ColourDepthTargets, widthPx: number, heightPx: number, draw: (output: GeometryOutput) => void): void {
+  gl.enable(gl.DEPTH_TEST);
+  gl.depthMask(true);
+  gl.depthFunc(gl.LESS);
+  targets.colour.bind(widthPx, heightPx);
+  draw(targets.mrt ? 'mrt' : 'colour');
+  if (targets.packed) {
+    targets.packed.bind(widthPx, heightPx);
+    gl.depthFunc(gl.LEQUAL);
+    gl.depthMask(false);
+    draw('packed-depth');
+    gl.depthMask(true);
+  }
+  gl.disable(gl.DEPTH_TEST);
+}

@@ -71,7 +71,7 @@ export class OrbitControls implements ReactiveController {
     if (event.button !== 0 && event.pointerType === 'mouse') return;
     if (!(event.composedPath()[0] instanceof HTMLCanvasElement)) return;
     this.pointers.set(event.pointerId, { x: event.clientX, y: event.clientY });
-    (event.target as Element).setPointerCapture?.(event.pointerId);
+    capturePointer(event);
     this.pinchDistance = this.currentPinchDistance();
   };
 
@@ -125,6 +125,19 @@ export class OrbitControls implements ReactiveController {
     if (this.pointers.size !== 2) return 0;
     const [a, b] = [...this.pointers.values()];
     return Math.hypot(a!.x - b!.x, a!.y - b!.y);
+  }
+}
+
+/**
+ * Keeps a drag's moves coming to the element when the pointer leaves it. NOTE: setPointerCapture
+ * throws NotFoundError for a pointer that is no longer active (released before the handler ran, or
+ * a synthetic event of a portal's own gesture code); the drag then works without capture.
+ */
+export function capturePointer(event: PointerEvent): void {
+  try {
+    (event.target as Element).setPointerCapture?.(event.pointerId);
+  } catch {
+    // Not an active pointer: nothing to capture.
   }
 }
 

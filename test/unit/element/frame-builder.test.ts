@@ -28,6 +28,9 @@ const VIEW: ViewSettings = {
   overlayThreshold: 0,
   overlayColormap: 'grey',
   networkMinWeight: 0,
+  sliceOpacity: 1,
+  crosshair: false,
+  tractSlab: 0,
 };
 
 function layersWithVolume(): ViewerLayers {

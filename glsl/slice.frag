@@ -1,0 +1,22 @@
+#version 300 es
+// WebGL2 slices: trilinear samples of the volume's 3D texture.
+precision highp float;
+precision highp sampler3D;
+#define VARYING in
+#define TEXTURE2D texture
+#define FRAG_COLOUR o_colour
+#ifdef BVV_MRT_DEPTH
+// Peel layers: colour, and the packed window depth (src/render/render-targets.ts, ColourDepthTargets).
+layout(location = 0) out vec4 o_colour;
+layout(location = 1) out vec4 o_packedDepth;
+#define FRAG_PACKED_DEPTH o_packedDepth
+#else
+out vec4 o_colour;
+#endif
+uniform sampler3D u_volume;
+
+float sampleVolume(vec3 p) {
+  return texture(u_volume, p).r;
+}
+
+#include "slice-frag-main.glsl"

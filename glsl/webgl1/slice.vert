@@ -1,0 +1,3 @@
+#define ATTRIBUTE attribute
+#define VARYING varying
+#include "../slice-vert-main.glsl"
