@@ -52,20 +52,22 @@ const SHOTS = [
     ],
   },
   {
-    // docs/api.md, "Slices, slab, clip planes and picking": three slices with the crosshair, the tracts
-    // within 6 mm of them, the front of the volume cut away (the demo's checkbox); then a click.
+    // docs/api.md, "Slices, slab, clip planes and picking": an axial slice with the crosshair, the tracts
+    // within 6 mm of it, the front of the volume cut away (the demo's checkbox), and the readout of a
+    // click on the slice.
     file: 'slices.png',
     attributes: {
-      'show-slices': 'axial coronal sagittal',
-      slices: '-8 -18 6',
+      'show-slices': 'axial',
+      slices: '0 -18 6',
+      'pick-moves-slices': 'false',
       crosshair: '',
       'tract-slab': '6',
       'clip-planes': '0 1 0 -18',
-      opacity: '3',
+      opacity: '6',
       azimuth: '35',
-      elevation: '35',
+      elevation: '30',
     },
-    click: [0.42, 0.62],
+    click: [0.62, 0.7],
     fullPage: true,
   },
   { file: 'paper-scene.png', page: 'paper.html', attributes: {} },
@@ -115,7 +117,13 @@ try {
     if (shot.click) {
       // A real click (not a drag) on the viewer: the demo's readout shows what `pick` reported.
       const box = await page.locator('brain-volume-viewer').boundingBox();
-      const picked = page.evaluate(() => new Promise((resolve) => document.querySelector('brain-volume-viewer').addEventListener('pick', (e) => resolve(e.detail.layer), { once: true })));
+      const picked = page.evaluate(
+        () =>
+          new Promise((resolve, reject) => {
+            document.querySelector('brain-volume-viewer').addEventListener('pick', (e) => resolve(e.detail.layer), { once: true });
+            setTimeout(() => reject(new Error('no pick event within 60 s of the click')), 60_000);
+          }),
+      );
       await page.mouse.click(box.x + box.width * shot.click[0], box.y + box.height * shot.click[1]);
       console.log(`  picked: ${await picked}`);
       await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);

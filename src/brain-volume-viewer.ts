@@ -9,9 +9,9 @@ import { buildFrameState } from './element/frame-builder.js';
 import { CUT_ATTRIBUTES, CUT_PROPERTIES, CutSettings, type CutProperty } from './element/cut-settings.js';
 import { SliceControls, planeName, type SliceView } from './element/slice-controls.js';
 import type { SliceControlsRow } from './element/controls-panel.js';
-import { volumeBox } from './render/slice-pass.js';
 import { pickScene, type PickResult } from './scene/picking.js';
 import { CutAttributeError, SLICE_PLANES } from './scene/scene-cuts.js';
+import { cubeBox } from './scene/volume-space.js';
 import { DEFAULT_OPACITY, DEFAULT_STEPS } from './limits.js';
 import { FrameScheduler, type FrameOutcome } from './element/frame-scheduler.js';
 import { colourBarStyles, colourBars, paintColourBars } from './element/colour-bar.js';
@@ -587,7 +587,7 @@ export class BrainVolumeViewer extends LitElement {
     const placement = this.layers.volumePlacement;
     const point = this.slicePoint();
     if (placement) {
-      const box = volumeBox(placement.textureToWorld);
+      const box = cubeBox(placement.textureToWorld);
       point[axis] = Math.min(box.max[axis]!, Math.max(box.min[axis]!, mm));
     } else point[axis] = mm;
     this.setSlicePoint(point, axis);
@@ -638,7 +638,7 @@ export class BrainVolumeViewer extends LitElement {
   private sliceControlsRow(): SliceControlsRow | null {
     const placement = this.layers.volumePlacement;
     if (!placement) return null;
-    const box = volumeBox(placement.textureToWorld);
+    const box = cubeBox(placement.textureToWorld);
     const shown = this.cutSettings.shown;
     return {
       point: this.slicePoint(),

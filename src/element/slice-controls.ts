@@ -127,9 +127,10 @@ export class SliceControls implements ReactiveController {
       this.drag = null;
       event.stopImmediatePropagation();
     }
+    // A press that did not move is a click, also on a plane's edge.
     if (press && press.pointerId === event.pointerId) {
       this.press = null;
-      if (!press.moved && !dragged) this.callbacks.click(event.clientX, event.clientY);
+      if (!press.moved) this.callbacks.click(event.clientX, event.clientY);
     }
   };
 

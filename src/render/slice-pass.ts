@@ -5,6 +5,7 @@ import sliceFrag2 from '../../glsl/slice.frag';
 import sliceVert1 from '../../glsl/webgl1/slice.vert';
 import sliceFrag1 from '../../glsl/webgl1/slice.frag';
 import { cutUniforms, type SceneCuts } from '../scene/scene-cuts.js';
+import { cubeBox } from '../scene/volume-space.js';
 import type { GL } from './capabilities.js';
 import type { VolumeFrameState } from './frame-state.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
@@ -120,22 +121,9 @@ export class SlicePass {
   }
 }
 
-/** The axis-aligned box (world mm) around a volume's cube. */
-export function volumeBox(textureToWorld: mat4): { min: vec3; max: vec3 } {
-  const min = vec3.fromValues(Infinity, Infinity, Infinity);
-  const max = vec3.fromValues(-Infinity, -Infinity, -Infinity);
-  const corner = vec3.create();
-  for (let c = 0; c < 8; c++) {
-    vec3.transformMat4(corner, [c & 1, (c >> 1) & 1, (c >> 2) & 1], textureToWorld);
-    vec3.min(min, min, corner);
-    vec3.max(max, max, corner);
-  }
-  return { min, max };
-}
-
 /** The shown planes through `point` (RAS+ mm) as rectangles over the volume's box; planes outside the box are left out. */
 export function slicePlanes(textureToWorld: mat4, point: ArrayLike<number>, shown: readonly boolean[]): WorldRectangle[] {
-  const { min, max } = volumeBox(textureToWorld);
+  const { min, max } = cubeBox(textureToWorld);
   const planes: WorldRectangle[] = [];
   for (let axis = 0; axis < 3; axis++) {
     if (!shown[axis] || point[axis]! < min[axis]! || point[axis]! > max[axis]!) continue;
@@ -153,7 +141,7 @@ export function slicePlanes(textureToWorld: mat4, point: ArrayLike<number>, show
 
 /** Three lines through `point` along the world axes, across the volume's box. */
 function crosshairLines(textureToWorld: mat4, point: ArrayLike<number>): WorldRectangle[] {
-  const { min, max } = volumeBox(textureToWorld);
+  const { min, max } = cubeBox(textureToWorld);
   return [0, 1, 2].map((axis) => {
     const origin = vec3.fromValues(point[0]!, point[1]!, point[2]!);
     origin[axis] = min[axis]!;

@@ -31,8 +31,8 @@ export function volumeSpace(dims: readonly number[], affineRowMajor: ArrayLike<n
   return { textureToWorld, textureToWorldLinear, longestEdgeMm, bounds: cubeBounds(textureToWorld) };
 }
 
-/** Bounding sphere of the unit cube mapped by `m`. */
-function cubeBounds(m: mat4): SceneBounds {
+/** The axis-aligned box (world mm) around the unit cube mapped by `m` (a volume's textureToWorld). */
+export function cubeBox(m: mat4): { min: vec3; max: vec3 } {
   const min = vec3.fromValues(Infinity, Infinity, Infinity);
   const max = vec3.fromValues(-Infinity, -Infinity, -Infinity);
   const corner = vec3.create();
@@ -41,6 +41,12 @@ function cubeBounds(m: mat4): SceneBounds {
     vec3.min(min, min, corner);
     vec3.max(max, max, corner);
   }
+  return { min, max };
+}
+
+/** Bounding sphere of the unit cube mapped by `m`. */
+function cubeBounds(m: mat4): SceneBounds {
+  const { min, max } = cubeBox(m);
   return boundsOfBox(min, max);
 }
 

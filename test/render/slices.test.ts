@@ -7,7 +7,7 @@ import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail, PickResult, SliceChangeEventDetail } from '../../src/events.js';
-import type { Surface, Volume } from '../../src/loaders/types.js';
+import type { Surface, Tractogram, Volume } from '../../src/loaders/types.js';
 import { animationFrames, difference, expectMatch, expectMismatch, mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { straight, syntheticVolume, tractsFrom, uniformVolume } from './support/synthetic.js';
 import { boxOfPoints, pixelNdc, referenceCamera, type Pose, type ReferenceCamera } from './support/reference/camera.js';
@@ -92,6 +92,16 @@ function red(pixels: Uint8ClampedArray, x: number, y: number): boolean {
 function client(viewer: BrainVolumeViewer, [x, y]: [number, number]): [number, number] {
   const rect = viewer.getBoundingClientRect();
   return [rect.left + x, rect.top + y];
+}
+
+/** The picture of a volume (window 0..255, opacity 3, 64 steps) with tracts under `attributes`, in a viewer removed afterwards. */
+async function renderOnce(volume: Volume, tracts: Tractogram, attributes: Record<string, string>): Promise<Uint8ClampedArray> {
+  const viewer = mountViewer({ window: '0 255', opacity: '3', steps: '64', ...attributes });
+  viewer.volume = volume;
+  viewer.tractogram = tracts;
+  const pixels = await viewerPixels(viewer);
+  viewer.remove();
+  return pixels;
 }
 
 function errors(viewer: BrainVolumeViewer): ErrorEventDetail[] {
@@ -199,14 +209,7 @@ describe('slices, slab, clip planes and picking', () => {
       const volume = syntheticVolume('uint8');
       const centreX = (placeVolume(volume).box.min[0] + placeVolume(volume).box.max[0]) / 2;
       const fibres = tractsFrom([straight([-25, -5, -20], [25, -5, 20]), straight([18, 10, -25], [18, 10, 25])]);
-      const render = async (attributes: Record<string, string>) => {
-        const viewer = mountViewer({ renderer, window: '0 255', opacity: '3', steps: '64', ...attributes });
-        viewer.volume = volume;
-        viewer.tractogram = fibres;
-        const pixels = await viewerPixels(viewer);
-        viewer.remove();
-        return pixels;
-      };
+      const render = (attributes: Record<string, string>) => renderOnce(volume, fibres, { renderer, ...attributes });
       const whole = await render({});
       const cut = await render({ 'clip-planes': `1 0 0 ${centreX}` });
       const fibresOnly = await render({ 'hide-volume': '' });
@@ -236,14 +239,7 @@ describe('slices, slab, clip planes and picking', () => {
   it('show-slices empty, a slab and clip layers without planes change no pixel', async () => {
     const volume = syntheticVolume('uint8');
     const fibres = tractsFrom([straight([-25, -5, -20], [25, -5, 20])]);
-    const render = async (attributes: Record<string, string>) => {
-      const viewer = mountViewer({ window: '0 255', opacity: '3', steps: '64', azimuth: '30', ...attributes });
-      viewer.volume = volume;
-      viewer.tractogram = fibres;
-      const pixels = await viewerPixels(viewer);
-      viewer.remove();
-      return pixels;
-    };
+    const render = (attributes: Record<string, string>) => renderOnce(volume, fibres, { azimuth: '30', ...attributes });
     const plain = await render({});
     const idle = await render({ 'show-slices': '', slices: '3 4 5', 'tract-slab': '4', 'clip-layers': 'volume tracts surfaces slices', 'slice-opacity': '0.4' });
     expectMatch(idle, plain, SAME_SCENE, 'nothing shown, nothing cut');
