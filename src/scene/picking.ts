@@ -129,72 +129,95 @@ function pixelRay(frame: FrameState, px: number, py: number): PickRay {
   return { origin, direction };
 }
 
-/** Fibres: the drawn segments whose screen distance to the pixel is within their half width (or PICK_TOLERANCE_PX). */
+/**
+ * Fibres: the drawn segments whose screen distance to the pixel is within their half width (or
+ * PICK_TOLERANCE_PX). Each point is projected with scalar arithmetic and nothing is allocated per
+ * point: 715k points take a few ms.
+ */
 function pickTracts(layer: PickTracts, frame: FrameState, ray: PickRay, px: number, py: number): GeometryHit | null {
   const { geometry, state, tracts } = layer;
   const style = state.style;
   const cuts = frame.cuts;
   const clipTracts = cuts.clipLayers.has('tracts') ? cuts.clipPlanes : [];
-  const { worldToClip, view, projection, near } = frame.camera;
-  const tractsToWorld = style.transform ?? mat4.create();
+  const { view, projection, near } = frame.camera;
+  // Tract mm -> world (transform, then offset) -> clip, as one matrix; and the view depth row.
+  const tractsToWorld = mat4.clone(style.transform ?? mat4.create());
+  const [ox, oy, oz] = style.offsetMm;
+  tractsToWorld[12] += ox;
+  tractsToWorld[13] += oy;
+  tractsToWorld[14] += oz;
+  const m = mat4.multiply(mat4.create(), frame.camera.worldToClip, tractsToWorld);
+  const d = mat4.multiply(mat4.create(), view, tractsToWorld);
   const { points, offsets } = tracts;
   const colouring = style.threshold && layer.colouring?.kind === 'scalar' ? layer.colouring : null;
   const tubes = style.shape === 'tubes';
   const halfWidthPx = (style.widthPx * frame.pixelRatio) / 2;
   const pxPerMmAtUnitDepth = projection[5]! * 0.5 * frame.heightPx;
-  const world = vec3.create();
-  const clip = vec4.create();
+  const halfW = frame.widthPx / 2;
+  const halfH = frame.heightPx / 2;
+  // Farthest a drawn fibre reaches from its axis on screen: segments whose screen box misses the
+  // pixel by more are skipped without the distance computation.
+  const lineReach = Math.max(halfWidthPx, PICK_TOLERANCE_PX);
   let best: GeometryHit | null = null;
   for (let tract = 0; tract < state.tractsShown; tract++) {
     if (geometry.lengthsMm[tract]! < style.minLengthMm) continue;
     const s = geometry.sourceStreamline[tract]!;
-    // The previous finite point: screen position (device px, y down), view depth (mm), world point, scalar.
-    let prev: ScreenPoint | null = null;
+    let havePrev = false;
+    let ax = 0, ay = 0, ad = 0, ap = 0;
     for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
-      const [x, y, z] = [points[3 * p]!, points[3 * p + 1]!, points[3 * p + 2]!];
+      const x = points[3 * p]!;
+      const y = points[3 * p + 1]!;
+      const z = points[3 * p + 2]!;
       if (!Number.isFinite(x) || !Number.isFinite(y) || !Number.isFinite(z)) continue;
-      vec3.transformMat4(world, [x, y, z], tractsToWorld);
-      vec3.add(world, world, style.offsetMm as unknown as vec3);
-      vec4.transformMat4(clip, [world[0], world[1], world[2], 1], worldToClip);
-      const here: ScreenPoint = {
-        x: ((clip[0] / clip[3] + 1) / 2) * frame.widthPx,
-        y: ((1 - clip[1] / clip[3]) / 2) * frame.heightPx,
-        depth: -(view[2]! * world[0] + view[6]! * world[1] + view[10]! * world[2] + view[14]!),
-        world: vec3.clone(world),
-        scalar: colouring ? colouring.values[(colouring.perPoint ? p : s) * colouring.components]! : 0,
-      };
-      if (prev && prev.depth > near && here.depth > near) {
-        const hit = segmentHit(prev, here, px, py);
-        if (hit) {
-          const depthAt = 1 / ((1 - hit.t3) / prev.depth + hit.t3 / here.depth);
+      const w = m[3]! * x + m[7]! * y + m[11]! * z + m[15]!;
+      const bx = halfW * (1 + (m[0]! * x + m[4]! * y + m[8]! * z + m[12]!) / w);
+      const by = halfH * (1 - (m[1]! * x + m[5]! * y + m[9]! * z + m[13]!) / w);
+      const bd = -(d[2]! * x + d[6]! * y + d[10]! * z + d[14]!);
+      if (havePrev && ad > near && bd > near) {
+        const reach = tubes ? Math.max((style.radiusMm * pxPerMmAtUnitDepth) / Math.min(ad, bd), PICK_TOLERANCE_PX) : lineReach;
+        const inBox = px >= Math.min(ax, bx) - reach && px <= Math.max(ax, bx) + reach && py >= Math.min(ay, by) - reach && py <= Math.max(ay, by) + reach;
+        if (inBox) {
+          const hit = segmentHit(ax, ay, ad, bx, by, bd, px, py);
+          const depthAt = 1 / ((1 - hit.t3) / ad + hit.t3 / bd);
           const reachPx = tubes ? (style.radiusMm * pxPerMmAtUnitDepth) / depthAt : halfWidthPx;
-          const point = vec3.lerp(vec3.create(), prev.world, here.world, hit.t3);
-          const scalar = prev.scalar + (here.scalar - prev.scalar) * hit.t3;
-          const threshold = colouring ? style.threshold : null;
-          const kept =
-            hit.distancePx <= Math.max(reachPx, PICK_TOLERANCE_PX) &&
-            !clippedAway(clipTracts, point) &&
-            !outsideSlab(cuts, point) &&
-            !(threshold && (!Number.isFinite(scalar) || scalar < threshold[0] || scalar > threshold[1]));
-          const distanceMm = rayDistance(ray, point, depthAt) - (tubes ? style.radiusMm : 0);
-          if (kept && (!best || distanceMm < best.distanceMm)) {
-            best = { distanceMm, point, result: { layer: 'tracts', target: layer.target, streamline: s } };
+          if (hit.distancePx <= Math.max(reachPx, PICK_TOLERANCE_PX)) {
+            const point = tractPoint(points, ap, p, hit.t3, tractsToWorld);
+            const scalar = colouring ? scalarAt(colouring, s, ap, p, hit.t3) : 0;
+            const threshold = colouring ? style.threshold : null;
+            const kept =
+              !clippedAway(clipTracts, point) && !outsideSlab(cuts, point) && !(threshold && (!Number.isFinite(scalar) || scalar < threshold[0] || scalar > threshold[1]));
+            const distanceMm = rayDistance(ray, point, depthAt) - (tubes ? style.radiusMm : 0);
+            if (kept && (!best || distanceMm < best.distanceMm)) {
+              best = { distanceMm, point, result: { layer: 'tracts', target: layer.target, streamline: s } };
+            }
           }
         }
       }
-      prev = here;
+      havePrev = true;
+      ax = bx;
+      ay = by;
+      ad = bd;
+      ap = p;
     }
   }
   return best;
 }
 
-/** A tract point projected for picking. */
-interface ScreenPoint {
-  x: number;
-  y: number;
-  depth: number;
-  world: vec3;
-  scalar: number;
+/** The world point at parameter t between tract points a and b (RAS+ mm, through the layer's transform and offset). */
+function tractPoint(points: Float32Array, a: number, b: number, t: number, tractsToWorld: mat4): vec3 {
+  const local = vec3.fromValues(
+    points[3 * a]! + t * (points[3 * b]! - points[3 * a]!),
+    points[3 * a + 1]! + t * (points[3 * b + 1]! - points[3 * a + 1]!),
+    points[3 * a + 2]! + t * (points[3 * b + 2]! - points[3 * a + 2]!),
+  );
+  return vec3.transformMat4(local, local, tractsToWorld);
+}
+
+/** A scalar colouring's value between points a and b of streamline s (per point: interpolated; per streamline: its value). */
+function scalarAt(colouring: Extract<TractColouring, { kind: 'scalar' }>, s: number, a: number, b: number, t: number): number {
+  const { values, components, perPoint } = colouring;
+  if (!perPoint) return values[s * components]!;
+  return values[a * components]! + t * (values[b * components]! - values[a * components]!);
 }
 
 /** The ray's length from its origin to `point` (nearly the view depth; exact for picking order). */
@@ -203,34 +226,36 @@ function rayDistance(ray: PickRay, point: vec3, fallback: number): number {
   return Number.isFinite(d) ? d : fallback;
 }
 
-/** Screen distance from (px, py) to segment a-b and the perspective-correct 3D parameter of the nearest point. */
-function segmentHit(a: { x: number; y: number; depth: number }, b: { x: number; y: number; depth: number }, px: number, py: number): { distancePx: number; t3: number } | null {
-  const dx = b.x - a.x;
-  const dy = b.y - a.y;
+/** Screen distance from (px, py) to segment a-b (device px, with view depths) and the perspective-correct 3D parameter of the nearest point. */
+function segmentHit(ax: number, ay: number, ad: number, bx: number, by: number, bd: number, px: number, py: number): { distancePx: number; t3: number } {
+  const dx = bx - ax;
+  const dy = by - ay;
   const length2 = dx * dx + dy * dy;
-  const t = length2 > 1e-12 ? Math.max(0, Math.min(1, ((px - a.x) * dx + (py - a.y) * dy) / length2)) : 0;
-  const distancePx = Math.hypot(px - (a.x + t * dx), py - (a.y + t * dy));
-  if (!Number.isFinite(distancePx)) return null;
+  const t = length2 > 1e-12 ? Math.max(0, Math.min(1, ((px - ax) * dx + (py - ay) * dy) / length2)) : 0;
+  const distancePx = Math.hypot(px - (ax + t * dx), py - (ay + t * dy));
   // Screen-linear t to the segment's own parameter (1/depth is linear on screen).
-  const t3 = (t / b.depth) / ((1 - t) / a.depth + t / b.depth);
+  const t3 = t / bd / ((1 - t) / ad + t / bd);
   return { distancePx, t3 };
 }
 
-/** Möller-Trumbore: the ray parameter where it meets triangle (a, b, c), or -1. */
-function rayTriangle(ray: PickRay, a: vec3, b: vec3, c: vec3): number {
-  const e1 = vec3.sub(vec3.create(), b, a);
-  const e2 = vec3.sub(vec3.create(), c, a);
-  const p = vec3.cross(vec3.create(), ray.direction, e2);
-  const det = vec3.dot(e1, p);
+/** Möller-Trumbore: the ray parameter where it meets triangle (i, j, k) of flat positions `p`, or -1; nothing allocated. */
+function rayTriangle(ray: PickRay, p: Float32Array, i: number, j: number, k: number): number {
+  const [ox, oy, oz] = ray.origin as unknown as [number, number, number];
+  const [dx, dy, dz] = ray.direction as unknown as [number, number, number];
+  const ax = p[3 * i]!, ay = p[3 * i + 1]!, az = p[3 * i + 2]!;
+  const e1x = p[3 * j]! - ax, e1y = p[3 * j + 1]! - ay, e1z = p[3 * j + 2]! - az;
+  const e2x = p[3 * k]! - ax, e2y = p[3 * k + 1]! - ay, e2z = p[3 * k + 2]! - az;
+  const qx = dy * e2z - dz * e2y, qy = dz * e2x - dx * e2z, qz = dx * e2y - dy * e2x;
+  const det = e1x * qx + e1y * qy + e1z * qz;
   if (Math.abs(det) < 1e-12) return -1;
   const inv = 1 / det;
-  const s = vec3.sub(vec3.create(), ray.origin, a);
-  const u = vec3.dot(s, p) * inv;
+  const sx = ox - ax, sy = oy - ay, sz = oz - az;
+  const u = (sx * qx + sy * qy + sz * qz) * inv;
   if (u < 0 || u > 1) return -1;
-  const q = vec3.cross(vec3.create(), s, e1);
-  const v = vec3.dot(ray.direction, q) * inv;
+  const rx = sy * e1z - sz * e1y, ry = sz * e1x - sx * e1z, rz = sx * e1y - sy * e1x;
+  const v = (dx * rx + dy * ry + dz * rz) * inv;
   if (v < 0 || u + v > 1) return -1;
-  const t = vec3.dot(e2, q) * inv;
+  const t = (e2x * rx + e2y * ry + e2z * rz) * inv;
   return t > 0 ? t : -1;
 }
 
@@ -242,20 +267,20 @@ function pickSurface(entry: PickScene['surfaces'][number], cuts: SceneCuts, ray:
   const world = new Float32Array(positions.length);
   const p = vec3.create();
   for (let i = 0; i < positions.length; i += 3) {
-    vec3.transformMat4(p, [positions[i]!, positions[i + 1]!, positions[i + 2]!], transform);
+    vec3.set(p, positions[i]!, positions[i + 1]!, positions[i + 2]!);
+    vec3.transformMat4(p, p, transform);
     world.set(p, i);
   }
-  const corner = (i: number) => vec3.fromValues(world[3 * i]!, world[3 * i + 1]!, world[3 * i + 2]!);
+  const distance2 = (v: number, point: vec3) => (world[3 * v]! - point[0]!) ** 2 + (world[3 * v + 1]! - point[1]!) ** 2 + (world[3 * v + 2]! - point[2]!) ** 2;
   let best: GeometryHit | null = null;
   const indices = surface.indices;
   for (let f = 0; f < indices.length; f += 3) {
     const [i, j, k] = [indices[f]!, indices[f + 1]!, indices[f + 2]!];
-    const [a, b, c] = [corner(i), corner(j), corner(k)];
-    const t = rayTriangle(ray, a, b, c);
+    const t = rayTriangle(ray, world, i, j, k);
     if (t < 0 || (best && t >= best.distanceMm)) continue;
     const point = vec3.scaleAndAdd(vec3.create(), ray.origin, ray.direction, t);
     if (clippedAway(planes, point)) continue;
-    const vertex = [i, j, k].reduce((nearest, v) => (vec3.distance(corner(v), point) < vec3.distance(corner(nearest), point) ? v : nearest));
+    const vertex = [i, j, k].reduce((nearest, v) => (distance2(v, point) < distance2(nearest, point) ? v : nearest));
     best = { distanceMm: t, point, result: { layer: 'surface', surface: entry.index, vertex, overlayValue: overlay ? (overlay[vertex] ?? null) : null } };
   }
   return best;

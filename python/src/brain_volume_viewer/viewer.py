@@ -189,7 +189,7 @@ class Viewer(_ElementAttributes, anywidget.AnyWidget):  # type: ignore[misc, val
     # --- events ----------------------------------------------------------------------------------
 
     def on(self, event: str, callback: EventCallback, remove: bool = False) -> EventCallback:
-        """Calls `callback(detail)` for each `event` the element fires (any name, e.g. 'pick' once it exists)."""
+        """Calls `callback(detail)` for each `event` the element fires (any name, e.g. "slice-change")."""
         dispatcher = self._callbacks.setdefault(event, CallbackDispatcher())
         dispatcher.register_callback(callback, remove=remove)
         self._events = sorted(name for name, d in self._callbacks.items() if d.callbacks)
@@ -204,7 +204,7 @@ class Viewer(_ElementAttributes, anywidget.AnyWidget):  # type: ignore[misc, val
         return self.on("error", callback, remove)
 
     def on_pick(self, callback: EventCallback, remove: bool = False) -> EventCallback:
-        """`pick` events, with the element's detail, once the element fires them."""
+        """`pick` events (a click on the viewer), with the element's detail: layer, rasMm, voxel, value, ..."""
         return self.on("pick", callback, remove)
 
     def _on_front_end_message(self, _widget: object, content: dict[str, Any], buffers: list[Any]) -> None:

@@ -3,7 +3,7 @@
 // picker's pieces that need no GPU (src/scene/picking.ts).
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { mat4, vec3 } from 'gl-matrix';
+import { mat4, vec3, vec4 } from 'gl-matrix';
 import { CutSettings } from '../../../src/element/cut-settings.js';
 import {
   CutAttributeError,
@@ -133,4 +133,35 @@ test('the picker samples the stored values trilinearly at voxel centres (i + 0.5
   assert.equal(sampleTrilinear(volume, [0.75, 0.75, 0.75]), 141, 'voxel (1, 1, 1)');
   assert.equal(sampleTrilinear(volume, [0.5, 0.5, 0.5]), 71, 'the mean of all eight');
   assert.equal(sampleTrilinear(volume, [0, 0, 0]), 1, 'clamped to the edge voxel');
+});
+
+test('pickScene: the nearer of two fibres crossing under the pixel, its streamline in the file; nothing beside them', async () => {
+  const { buildFibreGeometry } = await import('../../../src/tracts/fibre-geometry.js');
+  const { cameraMatrices } = await import('../../../src/scene/camera.js');
+  const { DEFAULT_TRACT_STYLE } = await import('../../../src/tracts/tract-layer-style.js');
+  const { pickScene } = await import('../../../src/scene/picking.js');
+  const { NO_CUTS } = await import('../../../src/scene/scene-cuts.js');
+  // Both cross the view axis (x = z = 0); the eye is on +y, so the one at y = 10 is in front.
+  const points = [[-20, -10, 0], [20, -10, 0], [0, 10, -20], [0, 10, 20], [30, 0, 30], [35, 0, 30]];
+  const tracts = { points: new Float32Array(points.flat()), offsets: new Uint32Array([0, 2, 4, 6]), header: {} };
+  const geometry = buildFibreGeometry(tracts);
+  const camera = cameraMatrices({ azimuthDeg: 0, elevationDeg: 0, zoom: 1 }, { center: [0, 0, 0], radius: 50, fitRadius: 40 }, 1);
+  const frame = { widthPx: 128, heightPx: 128, pixelRatio: 1, camera, background: [0, 0, 0] as [number, number, number], volume: null, sliceSource: null, tracts: [], meshes: [], cuts: NO_CUTS };
+  const state = { key: 'k', style: DEFAULT_TRACT_STYLE, tractsShown: geometry.tractCount, scalarRange: null, fullDetail: false, draft: false };
+  const viewer = {} as Element;
+  const scene = { frame, volume: null, volumeShown: false, tracts: [{ state, tracts, geometry, colouring: null, target: viewer }], surfaces: [], network: null, viewer };
+  const centre = pickScene(scene, 64, 64);
+  assert.equal(centre.layer, 'tracts');
+  assert.equal(centre.streamline, 1);
+  assert.ok(Math.abs(centre.rasMm![1] - 10) < 1e-3, `y ${centre.rasMm![1]}`);
+  const pixel = (p: number[]) => {
+    const c = vec4.transformMat4(vec4.create(), [p[0]!, p[1]!, p[2]!, 1], camera.worldToClip);
+    return [((c[0] / c[3] + 1) / 2) * 128, ((1 - c[1] / c[3]) / 2) * 128] as const;
+  };
+  assert.equal(pickScene(scene, ...pixel([0, 10, 15])).streamline, 1, 'on the vertical fibre only');
+  assert.equal(pickScene(scene, 20, 100).layer, null, 'beside both');
+  // The short one (5 mm) is picked, unless the minimum length hides it.
+  assert.equal(pickScene(scene, ...pixel([32, 0, 30])).streamline, 2);
+  const short = { ...state, style: { ...DEFAULT_TRACT_STYLE, minLengthMm: 10 } };
+  assert.equal(pickScene({ ...scene, tracts: [{ ...scene.tracts[0]!, state: short }] }, ...pixel([32, 0, 30])).layer, null);
 });
