@@ -6,6 +6,10 @@
 // A ray stops at early termination (A_a >= 1), at the cube's exit, or at the depth of the opaque
 // geometry drawn before it (fibres and opaque meshes); what the ray did not cover shows that
 // geometry, then the background.
+//
+// BVV_PROJECTION 1 (maximum) or 2 (minimum intensity projection) replaces equations 1-4 by the
+// extreme windowed value e of the same samples (in front of the geometry): the volume adds Vrgb(e) * Lf
+// with opacity e over the geometry behind it; translucent layers in front are composed over it.
 
 uniform sampler2D u_exitTexture;     // back faces: exit point (texture space), alpha = covered
 uniform sampler2D u_geometryColour;  // opaque geometry's colour (fibres, opaque meshes), alpha = covered
@@ -38,6 +42,16 @@ uniform vec3 u_brickCount;           // bricks along each axis (integers)
 #include "ray.glsl"
 #include "depth-packing.glsl"
 #include "raymarch-layers.glsl"
+
+// Vrgb of equation 2: the windowed value as grey, or (BVV_VOLUME_COLORMAP, `colormap`) through a
+// colour map of the lookup texture, at the nearest of its 256 colours.
+#ifdef BVV_VOLUME_COLORMAP
+#include "colormap.glsl"
+uniform float u_volumeColormapRow;
+#define VOLUME_COLOUR(v) colormapLookup(u_volumeColormapRow, v)
+#else
+#define VOLUME_COLOUR(v) vec3(v)
+#endif
 
 // Narrows [sStart, sStop] of the ray to what no clip plane cuts; false when nothing is left.
 bool clipRay(Ray ray, inout float sStart, inout float sStop) {
@@ -115,6 +129,10 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
 #ifdef BVV_BRICKS
   float brickEndS = -1.0;  // the samples before this lie in the current (non-empty) brick
 #endif
+#ifdef BVV_PROJECTION
+  float extreme = BVV_PROJECTION == 1 ? 0.0 : 1.0;
+  bool sampled = false;
+#endif
   for (int i = 0; i < BVV_MAX_SAMPLES + BVV_LAYERS; i++) {
     if (accumulated.a >= 1.0) break;
     float s = ray.sEnter + k * ds;
@@ -129,7 +147,8 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
 #endif
     if (marchDone) break;
     vec3 p = ray.origin + s * ray.direction;
-#ifdef BVV_BRICKS
+#if defined(BVV_BRICKS) && (!defined(BVV_PROJECTION) || BVV_PROJECTION == 1)
+    // (Not for the minimum projection: the bricks skipped hold its minimum, 0.)
     if (u_skipEmpty && s >= brickEndS) {
       bool empty;
       brickEndS = brickExit(ray, p, empty);
@@ -142,24 +161,39 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
     }
 #endif
     float v = clamp(sampleVolume(p) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
+#ifdef BVV_PROJECTION
+    extreme = BVV_PROJECTION == 1 ? max(extreme, v) : min(extreme, v);
+    sampled = true;
+    k += 1.0;
+    // Nothing can pass the brightest (or the darkest) value.
+    if (BVV_PROJECTION == 1 ? extreme >= 1.0 : extreme <= 0.0) break;
+    continue;
+#endif
     float sa = v * sampleAlpha;                       // (1) Sa = Va * Of / s
-    vec3 srgb = vec3(v) * sa * u_light;               // (2) Srgb = Vrgb * Sa * Lf
+    vec3 srgb = VOLUME_COLOUR(v) * sa * u_light;      // (2) Srgb = Vrgb * Sa * Lf
     accumulated.rgb += (1.0 - accumulated.a) * srgb;  // (3)
     accumulated.a += sa;                              // (4)
     k += 1.0;
-#if defined(BVV_BRICKS) && BVV_LAYERS == 0
+#if defined(BVV_BRICKS) && BVV_LAYERS == 0 && !defined(BVV_PROJECTION)
     // The next sample in the same iteration while it stays inside this (non-empty) brick and the
     // march: half the loop's bookkeeping per sample (9 % of the paper T1's frame at 1 sample/voxel).
     float s2 = s + ds;
     if (accumulated.a < 1.0 && s2 < brickEndS && s2 < sEnd && k < maxSamples) {
       float v2 = clamp(sampleVolume(p + ds * ray.direction) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
       float sa2 = v2 * sampleAlpha;
-      accumulated.rgb += (1.0 - accumulated.a) * (vec3(v2) * sa2 * u_light);
+      accumulated.rgb += (1.0 - accumulated.a) * (VOLUME_COLOUR(v2) * sa2 * u_light);
       accumulated.a += sa2;
       k += 1.0;
     }
 #endif
   }
+#ifdef BVV_PROJECTION
+  // The projection behind the layers the march composed in front of it.
+  float e = sampled ? extreme : 0.0;
+  float a = min(accumulated.a, 1.0);
+  accumulated.rgb += (1.0 - a) * VOLUME_COLOUR(e) * u_light;
+  accumulated.a = a + (1.0 - a) * e;
+#endif
   return true;
 }
 

@@ -9,8 +9,11 @@ uniform vec2 u_texelToIntensity;  // windowed intensity = texel * x + y, then cl
 uniform float u_opacity;
 uniform bool u_solid;
 uniform vec3 u_solidColour;
+uniform bool u_colormapped;       // the volume's `colormap` is not grey
+uniform float u_volumeColormapRow;
 VARYING vec3 v_world;
 
+#include "colormap.glsl"
 #include "depth-packing.glsl"
 #include "peel.glsl"
 #include "cut.glsl"
@@ -21,7 +24,8 @@ void main() {
   if (!u_solid) {
     vec3 p = (u_worldToTexture * vec4(v_world, 1.0)).xyz;
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) discard;
-    colour = vec3(clamp(sampleVolume(p) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0));
+    float v = clamp(sampleVolume(p) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
+    colour = u_colormapped ? colormapLookup(u_volumeColormapRow, v) : vec3(v);
   }
   if (peeledAway(gl_FragCoord.z)) discard;
   // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.

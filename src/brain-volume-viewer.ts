@@ -254,6 +254,10 @@ export class BrainVolumeViewer extends LitElement {
   @property({ attribute: 'tract-groups' }) tractGroups = '';
   /** Hides the colour bars of scalar tract colours. */
   @property({ type: Boolean, attribute: 'hide-colorbar' }) hideColorbar = false;
+  /** Vrgb of the volume: `grey` (the windowed value), `hot`, `viridis`, `cool`, `blue-white-red` or `cool-warm`; also on the slices. */
+  @property() colormap: ColormapName = 'grey';
+  /** `composite` (the paper's equations 1-4), `mip` or `minip`: maximum or minimum intensity projection of the volume. */
+  @property({ attribute: 'render-mode' }) renderMode: 'composite' | 'mip' | 'minip' = 'composite';
   /** "x y z" RAS+ mm: where the three slice planes cross; empty = the volume's centre. */
   @property() slices = '';
   /** The slice planes drawn: any of `axial coronal sagittal` (space-separated); empty draws none. */

@@ -1,5 +1,5 @@
 import { DEFAULT_OPACITY, DEFAULT_STEPS, MAX_STEPS } from '../limits.js';
-import type { FrameState } from '../render/frame-state.js';
+import type { FrameState, RenderMode } from '../render/frame-state.js';
 import { colormapByName, type ColormapName } from '../colour/colormaps.js';
 import { cameraMatrices, type SceneBounds } from '../scene/camera.js';
 import { parseWindow } from '../volume/intensity-window.js';
@@ -7,6 +7,9 @@ import { finiteOr, parseHexColour, parsePair } from './attributes.js';
 import { CutSettings } from './cut-settings.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import type { ViewerLayers } from './viewer-layers.js';
+
+/** The values of `render-mode`; anything else draws the paper's compositing. */
+const RENDER_MODES: readonly RenderMode[] = ['composite', 'mip', 'minip'];
 
 /** Scene shown before any data arrives: a 200 mm sphere around the origin. */
 const EMPTY_SCENE: SceneBounds = { center: [0, 0, 0], radius: 100, fitRadius: 100 };
@@ -32,6 +35,8 @@ export interface ViewSettings {
   overlayThreshold: number;
   overlayColormap: ColormapName;
   networkMinWeight: number;
+  renderMode: string;
+  colormap: string;
   sliceOpacity: number;
   crosshair: boolean;
   tractSlab: number;
@@ -79,6 +84,8 @@ export function buildFrameState(
         opacity: Math.max(0, finiteOr(view.opacity, DEFAULT_OPACITY)),
         light: Math.max(0, finiteOr(view.light, 1)),
         steps: Math.min(MAX_STEPS, Math.max(1, Math.round(finiteOr(view.steps, DEFAULT_STEPS)))),
+        colormap: colormapByName(view.colormap) ?? 'grey',
+        renderMode: RENDER_MODES.includes(view.renderMode as RenderMode) ? (view.renderMode as RenderMode) : 'composite',
       }
     : null;
   return {

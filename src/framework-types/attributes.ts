@@ -61,6 +61,8 @@ export interface BrainVolumeViewerAttributes {
   'tract-groups'?: string;
   /** Boolean attribute, as `hide-volume`. */
   'hide-colorbar'?: boolean | '';
+  'render-mode'?: 'composite' | 'mip' | 'minip';
+  colormap?: TractColormap;
   /** "x y z" RAS+ mm: where the slice planes cross. */
   slices?: string;
   /** Any of "axial coronal sagittal". */

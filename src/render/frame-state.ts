@@ -50,7 +50,14 @@ export interface VolumeFrameState {
   opacity: number;
   light: number;
   steps: number;
+  /** The paper's compositing, or a maximum / minimum intensity projection. */
+  renderMode: RenderMode;
+  /** Vrgb: `grey` (the windowed value itself) or a colour map of src/colour/colormaps.ts. */
+  colormap: ColormapName;
 }
+
+/** `render-mode`: the paper's compositing (equations 1-4), maximum or minimum intensity projection. */
+export type RenderMode = 'composite' | 'mip' | 'minip';
 
 /** How one tract layer is drawn this frame. */
 export interface TractFrameState {

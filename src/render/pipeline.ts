@@ -25,8 +25,8 @@ import { cutUniforms } from '../scene/scene-cuts.js';
 import { ColourDepthTargets, exitTarget, webgl1ExitTarget, type DepthStorage, type RenderTarget } from './render-targets.js';
 import { MosaicSampler, Texture3dSampler, type VolumeSampler } from './volume-samplers.js';
 
-/** Texture units the raymarch needs besides the layers: exit, geometry colour, geometry depth, volume. */
-const RAYMARCH_BASE_UNITS = 4;
+/** Texture units the raymarch needs besides the layers: exit, geometry colour, geometry depth, volume, colour maps. */
+const RAYMARCH_BASE_UNITS = 5;
 
 /** One viewer's data on the GPU (in that viewer's registry), drawn by a shared pipeline. */
 export interface ViewerResources {
@@ -210,13 +210,14 @@ export class Webgl2Pipeline extends Pipeline {
         fragDepth: true,
       });
       this.meshPass = new MeshPass(gl, this.registry, true, this.colormaps, this.emptyTexture2d);
-      this.slicePass = new SlicePass(gl, this.registry, true, this.emptyTexture2d);
+      this.slicePass = new SlicePass(gl, this.registry, true, this.emptyTexture2d, this.colormaps);
       const emptyVolume = this.emptyVolumeTexture();
       this.raymarch = new RaymarchPass(gl, this.registry, {
         shaders: { vertex: raymarchVert2, fragment: raymarchFrag2 },
         maxSteps: WEBGL2_MAX_STEPS,
         maxLayers: MAX_PEELED_LAYERS,
         emptyTexture2d: this.emptyTexture2d,
+        colormaps: this.colormaps,
         emptyVolumeUniforms: { u_volume: emptyVolume, u_bricks: emptyVolume, u_skipEmpty: false },
       });
       this.exit = exitTarget(gl, this.registry, capabilities.exitFormat);
@@ -298,7 +299,7 @@ export class Webgl1Pipeline extends Pipeline {
       });
       this.geometry = ColourDepthTargets.create(gl, this.registry, packed ? 'packed' : 'textures');
       this.meshPass = new MeshPass(gl, this.registry, false, this.colormaps, this.emptyTexture2d);
-      this.slicePass = new SlicePass(gl, this.registry, false, this.emptyTexture2d);
+      this.slicePass = new SlicePass(gl, this.registry, false, this.emptyTexture2d, this.colormaps);
       // Each peeled layer takes two of the fragment shader's texture units.
       const units = gl.getParameter(gl.MAX_TEXTURE_IMAGE_UNITS) as number;
       const layers = Math.max(0, Math.min(MAX_PEELED_LAYERS, Math.floor((units - RAYMARCH_BASE_UNITS) / 2)));
@@ -308,6 +309,7 @@ export class Webgl1Pipeline extends Pipeline {
         maxSteps: WEBGL1_MAX_STEPS,
         maxLayers: layers,
         emptyTexture2d: this.emptyTexture2d,
+        colormaps: this.colormaps,
         defines: { BVV_FORCE_MEDIUMP: !capabilities.highp },
       });
     } catch (error) {

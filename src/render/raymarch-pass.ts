@@ -1,7 +1,8 @@
 import * as twgl from 'twgl.js';
 import { mat3, mat4 } from 'gl-matrix';
 import type { GL } from './capabilities.js';
-import type { FrameState } from './frame-state.js';
+import type { FrameState, RenderMode } from './frame-state.js';
+import { COLORMAP_NAMES, colormapRow } from '../colour/colormaps.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { RenderTarget } from './render-targets.js';
 import { withDefines } from './shader-source.js';
@@ -17,6 +18,9 @@ export function maxSamplesFor(steps: number): number {
   return Math.ceil(steps * DIAGONAL_FACTOR) + 1;
 }
 
+/** BVV_PROJECTION of glsl/raymarch-main.glsl per render mode (false: the paper's compositing). */
+const PROJECTION: Record<RenderMode, number | false> = { composite: false, mip: 1, minip: 2 };
+
 /** How a RaymarchPass is built. */
 export interface RaymarchOptions {
   shaders: ShaderPair;
@@ -26,6 +30,8 @@ export interface RaymarchOptions {
   maxLayers: number;
   /** A 1x1 2D texture bound to the layer samplers unused this frame. */
   emptyTexture2d: WebGLTexture;
+  /** The colour-map lookup texture (src/colour/colormaps.ts), for `colormap`. */
+  colormaps: WebGLTexture;
   defines?: Record<string, string | number | boolean>;
   /** Bound when there is no volume (a sampler3D must not fall back to a unit holding a 2D texture). */
   emptyVolumeUniforms?: Record<string, unknown>;
@@ -51,11 +57,13 @@ export interface RaymarchInputs {
  * geometry and then the background.
  */
 export class RaymarchPass {
-  /** Without translucent layers: the march loop has no layer logic at all (a quarter faster on SwiftShader). */
-  private readonly plain: twgl.ProgramInfo;
-  /** With up to maxLayers layers, compiled the first time a frame has translucent layers. */
-  private layered: twgl.ProgramInfo | null = null;
-  private readonly layeredFragment: string;
+  /**
+   * Programs by render mode and layers: without translucent layers the march loop has no layer logic
+   * at all (a quarter faster on SwiftShader); each other variant is compiled the first time a frame needs it.
+   */
+  private readonly programs = new Map<string, twgl.ProgramInfo>();
+  private readonly fragment: (layers: number, mode: RenderMode, colormapped: boolean) => string;
+  private readonly colormaps: WebGLTexture;
   private readonly triangle: twgl.BufferInfo;
   private readonly textureToClip = mat4.create();
   private readonly clipToTexture = mat4.create();
@@ -78,10 +86,18 @@ export class RaymarchPass {
     this.maxLayers = maxLayers;
     this.emptyTexture2d = options.emptyTexture2d;
     this.emptyVolumeUniforms = options.emptyVolumeUniforms ?? {};
-    const fragment = (layers: number) => withDefines(shaders.fragment, { BVV_MAX_SAMPLES: maxSamplesFor(maxSteps), BVV_LAYERS: layers, ...defines });
-    this.plain = trackedProgram(gl, registry, shaders.vertex, fragment(0));
-    this.layeredFragment = fragment(maxLayers);
+    this.colormaps = options.colormaps;
+    this.fragment = (layers, mode, colormapped) =>
+      withDefines(shaders.fragment, {
+        BVV_MAX_SAMPLES: maxSamplesFor(maxSteps),
+        BVV_LAYERS: layers,
+        BVV_PROJECTION: PROJECTION[mode],
+        BVV_VOLUME_COLORMAP: colormapped,
+        ...defines,
+      });
     this.vertexSource = shaders.vertex;
+    // The paper's compositing without layers is compiled now: a context that cannot build it fails at once.
+    this.programFor(0, 'composite', false);
     this.triangle = trackedBufferInfo(gl, registry, {
       a_ndc: { numComponents: 2, data: new Float32Array([-1, -1, 3, -1, -1, 3]) },
     });
@@ -94,7 +110,8 @@ export class RaymarchPass {
     gl.viewport(0, 0, frame.widthPx, frame.heightPx);
     gl.disable(gl.DEPTH_TEST);
     gl.disable(gl.BLEND);
-    const program = this.programFor(inputs.layers.length);
+    const colormap = frame.volume && volume ? frame.volume.colormap : 'grey';
+    const program = this.programFor(inputs.layers.length, frame.volume?.renderMode ?? 'composite', colormap !== 'grey');
     gl.useProgram(program.program);
     const uniforms: Record<string, unknown> = {
       u_geometryColour: inputs.geometryColour,
@@ -107,6 +124,9 @@ export class RaymarchPass {
       u_clipToTexture: this.clipToTexture,
       u_layerCount: inputs.layers.length,
       u_volumeClipCount: 0,
+      u_colormaps: this.colormaps,
+      u_colormapCount: COLORMAP_NAMES.length,
+      u_volumeColormapRow: colormapRow(colormap),
       ...this.emptyVolumeUniforms,
     };
     // NOTE: every sampler gets a texture even when unused: an unset one stays on unit 0, and if a
@@ -145,9 +165,14 @@ export class RaymarchPass {
     disableAttributes(gl, program);
   }
 
-  private programFor(layers: number): twgl.ProgramInfo {
-    if (layers === 0 || this.maxLayers === 0) return this.plain;
-    this.layered ??= trackedProgram(this.gl, this.registry, this.vertexSource, this.layeredFragment);
-    return this.layered;
+  private programFor(layers: number, mode: RenderMode, colormapped: boolean): twgl.ProgramInfo {
+    const count = layers === 0 || this.maxLayers === 0 ? 0 : this.maxLayers;
+    const key = `${count}:${mode}:${colormapped}`;
+    let program = this.programs.get(key);
+    if (!program) {
+      program = trackedProgram(this.gl, this.registry, this.vertexSource, this.fragment(count, mode, colormapped));
+      this.programs.set(key, program);
+    }
+    return program;
   }
 }

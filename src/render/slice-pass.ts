@@ -4,6 +4,7 @@ import sliceVert2 from '../../glsl/slice.vert';
 import sliceFrag2 from '../../glsl/slice.frag';
 import sliceVert1 from '../../glsl/webgl1/slice.vert';
 import sliceFrag1 from '../../glsl/webgl1/slice.frag';
+import { COLORMAP_NAMES, colormapRow } from '../colour/colormaps.js';
 import { cutUniforms, type SceneCuts } from '../scene/scene-cuts.js';
 import { cubeBox } from '../scene/volume-space.js';
 import type { GL } from './capabilities.js';
@@ -56,6 +57,8 @@ export class SlicePass {
     private readonly webgl2: boolean,
     /** A 1x1 texture bound to the peel's depth samplers when there is nothing to peel against. */
     private readonly emptyTexture2d: WebGLTexture,
+    /** The colour-map lookup texture (src/colour/colormaps.ts), for the volume's `colormap`. */
+    private readonly colormaps: WebGLTexture,
   ) {
     this.quad = trackedBufferInfo(gl, registry, { a_corner: { numComponents: 2, data: new Float32Array([0, 0, 1, 0, 0, 1, 1, 1]) } });
     this.line = trackedBufferInfo(gl, registry, { a_corner: { numComponents: 2, data: new Float32Array([0, 0, 1, 0]) } });
@@ -93,6 +96,10 @@ export class SlicePass {
         u_opacity: peel ? slices.opacity : 1,
         u_solid: false,
         u_solidColour: CROSSHAIR_COLOUR,
+        u_colormaps: this.colormaps,
+        u_colormapCount: COLORMAP_NAMES.length,
+        u_colormapped: request.volumeFrame.colormap !== 'grey',
+        u_volumeColormapRow: colormapRow(request.volumeFrame.colormap),
       });
       if (planes.length > 0) {
         twgl.setBuffersAndAttributes(gl, program, this.quad);

@@ -9,7 +9,7 @@
 import type { Volume } from '../../../src/loaders/types.js';
 import { pixelNdc, referenceCamera, type Box, type Pose, type ReferenceCamera } from './reference/camera.js';
 import { transformDirection, transformPoint, multiply, invert, type M4, type V3 } from './reference/matrix.js';
-import { meshesBox, networkLayer, surfaceLayers, type ReferenceNetwork, type ReferenceSurface, type SurfaceSettings } from './reference/meshes.js';
+import { colormap, meshesBox, networkLayer, surfaceLayers, type ReferenceNetwork, type ReferenceSurface, type SurfaceSettings } from './reference/meshes.js';
 import { drawLine, drawMeshLayer, GeometryTarget, quantise, type LayerFragment, type LineRule } from './reference/raster.js';
 import { tractLines, tractsBox, type ReferenceTracts } from './reference/tracts.js';
 import { mosaicStorage, placeVolume, scaledValues, trilinearSampler, type SamplingDefects } from './reference/volume.js';
@@ -49,6 +49,16 @@ export interface ReferenceVolume {
    * factors (mosaicLayout.downsample). Absent: the stored values as they are (WebGL2).
    */
   mosaic?: { factors: [number, number, number] };
+  /**
+   * `render-mode` mip / minip (docs/api.md): the extreme windowed value e of the same samples in front
+   * of the geometry, drawn as grey e · Lf with opacity e over what is behind; absent: equations 1-4.
+   */
+  projection?: 'mip' | 'minip';
+  /**
+   * The volume's `colormap` (docs/api.md): Vrgb at the nearest of the map's 256 colours; absent: grey,
+   * the value itself. The reference knows `hot` (the surfaces' grey is another map).
+   */
+  colormap?: 'hot';
 }
 
 export interface ReferenceScene {
@@ -200,6 +210,7 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
     sample = trilinearSampler(grid, defects);
     maxSamples = Math.ceil(vol.steps * DIAGONAL_FACTOR) + 1;
   }
+  const volumeColour = (v: number): V3 => (vol?.colormap ? colormap(vol.colormap, v) : [v, v, v]);
 
   for (let y = 0; y < h; y += step) {
     for (let x = 0; x < w; x += step) {
@@ -245,6 +256,9 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
           const width = vol.window.max - vol.window.min;
           const layerS = layers.map((layer) => (layer.depth >= 1 ? 2 : parameterAt(layer.depth)));
           let next = 0;
+          const projection = vol.projection;
+          let extreme = projection === 'mip' ? 0 : 1;
+          let sampled = false;
           for (let k = 0; k < maxSamples; k++) {
             const s = sEnter + k * ds;
             if (s >= sEnd || acc[3]! >= 1) break;
@@ -253,12 +267,22 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
             if (acc[3]! >= 1) break;
             const value = sample(n[0] + s * d[0]!, n[1] + s * d[1]!, n[2] + s * d[2]!);
             const v = Math.min(1, Math.max(0, (value - vol.window.min) / width));
+            if (projection) {
+              extreme = projection === 'mip' ? Math.max(extreme, v) : Math.min(extreme, v);
+              sampled = true;
+              continue;
+            }
             const sa = v * sampleAlpha; // (1)
-            const srgb = v * sa * vol.light; // (2)
-            for (let c = 0; c < 3; c++) acc[c]! += (1 - acc[3]!) * srgb; // (3)
+            const vrgb = volumeColour(v);
+            for (let c = 0; c < 3; c++) acc[c]! += (1 - acc[3]!) * vrgb[c]! * sa * vol.light; // (2), (3)
             acc[3]! += sa; // (4)
           }
           while (next < layers.length && acc[3]! < 1) composeLayer(acc, layers[next++]!.rgba);
+          if (projection) {
+            const e = sampled ? extreme : 0;
+            const rgb = volumeColour(e);
+            composeLayer(acc, [rgb[0] * vol.light, rgb[1] * vol.light, rgb[2] * vol.light, e]);
+          }
         }
       }
       // No volume on this pixel: the translucent layers in depth order over the opaque geometry.

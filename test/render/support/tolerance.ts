@@ -107,6 +107,8 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   'translucent-tracts-in-volume': { chromium: [0.012, 1], firefox: [0.02, 0], webkit: [0.03, 0] },
   // slices.test.ts: slice planes against the trilinear sample at each pixel's point, both paths.
   'slice-sample': { chromium: [0.038, 0], firefox: [0.191, 0], webkit: [0.191, 0] },
+  // volume-modes.test.ts: render-mode mip / minip and colormap hot against the reference, both paths.
+  projection: { chromium: [0.016, 1], firefox: [0.022, 0], webkit: [0.036, 0] },
   // The same engine drawing the same scene twice, or two states that must draw the same scene
   // (loose-ends.test.ts: zoom clamped, a refused transform, sized later; tract-layers.test.ts checks
   // a changed picture against it): identical pixels in every engine.

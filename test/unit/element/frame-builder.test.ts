@@ -28,6 +28,8 @@ const VIEW: ViewSettings = {
   overlayThreshold: 0,
   overlayColormap: 'grey',
   networkMinWeight: 0,
+  renderMode: 'composite',
+  colormap: 'grey',
   sliceOpacity: 1,
   crosshair: false,
   tractSlab: 0,
