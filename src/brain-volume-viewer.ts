@@ -579,10 +579,12 @@ export class BrainVolumeViewer extends LitElement {
 
   private stepSlice(axis: number, steps: number): void {
     const placement = this.layers.volumePlacement;
-    const affine = this.layers.volume?.affine;
-    if (!placement || !affine) return;
-    // One voxel along this world axis: the length of the affine's row for it.
-    const voxelMm = Math.hypot(affine[4 * axis]!, affine[4 * axis + 1]!, affine[4 * axis + 2]!) || 1;
+    const dims = this.layers.volume?.dims;
+    if (!placement || !dims) return;
+    // One voxel along this world axis: the length of the voxel -> world row for it (volume-transform
+    // included; textureToWorld's columns are the voxel axes times the dimensions).
+    const t = placement.textureToWorld;
+    const voxelMm = Math.hypot(t[axis]! / (dims[0] ?? 1), t[4 + axis]! / (dims[1] ?? 1), t[8 + axis]! / (dims[2] ?? 1)) || 1;
     this.moveSlice(axis, this.slicePoint()[axis]! + steps * voxelMm);
   }
 

@@ -104,6 +104,17 @@ async function renderOnce(volume: Volume, tracts: Tractogram, attributes: Record
   return pixels;
 }
 
+/** A viewer showing `volume` only as an axial slice through the origin (window 0..1), with red fibres along `lines`. */
+function redFibresOnSlice(volume: Volume, lines: P[][], attributes: Record<string, string>): BrainVolumeViewer {
+  const viewer = mountViewer({ 'hide-volume': '', 'show-slices': 'axial', slices: '0 0 0', window: '0 1', ...attributes });
+  viewer.volume = volume;
+  const layer = document.createElement('bvv-tracts');
+  layer.setAttribute('color', '#ff0000');
+  layer.tractogram = tractsFrom(lines);
+  viewer.append(layer);
+  return viewer;
+}
+
 function errors(viewer: BrainVolumeViewer): ErrorEventDetail[] {
   const seen: ErrorEventDetail[] = [];
   viewer.addEventListener('error', (e) => seen.push(e.detail));
@@ -152,12 +163,7 @@ describe('slices, slab, clip planes and picking', () => {
       const volume = uniformVolume(0.5);
       const above = straight([-20, -5, 12], [20, -5, 12]);
       const below = straight([-20, 20, -12], [20, 20, -12]);
-      const viewer = mountViewer({ renderer, 'hide-volume': '', 'show-slices': 'axial', slices: '0 0 0', window: '0 1', elevation: '50' });
-      viewer.volume = volume;
-      const layer = document.createElement('bvv-tracts');
-      layer.setAttribute('color', '#ff0000');
-      layer.tractogram = tractsFrom([above, below]);
-      viewer.append(layer);
+      const viewer = redFibresOnSlice(volume, [above, below], { renderer, elevation: '50' });
       const pixels = await viewerPixels(viewer);
       await saveImage(`slice-hides-fibre.${renderer}`, pixels);
       const camera = referenceCamera(pose, placeVolume(volume).box, TEST_SIZE_PX, TEST_SIZE_PX);
@@ -178,12 +184,7 @@ describe('slices, slab, clip planes and picking', () => {
       const volume = uniformVolume(0);
       const far = straight([-20, 0, 20], [20, 0, 20]);
       const crossing = straight([5, 0, -30], [5, 0, 30], 30);
-      const viewer = mountViewer({ renderer, 'hide-volume': '', 'show-slices': 'axial', slices: '0 0 0', 'tract-slab': '5', window: '0 1' });
-      viewer.volume = volume;
-      const layer = document.createElement('bvv-tracts');
-      layer.setAttribute('color', '#ff0000');
-      layer.tractogram = tractsFrom([far, crossing]);
-      viewer.append(layer);
+      const viewer = redFibresOnSlice(volume, [far, crossing], { renderer, 'tract-slab': '5' });
       const pixels = await viewerPixels(viewer);
       await saveImage(`tract-slab.${renderer}`, pixels);
       const camera = referenceCamera({ azimuthDeg: 0, elevationDeg: 0, zoom: 1 }, placeVolume(volume).box, TEST_SIZE_PX, TEST_SIZE_PX);
