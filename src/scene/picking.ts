@@ -155,13 +155,16 @@ function pickTracts(layer: PickTracts, frame: FrameState, ray: PickRay, px: numb
   const pxPerMmAtUnitDepth = projection[5]! * 0.5 * frame.heightPx;
   const halfW = frame.widthPx / 2;
   const halfH = frame.heightPx / 2;
-  // Farthest a drawn fibre reaches from its axis on screen: segments whose screen box misses the
-  // pixel by more are skipped without the distance computation.
+  // Farthest a drawn fibre reaches from its axis on screen: segments (and whole streamlines, by their
+  // boxes) whose screen box misses the pixel by more are skipped without the distance computation.
   const lineReach = Math.max(halfWidthPx, PICK_TOLERANCE_PX);
+  const boxes = streamlineBoxes(tracts);
+  const corner = vec4.create();
   let best: GeometryHit | null = null;
   for (let tract = 0; tract < state.tractsShown; tract++) {
     if (geometry.lengthsMm[tract]! < style.minLengthMm) continue;
     const s = geometry.sourceStreamline[tract]!;
+    if (boxMisses(boxes, s, m, d, near, halfW, halfH, px, py, tubes ? style.radiusMm * pxPerMmAtUnitDepth : 0, lineReach, corner)) continue;
     let havePrev = false;
     let ax = 0, ay = 0, ad = 0, ap = 0;
     for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
@@ -201,6 +204,76 @@ function pickTracts(layer: PickTracts, frame: FrameState, ray: PickRay, px: numb
     }
   }
   return best;
+}
+
+/** Each streamline's box in its own mm (min x, y, z, max x, y, z; empty boxes inverted), made once per tractogram. */
+const boxCache = new WeakMap<Tractogram, Float32Array>();
+
+function streamlineBoxes(tracts: Tractogram): Float32Array {
+  let boxes = boxCache.get(tracts);
+  if (boxes) return boxes;
+  const { points, offsets } = tracts;
+  const count = Math.max(0, offsets.length - 1);
+  boxes = new Float32Array(6 * count);
+  for (let s = 0; s < count; s++) {
+    let [x0, y0, z0, x1, y1, z1] = [Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity];
+    for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
+      const x = points[3 * p]!;
+      const y = points[3 * p + 1]!;
+      const z = points[3 * p + 2]!;
+      if (!Number.isFinite(x) || !Number.isFinite(y) || !Number.isFinite(z)) continue;
+      x0 = Math.min(x0, x);
+      y0 = Math.min(y0, y);
+      z0 = Math.min(z0, z);
+      x1 = Math.max(x1, x);
+      y1 = Math.max(y1, y);
+      z1 = Math.max(z1, z);
+    }
+    boxes.set([x0, y0, z0, x1, y1, z1], 6 * s);
+  }
+  boxCache.set(tracts, boxes);
+  return boxes;
+}
+
+/**
+ * True when streamline s cannot be under pixel (px, py): its box's eight corners, projected through
+ * `m` (tract mm -> clip), cover a screen box that misses the pixel by more than the fibre's reach. A
+ * box reaching behind the near plane is never skipped.
+ */
+function boxMisses(
+  boxes: Float32Array,
+  s: number,
+  m: mat4,
+  d: mat4,
+  near: number,
+  halfW: number,
+  halfH: number,
+  px: number,
+  py: number,
+  tubeReachAtUnitDepth: number,
+  lineReach: number,
+  corner: vec4,
+): boolean {
+  const o = 6 * s;
+  if (!(boxes[o]! <= boxes[o + 3]!)) return true;
+  let [sx0, sy0, sx1, sy1, depth] = [Infinity, Infinity, -Infinity, -Infinity, Infinity];
+  for (let c = 0; c < 8; c++) {
+    const x = boxes[o + (c & 1 ? 3 : 0)]!;
+    const y = boxes[o + (c & 2 ? 4 : 1)]!;
+    const z = boxes[o + (c & 4 ? 5 : 2)]!;
+    const cornerDepth = -(d[2]! * x + d[6]! * y + d[10]! * z + d[14]!);
+    if (cornerDepth <= near) return false;
+    vec4.transformMat4(corner, [x, y, z, 1], m);
+    const cx = halfW * (1 + corner[0] / corner[3]);
+    const cy = halfH * (1 - corner[1] / corner[3]);
+    sx0 = Math.min(sx0, cx);
+    sx1 = Math.max(sx1, cx);
+    sy0 = Math.min(sy0, cy);
+    sy1 = Math.max(sy1, cy);
+    depth = Math.min(depth, cornerDepth);
+  }
+  const reach = Math.max(lineReach, tubeReachAtUnitDepth / depth);
+  return px < sx0 - reach || px > sx1 + reach || py < sy0 - reach || py > sy1 + reach;
 }
 
 /** The world point at parameter t between tract points a and b (RAS+ mm, through the layer's transform and offset). */
