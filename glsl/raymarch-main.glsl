@@ -52,6 +52,13 @@ uniform float u_volumeColormapRow;
 #else
 #define VOLUME_COLOUR(v) vec3(v)
 #endif
+// BVV_OVERLAYS (WebGL2; the including file includes overlay.glsl): the overlay volumes' colour at
+// the sample point replaces their opacity's share of Vrgb. Opacity stays the base volume's.
+#ifdef BVV_OVERLAYS
+#define SAMPLE_COLOUR(v, p) overlaid(VOLUME_COLOUR(v), p)
+#else
+#define SAMPLE_COLOUR(v, p) VOLUME_COLOUR(v)
+#endif
 
 // Narrows [sStart, sStop] of the ray to what no clip plane cuts; false when nothing is left.
 bool clipRay(Ray ray, inout float sStart, inout float sStop) {
@@ -170,7 +177,7 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
     continue;
 #endif
     float sa = v * sampleAlpha;                       // (1) Sa = Va * Of / s
-    vec3 srgb = VOLUME_COLOUR(v) * sa * u_light;      // (2) Srgb = Vrgb * Sa * Lf
+    vec3 srgb = SAMPLE_COLOUR(v, p) * sa * u_light;   // (2) Srgb = Vrgb * Sa * Lf
     accumulated.rgb += (1.0 - accumulated.a) * srgb;  // (3)
     accumulated.a += sa;                              // (4)
     k += 1.0;
@@ -179,9 +186,10 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
     // march: half the loop's bookkeeping per sample (9 % of the paper T1's frame at 1 sample/voxel).
     float s2 = s + ds;
     if (accumulated.a < 1.0 && s2 < brickEndS && s2 < sEnd && k < maxSamples) {
-      float v2 = clamp(sampleVolume(p + ds * ray.direction) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
+      vec3 p2 = p + ds * ray.direction;
+      float v2 = clamp(sampleVolume(p2) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
       float sa2 = v2 * sampleAlpha;
-      accumulated.rgb += (1.0 - accumulated.a) * (VOLUME_COLOUR(v2) * sa2 * u_light);
+      accumulated.rgb += (1.0 - accumulated.a) * (SAMPLE_COLOUR(v2, p2) * sa2 * u_light);
       accumulated.a += sa2;
       k += 1.0;
     }

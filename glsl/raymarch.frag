@@ -22,4 +22,8 @@ vec2 brickRange(vec3 cell) {
   return texelFetch(u_bricks, ivec3(cell), 0).rg;
 }
 
+#ifdef BVV_OVERLAYS
+#include "overlay.glsl"
+#endif
+
 #include "raymarch-main.glsl"

@@ -11,6 +11,7 @@ uniform bool u_solid;
 uniform vec3 u_solidColour;
 uniform bool u_colormapped;       // the volume's `colormap` is not grey
 uniform float u_volumeColormapRow;
+uniform bool u_hasOverlays;
 VARYING vec3 v_world;
 
 #include "colormap.glsl"
@@ -26,6 +27,9 @@ void main() {
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) discard;
     float v = clamp(sampleVolume(p) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
     colour = u_colormapped ? colormapLookup(u_volumeColormapRow, v) : vec3(v);
+#ifdef BVV_OVERLAY_TEXTURE
+    if (u_hasOverlays) colour = overlaid(colour, p);
+#endif
   }
   if (peeledAway(gl_FragCoord.z)) discard;
   // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.

@@ -19,4 +19,8 @@ float sampleVolume(vec3 p) {
   return texture(u_volume, p).r;
 }
 
+// The overlay volumes' colour (src/render/overlay-pass.ts); u_hasOverlays false: none this frame.
+#define BVV_OVERLAY_TEXTURE 1
+#include "overlay.glsl"
+
 #include "slice-frag-main.glsl"

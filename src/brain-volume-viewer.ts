@@ -316,6 +316,11 @@ export class BrainVolumeViewer extends LitElement {
         this.layers.tractChildChanged(child, changed);
         this.statusVersion++;
       },
+      volumeChildren: (children) => this.layers.syncVolumeChildren(children),
+      volumeChanged: (child, changed) => {
+        this.layers.volumeChildChanged(child, changed);
+        this.statusVersion++;
+      },
     });
     // The controllers register themselves with the element (addController) and live as long as it.
     new OrbitControls(this, () => this.drafts.interacted());

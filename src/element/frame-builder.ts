@@ -101,5 +101,6 @@ export function buildFrameState(
       .frameStates(meshes)
       .filter((state) => !(state.key === MeshLayers.networkKey ? view.hideNetwork : view.hideSurfaces)),
     cuts: cutSettings.cuts(view, bounds.center),
+    overlays: layers.overlayFrameStates(),
   };
 }

@@ -1,5 +1,6 @@
 import type { ReactiveController, ReactiveControllerHost } from 'lit';
 import { BvvTracts } from '../layers/bvv-tracts.js';
+import { BvvVolume } from '../layers/bvv-volume.js';
 import { LAYER_CHANGE_EVENT, type LayerChangeDetail } from '../layers/layer-element.js';
 
 /** What the viewer does with its layer children. */
@@ -8,6 +9,10 @@ export interface LayerChildrenHandlers {
   tractChildren(children: BvvTracts[]): void;
   /** A `<bvv-tracts>` child's properties changed. */
   tractChanged(child: BvvTracts, changed: string[]): void;
+  /** The `<bvv-volume>` children (overlays), in document order, after any was added, removed or moved. */
+  volumeChildren(children: BvvVolume[]): void;
+  /** A `<bvv-volume>` child's properties changed. */
+  volumeChanged(child: BvvVolume, changed: string[]): void;
 }
 
 /**
@@ -40,13 +45,17 @@ export class LayerChildren implements ReactiveController {
 
   /** The children as they are now. */
   sync(): void {
-    this.handlers.tractChildren([...this.host.children].filter((child): child is BvvTracts => child instanceof BvvTracts));
+    const children = [...this.host.children];
+    this.handlers.tractChildren(children.filter((child): child is BvvTracts => child instanceof BvvTracts));
+    this.handlers.volumeChildren(children.filter((child): child is BvvVolume => child instanceof BvvVolume));
   }
 
   private readonly onChange = (event: Event) => {
     const child = event.target;
-    if (!(child instanceof BvvTracts) || child.parentElement !== this.host) return;
+    if (!(child instanceof BvvTracts || child instanceof BvvVolume) || child.parentElement !== this.host) return;
     event.stopPropagation();
-    this.handlers.tractChanged(child, (event as CustomEvent<LayerChangeDetail>).detail.changed);
+    const changed = (event as CustomEvent<LayerChangeDetail>).detail.changed;
+    if (child instanceof BvvTracts) this.handlers.tractChanged(child, changed);
+    else this.handlers.volumeChanged(child, changed);
   };
 }

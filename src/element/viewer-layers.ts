@@ -3,8 +3,10 @@ import type { ErrorEventDetail, LayerName } from '../events.js';
 import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork } from '../loaders/index.js';
 import { LoaderError } from '../loaders/errors.js';
 import type { BvvTracts } from '../layers/bvv-tracts.js';
+import type { BvvVolume } from '../layers/bvv-volume.js';
+import { OverlayLayer } from './overlay-layers.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
-import type { FrameState, TractFrameState } from '../render/frame-state.js';
+import type { FrameState, OverlayFrameState, TractFrameState } from '../render/frame-state.js';
 import type { PickScene, PickTracts } from '../scene/picking.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { SceneBounds } from '../scene/camera.js';
@@ -50,6 +52,9 @@ export class ViewerLayers {
   /** The `<bvv-tracts>` children's layers, in document order. */
   private childTracts: TractLayer[] = [];
   private nextTractKey = 0;
+  /** The `<bvv-volume>` children's overlays, in document order. */
+  private overlays: OverlayLayer[] = [];
+  private nextOverlayKey = 0;
   readonly loaders: {
     volume: LayerLoader<Volume>;
     surfaces: LayerLoader<Surface[]>;
@@ -121,7 +126,64 @@ export class ViewerLayers {
     this.volume = volume;
     this.volumeStats = stats;
     this.placeVolume();
+    for (const overlay of this.overlays) overlay.baseChanged(volume);
     this.host.requestFrame();
+  }
+
+  /**
+   * The `<bvv-volume>` children, in document order: new ones get an overlay (their attributes
+   * applied, their file loaded), removed ones lose theirs (GPU data freed), moved ones are laid in their new order.
+   */
+  syncVolumeChildren(children: BvvVolume[]): void {
+    const previous = new Map(this.overlays.map((overlay) => [overlay.element, overlay]));
+    const next: OverlayLayer[] = [];
+    for (const child of children) {
+      let overlay = previous.get(child);
+      if (overlay) previous.delete(child);
+      else overlay = this.newOverlay(child);
+      next.push(overlay);
+    }
+    for (const removed of previous.values()) removed.dispose();
+    this.overlays = next;
+    this.host.requestFrame();
+  }
+
+  /** A `<bvv-volume>` child's properties changed. */
+  volumeChildChanged(child: BvvVolume, changed: string[]): void {
+    this.overlays.find((overlay) => overlay.element === child)?.changed(changed);
+    this.host.requestFrame();
+  }
+
+  /** This frame's overlays (none without a base volume). */
+  overlayFrameStates(): OverlayFrameState[] {
+    return this.overlays.map((overlay) => overlay.frameState(this.volume)).filter((s): s is OverlayFrameState => s !== null);
+  }
+
+  private newOverlay(element: BvvVolume): OverlayLayer {
+    const viewerHost = this.host;
+    const layers = this;
+    const host = {
+      get slot() {
+        return viewerHost.slot;
+      },
+      get requestInit() {
+        return viewerHost.requestInit;
+      },
+      get crossorigin() {
+        return viewerHost.crossorigin;
+      },
+      get fetchBytes() {
+        return viewerHost.fetchBytes;
+      },
+      get baseVolume() {
+        return layers.volume;
+      },
+      dispatchEvent: (event: Event) => viewerHost.dispatchEvent(event),
+      requestFrame: () => viewerHost.requestFrame(),
+      parseVolumeBytes: (bytes: Uint8Array, owned: boolean) => viewerHost.parseVolumeBytes(bytes, owned),
+      ownsBytes: (urls: string[]) => this.ownsBytes(urls),
+    };
+    return new OverlayLayer(host, this.loads, `overlay:${this.nextOverlayKey++}`, element);
   }
 
   /** Every tract layer, in drawing order: the root's implicit ones, then the children's. */
@@ -322,13 +384,15 @@ export class ViewerLayers {
       for (const [key, geometry] of this.meshes.surfaceMeshes(0)) slot.setMesh(key, geometry);
     });
     this.uploadOrReport('network', () => slot.setMesh(MeshLayers.networkKey, this.meshes.networkMesh()));
+    for (const overlay of this.overlays) this.uploadOrReport('volume', () => overlay.upload(slot), overlay.element);
   }
 
-  private uploadOrReport(layer: LayerName, upload: () => void): void {
+  private uploadOrReport(layer: LayerName, upload: () => void, target?: Element): void {
     try {
       upload();
     } catch (error) {
       const detail: ErrorEventDetail = { layer, url: '', code: errorCode(error), message: error instanceof Error ? error.message : String(error) };
+      if (target) detail.target = target;
       this.host.dispatchEvent(new CustomEvent('error', { detail }));
     }
   }

@@ -24,6 +24,28 @@ export interface FrameState {
   meshes: MeshFrameState[];
   /** Slices, the tract slab and the clip planes. */
   cuts: SceneCuts;
+  /** Overlay volumes shown (`<bvv-volume>` children), in document order (the last on top); only with a base volume. */
+  overlays: OverlayFrameState[];
+}
+
+/** How one overlay volume is drawn this frame. */
+export interface OverlayFrameState {
+  /** Its data in the viewer's slot. */
+  key: string;
+  /** Base volume texture space -> the overlay's texture space (through both affines). */
+  baseToOverlay: mat4;
+  /** The overlay's smallest voxel edge, mm: the grid it is resampled into is at least this fine. */
+  voxelMm: number;
+  style: {
+    /** Magnitude below which nothing is drawn. */
+    threshold: number;
+    /** Magnitudes at the ends of the colour maps. */
+    range: [number, number];
+    /** Colour-map rows of the lookup texture; -1: that sign is not drawn. */
+    positiveRow: number;
+    negativeRow: number;
+    opacity: number;
+  };
 }
 
 /** How one mesh layer (a surface, the network) is drawn this frame. */

@@ -19,6 +19,9 @@ import type { FrameState } from './frame-state.js';
 import { GpuResourceRegistry } from './gpu-resources.js';
 import { MeshBuffers, MeshPass, clearTargets, type MeshDraw, type PeelInputs } from './mesh-pass.js';
 import type { MeshGeometry } from './mesh-geometry.js';
+import { OverlayComposite, OverlayPass, OverlaySource } from './overlay-pass.js';
+import { overlayGridDims } from '../volume/overlay-style.js';
+import { LoaderError } from '../loaders/errors.js';
 import { RaymarchPass } from './raymarch-pass.js';
 import { SlicePass } from './slice-pass.js';
 import { cutUniforms } from '../scene/scene-cuts.js';
@@ -35,6 +38,10 @@ export interface ViewerResources {
   fibres: Map<string, FibreBuffers>;
   /** Surfaces and the network by key (matched to FrameState.meshes). */
   meshes: Map<string, MeshBuffers>;
+  /** Overlay volumes by key (matched to FrameState.overlays). */
+  overlays: Map<string, OverlaySource>;
+  /** The overlays resampled into the volume's grid (WebGL2). */
+  composite: OverlayComposite | null;
 }
 
 /**
@@ -97,6 +104,16 @@ export abstract class Pipeline {
   /** Uploads a viewer's volume into `registry`; throws RangeError if the device cannot hold it. */
   abstract createVolume(volume: Volume, registry: GpuResourceRegistry, maxMosaicSize: number | null): VolumeSampler;
 
+  /** An overlay volume's place on the GPU, in `registry` (its data is uploaded by OverlaySource.update). */
+  createOverlay(_registry: GpuResourceRegistry): OverlaySource {
+    throw new LoaderError('unsupported', 'Overlay volumes (<bvv-volume>) need WebGL2; this viewer draws with WebGL1.');
+  }
+
+  /** The overlays' colour in the volume's grid for this frame, or null (none, or WebGL1). */
+  protected overlayColours(_resources: ViewerResources, _frame: FrameState): WebGLTexture | null {
+    return null;
+  }
+
   /** Uploads a viewer's tracts into `registry`. */
   createFibres(geometry: FibreGeometry, registry: GpuResourceRegistry): FibreBuffers {
     return new FibreBuffers(this.gl, registry, geometry, this.fibres.mode);
@@ -137,8 +154,9 @@ export abstract class Pipeline {
     const translucentSlices = showsSlices && cuts.slices.opacity < 1 && this.layers.length > 0;
     const slices = (peel: PeelInputs | null, targets: ColourDepthTargets) => {
       if (!showsSlices || (peel !== null) !== translucentSlices) return;
-      this.slicePass.draw({ targets, widthPx: w, heightPx: h, worldToClip, volume: sliced!, volumeFrame: frame.sliceSource!, cuts, peel });
+      this.slicePass.draw({ targets, widthPx: w, heightPx: h, worldToClip, volume: sliced!, volumeFrame: frame.sliceSource!, cuts, peel, overlays });
     };
+    const overlays = this.overlayColours(resources, frame);
     const tractCuts = cutUniforms(cuts, 'tracts');
     const layerCount = translucent.length + translucentTracts.length > 0 || translucentSlices ? this.layers.length : 0;
     const layers = this.layers.slice(0, layerCount);
@@ -151,7 +169,7 @@ export abstract class Pipeline {
     slices(null, this.geometry);
     // The crosshair of translucent slices is opaque.
     if (translucentSlices && cuts.slices.crosshair) {
-      this.slicePass.draw({ targets: this.geometry, widthPx: w, heightPx: h, worldToClip, volume: sliced!, volumeFrame: frame.sliceSource!, cuts: { ...cuts, slices: { ...cuts.slices, shown: [false, false, false] } }, peel: null });
+      this.slicePass.draw({ targets: this.geometry, widthPx: w, heightPx: h, worldToClip, volume: sliced!, volumeFrame: frame.sliceSource!, cuts: { ...cuts, slices: { ...cuts.slices, shown: [false, false, false] } }, peel: null, overlays: null });
     }
     layers.forEach((layer, i) => {
       clearTargets(gl, layer, w, h);
@@ -173,6 +191,7 @@ export abstract class Pipeline {
       geometryDepth: this.geometry.depthTexture,
       packedDepth: this.geometry.depthPacked,
       layers: layers.map((t) => ({ colour: t.colourTexture, depth: t.depthTexture })),
+      overlays: volume ? overlays : null,
     });
   }
 
@@ -191,6 +210,7 @@ export class Webgl2Pipeline extends Pipeline {
   protected readonly geometry: ColourDepthTargets;
   protected readonly meshPass: MeshPass;
   protected readonly slicePass: SlicePass;
+  readonly overlayPass: OverlayPass;
 
   constructor(
     protected override readonly gl: WebGL2RenderingContext,
@@ -210,15 +230,16 @@ export class Webgl2Pipeline extends Pipeline {
         fragDepth: true,
       });
       this.meshPass = new MeshPass(gl, this.registry, true, this.colormaps, this.emptyTexture2d);
-      this.slicePass = new SlicePass(gl, this.registry, true, this.emptyTexture2d, this.colormaps);
       const emptyVolume = this.emptyVolumeTexture();
+      this.slicePass = new SlicePass(gl, this.registry, true, this.emptyTexture2d, this.colormaps, emptyVolume);
+      this.overlayPass = new OverlayPass(gl, this.registry, this.colormaps, this.emptyTexture2d);
       this.raymarch = new RaymarchPass(gl, this.registry, {
         shaders: { vertex: raymarchVert2, fragment: raymarchFrag2 },
         maxSteps: WEBGL2_MAX_STEPS,
         maxLayers: MAX_PEELED_LAYERS,
         emptyTexture2d: this.emptyTexture2d,
         colormaps: this.colormaps,
-        emptyVolumeUniforms: { u_volume: emptyVolume, u_bricks: emptyVolume, u_skipEmpty: false },
+        emptyVolumeUniforms: { u_volume: emptyVolume, u_bricks: emptyVolume, u_skipEmpty: false, u_overlayColours: emptyVolume },
       });
       this.exit = exitTarget(gl, this.registry, capabilities.exitFormat);
       this.geometry = ColourDepthTargets.create(gl, this.registry, 'textures');
@@ -228,6 +249,24 @@ export class Webgl2Pipeline extends Pipeline {
       this.registry.releaseAll();
       throw error;
     }
+  }
+
+  override createOverlay(registry: GpuResourceRegistry): OverlaySource {
+    return new OverlaySource(this.gl, registry, this.capabilities.floatLinear, this.capabilities.max3dTextureSize);
+  }
+
+  protected override overlayColours(resources: ViewerResources, frame: FrameState): WebGLTexture | null {
+    const base = resources.volume;
+    if (!resources.composite) return null;
+    if (!(base instanceof Texture3dSampler) || frame.overlays.length === 0 || !(frame.volume || frame.sliceSource)) {
+      // No overlay shown: the colour grid goes (a shown one comes back drawn anew).
+      resources.composite.dispose();
+      return null;
+    }
+    const space = (frame.volume ?? frame.sliceSource)!.space;
+    const m = space.textureToWorldLinear;
+    const edgesMm = [0, 1, 2].map((a) => Math.hypot(m[3 * a]!, m[3 * a + 1]!, m[3 * a + 2]!));
+    return this.overlayPass.update(resources.composite, resources.overlays, frame.overlays, overlayGridDims(base.dims, edgesMm, frame.overlays), base.id);
   }
 
   createVolume(volume: Volume, registry: GpuResourceRegistry): VolumeSampler {

@@ -48,6 +48,8 @@ export interface RaymarchInputs {
   packedDepth: boolean;
   /** Peeled translucent layers, front to back: colour and depth textures. */
   layers: { colour: WebGLTexture; depth: WebGLTexture }[];
+  /** The overlay volumes' colour in the volume's grid (src/render/overlay-pass.ts), or null. */
+  overlays: WebGLTexture | null;
 }
 
 /**
@@ -62,7 +64,7 @@ export class RaymarchPass {
    * at all (a quarter faster on SwiftShader); each other variant is compiled the first time a frame needs it.
    */
   private readonly programs = new Map<string, twgl.ProgramInfo>();
-  private readonly fragment: (layers: number, mode: RenderMode, colormapped: boolean) => string;
+  private readonly fragment: (layers: number, mode: RenderMode, colormapped: boolean, overlays: boolean) => string;
   private readonly colormaps: WebGLTexture;
   private readonly triangle: twgl.BufferInfo;
   private readonly textureToClip = mat4.create();
@@ -87,17 +89,18 @@ export class RaymarchPass {
     this.emptyTexture2d = options.emptyTexture2d;
     this.emptyVolumeUniforms = options.emptyVolumeUniforms ?? {};
     this.colormaps = options.colormaps;
-    this.fragment = (layers, mode, colormapped) =>
+    this.fragment = (layers, mode, colormapped, overlays) =>
       withDefines(shaders.fragment, {
         BVV_MAX_SAMPLES: maxSamplesFor(maxSteps),
         BVV_LAYERS: layers,
         BVV_PROJECTION: PROJECTION[mode],
         BVV_VOLUME_COLORMAP: colormapped,
+        BVV_OVERLAYS: overlays,
         ...defines,
       });
     this.vertexSource = shaders.vertex;
     // The paper's compositing without layers is compiled now: a context that cannot build it fails at once.
-    this.programFor(0, 'composite', false);
+    this.programFor(0, 'composite', false, false);
     this.triangle = trackedBufferInfo(gl, registry, {
       a_ndc: { numComponents: 2, data: new Float32Array([-1, -1, 3, -1, -1, 3]) },
     });
@@ -111,7 +114,10 @@ export class RaymarchPass {
     gl.disable(gl.DEPTH_TEST);
     gl.disable(gl.BLEND);
     const colormap = frame.volume && volume ? frame.volume.colormap : 'grey';
-    const program = this.programFor(inputs.layers.length, frame.volume?.renderMode ?? 'composite', colormap !== 'grey');
+    const mode = frame.volume?.renderMode ?? 'composite';
+    // The overlays colour the paper's compositing; the projections show the base volume alone.
+    const overlays = mode === 'composite' && volume ? inputs.overlays : null;
+    const program = this.programFor(inputs.layers.length, mode, colormap !== 'grey', overlays !== null);
     gl.useProgram(program.program);
     const uniforms: Record<string, unknown> = {
       u_geometryColour: inputs.geometryColour,
@@ -129,6 +135,7 @@ export class RaymarchPass {
       u_volumeColormapRow: colormapRow(colormap),
       ...this.emptyVolumeUniforms,
     };
+    if (overlays) uniforms.u_overlayColours = overlays;
     // NOTE: every sampler gets a texture even when unused: an unset one stays on unit 0, and if a
     // sampler of another type (the 3D volume) sits there too, Firefox refuses the draw call.
     for (let i = 0; i < this.maxLayers; i++) {
@@ -165,12 +172,12 @@ export class RaymarchPass {
     disableAttributes(gl, program);
   }
 
-  private programFor(layers: number, mode: RenderMode, colormapped: boolean): twgl.ProgramInfo {
+  private programFor(layers: number, mode: RenderMode, colormapped: boolean, overlays: boolean): twgl.ProgramInfo {
     const count = layers === 0 || this.maxLayers === 0 ? 0 : this.maxLayers;
-    const key = `${count}:${mode}:${colormapped}`;
+    const key = `${count}:${mode}:${colormapped}:${overlays}`;
     let program = this.programs.get(key);
     if (!program) {
-      program = trackedProgram(this.gl, this.registry, this.vertexSource, this.fragment(count, mode, colormapped));
+      program = trackedProgram(this.gl, this.registry, this.vertexSource, this.fragment(count, mode, colormapped, overlays));
       this.programs.set(key, program);
     }
     return program;

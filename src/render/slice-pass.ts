@@ -30,6 +30,8 @@ export interface SlicePassDraw {
   cuts: SceneCuts;
   /** Null: opaque slices (and the crosshair) into the geometry target; else one peel of translucent slices. */
   peel: PeelInputs | null;
+  /** The overlay volumes' colour in the volume's grid (WebGL2), or null. */
+  overlays: WebGLTexture | null;
 }
 
 /** A rectangle (or, v zero, a line) in world mm: origin and two edges; `axis` is the world axis it is normal to (0 x, 1 y, 2 z). */
@@ -59,6 +61,8 @@ export class SlicePass {
     private readonly emptyTexture2d: WebGLTexture,
     /** The colour-map lookup texture (src/colour/colormaps.ts), for the volume's `colormap`. */
     private readonly colormaps: WebGLTexture,
+    /** WebGL2: a 1x1x1 3D texture for the overlay sampler when no overlay is shown. */
+    private readonly emptyTexture3d: WebGLTexture | null = null,
   ) {
     this.quad = trackedBufferInfo(gl, registry, { a_corner: { numComponents: 2, data: new Float32Array([0, 0, 1, 0, 0, 1, 1, 1]) } });
     this.line = trackedBufferInfo(gl, registry, { a_corner: { numComponents: 2, data: new Float32Array([0, 0, 1, 0]) } });
@@ -100,6 +104,8 @@ export class SlicePass {
         u_colormapCount: COLORMAP_NAMES.length,
         u_colormapped: request.volumeFrame.colormap !== 'grey',
         u_volumeColormapRow: colormapRow(request.volumeFrame.colormap),
+        u_hasOverlays: request.overlays !== null,
+        ...(this.emptyTexture3d ? { u_overlayColours: request.overlays ?? this.emptyTexture3d } : {}),
       });
       if (planes.length > 0) {
         twgl.setBuffersAndAttributes(gl, program, this.quad);

@@ -8,6 +8,7 @@ import { GpuResourceRegistry, type GpuResourceCounts } from './gpu-resources.js'
 import type { ViewerResources } from './pipeline.js';
 import type { MeshGeometry } from './mesh-geometry.js';
 import { MosaicSampler } from './volume-samplers.js';
+import { OverlayComposite, type OverlayData } from './overlay-pass.js';
 
 /** What the element hears from its slot. */
 export interface SlotEvents {
@@ -26,7 +27,9 @@ export class ViewerSlot implements ContextClient {
   private readonly output: CanvasRenderingContext2D;
   private readonly context: GpuContext;
   private readonly registry: GpuResourceRegistry;
-  private readonly resources: ViewerResources = { volume: null, fibres: new Map(), meshes: new Map() };
+  private readonly resources: ViewerResources;
+  /** Per overlay: what it uploads (kept for a restored context). */
+  private readonly overlays = new Map<string, OverlayData>();
   private volume: Volume | null = null;
   /** Per tract layer: packs the tracts again for a restored context (the packed arrays are not kept on the CPU). */
   private readonly repackFibres = new Map<string, () => FibreGeometry | null>();
@@ -42,6 +45,7 @@ export class ViewerSlot implements ContextClient {
   ) {
     this.context = GpuContext.acquire(request, this);
     this.registry = new GpuResourceRegistry(this.context.gl);
+    this.resources = { volume: null, fibres: new Map(), meshes: new Map(), overlays: new Map(), composite: new OverlayComposite(this.registry) };
     this.canvas = document.createElement('canvas');
     this.canvas.setAttribute('part', 'canvas');
     this.output = this.canvas.getContext('2d', { alpha: false })!;
@@ -84,6 +88,27 @@ export class ViewerSlot implements ContextClient {
     if (!geometry) return;
     if (geometry.tractCount > 0 && pipeline) this.resources.fibres.set(key, pipeline.createFibres(geometry, this.registry));
     this.repackFibres.set(key, repack ?? (() => geometry));
+  }
+
+  /**
+   * Uploads (or with null removes) an overlay volume's shown frame and colour table under `key`;
+   * what is already on the GPU is kept (another frame uploads that frame only). Throws LoaderError
+   * `unsupported` on WebGL1 and RangeError when the device cannot hold it; the previous upload stays then.
+   */
+  setOverlay(key: string, data: OverlayData | null): void {
+    const pipeline = this.context.pipeline;
+    if (!data) {
+      this.resources.overlays.get(key)?.dispose();
+      this.resources.overlays.delete(key);
+      this.overlays.delete(key);
+      return;
+    }
+    if (pipeline) {
+      const source = this.resources.overlays.get(key) ?? pipeline.createOverlay(this.registry);
+      source.update(data);
+      this.resources.overlays.set(key, source);
+    }
+    this.overlays.set(key, data);
   }
 
   /** Uploads (or with null removes) the mesh drawn for FrameState.meshes entries of this key. */
@@ -136,7 +161,9 @@ export class ViewerSlot implements ContextClient {
     this.resources.volume = null;
     this.resources.fibres.clear();
     this.resources.meshes.clear();
+    this.resources.overlays.clear();
     this.context.release(this);
+    this.overlays.clear();
     this.canvas.remove();
     this.volume = null;
     this.repackFibres.clear();
@@ -148,6 +175,8 @@ export class ViewerSlot implements ContextClient {
     this.resources.volume = null;
     this.resources.fibres.clear();
     this.resources.meshes.clear();
+    this.resources.overlays.clear();
+    this.resources.composite = new OverlayComposite(this.registry);
     this.events.onContextLost();
   }
 
@@ -156,6 +185,13 @@ export class ViewerSlot implements ContextClient {
     this.setVolume(this.volume);
     for (const [key, repack] of [...this.repackFibres]) this.setFibres(key, repack(), repack);
     for (const [key, geometry] of [...this.meshes]) this.setMesh(key, geometry);
+    for (const [key, data] of [...this.overlays]) {
+      try {
+        this.setOverlay(key, data);
+      } catch {
+        // It fitted before the loss; if the new context refuses it, the overlay is left off.
+      }
+    }
     this.events.onContextRestored();
   }
 }

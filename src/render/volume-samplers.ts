@@ -14,6 +14,8 @@ export interface VolumeSampler {
   dispose(): void;
 }
 
+let nextSamplerId = 0;
+
 /** Relative margin that keeps a brick's range around its voxels once they are rounded to half floats (2^-11). */
 const HALF_FLOAT_MARGIN = 2 ** -10;
 
@@ -31,6 +33,10 @@ export class Texture3dSampler implements VolumeSampler {
   private readonly bricks: WebGLTexture;
   private readonly brickCells: [number, number, number];
   private readonly brickCount: [number, number, number];
+  /** The texture's size in voxels (the grid overlays are resampled into). */
+  readonly dims: [number, number, number];
+  /** Tells this upload from any other (the overlay composite is redrawn for a new one). */
+  readonly id = `volume-${nextSamplerId++}`;
 
   constructor(
     gl: WebGL2RenderingContext,
@@ -70,6 +76,7 @@ export class Texture3dSampler implements VolumeSampler {
     registry.track('texture', this.texture, data.width * data.height * data.depth * TEXEL_BYTES[data.format]);
     this.rawPerTexel = data.rawPerTexel;
     const dims: [number, number, number] = [data.width, data.height, data.depth];
+    this.dims = dims;
     const grid = brickRangesAsSampled(buildBrickGrid(data.texels, dims), data.format);
     if (testHooks.emptySpaceSkipping === 'skip-everything') grid.ranges.fill(-1e30);
     this.brickCount = grid.counts;

@@ -26,6 +26,11 @@ export function frameVoxelCount(volume: Volume): number {
   return (volume.dims[0] ?? 1) * (volume.dims[1] ?? 1) * (volume.dims[2] ?? 1);
 }
 
+/** Frames of a volume: 1 for 3D, the product of the dimensions past the third for 4D and more. */
+export function volumeFrames(volume: Volume): number {
+  return Math.max(1, Math.floor(volume.data.length / (frameVoxelCount(volume) * (volume.components ?? 1))));
+}
+
 /** Range and robust window of frame 0 in scaled units; NaN/Inf voxels are counted, not used. */
 export function intensityStats(volume: Volume): IntensityStats {
   const n = frameVoxelCount(volume);

@@ -30,19 +30,20 @@ export interface VolumeTextureData {
 }
 
 /**
- * Chooses the 3D texture format for a volume's first frame and builds its texels. uint8 stays 8 bits
+ * Chooses the 3D texture format for one frame of a volume (the first by default) and builds its texels. uint8 stays 8 bits
  * unless its values span at most NARROW_UINT8_LEVELS levels; everything else becomes float, R32F when the device filters 32-bit floats linearly, else R16F
  * (exact for integers up to 2048). NaN and infinite voxels are replaced by the smallest finite
  * value so they render as the lowest value instead of poisoning the trilinear filter.
  */
-export function volumeTextureData(volume: Volume, floatLinear: boolean): VolumeTextureData {
+export function volumeTextureData(volume: Volume, floatLinear: boolean, frame = 0): VolumeTextureData {
   const [width, height, depth] = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
   const n = frameVoxelCount(volume);
-  if (volume.datatype === 'uint8' && !narrowRange(volume.data as Uint8Array, n)) {
-    return { format: 'r8', width, height, depth, texels: volume.data.subarray(0, n) as Uint8Array, rawPerTexel: 255, lossy: false };
+  const source = volume.data.subarray(frame * n, (frame + 1) * n);
+  if (source.length < n) throw new RangeError(`frame ${frame} is past the volume's ${Math.floor(volume.data.length / n)} frames`);
+  if (volume.datatype === 'uint8' && !narrowRange(source as Uint8Array, n)) {
+    return { format: 'r8', width, height, depth, texels: source as Uint8Array, rawPerTexel: 255, lossy: false };
   }
   const texels = new Float32Array(n);
-  const source = volume.data;
   // The stored value whose scaled value is lowest (a negative slope flips which end that is).
   const sign = volume.slope < 0 ? -1 : 1;
   let replacement = Infinity;

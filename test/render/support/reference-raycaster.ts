@@ -12,12 +12,14 @@ import { transformDirection, transformPoint, multiply, invert, type M4, type V3 
 import { colormap, meshesBox, networkLayer, surfaceLayers, type ReferenceNetwork, type ReferenceSurface, type SurfaceSettings } from './reference/meshes.js';
 import { drawLine, drawMeshLayer, GeometryTarget, quantise, type LayerFragment, type LineRule } from './reference/raster.js';
 import { tractLines, tractsBox, type ReferenceTracts } from './reference/tracts.js';
+import { overlaySampler, type ReferenceOverlay } from './reference/overlays.js';
 import { mosaicStorage, placeVolume, scaledValues, trilinearSampler, type SamplingDefects } from './reference/volume.js';
 
 export type { Pose } from './reference/camera.js';
 export type { LineRule } from './reference/raster.js';
 export { defaultWindow } from './reference/volume.js';
 export type { ReferenceTracts } from './reference/tracts.js';
+export type { ReferenceOverlay } from './reference/overlays.js';
 export type { ReferenceNetwork, ReferenceSurface, SurfaceSettings } from './reference/meshes.js';
 
 /** docs/api.md: translucent layers the GPU peels, and the depth step that makes a new one. */
@@ -59,6 +61,8 @@ export interface ReferenceVolume {
    * the value itself. The reference knows `hot` (the surfaces' grey is another map).
    */
   colormap?: 'hot';
+  /** `<bvv-volume>` overlays (docs/api.md): their colour replaces its alpha's share of Vrgb (not in the projections). */
+  overlays?: ReferenceOverlay[];
 }
 
 export interface ReferenceScene {
@@ -210,7 +214,15 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
     sample = trilinearSampler(grid, defects);
     maxSamples = Math.ceil(vol.steps * DIAGONAL_FACTOR) + 1;
   }
-  const volumeColour = (v: number): V3 => (vol?.colormap ? colormap(vol.colormap, v) : [v, v, v]);
+  const baseColour = (v: number): V3 => (vol?.colormap ? colormap(vol.colormap, v) : [v, v, v]);
+  const overlay = vol?.overlays?.length ? overlaySampler(vol.data, vol.overlays) : null;
+  const volumeColour = (v: number): V3 => baseColour(v);
+  const sampleColour = (v: number, x: number, y: number, z: number): V3 => {
+    const rgb = baseColour(v);
+    if (!overlay) return rgb;
+    const o = overlay(x, y, z);
+    return [0, 1, 2].map((c) => rgb[c]! * (1 - o[3]) + o[c]!) as V3;
+  };
 
   for (let y = 0; y < h; y += step) {
     for (let x = 0; x < w; x += step) {
@@ -265,7 +277,8 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
             // Layers the march has passed are composed before the sample.
             while (next < layers.length && layerS[next]! <= s && acc[3]! < 1) composeLayer(acc, layers[next++]!.rgba);
             if (acc[3]! >= 1) break;
-            const value = sample(n[0] + s * d[0]!, n[1] + s * d[1]!, n[2] + s * d[2]!);
+            const [px, py, pz] = [n[0] + s * d[0]!, n[1] + s * d[1]!, n[2] + s * d[2]!];
+            const value = sample(px, py, pz);
             const v = Math.min(1, Math.max(0, (value - vol.window.min) / width));
             if (projection) {
               extreme = projection === 'mip' ? Math.max(extreme, v) : Math.min(extreme, v);
@@ -273,7 +286,7 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
               continue;
             }
             const sa = v * sampleAlpha; // (1)
-            const vrgb = volumeColour(v);
+            const vrgb = sampleColour(v, px, py, pz);
             for (let c = 0; c < 3; c++) acc[c]! += (1 - acc[3]!) * vrgb[c]! * sa * vol.light; // (2), (3)
             acc[3]! += sa; // (4)
           }

@@ -128,6 +128,9 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   'golden-scene-fibres-in-opaque-volume': { chromium: [0.0, 0], firefox: [0.073, 1], webkit: [0.082, 3] },
   'golden-mni2mm-pial-curv-network': { chromium: [0.007, 0], firefox: [0.012, 0], webkit: [0.031, 5] },
   'golden-mni2mm-translucent-pial': { chromium: [0.013, 0], firefox: [0.02, 0], webkit: [0.035, 20] },
+  // overlays.test.ts: a z-map and the frames of a 4D one in the ray caster, labels and a marker on a slice.
+  overlay: { chromium: [0.015, 0], firefox: [0.002, 0], webkit: [0.031, 0] },
+  'overlay-slice': { chromium: [0.002, 0], firefox: [0.008, 0], webkit: [0.008, 0] },
 };
 
 /** BOUND_FACTOR × the worst engine's measurement, at least the floors; the mean rounded up to 0.01. */

@@ -217,3 +217,42 @@ describe('a real z-map (NeuroVault 10426, nilearn): negative and positive values
     for (const sample of g.voxel_samples) assert.equal(v.data[voxel(v.dims, sample.index)]! * v.slope + v.inter, sample.value, `voxel ${sample.index}`);
   });
 });
+
+describe('z-maps for overlays (zstat_float32, zstat_4d_int16)', () => {
+  for (const name of ['zstat_float32.nii.gz', 'zstat_4d_int16.nii.gz']) {
+    test(`${name}: every frame as nibabel reads it (scaled values, extremes, samples)`, () => {
+      const bytes = fixture(name);
+      const g = golden(name);
+      assert.equal(createHash('sha256').update(bytes).digest('hex'), g.sha256);
+      const v = parseVolume(bytes);
+      assert.deepEqual(v.dims, g.shape);
+      assert.deepEqual(v.affine, g.affine.flat());
+      const n = g.shape[0] * g.shape[1] * g.shape[2];
+      assert.equal(v.data.length, n * g.frames.length);
+      g.frames.forEach((f: { min: number; max: number; sum: number; nonzero: number; argmax: number[]; argmin: number[] }, t: number) => {
+        let min = Infinity;
+        let max = -Infinity;
+        let sum = 0;
+        let nonzero = 0;
+        for (let i = t * n; i < (t + 1) * n; i++) {
+          const value = v.data[i]! * v.slope + v.inter;
+          min = Math.min(min, value);
+          max = Math.max(max, value);
+          sum += value;
+          if (value !== 0) nonzero++;
+        }
+        assert.ok(Math.abs(min - f.min) < 1e-6 && Math.abs(max - f.max) < 1e-6, `frame ${t}: ${min}..${max}, nibabel ${f.min}..${f.max}`);
+        assert.ok(Math.abs(sum - f.sum) < 1e-3 * Math.max(1, Math.abs(f.sum)), `frame ${t}: sum ${sum}, nibabel ${f.sum}`);
+        assert.equal(nonzero, f.nonzero);
+        assert.ok(Math.abs(v.data[t * n + voxel(g.shape, f.argmax)]! * v.slope + v.inter - f.max) < 1e-6);
+        assert.ok(Math.abs(v.data[t * n + voxel(g.shape, f.argmin)]! * v.slope + v.inter - f.min) < 1e-6);
+      });
+      for (const s of g.voxel_samples as { index: number[]; values: number[] }[]) {
+        s.values.forEach((expected, t) => {
+          const value = v.data[t * n + voxel(g.shape, s.index)]! * v.slope + v.inter;
+          assert.ok(Math.abs(value - expected) < 1e-6, `${s.index} frame ${t}: ${value}, nibabel ${expected}`);
+        });
+      }
+    });
+  }
+});

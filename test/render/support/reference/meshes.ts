@@ -20,7 +20,7 @@ const OVERLAY_QUANTILE = 0.98;
 /** A node sphere's scalar: no minimum weight hides it. */
 const NEVER_HIDDEN = 3e38;
 
-export type Colormap = 'grey' | 'red-blue' | 'hot';
+export type Colormap = 'grey' | 'red-blue' | 'hot' | 'cool';
 
 export interface ReferenceSurface {
   data: Surface;
@@ -77,6 +77,7 @@ export function colormap(name: Colormap, t: number): V3 {
     return [g, g, g];
   }
   t = nearestColour(t);
+  if (name === 'cool') return [t, 1 - t, 1];
   if (name === 'red-blue') {
     const [from, to, f]: [V3, V3, number] =
       t < 0.5 ? [[0.15, 0.3, 0.9], [0.95, 0.95, 0.95], t * 2] : [[0.95, 0.95, 0.95], [0.9, 0.15, 0.1], t * 2 - 1];

@@ -1,0 +1,55 @@
+#version 300 es
+// One overlay resampled into one layer of the base volume's grid (src/render/overlay-pass.ts): each
+// fragment is a base voxel centre, carried into the overlay's texture space by the two affines. A
+// scalar overlay is sampled trilinearly and coloured by the sign of its value (colormap at or above
+// the threshold, negative-colormap at or below minus the threshold, the magnitude along the map from
+// range lo to hi); a label overlay (u_labels) is sampled at the nearest voxel (the texture is
+// NEAREST-filtered) and coloured by its colour table, label 0 and labels not in the table drawn as
+// nothing. The output is premultiplied by the overlay's opacity; blending (ONE, ONE_MINUS_SRC_ALPHA)
+// lays the overlays over each other in document order. src/volume/overlay-style.ts is the same rule
+// on the CPU.
+precision highp float;
+precision highp int;
+precision highp sampler3D;
+#define TEXTURE2D texture
+
+uniform sampler3D u_values;
+uniform sampler2D u_lut;          // RGBA8 colour per label, label l at (l % width, l / width)
+uniform mat4 u_baseToOverlay;     // base texture space -> overlay texture space
+uniform vec3 u_baseTexels;        // the base grid's size in voxels
+uniform float u_layer;            // the base grid's k of this draw
+uniform vec2 u_texelToValue;      // value = texel * x + y (scl_slope, scl_inter)
+uniform bool u_labels;
+uniform int u_lutWidth;
+uniform int u_lutSize;            // labels 0 .. u_lutSize - 1 have a texel
+uniform float u_threshold;        // magnitude
+uniform vec2 u_rangeMagnitude;    // magnitudes at the ends of the maps
+uniform float u_positiveRow;      // colour-map rows; -1: not drawn
+uniform float u_negativeRow;
+uniform float u_opacity;
+out vec4 o_colour;
+
+#include "colormap.glsl"
+
+void main() {
+  vec3 p = vec3(gl_FragCoord.xy, u_layer + 0.5) / u_baseTexels;
+  vec3 q = (u_baseToOverlay * vec4(p, 1.0)).xyz;
+  o_colour = vec4(0.0);
+  if (any(lessThan(q, vec3(0.0))) || any(greaterThan(q, vec3(1.0)))) return;
+  float value = texture(u_values, q).r * u_texelToValue.x + u_texelToValue.y;
+  if (u_labels) {
+    int label = int(floor(value + 0.5));
+    if (label <= 0 || label >= u_lutSize) return;
+    vec4 entry = texelFetch(u_lut, ivec2(label % u_lutWidth, label / u_lutWidth), 0);
+    float a = entry.a * u_opacity;
+    o_colour = vec4(entry.rgb * a, a);
+    return;
+  }
+  float magnitude = abs(value);
+  if (value == 0.0 || magnitude < u_threshold) return;
+  float row = value > 0.0 ? u_positiveRow : u_negativeRow;
+  if (row < 0.0) return;
+  float span = u_rangeMagnitude.y - u_rangeMagnitude.x;
+  float t = span > 0.0 ? (magnitude - u_rangeMagnitude.x) / span : 1.0;
+  o_colour = vec4(colormapLookup(row, t) * u_opacity, u_opacity);
+}

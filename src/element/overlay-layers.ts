@@ -1,0 +1,295 @@
+import { mat4 } from 'gl-matrix';
+import { colormapRow } from '../colour/colormaps.js';
+import type { ErrorEventDetail } from '../events.js';
+import type { BvvVolume, VolumeLayerSummary } from '../layers/bvv-volume.js';
+import { LoaderError } from '../loaders/errors.js';
+import { labelColourTexture, parseFreeSurferLut } from '../loaders/index.js';
+import type { LabelColourTable, Volume } from '../loaders/types.js';
+import type { OverlayFrameState } from '../render/frame-state.js';
+import type { ViewerSlot } from '../render/viewer-slot.js';
+import { cubeBox, volumeSpace } from '../scene/volume-space.js';
+import type { LayerSource } from '../types.js';
+import { frameVoxelCount, volumeFrames } from '../volume/intensity-window.js';
+import { DEFAULT_OVERLAY_STYLE, applyOverlayAttributes, overlayRange, type OverlayStyle } from '../volume/overlay-style.js';
+import { LayerLoader, errorCode, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
+
+/** What overlay layers need from the viewer. */
+export interface OverlayLayersHost extends LayerLoaderHost {
+  readonly slot: ViewerSlot | null;
+  requestFrame(): void;
+  /** Volume bytes to a Volume (NIfTI/MGH by content), as for the viewer's own volume. */
+  parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume>;
+  ownsBytes(urls: string[]): boolean;
+  /** The base volume the overlay is drawn over (null before it loaded). */
+  readonly baseVolume: Volume | null;
+}
+
+/** `<bvv-volume>` properties and the attributes they carry. */
+const OVERLAY_PROPERTIES: Readonly<Record<string, string>> = {
+  colormap: 'colormap',
+  negativeColormap: 'negative-colormap',
+  range: 'range',
+  threshold: 'threshold',
+  opacity: 'opacity',
+  hidden: 'hidden',
+  frame: 'frame',
+  labels: 'labels',
+};
+
+/**
+ * One `<bvv-volume>` child: loads its volume (in the parse worker, as the viewer's own) and its
+ * colour table, keeps the style its attributes ask for, and puts the shown frame on the GPU under
+ * `key`. The GPU resamples it into the base volume's grid (src/render/overlay-pass.ts).
+ */
+export class OverlayLayer {
+  style: OverlayStyle = DEFAULT_OVERLAY_STYLE;
+  volume: Volume | null = null;
+  table: LabelColourTable | null = null;
+  /** The largest finite magnitude of each frame looked at (the default range's hi). */
+  private readonly largest = new Map<number, number>();
+  private readonly loader: LayerLoader<Volume>;
+  private readonly lutLoader: LayerLoader<LabelColourTable>;
+  private requestedUrl = '';
+  private requestedLut = '';
+
+  constructor(
+    private readonly host: OverlayLayersHost,
+    loads: LoadTracker,
+    readonly key: string,
+    readonly element: BvvVolume,
+  ) {
+    this.loader = new LayerLoader<Volume>(host, loads, {
+      layer: 'volume',
+      target: element,
+      inflatesItself: true,
+      isParsed: (v): v is Volume => typeof v === 'object' && v !== null && 'dims' in v && 'data' in v && 'affine' in v,
+      parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, host.ownsBytes(urls)),
+      apply: (volume) => this.setVolume(volume),
+    });
+    this.lutLoader = new LayerLoader<LabelColourTable>(host, loads, {
+      layer: 'volume',
+      target: element,
+      isParsed: (v): v is LabelColourTable => typeof v === 'object' && v !== null && 'labels' in v && 'rgba' in v,
+      parse: ([bytes]) => parseFreeSurferLut(bytes!),
+      apply: (table) => this.setTable(table),
+    });
+    this.applyAttributes(overlayAttributes(element));
+    const { volume, lut } = element.takeAssignedData();
+    if (lut) void this.lutLoader.load(lut);
+    else this.loadLut(element.lut);
+    if (volume) this.load(volume);
+    else if (element.src) this.loadUrl(element.src);
+  }
+
+  /** The element's properties changed (camelCase names; 'data' for assigned data). */
+  changed(changed: string[]): void {
+    const values = overlayAttributes(this.element);
+    const styled: Record<string, unknown> = {};
+    for (const property of changed) {
+      const attribute = OVERLAY_PROPERTIES[property];
+      if (attribute) styled[attribute] = values[attribute];
+    }
+    if (Object.keys(styled).length > 0) this.applyAttributes(styled);
+    if (changed.includes('data')) {
+      const { volume, lut } = this.element.takeAssignedData();
+      if (volume) this.load(volume);
+      if (lut) void this.lutLoader.load(lut);
+    }
+    if (changed.includes('src')) {
+      if (this.element.src) this.loadUrl(this.element.src);
+      else this.loader.abort();
+    }
+    if (changed.includes('lut')) this.loadLut(this.element.lut);
+  }
+
+  /** Applies attribute values (by attribute name); bad ones, and a frame past the file's, are reported and keep their previous value. */
+  private applyAttributes(values: Record<string, unknown>): void {
+    const { style, problems } = applyOverlayAttributes(this.style, values);
+    for (const problem of problems) this.report('bad-attribute', `${problem.message}; the previous value stays.`, problem.attribute);
+    let next = style;
+    if (this.volume && next.frame !== this.style.frame) {
+      const frames = volumeFrames(this.volume);
+      if (next.frame >= frames) {
+        this.report('bad-attribute', `frame: ${next.frame} is past the last frame of this ${frames}-frame volume (${frames - 1}); the previous frame stays.`, 'frame');
+        next = { ...next, frame: this.style.frame };
+      }
+    }
+    const uploadChanged = next.frame !== this.style.frame || next.labels !== this.style.labels;
+    this.style = next;
+    if (uploadChanged) this.uploadOrReport();
+    this.updateElement();
+    this.host.requestFrame();
+  }
+
+  private load(source: LayerSource<Volume>): void {
+    this.requestedUrl = typeof source === 'string' ? source : '';
+    void this.loader.load(source);
+  }
+
+  private loadUrl(url: string): void {
+    if (url === this.requestedUrl && this.volume) return;
+    this.load(url);
+  }
+
+  private loadLut(url: string): void {
+    if (url === this.requestedLut) return;
+    this.requestedLut = url;
+    if (url) {
+      void this.lutLoader.load(url);
+      return;
+    }
+    this.lutLoader.abort();
+    this.setTable(null);
+  }
+
+  /** A new volume: refused (the previous one stays) when it has several values per voxel, misses the base or the GPU cannot hold it. */
+  private setVolume(volume: Volume): void {
+    if ((volume.components ?? 1) !== 1) {
+      throw new LoaderError('unsupported', `This ${volume.datatype} overlay has ${volume.components} values per voxel; overlays hold one value per voxel.`);
+    }
+    const base = this.host.baseVolume;
+    if (base && !overlaps(base, volume)) throw new LoaderError('mismatch', noOverlapMessage());
+    let style = this.style;
+    const frames = volumeFrames(volume);
+    if (style.frame >= frames) {
+      this.report('bad-attribute', `frame: ${style.frame} is past the last frame of this ${frames}-frame volume (${frames - 1}); frame 0 is shown.`, 'frame');
+      style = { ...style, frame: 0 };
+    }
+    this.host.slot?.setOverlay(this.key, this.uploadData(volume, style, this.table));
+    this.volume = volume;
+    this.style = style;
+    this.largest.clear();
+    this.updateElement();
+    this.host.requestFrame();
+  }
+
+  private setTable(table: LabelColourTable | null): void {
+    if (this.volume) this.host.slot?.setOverlay(this.key, this.uploadData(this.volume, this.style, table));
+    this.table = table;
+    this.updateElement();
+    this.host.requestFrame();
+  }
+
+  /** What goes to the GPU: the shown frame, and the table's colours with the labels not shown made transparent. */
+  private uploadData(volume: Volume, style: OverlayStyle, table: LabelColourTable | null): { volume: Volume; frame: number; labelColours: Uint8Array | null } {
+    let labelColours: Uint8Array | null = null;
+    if (table) {
+      labelColours = labelColourTexture(table).rgba;
+      if (style.labels) {
+        const shown = new Set(style.labels);
+        for (let label = 0; label < labelColours.length / 4; label++) if (!shown.has(label)) labelColours[label * 4 + 3] = 0;
+      }
+    }
+    return { volume, frame: style.frame, labelColours };
+  }
+
+  /** Uploads the current frame and table again (a frame or labels change); an upload the GPU refuses is reported. */
+  private uploadOrReport(): void {
+    if (!this.volume) return;
+    try {
+      this.host.slot?.setOverlay(this.key, this.uploadData(this.volume, this.style, this.table));
+    } catch (error) {
+      this.report(errorCode(error), error instanceof Error ? error.message : String(error));
+    }
+  }
+
+  /** Puts the overlay on a new GPU slot. */
+  upload(slot: ViewerSlot): void {
+    if (this.volume) slot.setOverlay(this.key, this.uploadData(this.volume, this.style, this.table));
+  }
+
+  /** The base volume changed: one that the overlay misses is reported (the overlay then shows nowhere). */
+  baseChanged(base: Volume | null): void {
+    if (base && this.volume && !overlaps(base, this.volume)) this.report('mismatch', noOverlapMessage());
+  }
+
+  /** This frame's state of the overlay over `base`, or null when it draws nothing. */
+  frameState(base: Volume | null): OverlayFrameState | null {
+    const volume = this.volume;
+    const style = this.style;
+    if (!base || !volume || style.hidden || style.opacity <= 0) return null;
+    // A label volume waits for its table; without `lut` it is a scalar overlay.
+    if (this.element.lut && !this.table) return null;
+    // Both placed without `volume-transform`, which moves the overlays with the base and so cancels here.
+    const worldToOverlay = mat4.invert(mat4.create(), volumeSpace(volume.dims, volume.affine).textureToWorld);
+    if (!worldToOverlay) return null;
+    const baseToOverlay = mat4.multiply(worldToOverlay, worldToOverlay, volumeSpace(base.dims, base.affine).textureToWorld);
+    const a = volume.affine;
+    const voxelMm = Math.min(...[0, 1, 2].map((c) => Math.hypot(a[c]!, a[4 + c]!, a[8 + c]!)));
+    return {
+      key: this.key,
+      baseToOverlay,
+      voxelMm,
+      style: {
+        threshold: style.threshold,
+        range: this.range(),
+        positiveRow: colormapRow(style.colormap),
+        negativeRow: style.negativeColormap ? colormapRow(style.negativeColormap) : -1,
+        opacity: style.opacity,
+      },
+    };
+  }
+
+  /** The magnitudes at the ends of the colour maps for the shown frame. */
+  range(): [number, number] {
+    return overlayRange(this.style, this.largestMagnitude());
+  }
+
+  private largestMagnitude(): number {
+    const volume = this.volume;
+    if (!volume) return 0;
+    const frame = this.style.frame;
+    let largest = this.largest.get(frame);
+    if (largest === undefined) {
+      largest = 0;
+      const n = frameVoxelCount(volume);
+      const { data, slope, inter } = volume;
+      for (let i = frame * n; i < (frame + 1) * n; i++) {
+        const m = Math.abs(data[i]! * slope + inter);
+        if (m > largest && Number.isFinite(m)) largest = m;
+      }
+      this.largest.set(frame, largest);
+    }
+    return largest;
+  }
+
+  /** Stops loads and frees the GPU data (the child left the viewer). */
+  dispose(): void {
+    this.loader.abort();
+    this.lutLoader.abort();
+    this.host.slot?.setOverlay(this.key, null);
+    this.element.showing(null, null);
+  }
+
+  private updateElement(): void {
+    const volume = this.volume;
+    const summary: VolumeLayerSummary | null = volume
+      ? { frames: volumeFrames(volume), frame: this.style.frame, range: this.table ? null : this.range(), labels: this.table ? this.table.labels.length : null }
+      : null;
+    this.element.showing(volume, summary);
+  }
+
+  private report(code: ErrorEventDetail['code'], message: string, attribute?: string): void {
+    const detail: ErrorEventDetail = { layer: 'volume', url: '', code, message, target: this.element };
+    if (attribute) detail.attribute = attribute;
+    this.host.dispatchEvent(new CustomEvent('error', { detail }));
+  }
+}
+
+/** Every overlay attribute of a `<bvv-volume>` child, by attribute name. */
+function overlayAttributes(child: BvvVolume): Record<string, unknown> {
+  const values: Record<string, unknown> = {};
+  for (const [property, attribute] of Object.entries(OVERLAY_PROPERTIES)) values[attribute] = (child as unknown as Record<string, unknown>)[property];
+  return values;
+}
+
+/** Whether the world boxes of two volumes' grids share any volume. */
+export function overlaps(a: Volume, b: Volume): boolean {
+  const boxA = cubeBox(volumeSpace(a.dims, a.affine).textureToWorld);
+  const boxB = cubeBox(volumeSpace(b.dims, b.affine).textureToWorld);
+  return [0, 1, 2].every((axis) => boxA.min[axis]! < boxB.max[axis]! && boxB.min[axis]! < boxA.max[axis]!);
+}
+
+function noOverlapMessage(): string {
+  return "This overlay's grid does not overlap the volume's (their affines place them apart): it would show nowhere.";
+}
