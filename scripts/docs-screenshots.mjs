@@ -13,7 +13,7 @@ mkdirSync(out, { recursive: true });
 
 /**
  * Each picture: a file name, the demo page, what to set on the viewer, layer children to add to it
- * (`<bvv-tracts>` attributes; /shared-data/ is ../shared/data), and whether to capture the whole page.
+ * (`<bvv-tracts>` attributes, or `tag` names another child; /shared-data/ is ../shared/data), and whether to capture the whole page.
  */
 const SHOTS = [
   { file: 'demo-page.png', attributes: { opacity: '4' }, fullPage: true },
@@ -70,6 +70,16 @@ const SHOTS = [
     click: [0.62, 0.7],
     fullPage: true,
   },
+  {
+    // docs/api.md, "Overlay volumes": the z-map fixture (hot above 2, cool below -2) and the label
+    // fixture's hippocampi and thalami, on the axial slice at z = 0 and in the volume.
+    file: 'overlays.png',
+    attributes: { tracts: '', 'show-slices': 'axial', slices: '0 0 0', opacity: '2', azimuth: '30', elevation: '40', zoom: '1.6' },
+    children: [
+      { tag: 'bvv-volume', src: '/test/fixtures/colour/zstat_float32.nii.gz', colormap: 'hot', 'negative-colormap': 'cool', threshold: '2', range: '2 8' },
+      { tag: 'bvv-volume', src: '/test/fixtures/colour/labels_int16.nii.gz', lut: '/test/fixtures/colour/labels_lut.txt', labels: '10 17 49 53', opacity: '0.8' },
+    ],
+  },
   { file: 'paper-scene.png', page: 'paper.html', attributes: {} },
   { file: 'paper-scene-labels.png', page: 'paper.html', attributes: { 'network-labels': '', 'hide-tracts': '', opacity: '1.5' } },
 ];
@@ -91,8 +101,8 @@ try {
     await page.evaluate(async ({ attributes, children }) => {
       await customElements.whenDefined('brain-volume-viewer');
       const viewer = document.querySelector('brain-volume-viewer');
-      for (const child of children) {
-        const layer = document.createElement('bvv-tracts');
+      for (const { tag = 'bvv-tracts', ...child } of children) {
+        const layer = document.createElement(tag);
         for (const [name, value] of Object.entries(child)) layer.setAttribute(name, value);
         viewer.append(layer);
       }
