@@ -4,7 +4,7 @@ import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePap
 import { LoaderError } from '../loaders/errors.js';
 import type { BvvTracts } from '../layers/bvv-tracts.js';
 import type { BvvVolume } from '../layers/bvv-volume.js';
-import { OverlayLayer } from './overlay-layers.js';
+import { OverlayLayer, type OverlayLayersHost } from './overlay-layers.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
 import type { FrameState, OverlayFrameState, TractFrameState } from '../render/frame-state.js';
 import type { PickScene, PickTracts } from '../scene/picking.js';
@@ -16,7 +16,7 @@ import { intensityStats, type IntensityStats } from '../volume/intensity-window.
 import { LayerLoader, errorCode, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, type TractLayerStyle } from '../tracts/tract-layer-style.js';
-import { TractLayer, tractLayersBounds, tractProblemDetail, type TractLayerProblem } from './tract-layers.js';
+import { TractLayer, tractLayersBounds, tractProblemDetail, type TractLayerProblem, type TractLayersHost } from './tract-layers.js';
 
 /** Layers that take a `*-transform` attribute (the tracts' is part of their style). */
 export type TransformedLayer = 'volume' | 'surfaces' | 'network';
@@ -62,10 +62,35 @@ export class ViewerLayers {
     network: LayerLoader<Network>;
   };
 
+  /** What the tract and overlay layers read from the viewer (its fetch settings and GPU slot when they load). */
+  private readonly childHost: TractLayersHost & OverlayLayersHost;
+
   constructor(
     private readonly host: ViewerLayersHost,
     private readonly loads: LoadTracker,
   ) {
+    const layers = this;
+    this.childHost = {
+      get slot() {
+        return host.slot;
+      },
+      get requestInit() {
+        return host.requestInit;
+      },
+      get crossorigin() {
+        return host.crossorigin;
+      },
+      get fetchBytes() {
+        return host.fetchBytes;
+      },
+      get baseVolume() {
+        return layers.volume;
+      },
+      dispatchEvent: (event: Event) => host.dispatchEvent(event),
+      requestFrame: () => host.requestFrame(),
+      parseVolumeBytes: (bytes: Uint8Array, owned: boolean) => host.parseVolumeBytes(bytes, owned),
+      ownsBytes: (urls: string[]) => this.ownsBytes(urls),
+    };
     this.loaders = {
       volume: new LayerLoader<Volume>(host, loads, {
         layer: 'volume',
@@ -160,30 +185,7 @@ export class ViewerLayers {
   }
 
   private newOverlay(element: BvvVolume): OverlayLayer {
-    const viewerHost = this.host;
-    const layers = this;
-    const host = {
-      get slot() {
-        return viewerHost.slot;
-      },
-      get requestInit() {
-        return viewerHost.requestInit;
-      },
-      get crossorigin() {
-        return viewerHost.crossorigin;
-      },
-      get fetchBytes() {
-        return viewerHost.fetchBytes;
-      },
-      get baseVolume() {
-        return layers.volume;
-      },
-      dispatchEvent: (event: Event) => viewerHost.dispatchEvent(event),
-      requestFrame: () => viewerHost.requestFrame(),
-      parseVolumeBytes: (bytes: Uint8Array, owned: boolean) => viewerHost.parseVolumeBytes(bytes, owned),
-      ownsBytes: (urls: string[]) => this.ownsBytes(urls),
-    };
-    return new OverlayLayer(host, this.loads, `overlay:${this.nextOverlayKey++}`, element);
+    return new OverlayLayer(this.childHost, this.loads, `overlay:${this.nextOverlayKey++}`, element);
   }
 
   /** Every tract layer, in drawing order: the root's implicit ones, then the children's. */
@@ -198,25 +200,7 @@ export class ViewerLayers {
 
   private newTractLayer(element: BvvTracts | null): TractLayer {
     const key = element ? `tracts:child:${this.nextTractKey++}` : `tracts:root:${this.nextTractKey++}`;
-    const host = {
-      get slot() {
-        return viewerHost.slot;
-      },
-      get requestInit() {
-        return viewerHost.requestInit;
-      },
-      get crossorigin() {
-        return viewerHost.crossorigin;
-      },
-      get fetchBytes() {
-        return viewerHost.fetchBytes;
-      },
-      dispatchEvent: (event: Event) => viewerHost.dispatchEvent(event),
-      requestFrame: () => viewerHost.requestFrame(),
-      ownsBytes: (urls: string[]) => this.ownsBytes(urls),
-    };
-    const viewerHost = this.host;
-    return new TractLayer(host, this.loads, key, element, (layer, problem) => this.reportTractProblem(layer, problem));
+    return new TractLayer(this.childHost, this.loads, key, element, (layer, problem) => this.reportTractProblem(layer, problem));
   }
 
   private reportTractProblem(layer: TractLayer, problem: TractLayerProblem): void {
