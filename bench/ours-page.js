@@ -39,6 +39,11 @@ window.benchmark = async (p) => {
   const heap = heapPeakSampler();
   const longTasks = longTaskRecorder();
   const t0 = performance.now();
+  for (const attributes of p.overlays ?? []) {
+    const overlay = document.createElement('bvv-volume');
+    for (const [name, value] of Object.entries(attributes)) overlay.setAttribute(name, value);
+    v.append(overlay);
+  }
   v.src = p.volumeUrl;
   if (p.tractsUrl) v.tracts = p.tractsUrl;
   await v.renderComplete;

@@ -6,7 +6,8 @@
 // range lo to hi); a label overlay (u_labels) is sampled at the nearest voxel (the texture is
 // NEAREST-filtered) and coloured by its colour table, label 0 and labels not in the table drawn as
 // nothing. The output is premultiplied by the overlay's opacity; blending (ONE, ONE_MINUS_SRC_ALPHA)
-// lays the overlays over each other in document order. src/volume/overlay-style.ts is the same rule
+// lays the overlays over each other in document order. A colour overlay (u_rgb: RGB24, vectors) gives
+// its own interpolated colour, its largest channel as its coverage. src/volume/overlay-style.ts is the same rule
 // on the CPU.
 precision highp float;
 precision highp int;
@@ -20,6 +21,7 @@ uniform vec3 u_baseTexels;        // the base grid's size in voxels
 uniform float u_layer;            // the base grid's k of this draw
 uniform vec2 u_texelToValue;      // value = texel * x + y (scl_slope, scl_inter)
 uniform bool u_labels;
+uniform bool u_rgb;               // a colour overlay: RGBA8, its own colours, the largest channel its coverage
 uniform int u_lutWidth;
 uniform int u_lutSize;            // labels 0 .. u_lutSize - 1 have a texel
 uniform float u_threshold;        // magnitude
@@ -36,6 +38,10 @@ void main() {
   vec3 q = (u_baseToOverlay * vec4(p, 1.0)).xyz;
   o_colour = vec4(0.0);
   if (any(lessThan(q, vec3(0.0))) || any(greaterThan(q, vec3(1.0)))) return;
+  if (u_rgb) {
+    o_colour = texture(u_values, q) * u_opacity;
+    return;
+  }
   float value = texture(u_values, q).r * u_texelToValue.x + u_texelToValue.y;
   if (u_labels) {
     int label = int(floor(value + 0.5));

@@ -52,12 +52,19 @@ uniform float u_volumeColormapRow;
 #else
 #define VOLUME_COLOUR(v) vec3(v)
 #endif
-// BVV_OVERLAYS (WebGL2; the including file includes overlay.glsl): the overlay volumes' colour at
-// the sample point replaces their opacity's share of Vrgb. Opacity stays the base volume's.
-#ifdef BVV_OVERLAYS
-#define SAMPLE_COLOUR(v, p) overlaid(VOLUME_COLOUR(v), p)
+// BVV_RGB_VOLUME (WebGL2): Vrgb of a colour volume is the sample's own hue at brightness v (the
+// projections show v through VOLUME_COLOUR). BVV_OVERLAYS (WebGL2; the including file includes
+// overlay.glsl): the overlay volumes' colour at the sample point replaces their opacity's share of
+// Vrgb. Opacity stays the base volume's.
+#ifdef BVV_RGB_VOLUME
+#define BASE_COLOUR(v) (hueOf(volumeTexel.rgb) * (v))
 #else
-#define SAMPLE_COLOUR(v, p) VOLUME_COLOUR(v)
+#define BASE_COLOUR(v) VOLUME_COLOUR(v)
+#endif
+#ifdef BVV_OVERLAYS
+#define SAMPLE_COLOUR(v, p) overlaid(BASE_COLOUR(v), p)
+#else
+#define SAMPLE_COLOUR(v, p) BASE_COLOUR(v)
 #endif
 
 // Narrows [sStart, sStop] of the ray to what no clip plane cuts; false when nothing is left.

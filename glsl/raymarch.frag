@@ -11,9 +11,19 @@ out vec4 o_colour;
 #define TEXTURE2D texture
 #define FRAG_COLOUR o_colour
 
+#ifdef BVV_RGB_VOLUME
+// RGBA8: R, G, B and their largest in A (the intensity); the sample's texel is kept for its colour.
+#include "colour-volume.glsl"
+vec4 volumeTexel;
+float sampleVolume(vec3 p) {
+  volumeTexel = texture(u_volume, p);
+  return volumeTexel.a;
+}
+#else
 float sampleVolume(vec3 p) {
   return texture(u_volume, p).r;
 }
+#endif
 
 #define BVV_BRICKS 1
 uniform sampler3D u_bricks;

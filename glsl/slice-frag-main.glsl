@@ -27,6 +27,9 @@ void main() {
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) discard;
     float v = clamp(sampleVolume(p) * u_texelToIntensity.x + u_texelToIntensity.y, 0.0, 1.0);
     colour = u_colormapped ? colormapLookup(u_volumeColormapRow, v) : vec3(v);
+#ifdef BVV_COLOUR_VOLUMES
+    if (u_rgbVolume) colour = hueOf(volumeTexel.rgb) * v;
+#endif
 #ifdef BVV_OVERLAY_TEXTURE
     if (u_hasOverlays) colour = overlaid(colour, p);
 #endif

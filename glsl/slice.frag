@@ -14,9 +14,15 @@ layout(location = 1) out vec4 o_packedDepth;
 out vec4 o_colour;
 #endif
 uniform sampler3D u_volume;
+// A colour volume (RGBA8: R, G, B, and their largest in A as the intensity): its texel is kept for the colour.
+#define BVV_COLOUR_VOLUMES 1
+uniform bool u_rgbVolume;
+#include "colour-volume.glsl"
+vec4 volumeTexel;
 
 float sampleVolume(vec3 p) {
-  return texture(u_volume, p).r;
+  volumeTexel = texture(u_volume, p);
+  return u_rgbVolume ? volumeTexel.a : volumeTexel.r;
 }
 
 // The overlay volumes' colour (src/render/overlay-pass.ts); u_hasOverlays false: none this frame.

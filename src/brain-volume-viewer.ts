@@ -256,6 +256,8 @@ export class BrainVolumeViewer extends LitElement {
   @property({ type: Boolean, attribute: 'hide-colorbar' }) hideColorbar = false;
   /** Vrgb of the volume: `grey` (the windowed value), `hot`, `viridis`, `cool`, `blue-white-red` or `cool-warm`; also on the slices. */
   @property() colormap: ColormapName = 'grey';
+  /** 0-based frame of a 4D volume on show (only that frame is on the GPU); one past the last fires `error` and the frame on show stays. */
+  @property({ type: Number }) frame = 0;
   /** `composite` (the paper's equations 1-4), `mip` or `minip`: maximum or minimum intensity projection of the volume. */
   @property({ attribute: 'render-mode' }) renderMode: 'composite' | 'mip' | 'minip' = 'composite';
   /** "x y z" RAS+ mm: where the three slice planes cross; empty = the volume's centre. */
@@ -444,6 +446,11 @@ export class BrainVolumeViewer extends LitElement {
     return this.scheduler.framesDrawn;
   }
 
+  /** Frames of the volume (1 for 3D, the fourth dimension and beyond for 4D; 0 before it loaded). */
+  get frames(): number {
+    return this.layers.frames;
+  }
+
   /**
    * Live GPU objects holding this viewer's data (zero once it left the page). The programs and
    * targets of the context all viewers share are counted in `pageGpuResources` only.
@@ -554,7 +561,8 @@ export class BrainVolumeViewer extends LitElement {
     const frame = buildFrameState(this, this.layers, sizePx, this.size.ratio, false, this.cutSettings);
     if (!frame) return none;
     const found = pickScene(this.layers.pickScene(frame, this), (x / rect.width) * sizePx[0], (y / rect.height) * sizePx[1]);
-    return { x, y, ...found };
+    const overlays = found.rasMm ? this.layers.overlaysAt(found.rasMm) : [];
+    return overlays.length > 0 ? { x, y, ...found, overlayVolumes: overlays } : { x, y, ...found };
   }
 
   /** A click's pick: the `pick` event, and with slices shown (and pick-moves-slices) the crossing point moved there. */
@@ -625,6 +633,7 @@ export class BrainVolumeViewer extends LitElement {
             this,
             {
               volume: layers.volume !== null,
+              frames: layers.frames,
               tracts: tractLayers.length > 0,
               surfaces: layers.meshes.surfaces.length > 0,
               network: layers.meshes.network !== null,
@@ -687,6 +696,8 @@ export class BrainVolumeViewer extends LitElement {
       if (this[property]) this.layers.load(layer as keyof ViewerLayers['loaders'], this[property]);
       else if (changed.get(property)) this.layers.loaders[layer as keyof ViewerLayers['loaders']].abort();
     }
+    // Before a new volume arrives, so that it comes up at this frame.
+    if (changed.has('frame')) this.layers.setFrame(this.frame);
     // Root tract styles first, so the layers `tracts` makes now start with them.
     const tractStyle: Record<string, unknown> = {};
     for (const [property, attribute] of Object.entries(ROOT_TRACT_PROPERTIES) as [keyof typeof ROOT_TRACT_PROPERTIES, string][]) {

@@ -6,6 +6,7 @@ import { parseGroupList } from '../tracts/tract-style.js';
 /** The properties the panel moves, and what it needs to know about the data on show. */
 export interface ControlsHost {
   opacity: number;
+  frame: number;
   steps: number;
   minTractLength: number;
   tractOffset: string;
@@ -24,6 +25,8 @@ export interface ControlsData {
   tracts: boolean;
   surfaces: boolean;
   network: boolean;
+  /** Frames of the volume (a frame slider when more than one). */
+  frames: number;
   /** Range of the volume's scaled values and the window in use. */
   range: IntensityWindow | null;
   window: IntensityWindow | null;
@@ -142,6 +145,7 @@ export function controlsPanel(host: ControlsHost, data: ControlsData, fold: Cont
     ${data.volume
       ? html`${slider('Opacity', 'bvv-opacity', host.opacity, 0, OPACITY_MAX, 0.1, (v) => (host.opacity = v))}
         ${slider('Steps', 'bvv-steps', host.steps, STEPS_MIN, STEPS_MAX, 1, (v) => (host.steps = v))}
+        ${data.frames > 1 ? slider(`Frame (of ${data.frames})`, 'bvv-frame', host.frame, 0, data.frames - 1, 1, (v) => (host.frame = v)) : nothing}
         ${range && window
           ? html`${slider('Window low', 'bvv-window-min', window.min, range.min, range.max, windowStep, (v) => setWindow('min', v))}
             ${slider('Window high', 'bvv-window-max', window.max, range.min, range.max, windowStep, (v) => setWindow('max', v))}`

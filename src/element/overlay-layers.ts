@@ -1,15 +1,19 @@
-import { mat4 } from 'gl-matrix';
+import { mat4, vec3 } from 'gl-matrix';
+import { fromRowMajor } from '../scene/camera.js';
+import { composeAffine } from '../scene/layer-transforms.js';
+import type { OverlayPick } from '../scene/picking.js';
 import { colormapRow } from '../colour/colormaps.js';
 import type { ErrorEventDetail } from '../events.js';
 import type { BvvVolume, VolumeLayerSummary } from '../layers/bvv-volume.js';
 import { LoaderError } from '../loaders/errors.js';
-import { labelColourTexture, parseFreeSurferLut } from '../loaders/index.js';
+import { findLabel, labelColourTexture, parseFreeSurferLut } from '../loaders/index.js';
 import type { LabelColourTable, Volume } from '../loaders/types.js';
 import type { OverlayFrameState } from '../render/frame-state.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import { cubeBox, volumeSpace } from '../scene/volume-space.js';
 import type { LayerSource } from '../types.js';
 import { frameVoxelCount, volumeFrames } from '../volume/intensity-window.js';
+import { asColourVolume } from '../volume/colour-volume.js';
 import { DEFAULT_OVERLAY_STYLE, applyOverlayAttributes, overlayRange, type OverlayStyle } from '../volume/overlay-style.js';
 import { LayerLoader, errorCode, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
 
@@ -143,9 +147,11 @@ export class OverlayLayer {
   }
 
   /** A new volume: refused (the previous one stays) when it has several values per voxel, misses the base or the GPU cannot hold it. */
-  private setVolume(volume: Volume): void {
-    if ((volume.components ?? 1) !== 1) {
-      throw new LoaderError('unsupported', `This ${volume.datatype} overlay has ${volume.components} values per voxel; overlays hold one value per voxel.`);
+  private setVolume(file: Volume): void {
+    // RGB24 and vector overlays are drawn in their own colours (three components per voxel).
+    const volume = asColourVolume(file) ?? file;
+    if ((volume.components ?? 1) !== 1 && volume.components !== 3) {
+      throw new LoaderError('unsupported', `This ${volume.datatype} overlay has ${volume.components} values per voxel; overlays hold one value or a colour per voxel.`);
     }
     const base = this.host.baseVolume;
     if (base && !overlaps(base, volume)) throw new LoaderError('mismatch', noOverlapMessage());
@@ -237,7 +243,7 @@ export class OverlayLayer {
 
   private largestMagnitude(): number {
     const volume = this.volume;
-    if (!volume) return 0;
+    if (!volume || volume.components === 3) return 0;
     const frame = this.style.frame;
     let largest = this.largest.get(frame);
     if (largest === undefined) {
@@ -253,6 +259,35 @@ export class OverlayLayer {
     return largest;
   }
 
+  /**
+   * The overlay at a world point (RAS+ mm; `transform` is `volume-transform`, which moves the
+   * overlays with the base): its nearest voxel and value, and a label's name; null outside its grid,
+   * hidden, or not loaded.
+   */
+  pickAt(rasMm: readonly number[], transform: mat4 | null): OverlayPick | null {
+    const volume = this.volume;
+    if (!volume || this.style.hidden) return null;
+    const voxelToWorld = fromRowMajor(composeAffine(transform, volume.affine));
+    const worldToVoxel = mat4.invert(mat4.create(), voxelToWorld);
+    if (!worldToVoxel) return null;
+    const p = vec3.transformMat4(vec3.create(), [rasMm[0]!, rasMm[1]!, rasMm[2]!], worldToVoxel);
+    const dims = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
+    const voxel = [0, 1, 2].map((a) => Math.round(p[a]!)) as [number, number, number];
+    if (voxel.some((v, a) => v < 0 || v >= dims[a]!)) return null;
+    const n = dims[0]! * dims[1]! * dims[2]!;
+    const at = voxel[0] + dims[0]! * (voxel[1] + dims[1]! * voxel[2]);
+    const c = volume.components ?? 1;
+    const base = this.style.frame * n * c + at * c;
+    let value = 0;
+    for (let k = 0; k < c; k++) value = Math.max(value, c === 1 ? volume.data[base]! * volume.slope + volume.inter : Math.abs(volume.data[base + k]!));
+    const pick: OverlayPick = { target: this.element, voxel, value };
+    if (this.table) {
+      const i = findLabel(this.table, Math.round(value));
+      if (i >= 0) pick.label = this.table.names[i]!;
+    }
+    return pick;
+  }
+
   /** Stops loads and frees the GPU data (the child left the viewer). */
   dispose(): void {
     this.loader.abort();
@@ -264,7 +299,7 @@ export class OverlayLayer {
   private updateElement(): void {
     const volume = this.volume;
     const summary: VolumeLayerSummary | null = volume
-      ? { frames: volumeFrames(volume), frame: this.style.frame, range: this.table ? null : this.range(), labels: this.table ? this.table.labels.length : null }
+      ? { frames: volumeFrames(volume), frame: this.style.frame, range: this.table || volume.components === 3 ? null : this.range(), labels: this.table ? this.table.labels.length : null }
       : null;
     this.element.showing(volume, summary);
   }

@@ -7,12 +7,13 @@ import type { BvvVolume } from '../layers/bvv-volume.js';
 import { OverlayLayer, type OverlayLayersHost } from './overlay-layers.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
 import type { FrameState, OverlayFrameState, TractFrameState } from '../render/frame-state.js';
-import type { PickScene, PickTracts } from '../scene/picking.js';
+import type { OverlayPick, PickScene, PickTracts } from '../scene/picking.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { SceneBounds } from '../scene/camera.js';
 import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
 import { volumeSpace, type VolumeSpace } from '../scene/volume-space.js';
-import { intensityStats, type IntensityStats } from '../volume/intensity-window.js';
+import { intensityStats, volumeFrame, volumeFrames, type IntensityStats } from '../volume/intensity-window.js';
+import { asColourVolume, colourIntensity } from '../volume/colour-volume.js';
 import { LayerLoader, errorCode, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, type TractLayerStyle } from '../tracts/tract-layer-style.js';
@@ -37,7 +38,15 @@ export interface ViewerLayersHost extends LayerLoaderHost {
  * previous data in place. The element only hands sources and transforms to it.
  */
 export class ViewerLayers {
+  /** The volume file (every frame). */
   volume: Volume | null = null;
+  /** The frame on show (on the GPU, framed, picked, under the overlays): `volume` itself when 3D. */
+  shownVolume: Volume | null = null;
+  /** The frame on show as one value per voxel (a colour volume's largest channel): what picking reads. */
+  private intensityVolume: Volume | null = null;
+  /** The `frame` asked for, and the one on show. */
+  private requestedFrame = 0;
+  shownFrame = 0;
   volumeStats: IntensityStats | null = null;
   /** The volume's cube in the world, after `volume-transform`. */
   volumePlacement: VolumeSpace | null = null;
@@ -84,7 +93,7 @@ export class ViewerLayers {
         return host.fetchBytes;
       },
       get baseVolume() {
-        return layers.volume;
+        return layers.shownVolume;
       },
       dispatchEvent: (event: Event) => host.dispatchEvent(event),
       requestFrame: () => host.requestFrame(),
@@ -137,21 +146,73 @@ export class ViewerLayers {
   }
 
   setVolume(volume: Volume | null): void {
-    // The loaders read RGB24 colour volumes; the raymarcher draws one value per voxel. Until it
-    // draws colour, such a volume is refused here (an 'error' event; the previous volume stays).
-    if (volume && (volume.components ?? 1) !== 1) {
-      throw new LoaderError(
-        'unsupported',
-        `This ${volume.datatype} volume has ${volume.components} values per voxel (a colour volume); the viewer shows only single-value volumes so far.`,
-      );
+    // RGB24 and vector volumes are drawn in their colours: three components per voxel.
+    const drawn = volume ? (asColourVolume(volume) ?? volume) : null;
+    if (drawn && (drawn.components ?? 1) !== 1 && drawn.components !== 3) {
+      throw new LoaderError('unsupported', `This ${drawn.datatype} volume has ${drawn.components} values per voxel; the viewer shows one value or a colour per voxel.`);
     }
-    const stats = volume ? intensityStats(volume) : null;
+    let frame = this.requestedFrame;
+    if (drawn && frame >= volumeFrames(drawn)) {
+      this.reportFrame(frame, volumeFrames(drawn), 'frame 0 is shown');
+      frame = 0;
+    }
+    this.showFrame(volume, drawn, frame);
+  }
+
+  /** The volume as drawn (colour volumes as three components per voxel), every frame. */
+  private drawnVolume: Volume | null = null;
+
+  /** Frames of the volume (0 without one). */
+  get frames(): number {
+    return this.drawnVolume ? volumeFrames(this.drawnVolume) : 0;
+  }
+
+  /** `frame`: shows that frame of the volume (uploading it alone); one past the last is refused and the frame on show stays. */
+  setFrame(frame: number): void {
+    if (!Number.isInteger(frame) || frame < 0) {
+      this.host.dispatchEvent(new CustomEvent('error', { detail: { layer: 'volume', url: '', code: 'bad-attribute', attribute: 'frame', message: `frame: "${frame}" is not a frame number (0, 1, 2, ...); the frame on show stays.` } }));
+      return;
+    }
+    this.requestedFrame = frame;
+    const drawn = this.drawnVolume;
+    if (!drawn || frame === this.shownFrame) return;
+    if (frame >= volumeFrames(drawn)) {
+      this.reportFrame(frame, volumeFrames(drawn), `frame ${this.shownFrame} stays`);
+      return;
+    }
+    try {
+      this.showFrame(this.volume, drawn, frame);
+    } catch (error) {
+      this.host.dispatchEvent(new CustomEvent('error', { detail: { layer: 'volume', url: '', code: errorCode(error), message: error instanceof Error ? error.message : String(error) } }));
+    }
+  }
+
+  private reportFrame(frame: number, frames: number, outcome: string): void {
+    const detail: ErrorEventDetail = {
+      layer: 'volume',
+      url: '',
+      code: 'bad-attribute',
+      attribute: 'frame',
+      message: `frame: ${frame} is past the last frame of this ${frames}-frame volume (${frames - 1}); ${outcome}.`,
+    };
+    this.host.dispatchEvent(new CustomEvent('error', { detail }));
+  }
+
+  /** Puts one frame of `volume` on the GPU and on show; if the GPU refuses it, what was on show stays. */
+  private showFrame(volume: Volume | null, drawn: Volume | null, frame: number): void {
+    const shown = drawn ? volumeFrame(drawn, frame) : null;
+    const intensity = shown && shown.components === 3 ? colourIntensity(shown) : shown;
+    const stats = intensity ? intensityStats(intensity) : null;
     // Upload first: if the GPU refuses it, the previous volume stays on screen.
-    this.host.slot?.setVolume(volume);
+    this.host.slot?.setVolume(shown);
     this.volume = volume;
+    this.drawnVolume = drawn;
+    this.shownVolume = shown;
+    this.intensityVolume = intensity;
+    this.shownFrame = volume ? frame : 0;
     this.volumeStats = stats;
     this.placeVolume();
-    for (const overlay of this.overlays) overlay.baseChanged(volume);
+    for (const overlay of this.overlays) overlay.baseChanged(shown);
     this.host.requestFrame();
   }
 
@@ -181,7 +242,13 @@ export class ViewerLayers {
 
   /** This frame's overlays (none without a base volume). */
   overlayFrameStates(): OverlayFrameState[] {
-    return this.overlays.map((overlay) => overlay.frameState(this.volume)).filter((s): s is OverlayFrameState => s !== null);
+    return this.overlays.map((overlay) => overlay.frameState(this.shownVolume)).filter((s): s is OverlayFrameState => s !== null);
+  }
+
+  /** The overlays shown at a world point (for pickAt). */
+  overlaysAt(rasMm: readonly number[]): OverlayPick[] {
+    if (!this.shownVolume) return [];
+    return this.overlays.map((overlay) => overlay.pickAt(rasMm, this.transforms.volume)).filter((p): p is OverlayPick => p !== null);
   }
 
   private newOverlay(element: BvvVolume): OverlayLayer {
@@ -360,7 +427,7 @@ export class ViewerLayers {
    * on its layer and is left off the GPU; the data stays, and the rest of the scene is drawn.
    */
   uploadAll(slot: ViewerSlot): void {
-    this.uploadOrReport('volume', () => slot.setVolume(this.volume));
+    this.uploadOrReport('volume', () => slot.setVolume(this.shownVolume));
     this.uploadOrReport('tracts', () => {
       for (const layer of this.tractLayers) layer.upload(slot);
     });
@@ -405,7 +472,7 @@ export class ViewerLayers {
     }
     return {
       frame,
-      volume: this.volume && frame.sliceSource ? { data: this.volume, frame: frame.sliceSource } : null,
+      volume: this.intensityVolume && frame.sliceSource ? { data: this.intensityVolume, frame: frame.sliceSource } : null,
       volumeShown: frame.volume !== null,
       tracts,
       surfaces,
@@ -421,7 +488,7 @@ export class ViewerLayers {
   }
 
   private placeVolume(): void {
-    const volume = this.volume;
+    const volume = this.shownVolume;
     this.volumePlacement = volume ? volumeSpace(volume.dims, composeAffine(this.transforms.volume, volume.affine)) : null;
   }
 }

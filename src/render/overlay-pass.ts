@@ -5,6 +5,7 @@ import { COLORMAP_NAMES } from '../colour/colormaps.js';
 import type { Volume } from '../loaders/types.js';
 import { frameVoxelCount } from '../volume/intensity-window.js';
 import { volumeTextureData } from '../volume/volume-texture.js';
+import { colourTexels } from '../volume/colour-volume.js';
 import type { OverlayFrameState } from './frame-state.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import { disableAttributes, trackedBufferInfo, trackedProgram } from './twgl-tracking.js';
@@ -27,7 +28,7 @@ export interface OverlayData {
 export class OverlaySource {
   private values: WebGLTexture | null = null;
   private lut: WebGLTexture | null = null;
-  private uploaded: { volume: Volume; frame: number; labels: boolean } | null = null;
+  private uploaded: { volume: Volume; frame: number; labels: boolean; colour: boolean } | null = null;
   private lutSize = 0;
   texelToValue: [number, number] = [1, 0];
   /** Changes with every upload: the composite is redrawn when it does. */
@@ -44,7 +45,7 @@ export class OverlaySource {
   update(data: OverlayData): void {
     const labels = data.labelColours !== null;
     const up = this.uploaded;
-    if (!up || up.volume !== data.volume || up.frame !== data.frame || up.labels !== labels) this.uploadValues(data.volume, data.frame, labels);
+    if (!up || up.volume !== data.volume || up.frame !== data.frame || up.labels !== labels) this.uploadValues(data.volume, data.frame, labels && data.volume.components !== 3);
     if (labels) this.uploadLut(data.labelColours!);
     this.version++;
   }
@@ -56,6 +57,7 @@ export class OverlaySource {
       u_lutWidth: LUT_WIDTH,
       u_lutSize: this.lutSize,
       u_labels: this.uploaded?.labels ?? false,
+      u_rgb: this.uploaded?.colour ?? false,
       u_texelToValue: this.texelToValue,
     };
   }
@@ -76,7 +78,15 @@ export class OverlaySource {
     }
     let texture: WebGLTexture;
     let bytes: number;
-    if (labels) {
+    const colour = volume.components === 3;
+    if (colour) {
+      // Its own colours (RGBA8: R, G, B and their largest, the coverage), interpolated.
+      const n = frameVoxelCount(volume);
+      const { texels } = colourTexels({ ...volume, data: volume.data.subarray(frame * 3 * n, (frame + 1) * 3 * n) });
+      texture = this.texture3d(width, height, depth, gl.RGBA8, gl.UNSIGNED_BYTE, texels, gl.LINEAR, gl.RGBA);
+      bytes = n * 4;
+      this.texelToValue = [1, 0];
+    } else if (labels) {
       // Labels as their values, exactly (float32 holds every label up to 2^24), never interpolated.
       const n = frameVoxelCount(volume);
       const values = new Float32Array(n);
@@ -99,7 +109,7 @@ export class OverlaySource {
     }
     this.registry.release(this.values);
     this.values = this.registry.track('texture', texture, bytes);
-    this.uploaded = { volume, frame, labels };
+    this.uploaded = { volume, frame, labels, colour };
   }
 
   private uploadLut(colours: Uint8Array): void {
@@ -114,11 +124,11 @@ export class OverlaySource {
     this.lutSize = size;
   }
 
-  private texture3d(width: number, height: number, depth: number, internalFormat: number, type: number, src: ArrayBufferView, filter: number): WebGLTexture {
+  private texture3d(width: number, height: number, depth: number, internalFormat: number, type: number, src: ArrayBufferView, filter: number, format: number = this.gl.RED): WebGLTexture {
     const gl = this.gl;
     gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
     // auto: false with explicit filtering: twgl would otherwise build mipmaps (or pick NEAREST for floats).
-    const texture = twgl.createTexture(gl, { target: gl.TEXTURE_3D, width, height, depth, internalFormat, format: gl.RED, type, src: src as Float32Array, auto: false, minMag: filter, wrap: gl.CLAMP_TO_EDGE });
+    const texture = twgl.createTexture(gl, { target: gl.TEXTURE_3D, width, height, depth, internalFormat, format, type, src: src as Float32Array, auto: false, minMag: filter, wrap: gl.CLAMP_TO_EDGE });
     gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
     return texture;
   }

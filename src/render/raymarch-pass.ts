@@ -64,7 +64,7 @@ export class RaymarchPass {
    * at all (a quarter faster on SwiftShader); each other variant is compiled the first time a frame needs it.
    */
   private readonly programs = new Map<string, twgl.ProgramInfo>();
-  private readonly fragment: (layers: number, mode: RenderMode, colormapped: boolean, overlays: boolean) => string;
+  private readonly fragment: (layers: number, mode: RenderMode, colormapped: boolean, overlays: boolean, rgb: boolean) => string;
   private readonly colormaps: WebGLTexture;
   private readonly triangle: twgl.BufferInfo;
   private readonly textureToClip = mat4.create();
@@ -89,18 +89,19 @@ export class RaymarchPass {
     this.emptyTexture2d = options.emptyTexture2d;
     this.emptyVolumeUniforms = options.emptyVolumeUniforms ?? {};
     this.colormaps = options.colormaps;
-    this.fragment = (layers, mode, colormapped, overlays) =>
+    this.fragment = (layers, mode, colormapped, overlays, rgb) =>
       withDefines(shaders.fragment, {
         BVV_MAX_SAMPLES: maxSamplesFor(maxSteps),
         BVV_LAYERS: layers,
         BVV_PROJECTION: PROJECTION[mode],
         BVV_VOLUME_COLORMAP: colormapped,
         BVV_OVERLAYS: overlays,
+        BVV_RGB_VOLUME: rgb,
         ...defines,
       });
     this.vertexSource = shaders.vertex;
     // The paper's compositing without layers is compiled now: a context that cannot build it fails at once.
-    this.programFor(0, 'composite', false, false);
+    this.programFor(0, 'composite', false, false, false);
     this.triangle = trackedBufferInfo(gl, registry, {
       a_ndc: { numComponents: 2, data: new Float32Array([-1, -1, 3, -1, -1, 3]) },
     });
@@ -117,7 +118,7 @@ export class RaymarchPass {
     const mode = frame.volume?.renderMode ?? 'composite';
     // The overlays colour the paper's compositing; the projections show the base volume alone.
     const overlays = mode === 'composite' && volume ? inputs.overlays : null;
-    const program = this.programFor(inputs.layers.length, mode, colormap !== 'grey', overlays !== null);
+    const program = this.programFor(inputs.layers.length, mode, colormap !== 'grey', overlays !== null, volume?.colour ?? false);
     gl.useProgram(program.program);
     const uniforms: Record<string, unknown> = {
       u_geometryColour: inputs.geometryColour,
@@ -172,12 +173,12 @@ export class RaymarchPass {
     disableAttributes(gl, program);
   }
 
-  private programFor(layers: number, mode: RenderMode, colormapped: boolean, overlays: boolean): twgl.ProgramInfo {
+  private programFor(layers: number, mode: RenderMode, colormapped: boolean, overlays: boolean, rgb: boolean): twgl.ProgramInfo {
     const count = layers === 0 || this.maxLayers === 0 ? 0 : this.maxLayers;
-    const key = `${count}:${mode}:${colormapped}:${overlays}`;
+    const key = `${count}:${mode}:${colormapped}:${overlays}:${rgb}`;
     let program = this.programs.get(key);
     if (!program) {
-      program = trackedProgram(this.gl, this.registry, this.vertexSource, this.fragment(count, mode, colormapped, overlays));
+      program = trackedProgram(this.gl, this.registry, this.vertexSource, this.fragment(count, mode, colormapped, overlays, rgb));
       this.programs.set(key, program);
     }
     return program;

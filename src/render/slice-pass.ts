@@ -105,6 +105,7 @@ export class SlicePass {
         u_colormapped: request.volumeFrame.colormap !== 'grey',
         u_volumeColormapRow: colormapRow(request.volumeFrame.colormap),
         u_hasOverlays: request.overlays !== null,
+        u_rgbVolume: request.volume.colour,
         ...(this.emptyTexture3d ? { u_overlayColours: request.overlays ?? this.emptyTexture3d } : {}),
       });
       if (planes.length > 0) {

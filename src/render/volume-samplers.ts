@@ -4,11 +4,15 @@ import { BRICK_VOXELS, buildBrickGrid, type BrickGrid } from '../volume/brick-gr
 import { intensityStats, type IntensityWindow } from '../volume/intensity-window.js';
 import { buildMosaic, planMosaic, type MosaicLayout } from '../volume/mosaic.js';
 import { volumeTextureData, type VolumeTextureFormat } from '../volume/volume-texture.js';
+import { colourTexels } from '../volume/colour-volume.js';
+import { LoaderError } from '../loaders/errors.js';
 import { testHooks } from '../test-hooks.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 
 /** A volume on the GPU as the ray caster samples it. */
 export interface VolumeSampler {
+  /** A colour volume (RGBA8: its own colours, the largest channel as the intensity). */
+  readonly colour: boolean;
   /** Uniforms that bind the volume and map its texels to windowed intensity for this window. */
   uniforms(window: IntensityWindow): Record<string, unknown>;
   dispose(): void;
@@ -20,7 +24,16 @@ let nextSamplerId = 0;
 const HALF_FLOAT_MARGIN = 2 ** -10;
 
 /** Bytes per texel of each 3D texture format. */
-const TEXEL_BYTES: Record<VolumeTextureFormat, number> = { r8: 1, r16f: 2, r32f: 4 };
+const TEXEL_BYTES: Record<VolumeTextureFormat | 'rgba8', number> = { r8: 1, r16f: 2, r32f: 4, rgba8: 4 };
+
+/** A colour volume's 3D texture: RGBA8 (colourTexels), and its A channel alone for the brick grid. */
+function colourTextureData(volume: Volume): { format: 'rgba8'; width: number; height: number; depth: number; texels: Uint8Array; intensities: Uint8Array; rawPerTexel: number } {
+  const [width, height, depth] = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
+  const { texels, rawPerTexel } = colourTexels(volume);
+  const intensities = new Uint8Array(texels.length / 4);
+  for (let v = 0; v < intensities.length; v++) intensities[v] = texels[4 * v + 3]!;
+  return { format: 'rgba8', width, height, depth, texels, intensities, rawPerTexel };
+}
 
 /**
  * WebGL2: frame 0 in a 3D texture with trilinear filtering and clamp-to-edge; the window and
@@ -37,26 +50,34 @@ export class Texture3dSampler implements VolumeSampler {
   readonly dims: [number, number, number];
   /** Tells this upload from any other (the overlay composite is redrawn for a new one). */
   readonly id = `volume-${nextSamplerId++}`;
+  readonly colour: boolean;
+  private readonly slope: number;
+  private readonly inter: number;
 
   constructor(
     gl: WebGL2RenderingContext,
     private readonly registry: GpuResourceRegistry,
-    private readonly volume: Volume,
+    volume: Volume,
     floatLinear: boolean,
     max3dTextureSize: number,
   ) {
-    const data = volumeTextureData(volume, floatLinear);
+    this.colour = (volume.components ?? 1) === 3;
+    const data = this.colour ? colourTextureData(volume) : volumeTextureData(volume, floatLinear);
+    // A colour volume's intensity is its largest channel, unscaled.
+    this.slope = this.colour ? 1 : volume.slope;
+    this.inter = this.colour ? 0 : volume.inter;
     if (Math.max(data.width, data.height, data.depth) > max3dTextureSize) {
       throw new RangeError(
         `a volume of ${data.width}×${data.height}×${data.depth} voxels exceeds this device's 3D texture limit of ${max3dTextureSize}`,
       );
     }
     const formats = {
-      r8: { internalFormat: gl.R8, type: gl.UNSIGNED_BYTE },
-      r16f: { internalFormat: gl.R16F, type: gl.FLOAT },
-      r32f: { internalFormat: gl.R32F, type: gl.FLOAT },
+      r8: { internalFormat: gl.R8, type: gl.UNSIGNED_BYTE, format: gl.RED },
+      r16f: { internalFormat: gl.R16F, type: gl.FLOAT, format: gl.RED },
+      r32f: { internalFormat: gl.R32F, type: gl.FLOAT, format: gl.RED },
+      rgba8: { internalFormat: gl.RGBA8, type: gl.UNSIGNED_BYTE, format: gl.RGBA },
     } as const;
-    const { internalFormat, type } = formats[data.format];
+    const { internalFormat, type, format } = formats[data.format];
     gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
     // auto: false with explicit filtering: twgl would otherwise build mipmaps (or pick NEAREST for floats).
     this.texture = twgl.createTexture(gl, {
@@ -65,7 +86,7 @@ export class Texture3dSampler implements VolumeSampler {
       height: data.height,
       depth: data.depth,
       internalFormat,
-      format: gl.RED,
+      format,
       type,
       src: data.texels,
       auto: false,
@@ -77,7 +98,7 @@ export class Texture3dSampler implements VolumeSampler {
     this.rawPerTexel = data.rawPerTexel;
     const dims: [number, number, number] = [data.width, data.height, data.depth];
     this.dims = dims;
-    const grid = brickRangesAsSampled(buildBrickGrid(data.texels, dims), data.format);
+    const grid = brickRangesAsSampled(buildBrickGrid('intensities' in data ? data.intensities : data.texels, dims), data.format);
     if (testHooks.emptySpaceSkipping === 'skip-everything') grid.ranges.fill(-1e30);
     this.brickCount = grid.counts;
     this.brickCells = [dims[0] / BRICK_VOXELS, dims[1] / BRICK_VOXELS, dims[2] / BRICK_VOXELS];
@@ -101,7 +122,7 @@ export class Texture3dSampler implements VolumeSampler {
     const width = window.max - window.min;
     return {
       u_volume: this.texture,
-      u_texelToIntensity: [(this.rawPerTexel * this.volume.slope) / width, (this.volume.inter - window.min) / width],
+      u_texelToIntensity: [(this.rawPerTexel * this.slope) / width, (this.inter - window.min) / width],
       u_bricks: this.bricks,
       u_brickCells: this.brickCells,
       u_brickCount: this.brickCount,
@@ -119,10 +140,10 @@ export class Texture3dSampler implements VolumeSampler {
  * The brick ranges in the units the shader reads the volume in: r8 texels read back as byte/255;
  * half floats round each voxel, so their ranges widen by the rounding's bound.
  */
-function brickRangesAsSampled(grid: BrickGrid, format: VolumeTextureFormat): BrickGrid {
+function brickRangesAsSampled(grid: BrickGrid, format: VolumeTextureFormat | 'rgba8'): BrickGrid {
   const ranges = grid.ranges;
   for (let i = 0; i < ranges.length; i += 2) {
-    if (format === 'r8') {
+    if (format === 'r8' || format === 'rgba8') {
       ranges[i] = ranges[i]! / 255;
       ranges[i + 1] = ranges[i + 1]! / 255;
     } else if (format === 'r16f') {
@@ -146,6 +167,7 @@ const MOSAIC_MIN_WINDOW_FRACTION = 0.25;
  * much narrower than it, rebuilds the mosaic; other window changes upload nothing.
  */
 export class MosaicSampler implements VolumeSampler {
+  readonly colour = false;
   readonly layout: MosaicLayout;
   private readonly texture: WebGLTexture;
   private readonly dataRange: IntensityWindow;
@@ -157,6 +179,7 @@ export class MosaicSampler implements VolumeSampler {
     private readonly volume: Volume,
     private readonly maxSize: number,
   ) {
+    if ((volume.components ?? 1) !== 1) throw new LoaderError('unsupported', 'Colour volumes (RGB24, vectors) need WebGL2; this viewer draws with WebGL1.');
     this.layout = planMosaic(volume.dims, maxSize);
     const stats = intensityStats(volume);
     this.dataRange = { min: stats.min, max: stats.max };

@@ -34,6 +34,22 @@ export interface PickResult {
   nodeName?: string;
   /** Slices: which plane. */
   plane?: SlicePlane;
+  /**
+   * The overlay volumes (`<bvv-volume>`) shown at the picked point, in document order: each one's
+   * value at its nearest voxel (a colour overlay's largest channel), and a label's name from its table.
+   */
+  overlayVolumes?: OverlayPick[];
+}
+
+/** One overlay volume's value at a picked point. */
+export interface OverlayPick {
+  /** The `<bvv-volume>` element. */
+  target: Element;
+  /** Its voxel (i, j, k) nearest the point, and the value there (raw * slope + inter). */
+  voxel: [number, number, number];
+  value: number;
+  /** A label volume: the label's name in its colour table (absent when the table does not list it). */
+  label?: string;
 }
 
 /** A tract layer as drawn this frame, with its data. */

@@ -31,6 +31,13 @@ export function volumeFrames(volume: Volume): number {
   return Math.max(1, Math.floor(volume.data.length / (frameVoxelCount(volume) * (volume.components ?? 1))));
 }
 
+/** Frame `frame` of a volume as a 3D volume of its own (the same buffer; a 3D volume's frame 0 is itself). */
+export function volumeFrame(volume: Volume, frame: number): Volume {
+  if (frame === 0 && volume.dims.length <= 3) return volume;
+  const n = frameVoxelCount(volume) * (volume.components ?? 1);
+  return { ...volume, dims: volume.dims.slice(0, 3), data: volume.data.subarray(frame * n, (frame + 1) * n) };
+}
+
 /** Range and robust window of frame 0 in scaled units; NaN/Inf voxels are counted, not used. */
 export function intensityStats(volume: Volume): IntensityStats {
   const n = frameVoxelCount(volume);

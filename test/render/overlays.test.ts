@@ -136,6 +136,15 @@ describe('overlay volumes', () => {
     expectMismatch(gpu, reference([{ ...overlay, labels: colours(null) }]), 'overlay-slice', 'every label');
     expectMismatch(gpu, reference([{ ...overlay, opacity: 0.6 }]), 'overlay-slice', 'opacity 0.6');
     expectMismatch(gpu, reference([{ ...overlay, data: { ...labels, affine: labels.affine.map((v, i) => (i === 3 ? v + 1 : v)) } }]), 'overlay-slice', 'one voxel off');
+    // A click on the left hippocampus (voxel 4 9 5 of the labels, world -6 -3 on this plane) reports it.
+    const [px, py] = projectToPixel({ ...scene(volume, []), pose }, [-6, -3, at])!;
+    const rect = viewer.getBoundingClientRect();
+    const picked = await viewer.pickAt(rect.left + px, rect.top + py);
+    expect(picked.layer).to.equal('slice');
+    expect(picked.overlayVolumes?.length).to.equal(1);
+    expect(picked.overlayVolumes![0]!.target).to.equal(child);
+    expect([picked.overlayVolumes![0]!.value, picked.overlayVolumes![0]!.label]).to.deep.equal([17, 'Left-Hippocampus']);
+    expect(picked.overlayVolumes![0]!.voxel.slice(0, 2)).to.deep.equal([4, 9]);
     // Every label once `labels` is emptied.
     child.labels = '';
     const every = await viewerPixels(viewer);
@@ -220,6 +229,87 @@ describe('overlay volumes', () => {
     expect(withOverlay - viewer.gpuResources.bytes).to.equal(20 * 24 * 16 * 2 + 24 * 24 * 18 * 4);
   });
 
+  it('4D base volume (small_64D, a real diffusion series): frames, each frame as the reference draws it, one frame on the GPU', async () => {
+    const viewer = mountViewer({ window: '0 600', opacity: '4', steps: '64', light: '1', azimuth: '30', elevation: '20' });
+    const loaded = new Promise((resolve) => viewer.addEventListener('load', resolve, { once: true }));
+    viewer.src = '/shared-data/volumes/small_64D.nii';
+    await loaded;
+    expect(viewer.frames).to.equal(65);
+    const file = parseVolume(new Uint8Array(await (await fetch('/shared-data/volumes/small_64D.nii')).arrayBuffer()));
+    const n = 10 * 10 * 10;
+    const frameOf = (t: number): Volume => ({ ...file, dims: [10, 10, 10], data: file.data.subarray(t * n, (t + 1) * n) });
+    const reference = (t: number) =>
+      referenceRender({ widthPx: TEST_SIZE_PX, heightPx: TEST_SIZE_PX, pose: POSE, background: [0, 0, 0], volume: { data: frameOf(t), window: { min: 0, max: 600 }, opacity: 4, light: 1, steps: 64 } });
+    let bytes = 0;
+    for (const frame of [0, 40, 7]) {
+      viewer.frame = frame;
+      const gpu = await viewerPixels(viewer);
+      await saveImage(`base-4d-frame${frame}`, gpu);
+      expectMatch(gpu, reference(frame), 'volume-frame', `base frame ${frame}`);
+      expectMismatch(gpu, reference(frame === 0 ? 1 : frame - 1), 'volume-frame', `base frame ${frame} vs the one before`);
+      if (frame === 0) bytes = viewer.gpuResources.bytes;
+      expect(viewer.gpuResources.bytes, `GPU bytes at frame ${frame}`).to.equal(bytes);
+    }
+    const refused = new Promise<ErrorEventDetail>((resolve) => viewer.addEventListener('error', (e) => resolve((e as CustomEvent<ErrorEventDetail>).detail), { once: true }));
+    viewer.frame = 65;
+    const detail = await refused;
+    expect([detail.code, detail.attribute]).to.deep.equal(['bad-attribute', 'frame']);
+    expectMatch(await viewerPixels(viewer), reference(7), 'volume-frame', 'frame 7 kept');
+  });
+
+  it('RGB24 colour FA as the volume: the ray caster as the reference draws it, and slice pixels carry the voxel colours', async () => {
+    const rgb = await fetchVolume('colour_fa_rgb24.nii.gz');
+    expect([rgb.datatype, rgb.components]).to.deep.equal(['rgb24', 3]);
+    const viewer = mountViewer({ window: '0 255', opacity: '3', steps: '64', light: '1', azimuth: '30', elevation: '20' });
+    const loaded = new Promise((resolve) => viewer.addEventListener('load', resolve, { once: true }));
+    viewer.src = `${FIXTURES}/colour_fa_rgb24.nii.gz`;
+    await loaded;
+    const gpu = await viewerPixels(viewer);
+    await saveImage('rgb24-volume', gpu);
+    const reference = referenceRender({ ...scene(rgb, []), volume: { data: rgb, window: { min: 0, max: 255 }, opacity: 3, light: 1, steps: 64 } });
+    await saveImage('rgb24-volume.reference', reference);
+    expectMatch(gpu, reference, 'overlay', 'RGB24 volume');
+    // Grey (the largest channel) instead of the voxels' colours is told apart.
+    const grey = { ...rgb, components: 1, datatype: 'uint8' as const, data: Uint8Array.from({ length: rgb.data.length / 3 }, (_, v) => Math.max(rgb.data[3 * v]!, rgb.data[3 * v + 1]!, rgb.data[3 * v + 2]!)) };
+    expectMismatch(gpu, referenceRender({ ...scene(grey, []), volume: { data: grey, window: { min: 0, max: 255 }, opacity: 3, light: 1, steps: 64 } }), 'overlay', 'RGB24 drawn grey');
+    // The axial slice through voxel layer k = 3 from above: at each voxel's centre, that voxel's colour.
+    viewer.setAttribute('show-slices', 'axial');
+    viewer.setAttribute('slices', '0 0 -1');
+    viewer.setAttribute('hide-volume', '');
+    viewer.elevation = 90;
+    viewer.azimuth = 0;
+    const slice = await viewerPixels(viewer);
+    await saveImage('rgb24-slice', slice);
+    const pose = { azimuthDeg: 0, elevationDeg: 90, zoom: 1 };
+    const at = (i: number, j: number) => projectToPixel({ ...scene(rgb, []), pose }, [-15 + 2 * i, -15 + 2 * j, -1])!;
+    let checked = 0;
+    for (const [i, j] of [[0, 0], [15, 0], [3, 12], [12, 4], [8, 8], [5, 10]] as [number, number][]) {
+      const [x, y] = at(i, j).map(Math.floor) as [number, number];
+      const o = 4 * (y * TEST_SIZE_PX + x);
+      const v = 3 * (i + 16 * (j + 16 * 3));
+      const expected = [rgb.data[v]!, rgb.data[v + 1]!, rgb.data[v + 2]!];
+      const got = [slice[o]!, slice[o + 1]!, slice[o + 2]!];
+      expect(got.every((c, ch) => Math.abs(c - expected[ch]!) <= 6), `voxel (${i}, ${j}, 3): ${got} vs ${expected}`).to.equal(true);
+      checked++;
+    }
+    expect(checked).to.equal(6);
+  });
+
+  it('RGB24 colour FA as an overlay: its own colours over the grey block, as the reference', async () => {
+    const volume = base();
+    const viewer = mountViewer(VIEW);
+    viewer.volume = volume;
+    const child = addOverlay(viewer, { src: `${FIXTURES}/colour_fa_rgb24.nii.gz`, opacity: '0.9' });
+    await loadOf(viewer, child);
+    const gpu = await viewerPixels(viewer);
+    await saveImage('rgb24-overlay', gpu);
+    const rgb = await fetchVolume('colour_fa_rgb24.nii.gz');
+    const reference = referenceRender(scene(volume, [{ data: rgb, opacity: 0.9 }]));
+    await saveImage('rgb24-overlay.reference', reference);
+    expectMatch(gpu, reference, 'overlay', 'RGB24 overlay');
+    expectMismatch(gpu, referenceRender(scene(volume, [])), 'overlay', 'RGB24 overlay missing');
+  });
+
   it('hostile: an overlay that misses the base, a colour table with a bad line: coded errors, the picture kept', async () => {
     const volume = base();
     const viewer = mountViewer(VIEW);
@@ -241,7 +331,7 @@ describe('overlay volumes', () => {
     expectMatch(await viewerPixels(viewer), before, 'overlay', 'kept after the bad table');
   });
 
-  it('WebGL1: an overlay is refused with code unsupported, and the volume stays', async () => {
+  it('WebGL1: an overlay and a colour volume are refused with code unsupported, and the volume stays', async () => {
     const viewer = mountViewer({ ...VIEW, renderer: 'webgl1' });
     viewer.volume = base();
     const before = await viewerPixels(viewer);
@@ -250,5 +340,10 @@ describe('overlay volumes', () => {
     expect(detail.code).to.equal('unsupported');
     expect(detail.layer).to.equal('volume');
     expectMatch(await viewerPixels(viewer), before, 'overlay', 'WebGL1 kept');
+    // A colour volume too.
+    const colour = new Promise<ErrorEventDetail>((resolve) => viewer.addEventListener('error', (e) => resolve((e as CustomEvent<ErrorEventDetail>).detail), { once: true }));
+    viewer.src = `${FIXTURES}/colour_fa_rgb24.nii.gz`;
+    expect((await colour).code).to.equal('unsupported');
+    expectMatch(await viewerPixels(viewer), before, 'overlay', 'WebGL1 kept after the colour volume');
   });
 });

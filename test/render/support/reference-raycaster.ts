@@ -12,7 +12,7 @@ import { transformDirection, transformPoint, multiply, invert, type M4, type V3 
 import { colormap, meshesBox, networkLayer, surfaceLayers, type ReferenceNetwork, type ReferenceSurface, type SurfaceSettings } from './reference/meshes.js';
 import { drawLine, drawMeshLayer, GeometryTarget, quantise, type LayerFragment, type LineRule } from './reference/raster.js';
 import { tractLines, tractsBox, type ReferenceTracts } from './reference/tracts.js';
-import { overlaySampler, type ReferenceOverlay } from './reference/overlays.js';
+import { colourChannels, overlaySampler, type ReferenceOverlay } from './reference/overlays.js';
 import { mosaicStorage, placeVolume, scaledValues, trilinearSampler, type SamplingDefects } from './reference/volume.js';
 
 export type { Pose } from './reference/camera.js';
@@ -204,21 +204,34 @@ export function referenceRender(scene: ReferenceScene): Uint8ClampedArray {
   let textureToWorld: M4 = [];
   let stepMm = 0;
   let sample: ((x: number, y: number, z: number) => number) | null = null;
+  let hueAt: ((x: number, y: number, z: number) => V3) | null = null;
   let maxSamples = 0;
   if (vol) {
     const placement = placeVolume(vol.data, vol.transform);
     textureToWorld = placement.textureToWorld;
     clipToTexture = invert(multiply(camera.worldToClip, textureToWorld));
     stepMm = placement.longestEdgeMm / vol.steps;
-    const grid = vol.mosaic ? mosaicStorage(vol.data, vol.window, vol.mosaic.factors) : scaledValues(vol.data);
-    sample = trilinearSampler(grid, defects);
+    if (vol.data.components === 3) {
+      // docs/api.md: a colour volume in 8 bits per channel, its largest channel the intensity.
+      const channels = colourChannels(vol.data);
+      sample = trilinearSampler(channels[3]!, defects);
+      const rgb = channels.slice(0, 3).map((g) => trilinearSampler(g, defects));
+      hueAt = (x, y, z) => {
+        const c = rgb.map((s) => s(x, y, z));
+        const m = Math.max(...c);
+        return (m > 0 ? c.map((v) => v / m) : [0, 0, 0]) as V3;
+      };
+    } else {
+      const grid = vol.mosaic ? mosaicStorage(vol.data, vol.window, vol.mosaic.factors) : scaledValues(vol.data);
+      sample = trilinearSampler(grid, defects);
+    }
     maxSamples = Math.ceil(vol.steps * DIAGONAL_FACTOR) + 1;
   }
   const baseColour = (v: number): V3 => (vol?.colormap ? colormap(vol.colormap, v) : [v, v, v]);
   const overlay = vol?.overlays?.length ? overlaySampler(vol.data, vol.overlays) : null;
   const volumeColour = (v: number): V3 => baseColour(v);
   const sampleColour = (v: number, x: number, y: number, z: number): V3 => {
-    const rgb = baseColour(v);
+    const rgb = hueAt ? (hueAt(x, y, z).map((c) => c * v) as V3) : baseColour(v);
     if (!overlay) return rgb;
     const o = overlay(x, y, z);
     return [0, 1, 2].map((c) => rgb[c]! * (1 - o[3]) + o[c]!) as V3;

@@ -128,8 +128,11 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   'golden-scene-fibres-in-opaque-volume': { chromium: [0.0, 0], firefox: [0.073, 1], webkit: [0.082, 3] },
   'golden-mni2mm-pial-curv-network': { chromium: [0.007, 0], firefox: [0.012, 0], webkit: [0.031, 5] },
   'golden-mni2mm-translucent-pial': { chromium: [0.013, 0], firefox: [0.02, 0], webkit: [0.035, 20] },
-  // overlays.test.ts: a z-map and the frames of a 4D one in the ray caster, labels and a marker on a slice.
-  overlay: { chromium: [0.015, 0], firefox: [0.002, 0], webkit: [0.031, 0] },
+  // overlays.test.ts: a z-map, the frames of a 4D one and RGB24 (as volume and overlay) in the ray
+  // caster, labels and a marker on a slice; the frames of small_64D (its b0 frame saturates the window:
+  // 8 silhouette pixels in Chromium where float32 and float64 disagree on the cube's edge).
+  overlay: { chromium: [0.021, 0], firefox: [0.028, 0], webkit: [0.045, 0] },
+  'volume-frame': { chromium: [0.031, 8], firefox: [0.0, 0], webkit: [0.018, 0] },
   'overlay-slice': { chromium: [0.002, 0], firefox: [0.008, 0], webkit: [0.008, 0] },
 };
 

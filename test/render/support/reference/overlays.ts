@@ -39,6 +39,28 @@ function frameGrid(volume: Volume, frame: number): ValueGrid {
 
 const quantise = (v: number) => Math.round(Math.min(1, Math.max(0, v)) * 255) / 255;
 
+/**
+ * A colour volume (three components per voxel) as docs/api.md stores it: R, G, B in 8 bits (RGB24
+ * bytes as they are; vectors |v| per axis clamped to 1, times 255) and their largest as A; grids in
+ * the units the window reads (bytes for RGB24, 0..1 for vectors).
+ */
+export function colourChannels(volume: Volume): ValueGrid[] {
+  const dims: [number, number, number] = [volume.dims[0]!, volume.dims[1]!, volume.dims[2]!];
+  const n = dims[0] * dims[1] * dims[2];
+  const rgb24 = volume.datatype === 'rgb24';
+  const channels = [0, 1, 2, 3].map(() => new Float32Array(n));
+  for (let v = 0; v < n; v++) {
+    let largest = 0;
+    for (let c = 0; c < 3; c++) {
+      const byte = Math.min(255, Math.round(Math.abs(volume.data[3 * v + c]!) * (rgb24 ? 1 : 255)));
+      channels[c]![v] = rgb24 ? byte : byte / 255;
+      largest = Math.max(largest, byte);
+    }
+    channels[3]![v] = rgb24 ? largest : largest / 255;
+  }
+  return channels.map((values) => ({ dims, values, scale: [1, 1, 1] }));
+}
+
 /** Smallest voxel edge (mm) of a volume's affine. */
 function smallestVoxelMm(volume: Volume): number {
   const a = volume.affine;
@@ -60,7 +82,8 @@ export function overlaySampler(base: Volume, overlays: readonly ReferenceOverlay
     const frame = overlay.frame ?? 0;
     const dims = [volume.dims[0]!, volume.dims[1]!, volume.dims[2]!];
     const baseToOverlay = multiply(invert(placeVolume(volume).textureToWorld), baseToWorld);
-    const sample = trilinearSampler(frameGrid(volume, frame));
+    const colour = volume.components === 3 ? colourChannels(volume).map((g) => trilinearSampler({ ...g, values: g.values.map((v) => (volume.datatype === 'rgb24' ? v / 255 : v)) })) : null;
+    const sample = colour ? () => 0 : trilinearSampler(frameGrid(volume, frame));
     let largest = 0;
     for (let i = 0; i < dims[0]! * dims[1]! * dims[2]!; i++) {
       const m = Math.abs(volume.data[frame * dims[0]! * dims[1]! * dims[2]! + i]! * volume.slope + volume.inter);
@@ -76,7 +99,15 @@ export function overlaySampler(base: Volume, overlays: readonly ReferenceOverlay
           if (q.some((c) => c < 0 || c > 1)) continue;
           let rgb: V3 | null = null;
           let alpha = opacity;
-          if (overlay.labels) {
+          if (colour) {
+            // Its own colour, premultiplied by its largest channel (the coverage).
+            const [r, g, b, a] = colour.map((s) => s(q[0], q[1], q[2]));
+            const at = i + nx * (j + ny * k);
+            const cover = quantise(a! * opacity);
+            for (const [c, value] of [r!, g!, b!].entries()) channels[c]![at] = quantise(quantise(value * opacity) + channels[c]![at]! * (1 - cover));
+            channels[3]![at] = quantise(cover + channels[3]![at]! * (1 - cover));
+            continue;
+          } else if (overlay.labels) {
             const [vi, vj, vk] = q.map((c, a) => Math.min(dims[a]! - 1, Math.floor(c * dims[a]!)));
             const label = Math.round(valueAt(volume, frame, vi!, vj!, vk!));
             const colour = label > 0 ? overlay.labels.get(label) : undefined;
