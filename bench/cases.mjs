@@ -137,7 +137,7 @@ export const ENGINES = [
     costLabel: 'unclipped',
     noPsnr: 'half the volume cut away',
   },
-  // Overlay volumes (issue 15): the MNI brain mask in its own 2 mm grid through `hot`, then also the
+  // Overlay volumes (issue 15): the MNI brain mask in its own 2 mm grid through `cool` (its 1s magenta, half opaque), then also the
   // z-map fixture (test/fixtures/colour) through hot and cool; each against the frame without them
   // (aims: at most 1.3x and 1.6x).
   {
@@ -146,7 +146,7 @@ export const ENGINES = [
     steps: 50,
     opacity: 6,
     renderer: 'auto',
-    overlays: [{ src: '/shared-data/volumes/mni152_brain_mask_2mm.nii.gz', colormap: 'hot', threshold: '0.5', opacity: '0.5' }],
+    overlays: [{ src: '/shared-data/volumes/mni152_brain_mask_2mm.nii.gz', colormap: 'cool', threshold: '0.5', opacity: '0.5' }],
     cases: ['mni-t1', 'mni-t1-10k'],
     linesRow: 'ours-s50',
     costLabel: 'no overlay',
@@ -159,7 +159,7 @@ export const ENGINES = [
     opacity: 6,
     renderer: 'auto',
     overlays: [
-      { src: '/shared-data/volumes/mni152_brain_mask_2mm.nii.gz', colormap: 'hot', threshold: '0.5', opacity: '0.5' },
+      { src: '/shared-data/volumes/mni152_brain_mask_2mm.nii.gz', colormap: 'cool', threshold: '0.5', opacity: '0.5' },
       { src: '/test/fixtures/colour/zstat_float32.nii.gz', colormap: 'hot', 'negative-colormap': 'cool', threshold: '2', range: '2 8' },
     ],
     cases: ['mni-t1', 'mni-t1-10k'],

@@ -22,6 +22,11 @@ import { canvasPng } from './element/snapshot.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
 import { parseVolumeBytes } from './element/volume-bytes.js';
 import { ViewerLayers, type TransformedLayer } from './element/viewer-layers.js';
+import { selectStreamlines } from './loaders/select.js';
+import { writeTck } from './loaders/write-tck.js';
+import { writeTrk } from './loaders/write-trk.js';
+import { writeTrx } from './loaders/write-trx.js';
+import type { TrxTractogram } from './loaders/types.js';
 import type { BrainVolumeViewerEventMap, ErrorEventDetail, LayerName, RenderEventDetail, SliceChangeEventDetail } from './events.js';
 import { RendererUnavailableError } from './render/gpu-context.js';
 import { pageGpuResources } from './render/gpu-resources.js';
@@ -323,6 +328,8 @@ export class BrainVolumeViewer extends LitElement {
         this.layers.volumeChildChanged(child, changed);
         this.statusVersion++;
       },
+      roiChildren: (children) => this.layers.syncRoiChildren(children),
+      roiChanged: (child, changed) => this.layers.roiChildChanged(child, changed),
     });
     // The controllers register themselves with the element (addController) and live as long as it.
     new OrbitControls(this, () => this.drafts.interacted());
@@ -351,6 +358,7 @@ export class BrainVolumeViewer extends LitElement {
         get slot() {
           return viewer.gpu;
         },
+        viewer: this,
         dispatchEvent: (event) => this.dispatchEvent(event),
         requestFrame: () => this.scheduler.requestFrame(),
         parseVolumeBytes: (bytes, owned) => parseVolumeBytes(bytes, owned, { slices: this.mosaicSlices, columns: this.mosaicColumns }),
@@ -563,6 +571,39 @@ export class BrainVolumeViewer extends LitElement {
     const found = pickScene(this.layers.pickScene(frame, this), (x / rect.width) * sizePx[0], (y / rect.height) * sizePx[1]);
     const overlays = found.rasMm ? this.layers.overlaysAt(found.rasMm) : [];
     return overlays.length > 0 ? { x, y, ...found, overlayVolumes: overlays } : { x, y, ...found };
+  }
+
+  /**
+   * The streamlines of a tract layer the regions (`<bvv-roi>`) select, as indices into its file,
+   * ascending: `layer` is a `<bvv-tracts>` child, or absent for the viewer's own first tract layer.
+   * Every streamline without a region; an empty array before the tracts loaded.
+   */
+  selectedStreamlines(layer?: Element): Uint32Array {
+    return this.layers.selectedStreamlines(layer ?? null) ?? new Uint32Array(0);
+  }
+
+  /**
+   * A tract layer's streamlines as a file: `format` `trx`, `tck` or `trk` (RAS+ mm; TRK on the
+   * volume's grid when there is a volume, as nibabel writes it); `selection` (default true) keeps
+   * only what the regions select (TRX: also as a group named after the include regions' labels,
+   * joined by "+", else `selection`, keeping the kept streamlines' dps / dpv rows and groups). Rejects when the layer has no tracts.
+   */
+  async exportTracts(options: { format: 'trx' | 'tck' | 'trk'; layer?: Element; selection?: boolean }): Promise<Blob> {
+    await this.childrenSettled();
+    const layer = this.layers.tractLayerOf(options.layer ?? null);
+    if (!layer?.tracts) throw new Error('exportTracts: that layer has no tracts');
+    const indices = options.selection === false ? null : this.layers.selectedStreamlines(options.layer ?? null);
+    const tracts = indices ? selectStreamlines(layer.tracts, indices) : layer.tracts;
+    const volume = this.layers.shownVolume;
+    let bytes: Uint8Array;
+    if (options.format === 'tck') bytes = writeTck(tracts);
+    else if (options.format === 'trk') bytes = writeTrk(tracts, volume ? { affine: volume.affine, dims: volume.dims, voxelSize: volume.voxelSize } : {});
+    else if (options.format === 'trx') {
+      const all = Uint32Array.from({ length: Math.max(0, tracts.offsets.length - 1) }, (_, i) => i);
+      const groups = indices ? { ...((tracts as Partial<TrxTractogram>).groups ?? {}), [this.layers.selectionName(layer)]: all } : undefined;
+      bytes = writeTrx(tracts, { ...(groups ? { groups } : {}), ...(volume ? { affine: volume.affine, dims: volume.dims.slice(0, 3) } : {}) });
+    } else throw new Error(`exportTracts: format "${String(options.format)}" is not trx, tck or trk`);
+    return new Blob([bytes as BlobPart], { type: options.format === 'trx' ? 'application/zip' : 'application/octet-stream' });
   }
 
   /** A click's pick: the `pick` event, and with slices shown (and pick-moves-slices) the crossing point moved there. */

@@ -4,7 +4,7 @@ import type { PickResult } from './scene/picking.js';
 export type { PickResult };
 
 /** Layers that load data. */
-export type LayerName = 'volume' | 'tracts' | 'surfaces' | 'overlays' | 'network';
+export type LayerName = 'volume' | 'tracts' | 'surfaces' | 'overlays' | 'network' | 'regions';
 
 /** Why a layer failed: a loader code, an HTTP/network code, or a renderer problem. */
 export type ViewerErrorCode =
@@ -18,8 +18,18 @@ export type ViewerErrorCode =
   | `http-${number}`
   | 'mismatch'
   | 'bad-attribute'
+  | 'empty-region'
   | 'webgl-unavailable'
   | 'internal';
+
+/** `selection`: the regions (`<bvv-roi>`) selected anew in a tract layer. */
+export interface SelectionEventDetail {
+  /** The tract layer's `<bvv-tracts>` element, or the viewer for its own tract layers. */
+  target: Element;
+  /** Streamlines selected, of `total` in the layer's file. */
+  selected: number;
+  total: number;
+}
 
 /** Events of a layer child (`<bvv-tracts>`) fire on the viewer with `target` = the child; the root's own layers have none. */
 interface LayerTarget {
@@ -82,6 +92,7 @@ export interface SliceChangeEventDetail {
 /** The element's events, for typed addEventListener. */
 export interface BrainVolumeViewerEventMap {
   pick: CustomEvent<PickResult>;
+  selection: CustomEvent<SelectionEventDetail>;
   'slice-change': CustomEvent<SliceChangeEventDetail>;
   load: CustomEvent<LoadEventDetail>;
   progress: CustomEvent<ProgressEventDetail>;

@@ -24,3 +24,31 @@ export function parsePair(text: string | null | undefined): [number, number] | n
   const parts = text.trim().split(/[\s,]+/).map(Number);
   return parts.length === 2 && parts.every(Number.isFinite) && parts[0] !== parts[1] ? (parts as [number, number]) : null;
 }
+
+/** A refused attribute value: the attribute and why. */
+export interface AttributeProblem {
+  attribute: string;
+  message: string;
+}
+
+/**
+ * Applies attribute values (strings, numbers or booleans, by attribute name) to `spec` through one
+ * parser per attribute (a partial spec, or a message for a value it refuses); a refused value is
+ * reported and leaves its attribute as it was. Attributes without a parser are ignored.
+ */
+export function applyAttributeParsers<S>(
+  parsers: Readonly<Record<string, (text: string) => Partial<S> | string>>,
+  spec: S,
+  values: Readonly<Record<string, unknown>>,
+): { spec: S; problems: AttributeProblem[] } {
+  let next = spec;
+  const problems: AttributeProblem[] = [];
+  for (const [attribute, value] of Object.entries(values)) {
+    const parse = parsers[attribute];
+    if (!parse || value === undefined) continue;
+    const result = parse(value === null ? '' : String(value));
+    if (typeof result === 'string') problems.push({ attribute, message: result });
+    else next = { ...next, ...result };
+  }
+  return { spec: next, problems };
+}

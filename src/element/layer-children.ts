@@ -1,6 +1,7 @@
 import type { ReactiveController, ReactiveControllerHost } from 'lit';
 import { BvvTracts } from '../layers/bvv-tracts.js';
 import { BvvVolume } from '../layers/bvv-volume.js';
+import { BvvRoi } from '../layers/bvv-roi.js';
 import { LAYER_CHANGE_EVENT, type LayerChangeDetail } from '../layers/layer-element.js';
 
 /** What the viewer does with its layer children. */
@@ -13,6 +14,10 @@ export interface LayerChildrenHandlers {
   volumeChildren(children: BvvVolume[]): void;
   /** A `<bvv-volume>` child's properties changed. */
   volumeChanged(child: BvvVolume, changed: string[]): void;
+  /** The `<bvv-roi>` children (regions), in document order. */
+  roiChildren(children: BvvRoi[]): void;
+  /** A `<bvv-roi>` child's properties changed. */
+  roiChanged(child: BvvRoi, changed: string[]): void;
 }
 
 /**
@@ -48,14 +53,16 @@ export class LayerChildren implements ReactiveController {
     const children = [...this.host.children];
     this.handlers.tractChildren(children.filter((child): child is BvvTracts => child instanceof BvvTracts));
     this.handlers.volumeChildren(children.filter((child): child is BvvVolume => child instanceof BvvVolume));
+    this.handlers.roiChildren(children.filter((child): child is BvvRoi => child instanceof BvvRoi));
   }
 
   private readonly onChange = (event: Event) => {
     const child = event.target;
-    if (!(child instanceof BvvTracts || child instanceof BvvVolume) || child.parentElement !== this.host) return;
+    if (!(child instanceof BvvTracts || child instanceof BvvVolume || child instanceof BvvRoi) || child.parentElement !== this.host) return;
     event.stopPropagation();
     const changed = (event as CustomEvent<LayerChangeDetail>).detail.changed;
     if (child instanceof BvvTracts) this.handlers.tractChanged(child, changed);
-    else this.handlers.volumeChanged(child, changed);
+    else if (child instanceof BvvVolume) this.handlers.volumeChanged(child, changed);
+    else this.handlers.roiChanged(child, changed);
   };
 }

@@ -20,6 +20,7 @@ const LAYER_LABELS: Record<LayerStatus['layer'], string> = {
   surfaces: 'Surfaces',
   overlays: 'Overlays',
   network: 'Network',
+  regions: 'Regions',
   renderer: 'Renderer',
   view: 'View',
 };

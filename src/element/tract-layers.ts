@@ -28,6 +28,8 @@ export interface TractLayersHost extends LayerLoaderHost {
   requestFrame(): void;
   /** The element owns these bytes (it fetched them): they may be handed to the parse worker outright. */
   ownsBytes(urls: string[]): boolean;
+  /** The regions' selection of this layer's tracts (1 = shown), or null when no region applies. */
+  selectionFor(layer: TractLayer, tracts: Tractogram): Uint8Array | null;
 }
 
 /** A `bad-attribute` or packing problem, reported on the layer's element (or the viewer for the root layers). */
@@ -46,6 +48,8 @@ export class TractLayer {
   tracts: Tractogram | null = null;
   /** The packed summary (box, counts, lengths, hashes); the packed arrays live on the GPU. */
   fibres: FibreGeometry | null = null;
+  /** The regions' selection the buffers were packed with (null: every streamline). */
+  selection: Uint8Array | null = null;
   /** What the buffers on the GPU were packed with. */
   private packed: TractPacking | null = null;
   private files: ScalarFiles = {};
@@ -162,15 +166,17 @@ export class TractLayer {
   setTracts(tracts: Tractogram | null): void {
     let geometry: FibreGeometry | null = null;
     const packing = packingOf(this.style);
+    const selection = tracts ? this.host.selectionFor(this, tracts) : null;
     if (tracts) {
       const early = this.prepacked.get(tracts);
       this.prepacked.delete(tracts);
-      const result = early && samePacking(early.packing, packing) ? early : packTracts(tracts, packing, this.files);
+      const result = early && !selection && samePacking(early.packing, packing) ? early : packTracts(tracts, packing, this.files, selection);
       geometry = result.geometry;
       for (const problem of result.problems) this.report(this, { code: problem.code, attribute: 'color', message: problem.message });
     }
     this.host.slot?.setFibres(this.key, geometry, () => this.repack());
     this.tracts = tracts;
+    this.selection = selection;
     this.packed = tracts ? packing : null;
     this.fibres = geometry ? withoutPackedArrays(geometry) : null;
     this.updateElement();
@@ -193,9 +199,14 @@ export class TractLayer {
     return resolveTractStyle(this.tracts, this.packed, this.files).options.colouring ?? null;
   }
 
-  /** The tracts packed again with the current style (no events: they fired when first packed). */
+  /** The tracts packed again with the current style and selection (no events: they fired when first packed). */
   private repack(): FibreGeometry | null {
-    return this.tracts ? packTracts(this.tracts, packingOf(this.style), this.files).geometry : null;
+    return this.tracts ? packTracts(this.tracts, packingOf(this.style), this.files, this.selection).geometry : null;
+  }
+
+  /** The regions changed: packs the tracts again with their new selection. */
+  reselect(): void {
+    if (this.tracts) this.setTracts(this.tracts);
   }
 
   /** Puts the tracts on a new GPU slot. */

@@ -1,10 +1,13 @@
 import type { mat4 } from 'gl-matrix';
-import type { ErrorEventDetail, LayerName } from '../events.js';
+import type { ErrorEventDetail, LayerName, SelectionEventDetail } from '../events.js';
 import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork } from '../loaders/index.js';
 import { LoaderError } from '../loaders/errors.js';
 import type { BvvTracts } from '../layers/bvv-tracts.js';
 import type { BvvVolume } from '../layers/bvv-volume.js';
 import { OverlayLayer, type OverlayLayersHost } from './overlay-layers.js';
+import { RegionLayer, type RegionLayersHost } from './region-layers.js';
+import type { BvvRoi } from '../layers/bvv-roi.js';
+import { regionSelection, selectedIndices, type Region } from '../tracts/selection.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
 import type { FrameState, OverlayFrameState, TractFrameState } from '../render/frame-state.js';
 import type { OverlayPick, PickScene, PickTracts } from '../scene/picking.js';
@@ -24,6 +27,8 @@ export type TransformedLayer = 'volume' | 'surfaces' | 'network';
 
 /** What the layers need from the element. */
 export interface ViewerLayersHost extends LayerLoaderHost {
+  /** The viewer element (the `target` of its own tract layers' events). */
+  readonly viewer: Element;
   /** The GPU slot, when there is one: data is uploaded as it arrives. */
   readonly slot: ViewerSlot | null;
   /** The picture is out of date. */
@@ -71,8 +76,15 @@ export class ViewerLayers {
     network: LayerLoader<Network>;
   };
 
-  /** What the tract and overlay layers read from the viewer (its fetch settings and GPU slot when they load). */
-  private readonly childHost: TractLayersHost & OverlayLayersHost;
+  /** What the tract, overlay and region layers read from the viewer (its fetch settings and GPU slot when they load). */
+  private readonly childHost: TractLayersHost & OverlayLayersHost & RegionLayersHost;
+  /** The `<bvv-roi>` children's regions, in document order. */
+  private regions: RegionLayer[] = [];
+  /** Bumped whenever a region changes: the selections cached per tract layer are computed anew. */
+  private regionsVersion = 0;
+  private readonly selections = new WeakMap<TractLayer, { tracts: Tractogram; version: number; placement: string; mask: Uint8Array | null }>();
+  /** The `target` each region last reported as naming no layer (reported once). */
+  private readonly reportedTargets = new WeakMap<RegionLayer, string>();
 
   constructor(
     private readonly host: ViewerLayersHost,
@@ -99,6 +111,10 @@ export class ViewerLayers {
       requestFrame: () => host.requestFrame(),
       parseVolumeBytes: (bytes: Uint8Array, owned: boolean) => host.parseVolumeBytes(bytes, owned),
       ownsBytes: (urls: string[]) => this.ownsBytes(urls),
+      selectionFor: (layer: TractLayer, tracts: Tractogram) => this.selectionFor(layer, tracts),
+      get volumeTransform() {
+        return layers.transforms.volume;
+      },
     };
     this.loaders = {
       volume: new LayerLoader<Volume>(host, loads, {
@@ -243,6 +259,88 @@ export class ViewerLayers {
   /** This frame's overlays (none without a base volume). */
   overlayFrameStates(): OverlayFrameState[] {
     return this.overlays.map((overlay) => overlay.frameState(this.shownVolume)).filter((s): s is OverlayFrameState => s !== null);
+  }
+
+  /** The `<bvv-roi>` children, in document order: new ones get a region, removed ones lose theirs; the tract layers are selected anew. */
+  syncRoiChildren(children: BvvRoi[]): void {
+    const previous = new Map(this.regions.map((region) => [region.element, region]));
+    const next: RegionLayer[] = [];
+    // One selection for the whole change, not one per new region.
+    this.syncingRegions = true;
+    for (const child of children) {
+      let region = previous.get(child);
+      if (region) previous.delete(child);
+      else region = new RegionLayer(this.childHost, this.loads, child, () => this.regionsChanged());
+      next.push(region);
+    }
+    this.syncingRegions = false;
+    for (const removed of previous.values()) removed.dispose();
+    const changed = next.length !== this.regions.length || next.some((r, i) => r !== this.regions[i]);
+    this.regions = next;
+    if (changed) this.regionsChanged();
+  }
+
+  /** A `<bvv-roi>` child's properties changed. */
+  roiChildChanged(child: BvvRoi, changed: string[]): void {
+    this.regions.find((region) => region.element === child)?.changed(changed);
+  }
+
+  /** The streamlines of a tract layer (its `<bvv-tracts>` element, or null for the root's first) the regions select, ascending; null without that layer. */
+  selectedStreamlines(element: Element | null): Uint32Array | null {
+    const layer = this.tractLayers.find((l) => (element ? l.element === element : l.element === null));
+    if (!layer?.tracts) return null;
+    const total = Math.max(0, layer.tracts.offsets.length - 1);
+    return layer.selection ? selectedIndices(layer.selection) : Uint32Array.from({ length: total }, (_, i) => i);
+  }
+
+  /** The name of an exported selection: the include regions' labels joined by "+", else "selection". */
+  selectionName(layer: TractLayer): string {
+    const id = layer.element?.id ?? '';
+    const names = this.regions
+      .filter((r) => r.spec.mode === 'include' && (!r.spec.target || r.spec.target === id))
+      .map((r) => r.element.label.trim())
+      .filter(Boolean);
+    return names.length > 0 ? names.join('+') : 'selection';
+  }
+
+  /** The tract layer of a `<bvv-tracts>` element (null: the root's first). */
+  tractLayerOf(element: Element | null): TractLayer | null {
+    return this.tractLayers.find((l) => (element ? l.element === element : l.element === null)) ?? null;
+  }
+
+  private syncingRegions = false;
+
+  private regionsChanged(): void {
+    if (this.syncingRegions) return;
+    this.regionsVersion++;
+    const ids = new Set(this.childTracts.map((layer) => layer.element?.id).filter(Boolean));
+    for (const region of this.regions) {
+      const target = region.spec.target;
+      if (target && !ids.has(target) && this.reportedTargets.get(region) !== target) {
+        this.reportedTargets.set(region, target);
+        region.report('bad-attribute', `target: no <bvv-tracts id="${target}"> in this viewer; the region applies to no layer.`, 'target');
+      }
+    }
+    for (const layer of this.tractLayers) layer.reselect();
+    this.host.requestFrame();
+  }
+
+  /** The regions' selection of a tract layer's tracts (cached until a region, the tracts or their placement change); fires `selection` when computed. */
+  private selectionFor(layer: TractLayer, tracts: Tractogram): Uint8Array | null {
+    const id = layer.element?.id ?? '';
+    const regions = this.regions.filter((r) => !r.spec.target || r.spec.target === id).map((r) => r.region()).filter((r): r is Region => r !== null);
+    const placement = `${layer.style.transform ? Array.from(layer.style.transform).join(',') : ''}|${layer.style.offsetMm.join(',')}`;
+    const cached = this.selections.get(layer);
+    if (cached && cached.tracts === tracts && cached.version === this.regionsVersion && cached.placement === placement) return cached.mask;
+    const mask = regions.length > 0 ? regionSelection({ points: worldPoints(tracts, layer.style), offsets: tracts.offsets }, regions) : null;
+    this.selections.set(layer, { tracts, version: this.regionsVersion, placement, mask });
+    if (mask || cached?.mask) {
+      const total = Math.max(0, tracts.offsets.length - 1);
+      const selected = mask ? selectedIndices(mask).length : total;
+      const detail: SelectionEventDetail = { target: layer.element ?? this.host.viewer, selected, total };
+      this.host.dispatchEvent(new CustomEvent('selection', { detail }));
+    }
+    return mask;
   }
 
   /** The overlays shown at a world point (for pickAt). */
@@ -556,4 +654,21 @@ function childTractAttributes(child: BvvTracts): Record<string, unknown> {
 /** An array of tract sources (a parsed Tractogram, a typed array or a Blob is one source). */
 function isSourceList(source: LayerSource<Tractogram> | readonly LayerSource<Tractogram>[]): source is readonly LayerSource<Tractogram>[] {
   return Array.isArray(source);
+}
+
+/** A tract layer's points in world RAS+ mm (its `transform`, then `offset`); the tracts' own array when both are identity. */
+function worldPoints(tracts: Tractogram, style: TractLayerStyle): Float32Array {
+  const t = style.transform;
+  const [ox, oy, oz] = style.offsetMm;
+  if (!t && ox === 0 && oy === 0 && oz === 0) return tracts.points;
+  const source = tracts.points;
+  const out = new Float32Array(source.length);
+  for (let p = 0; p < source.length; p += 3) {
+    const [x, y, z] = [source[p]!, source[p + 1]!, source[p + 2]!];
+    for (let r = 0; r < 3; r++) {
+      const world = t ? t[r]! * x + t[4 + r]! * y + t[8 + r]! * z + t[12 + r]! : r === 0 ? x : r === 1 ? y : z;
+      out[p + r] = world + style.offsetMm[r]!;
+    }
+  }
+  return out;
 }

@@ -107,4 +107,6 @@ export const SIZE_GUARDS = {
   surfaces: () => headerGuard(surfaceDeclaredSize),
   overlays: () => headerGuard(curvDeclaredSize),
   network: () => UNBOUNDED,
+  // Regions' label volumes.
+  regions: volumeSizeGuard,
 } as const;

@@ -2,6 +2,7 @@
 // reported and the attribute's previous value stays), and the colour rule the GPU applies at each
 // voxel of the base volume's grid (glsl/overlay-resample.frag), written once more here for the CPU.
 import { colormapByName, colormapChoices, colormapTexel, type ColormapName } from '../colour/colormaps.js';
+import { applyAttributeParsers, type AttributeProblem } from '../element/attributes.js';
 
 /** Everything an overlay's attributes set, parsed. */
 export interface OverlayStyle {
@@ -34,12 +35,9 @@ export const DEFAULT_OVERLAY_STYLE: OverlayStyle = {
 };
 
 /** A refused attribute value. */
-export interface OverlayStyleProblem {
-  attribute: string;
-  message: string;
-}
+export type OverlayStyleProblem = AttributeProblem;
 
-type Parser = (text: string, style: OverlayStyle) => Partial<OverlayStyle> | string;
+type Parser = (text: string) => Partial<OverlayStyle> | string;
 
 const numbers = (text: string): number[] => text.trim().split(/[\s,]+/).filter(Boolean).map(Number);
 
@@ -85,22 +83,10 @@ const PARSERS: Readonly<Record<string, Parser>> = {
 /** The overlay attributes by name (as `<bvv-volume>` spells them). */
 export const OVERLAY_ATTRIBUTES = Object.keys(PARSERS);
 
-/**
- * Applies attribute values (strings, numbers or booleans, by attribute name) to `style`; a value
- * that does not parse is reported and leaves its attribute as it was.
- */
+/** Applies attribute values (by attribute name) to `style`; a value that does not parse is reported and leaves its attribute as it was. */
 export function applyOverlayAttributes(style: OverlayStyle, values: Readonly<Record<string, unknown>>): { style: OverlayStyle; problems: OverlayStyleProblem[] } {
-  let next = style;
-  const problems: OverlayStyleProblem[] = [];
-  for (const [attribute, value] of Object.entries(values)) {
-    const parse = PARSERS[attribute];
-    if (!parse || value === undefined) continue;
-    const text = value === null ? '' : typeof value === 'boolean' ? String(value) : String(value);
-    const result = parse(text, next);
-    if (typeof result === 'string') problems.push({ attribute, message: result });
-    else next = { ...next, ...result };
-  }
-  return { style: next, problems };
+  const { spec, problems } = applyAttributeParsers(PARSERS, style, values);
+  return { style: spec, problems };
 }
 
 /** The magnitudes at the ends of the colour maps: `range`, else `threshold` to the largest magnitude of the data. */

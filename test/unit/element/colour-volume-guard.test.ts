@@ -17,6 +17,7 @@ const fixture = (path: string) => new Uint8Array(readFileSync(join(REPO_ROOT, 't
 test('an RGB24 volume loads as a colour volume (window over its largest channel); two values per voxel fire "unsupported" and the previous volume stays', async () => {
   const events: { type: string; detail: unknown }[] = [];
   const host = {
+    viewer: {} as Element,
     slot: null,
     requestFrame: () => undefined,
     parseVolumeBytes: async (bytes: Uint8Array) => parseVolume(bytes),

@@ -1,0 +1,175 @@
+import type { ErrorEventDetail, ViewerErrorCode } from '../events.js';
+import type { BvvRoi } from '../layers/bvv-roi.js';
+import type { Volume } from '../loaders/types.js';
+import { composeAffine } from '../scene/layer-transforms.js';
+import type { mat4 } from 'gl-matrix';
+import { DEFAULT_REGION, applyRegionAttributes, type RegionSpec } from '../tracts/region-attributes.js';
+import { invertRowMajor, type Region, type RegionShape } from '../tracts/selection.js';
+import type { LayerSource } from '../types.js';
+import { LayerLoader, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
+
+/** What regions need from the viewer. */
+export interface RegionLayersHost extends LayerLoaderHost {
+  /** Volume bytes to a Volume (NIfTI/MGH by content), as for the viewer's own volume. */
+  parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume>;
+  ownsBytes(urls: string[]): boolean;
+  /** `volume-transform`: label volumes are placed by their affine and it, as the volume is. */
+  readonly volumeTransform: mat4 | null;
+}
+
+/** `<bvv-roi>` properties and the attributes they carry. */
+const REGION_PROPERTIES: Readonly<Record<string, string>> = {
+  shape: 'shape',
+  center: 'center',
+  radius: 'radius',
+  size: 'size',
+  mode: 'mode',
+  labels: 'labels',
+  target: 'target',
+};
+
+/**
+ * One `<bvv-roi>` child: its attributes parsed (a bad value is reported and the previous one stays),
+ * and with `src` its label volume loaded. `region` is what the selection applies; `changed` is called
+ * whenever it changes.
+ */
+export class RegionLayer {
+  spec: RegionSpec = DEFAULT_REGION;
+  private labelVolume: Volume | null = null;
+  private readonly loader: LayerLoader<Volume>;
+  private requestedUrl = '';
+
+  constructor(
+    private readonly host: RegionLayersHost,
+    loads: LoadTracker,
+    readonly element: BvvRoi,
+    private readonly onChange: () => void,
+  ) {
+    this.loader = new LayerLoader<Volume>(host, loads, {
+      layer: 'regions',
+      target: element,
+      inflatesItself: true,
+      isParsed: (v): v is Volume => typeof v === 'object' && v !== null && 'dims' in v && 'data' in v && 'affine' in v,
+      parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, host.ownsBytes(urls)),
+      apply: (volume) => this.setLabelVolume(volume, this.spec),
+    });
+    this.applyAttributes(regionAttributes(element));
+    const data = element.takeAssignedData();
+    if (data) this.load(data);
+    else if (element.src) this.load(element.src);
+  }
+
+  /** The element's properties changed (camelCase names; 'data' for an assigned label volume). */
+  changed(changed: string[]): void {
+    const values = regionAttributes(this.element);
+    const styled: Record<string, unknown> = {};
+    for (const property of changed) {
+      const attribute = REGION_PROPERTIES[property];
+      if (attribute) styled[attribute] = values[attribute];
+    }
+    if (Object.keys(styled).length > 0) this.applyAttributes(styled);
+    if (changed.includes('data')) {
+      const data = this.element.takeAssignedData();
+      if (data) this.load(data);
+    }
+    if (changed.includes('src')) {
+      if (this.element.src) this.load(this.element.src);
+      else {
+        this.loader.abort();
+        this.requestedUrl = '';
+        this.labelVolume = null;
+        this.onChange();
+      }
+    }
+  }
+
+  /** The region the selection applies, or null while its label volume has not arrived. */
+  region(): Region | null {
+    const { spec } = this;
+    if (this.element.src || this.labelVolume) {
+      if (!this.labelVolume) return null;
+      return { shape: this.labelShape(this.labelVolume, spec), mode: spec.mode };
+    }
+    if (spec.shape === 'sphere') return { shape: { kind: 'sphere', center: spec.center, radius: spec.radiusMm }, mode: spec.mode };
+    const half = spec.sizeMm.map((s) => s / 2);
+    const min = spec.center.map((c, a) => c - half[a]!) as [number, number, number];
+    const max = spec.center.map((c, a) => c + half[a]!) as [number, number, number];
+    return { shape: { kind: 'box', min, max }, mode: spec.mode };
+  }
+
+  /** Stops a running load (the child left the viewer). */
+  dispose(): void {
+    this.loader.abort();
+  }
+
+  /** Reports a problem on this region's element. */
+  report(code: ViewerErrorCode, message: string, attribute?: string): void {
+    const detail: ErrorEventDetail = { layer: 'regions', url: '', code, message, target: this.element };
+    if (attribute) detail.attribute = attribute;
+    this.host.dispatchEvent(new CustomEvent('error', { detail }));
+  }
+
+  private applyAttributes(values: Record<string, unknown>): void {
+    const { spec, problems } = applyRegionAttributes(this.spec, values);
+    for (const problem of problems) this.report('bad-attribute', `${problem.message}; the previous value stays.`, problem.attribute);
+    // Labels that no voxel of the label volume holds select nothing: refused, the previous labels stay.
+    if (this.labelVolume && spec.labels !== this.spec.labels && !hasLabels(this.labelVolume, spec.labels)) {
+      this.report('empty-region', `labels: no voxel of the label volume holds ${describeLabels(spec.labels)}; the previous labels stay.`, 'labels');
+      this.spec = { ...spec, labels: this.spec.labels };
+    } else this.spec = spec;
+    this.onChange();
+  }
+
+  private load(source: LayerSource<Volume>): void {
+    if (typeof source === 'string' && source === this.requestedUrl && this.labelVolume) return;
+    this.requestedUrl = typeof source === 'string' ? source : '';
+    void this.loader.load(source);
+  }
+
+  /** A label volume arrived: refused (an error, the previous region stays) when none of its voxels holds the labels. */
+  private setLabelVolume(volume: Volume, spec: RegionSpec): void {
+    if (!hasLabels(volume, spec.labels)) {
+      const detail: ErrorEventDetail = {
+        layer: 'regions',
+        url: this.requestedUrl,
+        code: 'empty-region',
+        message: `No voxel of this label volume holds ${describeLabels(spec.labels)}: the region would be empty; the previous region stays.`,
+        target: this.element,
+      };
+      this.host.dispatchEvent(new CustomEvent('error', { detail }));
+      return;
+    }
+    this.labelVolume = volume;
+    this.onChange();
+  }
+
+  private labelShape(volume: Volume, spec: RegionSpec): RegionShape {
+    const voxelToWorld = composeAffine(this.host.volumeTransform, volume.affine);
+    return { kind: 'labels', volume, labels: spec.labels ? new Set(spec.labels) : null, worldToVoxel: invertRowMajor(voxelToWorld) };
+  }
+}
+
+/** Every region attribute of a `<bvv-roi>` child, by attribute name. */
+function regionAttributes(child: BvvRoi): Record<string, unknown> {
+  const values: Record<string, unknown> = {};
+  for (const [property, attribute] of Object.entries(REGION_PROPERTIES)) values[attribute] = (child as unknown as Record<string, unknown>)[property];
+  return values;
+}
+
+/** Whether any voxel of frame 0 holds one of `labels` (null: any nonzero value). */
+function hasLabels(volume: Volume, labels: number[] | null): boolean {
+  const n = (volume.dims[0] ?? 1) * (volume.dims[1] ?? 1) * (volume.dims[2] ?? 1);
+  const wanted = labels ? new Set(labels) : null;
+  const { data, slope, inter } = volume;
+  for (let i = 0; i < n; i++) {
+    const value = data[i]! * slope + inter;
+    if (!Number.isFinite(value)) continue;
+    const label = Math.round(value);
+    if (wanted ? wanted.has(label) : label !== 0) return true;
+  }
+  return false;
+}
+
+function describeLabels(labels: number[] | null): string {
+  return labels ? `label${labels.length > 1 ? 's' : ''} ${labels.join(', ')}` : 'a nonzero value';
+}

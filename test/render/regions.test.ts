@@ -1,0 +1,144 @@
+// Regions (`<bvv-roi>`, issue 14, first part): spheres, boxes and a label volume select streamlines
+// as src/tracts/selection.ts rules (unit-tested against a brute force); here the element's side: the
+// selection hides what is not selected in the picture, `selectedStreamlines`, the `selection` event,
+// `target`, refused values (radius <= 0, a label no voxel holds, a target naming no layer) keeping the
+// selection, and `exportTracts` read back by the project's loaders.
+import { expect } from '@esm-bundle/chai';
+import '../../src/brain-volume-viewer.js';
+import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
+import type { ErrorEventDetail, SelectionEventDetail } from '../../src/events.js';
+import { parseTractogram } from '../../src/loaders/index.js';
+import { mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { projectToPixel } from './support/reference-raycaster.js';
+import { straight, tractsFrom, uniformVolume } from './support/synthetic.js';
+
+type P = [number, number, number];
+/** Three red lines along x at z = -15, 0 and 15 (y = 0), in a 64 mm block seen from the front: one above the other. */
+const LINES: P[][] = [straight([-25, 0, -15], [25, 0, -15]), straight([-25, 0, 0], [25, 0, 0]), straight([-25, 0, 15], [25, 0, 15])];
+const Z = [-15, 0, 15];
+
+function viewerWithLines(): BrainVolumeViewer {
+  const viewer = mountViewer({ 'hide-volume': '', 'tract-color': '#ff0000', 'tract-width': '3' });
+  viewer.volume = uniformVolume(0);
+  viewer.tractogram = tractsFrom(LINES);
+  return viewer;
+}
+
+function addRoi(viewer: BrainVolumeViewer, attributes: Record<string, string>): HTMLElement {
+  const roi = document.createElement('bvv-roi');
+  for (const [name, value] of Object.entries(attributes)) roi.setAttribute(name, value);
+  viewer.append(roi);
+  return roi;
+}
+
+/** Which of the three lines show: a red pixel near where each crosses x = 0. */
+async function linesShown(viewer: BrainVolumeViewer): Promise<boolean[]> {
+  const pixels = await viewerPixels(viewer);
+  const scene = { widthPx: TEST_SIZE_PX, heightPx: TEST_SIZE_PX, pose: { azimuthDeg: 0, elevationDeg: 0, zoom: 1 }, background: [0, 0, 0] as [number, number, number], volume: { data: uniformVolume(0), window: { min: 0, max: 1 }, opacity: 1, light: 1, steps: 50 } };
+  return Z.map((z) => {
+    const [px, py] = projectToPixel(scene, [0, 0, z])!.map(Math.floor) as [number, number];
+    return [-1, 0, 1].some((dy) => {
+      const [r, g, b] = pixelAt(pixels, TEST_SIZE_PX, px, py + dy);
+      return r > 120 && g < 60 && b < 60;
+    });
+  });
+}
+
+function nextEvent<T>(viewer: BrainVolumeViewer, type: string): Promise<T> {
+  return new Promise((resolve) => viewer.addEventListener(type, (e) => resolve((e as CustomEvent<T>).detail), { once: true }));
+}
+
+describe('regions (<bvv-roi>)', () => {
+  afterEach(unmountAll);
+
+  it('a sphere around the middle line selects it alone: the others are hidden, selectedStreamlines and the selection event say so', async () => {
+    const viewer = viewerWithLines();
+    expect(await linesShown(viewer)).to.deep.equal([true, true, true]);
+    const event = nextEvent<SelectionEventDetail>(viewer, 'selection');
+    const roi = addRoi(viewer, { shape: 'sphere', center: '3 0 2', radius: '5', mode: 'include' });
+    const detail = await event;
+    expect([detail.selected, detail.total, detail.target]).to.deep.equal([1, 3, viewer]);
+    const shown = await linesShown(viewer);
+    await saveImage('roi-sphere', await viewerPixels(viewer));
+    expect(shown).to.deep.equal([false, true, false]);
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([1]);
+    // Exclude instead: the other two.
+    roi.setAttribute('mode', 'exclude');
+    expect(await linesShown(viewer)).to.deep.equal([true, false, true]);
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([0, 2]);
+    // Removed: every line again.
+    const back = nextEvent<SelectionEventDetail>(viewer, 'selection');
+    roi.remove();
+    expect((await back).selected).to.equal(3);
+    expect(await linesShown(viewer)).to.deep.equal([true, true, true]);
+  });
+
+  it('a box and an endpoint sphere together (every region must be met)', async () => {
+    const viewer = viewerWithLines();
+    addRoi(viewer, { shape: 'box', center: '0 0 8', size: '10 4 20', mode: 'include' });
+    addRoi(viewer, { shape: 'sphere', center: '25 0 15', radius: '1', mode: 'endpoint' });
+    expect(await linesShown(viewer)).to.deep.equal([false, false, true]);
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([2]);
+  });
+
+  it('a label volume region (labels_int16, in its own affine) with labels, and a label no voxel holds refused', async () => {
+    const viewer = viewerWithLines();
+    // Label 2 (white matter) spans x -9..-2, y -10..8, z -6..5 mm in the fixture: the lines at z = -15 and 15 miss it.
+    const roi = addRoi(viewer, { src: '/test/fixtures/colour/labels_int16.nii.gz', labels: '2', mode: 'include' });
+    await nextEvent(viewer, 'load');
+    expect(await linesShown(viewer)).to.deep.equal([false, true, false]);
+    const refused = nextEvent<ErrorEventDetail>(viewer, 'error');
+    roi.setAttribute('labels', '999');
+    const detail = await refused;
+    expect([detail.code, detail.attribute, detail.layer]).to.deep.equal(['empty-region', 'labels', 'regions']);
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([1]);
+  });
+
+  it('refused values keep the selection: radius 0, a target naming no layer', async () => {
+    const viewer = viewerWithLines();
+    const roi = addRoi(viewer, { center: '0 0 15', radius: '4' });
+    await viewerPixels(viewer);
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([2]);
+    const refused = nextEvent<ErrorEventDetail>(viewer, 'error');
+    roi.setAttribute('radius', '0');
+    expect([(await refused).code, (await refused).attribute]).to.deep.equal(['bad-attribute', 'radius']);
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([2]);
+    const noLayer = nextEvent<ErrorEventDetail>(viewer, 'error');
+    roi.setAttribute('target', 'nowhere');
+    expect([(await noLayer).code, (await noLayer).attribute]).to.deep.equal(['bad-attribute', 'target']);
+    // A region for another layer leaves the root's lines alone.
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([0, 1, 2]);
+  });
+
+  it('target: a region applies to the <bvv-tracts> it names only', async () => {
+    const viewer = mountViewer({ 'hide-volume': '' });
+    viewer.volume = uniformVolume(0);
+    const a = document.createElement('bvv-tracts');
+    a.id = 'a';
+    a.tractogram = tractsFrom(LINES);
+    const b = document.createElement('bvv-tracts');
+    b.tractogram = tractsFrom(LINES);
+    viewer.append(a, b);
+    addRoi(viewer, { center: '0 0 -15', radius: '3', target: 'a' });
+    await viewerPixels(viewer);
+    expect([...viewer.selectedStreamlines(a)]).to.deep.equal([0]);
+    expect([...viewer.selectedStreamlines(b)]).to.deep.equal([0, 1, 2]);
+  });
+
+  it('exportTracts writes the selection in each format, read back by the loaders with the same points', async () => {
+    const viewer = viewerWithLines();
+    addRoi(viewer, { center: '0 0 15', radius: '4', label: 'top' });
+    await viewerPixels(viewer);
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([2]);
+    for (const format of ['trx', 'tck', 'trk'] as const) {
+      const blob = await viewer.exportTracts({ format });
+      const back = parseTractogram(new Uint8Array(await blob.arrayBuffer()));
+      expect(back.offsets.length - 1, format).to.equal(1);
+      const expected = LINES[2]!.flat();
+      expect(Array.from(back.points).every((v, i) => Math.abs(v - expected[i]!) < 1e-3), `${format} points`).to.equal(true);
+      if (format === 'trx') expect(Object.keys((back as unknown as { groups: Record<string, Uint32Array> }).groups)).to.deep.equal(['top']);
+    }
+    const all = parseTractogram(new Uint8Array(await (await viewer.exportTracts({ format: 'tck', selection: false })).arrayBuffer()));
+    expect(all.offsets.length - 1).to.equal(3);
+  });
+});
