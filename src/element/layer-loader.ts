@@ -5,6 +5,7 @@ import { decompressIfGzip } from '../net/decompress.js';
 import { FetchError, fetchBytes, toBytes } from '../net/fetch-bytes.js';
 import type { FetchBytesHook, LayerSource } from '../types.js';
 import type { ErrorEventDetail, LayerName, ViewerErrorCode } from '../events.js';
+import type { Volume } from '../loaders/types.js';
 
 export type { LayerSource } from '../types.js';
 
@@ -47,6 +48,26 @@ export function errorCode(error: unknown): ViewerErrorCode {
   if (error instanceof LoaderError || error instanceof FetchError) return error.code as ViewerErrorCode;
   if (error instanceof RangeError) return 'too-large';
   return 'internal';
+}
+
+/** A parsed volume (not bytes or a URL): what a volume layer's loader takes as it is. */
+export function isVolume(value: unknown): value is Volume {
+  return typeof value === 'object' && value !== null && 'dims' in value && 'data' in value && 'affine' in value;
+}
+
+/** The `error` event's detail for a problem of a layer (a thrown error becomes its code and message). */
+export function layerError(
+  layer: LayerName,
+  problem: { code: ViewerErrorCode; message: string } | unknown,
+  extra: { url?: string; target?: Element; attribute?: string } = {},
+): CustomEvent<ErrorEventDetail> {
+  const named = typeof problem === 'object' && problem !== null && 'code' in problem && 'message' in problem && !(problem instanceof Error);
+  const code = named ? (problem as { code: ViewerErrorCode }).code : errorCode(problem);
+  const message = named ? (problem as { message: string }).message : problem instanceof Error ? problem.message : String(problem);
+  const detail: ErrorEventDetail = { layer, url: extra.url ?? '', code, message };
+  if (extra.target) detail.target = extra.target;
+  if (extra.attribute) detail.attribute = extra.attribute;
+  return new CustomEvent('error', { detail });
 }
 
 /** The URLs of an attribute value: space-separated, empty entries dropped. */

@@ -15,7 +15,7 @@ import type { LayerSource } from '../types.js';
 import { frameVoxelCount, volumeFrames } from '../volume/intensity-window.js';
 import { asColourVolume } from '../volume/colour-volume.js';
 import { DEFAULT_OVERLAY_STYLE, applyOverlayAttributes, overlayRange, type OverlayStyle } from '../volume/overlay-style.js';
-import { LayerLoader, errorCode, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
+import { LayerLoader, isVolume, layerError, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
 
 /** What overlay layers need from the viewer. */
 export interface OverlayLayersHost extends LayerLoaderHost {
@@ -66,7 +66,7 @@ export class OverlayLayer {
       layer: 'volume',
       target: element,
       inflatesItself: true,
-      isParsed: (v): v is Volume => typeof v === 'object' && v !== null && 'dims' in v && 'data' in v && 'affine' in v,
+      isParsed: isVolume,
       parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, host.ownsBytes(urls)),
       apply: (volume) => this.setVolume(volume),
     });
@@ -195,7 +195,7 @@ export class OverlayLayer {
     try {
       this.host.slot?.setOverlay(this.key, this.uploadData(this.volume, this.style, this.table));
     } catch (error) {
-      this.report(errorCode(error), error instanceof Error ? error.message : String(error));
+      this.host.dispatchEvent(layerError('volume', error, { target: this.element }));
     }
   }
 
@@ -216,16 +216,12 @@ export class OverlayLayer {
     if (!base || !volume || style.hidden || style.opacity <= 0) return null;
     // A label volume waits for its table; without `lut` it is a scalar overlay.
     if (this.element.lut && !this.table) return null;
-    // Both placed without `volume-transform`, which moves the overlays with the base and so cancels here.
-    const worldToOverlay = mat4.invert(mat4.create(), volumeSpace(volume.dims, volume.affine).textureToWorld);
-    if (!worldToOverlay) return null;
-    const baseToOverlay = mat4.multiply(worldToOverlay, worldToOverlay, volumeSpace(base.dims, base.affine).textureToWorld);
-    const a = volume.affine;
-    const voxelMm = Math.min(...[0, 1, 2].map((c) => Math.hypot(a[c]!, a[4 + c]!, a[8 + c]!)));
+    const placement = this.placement(base, volume);
+    if (!placement) return null;
     return {
       key: this.key,
-      baseToOverlay,
-      voxelMm,
+      baseToOverlay: placement.baseToOverlay,
+      voxelMm: placement.voxelMm,
       style: {
         threshold: style.threshold,
         range: this.range(),
@@ -234,6 +230,26 @@ export class OverlayLayer {
         opacity: style.opacity,
       },
     };
+  }
+
+  /** The last placement computed: the base and the overlay it was for. */
+  private placed: { base: Volume; volume: Volume; baseToOverlay: mat4; voxelMm: number } | null = null;
+
+  /**
+   * The base's texture coordinates to the overlay's (both placed without `volume-transform`, which
+   * moves the overlays with the base and so cancels here) and the overlay's finest voxel edge, in mm;
+   * computed again only when the base or the overlay changes. Null for a singular affine.
+   */
+  private placement(base: Volume, volume: Volume): { baseToOverlay: mat4; voxelMm: number } | null {
+    const placed = this.placed;
+    if (placed?.base === base && placed.volume === volume) return placed;
+    const worldToOverlay = mat4.invert(mat4.create(), volumeSpace(volume.dims, volume.affine).textureToWorld);
+    if (!worldToOverlay) return null;
+    const baseToOverlay = mat4.multiply(worldToOverlay, worldToOverlay, volumeSpace(base.dims, base.affine).textureToWorld);
+    const a = volume.affine;
+    const voxelMm = Math.min(...[0, 1, 2].map((c) => Math.hypot(a[c]!, a[4 + c]!, a[8 + c]!)));
+    this.placed = { base, volume, baseToOverlay, voxelMm };
+    return this.placed;
   }
 
   /** The magnitudes at the ends of the colour maps for the shown frame. */
@@ -305,9 +321,7 @@ export class OverlayLayer {
   }
 
   private report(code: ErrorEventDetail['code'], message: string, attribute?: string): void {
-    const detail: ErrorEventDetail = { layer: 'volume', url: '', code, message, target: this.element };
-    if (attribute) detail.attribute = attribute;
-    this.host.dispatchEvent(new CustomEvent('error', { detail }));
+    this.host.dispatchEvent(layerError('volume', { code, message }, { target: this.element, attribute }));
   }
 }
 

@@ -1,4 +1,4 @@
-import type { ErrorEventDetail, ViewerErrorCode } from '../events.js';
+import type { ViewerErrorCode } from '../events.js';
 import type { BvvRoi } from '../layers/bvv-roi.js';
 import type { Volume } from '../loaders/types.js';
 import { composeAffine } from '../scene/layer-transforms.js';
@@ -6,7 +6,7 @@ import type { mat4 } from 'gl-matrix';
 import { DEFAULT_REGION, applyRegionAttributes, type RegionSpec } from '../tracts/region-attributes.js';
 import { invertRowMajor, type Region, type RegionShape } from '../tracts/selection.js';
 import type { LayerSource } from '../types.js';
-import { LayerLoader, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
+import { LayerLoader, isVolume, layerError, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
 
 /** What regions need from the viewer. */
 export interface RegionLayersHost extends LayerLoaderHost {
@@ -49,7 +49,7 @@ export class RegionLayer {
       layer: 'regions',
       target: element,
       inflatesItself: true,
-      isParsed: (v): v is Volume => typeof v === 'object' && v !== null && 'dims' in v && 'data' in v && 'affine' in v,
+      isParsed: isVolume,
       parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, host.ownsBytes(urls)),
       apply: (volume) => this.setLabelVolume(volume, this.spec),
     });
@@ -104,9 +104,7 @@ export class RegionLayer {
 
   /** Reports a problem on this region's element. */
   report(code: ViewerErrorCode, message: string, attribute?: string): void {
-    const detail: ErrorEventDetail = { layer: 'regions', url: '', code, message, target: this.element };
-    if (attribute) detail.attribute = attribute;
-    this.host.dispatchEvent(new CustomEvent('error', { detail }));
+    this.host.dispatchEvent(layerError('regions', { code, message }, { target: this.element, attribute }));
   }
 
   private applyAttributes(values: Record<string, unknown>): void {
@@ -129,14 +127,8 @@ export class RegionLayer {
   /** A label volume arrived: refused (an error, the previous region stays) when none of its voxels holds the labels. */
   private setLabelVolume(volume: Volume, spec: RegionSpec): void {
     if (!hasLabels(volume, spec.labels)) {
-      const detail: ErrorEventDetail = {
-        layer: 'regions',
-        url: this.requestedUrl,
-        code: 'empty-region',
-        message: `No voxel of this label volume holds ${describeLabels(spec.labels)}: the region would be empty; the previous region stays.`,
-        target: this.element,
-      };
-      this.host.dispatchEvent(new CustomEvent('error', { detail }));
+      const message = `No voxel of this label volume holds ${describeLabels(spec.labels)}: the region would be empty; the previous region stays.`;
+      this.host.dispatchEvent(layerError('regions', { code: 'empty-region', message }, { url: this.requestedUrl, target: this.element }));
       return;
     }
     this.labelVolume = volume;

@@ -17,7 +17,7 @@ import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
 import { volumeSpace, type VolumeSpace } from '../scene/volume-space.js';
 import { intensityStats, volumeFrame, volumeFrames, type IntensityStats } from '../volume/intensity-window.js';
 import { asColourVolume, colourIntensity } from '../volume/colour-volume.js';
-import { LayerLoader, errorCode, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
+import { LayerLoader, errorCode, isVolume, layerError, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, type TractLayerStyle } from '../tracts/tract-layer-style.js';
 import { TractLayer, tractLayersBounds, tractProblemDetail, type TractLayerProblem, type TractLayersHost } from './tract-layers.js';
@@ -199,7 +199,7 @@ export class ViewerLayers {
     try {
       this.showFrame(this.volume, drawn, frame);
     } catch (error) {
-      this.host.dispatchEvent(new CustomEvent('error', { detail: { layer: 'volume', url: '', code: errorCode(error), message: error instanceof Error ? error.message : String(error) } }));
+      this.host.dispatchEvent(layerError('volume', error));
     }
   }
 
@@ -589,10 +589,6 @@ export class ViewerLayers {
     const volume = this.shownVolume;
     this.volumePlacement = volume ? volumeSpace(volume.dims, composeAffine(this.transforms.volume, volume.affine)) : null;
   }
-}
-
-function isVolume(value: unknown): value is Volume {
-  return typeof value === 'object' && value !== null && 'dims' in value && 'data' in value && 'affine' in value;
 }
 
 /** The `<bvv-tracts>` attribute names of the root's `tract-*` attributes, and back. */
