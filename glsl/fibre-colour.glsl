@@ -32,6 +32,13 @@ vec3 fibreColour(vec3 vertexColour, float scalar) {
   return colormapLookup(u_colormapRow, (scalar - u_scalarRange.x) / (abs(span) > 1e-30 ? span : 1e-30));
 }
 
+// A tract the regions do not select, with unselected="dim": a dark grey that keeps a little of the colour's
+// brightness, so the selected tracts stand out and the unselected still show the brain's shape.
+vec3 dimmedColour(vec3 colour, float dim) {
+  if (dim < 0.5) return colour;
+  return vec3(0.12 + 0.18 * dot(colour, vec3(0.299, 0.587, 0.114)));
+}
+
 // Illuminated lines (Zöckler et al.): the diffuse term of a line lit along the view direction.
 vec3 litAlongLine(vec3 colour, vec3 tangent, vec3 toEye) {
   if (!u_lighting) return colour;

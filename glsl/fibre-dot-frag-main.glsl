@@ -6,6 +6,7 @@ uniform mat4 u_viewToClip;
 VARYING vec3 v_colour;
 VARYING float v_scalar;
 VARYING vec4 v_centreView;
+VARYING float v_dim;
 
 #include "depth-packing.glsl"
 #include "peel.glsl"
@@ -32,5 +33,5 @@ void main() {
   if (peeledAway(depth)) discard;
   // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.
   WRITE_PACKED_DEPTH(depth);
-  FRAG_COLOUR = fibreOutput(litSurface(fibreColour(v_colour, v_scalar), normal, -surface));
+  FRAG_COLOUR = fibreOutput(litSurface(dimmedColour(fibreColour(v_colour, v_scalar), v_dim), normal, -surface));
 }

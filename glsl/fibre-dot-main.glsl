@@ -7,6 +7,7 @@ ATTRIBUTE vec4 a_colourFlags;
 ATTRIBUTE vec4 a_previous;
 ATTRIBUTE vec4 a_next;
 ATTRIBUTE float a_scalar;
+ATTRIBUTE float a_selected;         // 1 where the regions select the vertex's tract, else 0
 uniform mat4 u_worldToView;
 uniform mat4 u_viewToClip;
 uniform vec2 u_viewportPx;
@@ -17,6 +18,7 @@ uniform float u_maxPointSizePx;
 VARYING vec3 v_colour;
 VARYING float v_scalar;
 VARYING vec4 v_centreView;          // xyz: the dot's centre, view space; w: its radius, mm
+VARYING float v_dim;
 
 #include "fibre-vertex.glsl"
 
@@ -29,7 +31,8 @@ void main() {
   v_centreView = vec4(centre, radiusPx / scale);
   v_colour = vertexColourAt(a_colourFlags.rgb, a_previous, a_positionLength, a_next, flags);
   v_scalar = a_scalar;
+  v_dim = dimOf(a_selected);
   gl_PointSize = 2.0 * radiusPx;
   bool end = firstPoint(flags) || lastPoint(flags);
-  gl_Position = !end || tooShort(a_positionLength) || centre.z > 0.0 ? CULLED : u_viewToClip * vec4(centre, 1.0);
+  gl_Position = !end || tooShort(a_positionLength) || unselectedAway(a_selected) || centre.z > 0.0 ? CULLED : u_viewToClip * vec4(centre, 1.0);
 }

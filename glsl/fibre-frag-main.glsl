@@ -6,6 +6,7 @@ VARYING float v_scalar;
 VARYING vec3 v_tangent;
 VARYING vec3 v_toEye;
 VARYING vec3 v_world;
+VARYING float v_dim;
 
 #include "depth-packing.glsl"
 #include "peel.glsl"
@@ -18,5 +19,5 @@ void main() {
   if (peeledAway(gl_FragCoord.z)) discard;
   // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.
   WRITE_PACKED_DEPTH(gl_FragCoord.z);
-  FRAG_COLOUR = fibreOutput(litAlongLine(fibreColour(v_colour, v_scalar), v_tangent, v_toEye));
+  FRAG_COLOUR = fibreOutput(litAlongLine(dimmedColour(fibreColour(v_colour, v_scalar), v_dim), v_tangent, v_toEye));
 }

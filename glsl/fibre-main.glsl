@@ -8,6 +8,7 @@ ATTRIBUTE vec4 a_colourFlags;     // baked rgb; alpha = flags / 255 (1 first poi
 ATTRIBUTE vec4 a_previous;
 ATTRIBUTE vec4 a_next;
 ATTRIBUTE float a_scalar;         // the scalar colouring's value (0 without one)
+ATTRIBUTE float a_selected;       // 1 where the regions select the vertex's tract (1 without regions), else 0
 uniform mat4 u_worldToClip;
 uniform vec3 u_eyeWorld;          // camera position, mm (illuminated lines)
 VARYING vec3 v_colour;
@@ -15,6 +16,7 @@ VARYING float v_scalar;
 VARYING vec3 v_tangent;           // world direction of the tract here
 VARYING vec3 v_toEye;
 VARYING vec3 v_world;           // RAS+ mm, for the cuts
+VARYING float v_dim;            // 1: an unselected tract drawn dimmed
 
 #include "fibre-vertex.glsl"
 
@@ -25,6 +27,7 @@ void main() {
   v_world = world;
   v_scalar = a_scalar;
   v_colour = vertexColour(a_colourFlags.rgb, v_tangent);
-  // Every vertex of a short tract lands outside the clip volume, so the whole tract is culled.
-  gl_Position = tooShort(a_positionLength) ? CULLED : u_worldToClip * vec4(world, 1.0);
+  v_dim = dimOf(a_selected);
+  // Every vertex of a short (or hidden unselected) tract lands outside the clip volume, so the whole tract is culled.
+  gl_Position = tooShort(a_positionLength) || unselectedAway(a_selected) ? CULLED : u_worldToClip * vec4(world, 1.0);
 }

@@ -11,6 +11,7 @@ uniform float u_radiusMm;
 VARYING vec3 v_startColour;
 VARYING vec3 v_endColour;
 VARYING vec2 v_scalars;
+VARYING float v_dim;
 #ifdef BVV_TUBES
 VARYING vec4 v_startView;
 VARYING vec4 v_endView;
@@ -99,7 +100,7 @@ void main() {
   if (peeledAway(depth)) discard;
   // The packed-depth pass writes its depth and returns; a WebGL2 peel writes it beside the colour.
   WRITE_PACKED_DEPTH(depth);
-  vec3 colour = fibreColour(mix(v_startColour, v_endColour, along), scalar);
+  vec3 colour = dimmedColour(fibreColour(mix(v_startColour, v_endColour, along), scalar), v_dim);
 #ifdef BVV_TUBES
   FRAG_COLOUR = fibreOutput(litSurface(colour, normal, -hit));
 #else

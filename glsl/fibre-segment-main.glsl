@@ -12,6 +12,7 @@ ATTRIBUTE vec4 a_after;             // the vertex after the end
 ATTRIBUTE vec4 a_startColourFlags;
 ATTRIBUTE vec4 a_endColourFlags;
 ATTRIBUTE vec2 a_scalars;           // the scalar colouring's value at the start and the end
+ATTRIBUTE float a_selected;         // 1 where the regions select the segment's tract, else 0
 uniform mat4 u_worldToView;
 uniform mat4 u_viewToClip;          // a symmetric perspective frustum (src/scene/camera.ts)
 uniform float u_nearMm;
@@ -21,6 +22,7 @@ uniform float u_halfWidthPx;
 VARYING vec3 v_startColour;
 VARYING vec3 v_endColour;
 VARYING vec2 v_scalars;
+VARYING float v_dim;                // 1: an unselected tract drawn dimmed
 #ifdef BVV_TUBES
 VARYING vec4 v_startView;           // xyz: the start, view space; w: 1 when the tract ends there (a flat cap)
 VARYING vec4 v_endView;
@@ -42,6 +44,8 @@ VARYING vec3 v_toEye;
 uniform highp usampler2D u_vertexData;
 uniform highp sampler2D u_scalarData;
 uniform bool u_pullScalars;
+uniform highp sampler2D u_selectedData; // R8: 1 where the vertex's tract is selected (without regions, u_pullSelected is false)
+uniform bool u_pullSelected;
 
 const vec2 PULL_CORNERS[6] = vec2[6](vec2(0.0, -1.0), vec2(1.0, -1.0), vec2(0.0, 1.0), vec2(0.0, 1.0), vec2(1.0, -1.0), vec2(1.0, 1.0));
 /** Buffer vertices before the first tract's first point (src/tracts/fibre-geometry.ts, PADDING_VERTICES). */
@@ -65,6 +69,12 @@ float pulledScalar(int vertex) {
   return texelFetch(u_scalarData, ivec2(vertex % width, vertex / width), 0).r;
 }
 
+float pulledSelected(int vertex) {
+  if (!u_pullSelected) return 1.0;
+  int width = textureSize(u_selectedData, 0).x;
+  return texelFetch(u_selectedData, ivec2(vertex % width, vertex / width), 0).r;
+}
+
 /** Fills the per-segment inputs the instanced path reads from attributes. */
 void pullSegment() {
   int segment = gl_VertexID / 6;
@@ -79,6 +89,7 @@ void pullSegment() {
   a_startColourFlags = pulledColourFlags(startVertex);
   a_endColourFlags = pulledColourFlags(endVertex);
   a_scalars = u_pullScalars ? vec2(pulledScalar(start), pulledScalar(start + 1)) : vec2(0.0);
+  a_selected = pulledSelected(start);
 }
 #endif
 
@@ -118,7 +129,7 @@ void main() {
 #endif
   float startFlags = vertexFlags(a_startColourFlags);
   float endFlags = vertexFlags(a_endColourFlags);
-  if (lastPoint(startFlags) || tooShort(a_start)) {
+  if (lastPoint(startFlags) || tooShort(a_start) || unselectedAway(a_selected)) {
     gl_Position = CULLED;
     return;
   }
@@ -129,6 +140,7 @@ void main() {
   v_startColour = vertexColourAt(a_startColourFlags.rgb, a_before, a_start, a_end, startFlags);
   v_endColour = vertexColourAt(a_endColourFlags.rgb, a_start, a_end, a_after, endFlags);
   v_scalars = a_scalars;
+  v_dim = dimOf(a_selected);
 
   vec3 s = viewOf(startWorld);
   vec3 e = viewOf(endWorld);

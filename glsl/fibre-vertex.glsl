@@ -10,6 +10,18 @@ uniform vec3 u_tractOffsetMm;
 uniform mediump int u_colourMode; // 0 baked colour, 1 one colour, 2 local direction, 3 scalar (the same precision in both stages)
 uniform vec3 u_uniformColour;
 
+uniform bool u_dimUnselected;     // tracts the regions do not select: drawn dimmed (true) or not at all
+
+/** True when a vertex of a tract the regions do not select (`selected` 0) is culled: unless such tracts are dimmed. */
+bool unselectedAway(float selected) {
+  return selected < 0.5 && !u_dimUnselected;
+}
+
+/** 1 where the vertex's tract is drawn dimmed (not selected), else 0. */
+float dimOf(float selected) {
+  return selected < 0.5 ? 1.0 : 0.0;
+}
+
 /** Clip position of a culled vertex: outside the clip volume, so its primitive is dropped. */
 const vec4 CULLED = vec4(2.0, 2.0, 2.0, 1.0);
 

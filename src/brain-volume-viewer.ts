@@ -100,6 +100,7 @@ const ROOT_TRACT_PROPERTIES = {
   tractOffset: 'offset',
   tractsTransform: 'transform',
   tractGroups: 'groups',
+  unselected: 'unselected',
 } as const;
 /** Reloads whenever set, even to the same value: setting a failed layer's attribute again retries it. */
 const alwaysChanged = () => true;
@@ -257,6 +258,8 @@ export class BrainVolumeViewer extends LitElement {
   @property({ type: Number, attribute: 'max-tracts' }) maxTracts = 0;
   /** TRX groups to show, space separated; empty shows every tract. */
   @property({ attribute: 'tract-groups' }) tractGroups = '';
+  /** Streamlines the `<bvv-roi>` regions do not select, in the root's tract layers: `hide` or `dim`. */
+  @property() unselected = 'hide';
   /** Hides the colour bars of scalar tract colours. */
   @property({ type: Boolean, attribute: 'hide-colorbar' }) hideColorbar = false;
   /** Vrgb of the volume: `grey` (the windowed value), `hot`, `viridis`, `cool`, `blue-white-red` or `cool-warm`; also on the slices. */

@@ -33,6 +33,9 @@ const REGION_PROPERTIES: Readonly<Record<string, string>> = {
  * and with `src` its label volume loaded. `region` is what the selection applies; `changed` is called
  * whenever it changes.
  */
+/** Numbers the regions for the selection cache's keys. */
+let nextRegionId = 0;
+
 export class RegionLayer {
   spec: RegionSpec = DEFAULT_REGION;
   private labelVolume: Volume | null = null;
@@ -78,12 +81,21 @@ export class RegionLayer {
         this.loader.abort();
         this.requestedUrl = '';
         this.labelVolume = null;
-        this.onChange();
+        this.changedRegion();
       }
     }
   }
 
   /** The region the selection applies, or null while its label volume has not arrived. */
+  /** Bumped whenever the region changes; with `id`, what a cached selection was computed from. */
+  version = 0;
+  readonly id = nextRegionId++;
+
+  private changedRegion(): void {
+    this.version++;
+    this.onChange();
+  }
+
   region(): Region | null {
     const { spec } = this;
     if (this.element.src || this.labelVolume) {
@@ -115,7 +127,7 @@ export class RegionLayer {
       this.report('empty-region', `labels: no voxel of the label volume holds ${describeLabels(spec.labels)}; the previous labels stay.`, 'labels');
       this.spec = { ...spec, labels: this.spec.labels };
     } else this.spec = spec;
-    this.onChange();
+    this.changedRegion();
   }
 
   private load(source: LayerSource<Volume>): void {
@@ -132,7 +144,7 @@ export class RegionLayer {
       return;
     }
     this.labelVolume = volume;
-    this.onChange();
+    this.changedRegion();
   }
 
   private labelShape(volume: Volume, spec: RegionSpec): RegionShape {

@@ -129,6 +129,8 @@ export class TractLayer {
       if (scalarUrl && colour.mode === 'scalar') void this.scalarLoader.load(colour.name);
     }
     this.repackIfNeeded(false);
+    // A new placement (transform, offset) moves the tracts against the regions.
+    this.reselect();
     this.host.requestFrame();
   }
 
@@ -170,11 +172,11 @@ export class TractLayer {
     if (tracts) {
       const early = this.prepacked.get(tracts);
       this.prepacked.delete(tracts);
-      const result = early && !selection && samePacking(early.packing, packing) ? early : packTracts(tracts, packing, this.files, selection);
+      const result = early && samePacking(early.packing, packing) ? early : packTracts(tracts, packing, this.files);
       geometry = result.geometry;
       for (const problem of result.problems) this.report(this, { code: problem.code, attribute: 'color', message: problem.message });
     }
-    this.host.slot?.setFibres(this.key, geometry, () => this.repack());
+    this.host.slot?.setFibres(this.key, geometry, () => this.repack(), selection);
     this.tracts = tracts;
     this.selection = selection;
     this.packed = tracts ? packing : null;
@@ -201,17 +203,23 @@ export class TractLayer {
 
   /** The tracts packed again with the current style and selection (no events: they fired when first packed). */
   private repack(): FibreGeometry | null {
-    return this.tracts ? packTracts(this.tracts, packingOf(this.style), this.files, this.selection).geometry : null;
+    return this.tracts ? packTracts(this.tracts, packingOf(this.style), this.files).geometry : null;
   }
 
-  /** The regions changed: packs the tracts again with their new selection. */
+  /** The regions changed: uploads the new selection's bytes (the packed tracts stay) when it differs. */
   reselect(): void {
-    if (this.tracts) this.setTracts(this.tracts);
+    if (!this.tracts) return;
+    const selection = this.host.selectionFor(this, this.tracts);
+    if (selection === this.selection) return;
+    this.selection = selection;
+    this.host.slot?.setFibreSelection(this.key, selection);
+    this.updateElement();
+    this.host.requestFrame();
   }
 
   /** Puts the tracts on a new GPU slot. */
   upload(slot: ViewerSlot): void {
-    slot.setFibres(this.key, this.repack(), () => this.repack());
+    slot.setFibres(this.key, this.repack(), () => this.repack(), this.selection);
   }
 
   /** Frees the layer's GPU buffers (the layer left the viewer). */

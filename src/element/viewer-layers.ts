@@ -80,9 +80,8 @@ export class ViewerLayers {
   private readonly childHost: TractLayersHost & OverlayLayersHost & RegionLayersHost;
   /** The `<bvv-roi>` children's regions, in document order. */
   private regions: RegionLayer[] = [];
-  /** Bumped whenever a region changes: the selections cached per tract layer are computed anew. */
-  private regionsVersion = 0;
-  private readonly selections = new WeakMap<TractLayer, { tracts: Tractogram; version: number; placement: string; mask: Uint8Array | null }>();
+  /** Each tract layer's last selection, and the regions' ids and versions and the placement it was computed for. */
+  private readonly selections = new WeakMap<TractLayer, { tracts: Tractogram; key: string; mask: Uint8Array | null }>();
   /** The `target` each region last reported as naming no layer (reported once). */
   private readonly reportedTargets = new WeakMap<RegionLayer, string>();
 
@@ -312,7 +311,6 @@ export class ViewerLayers {
 
   private regionsChanged(): void {
     if (this.syncingRegions) return;
-    this.regionsVersion++;
     const ids = new Set(this.childTracts.map((layer) => layer.element?.id).filter(Boolean));
     for (const region of this.regions) {
       const target = region.spec.target;
@@ -325,15 +323,20 @@ export class ViewerLayers {
     this.host.requestFrame();
   }
 
-  /** The regions' selection of a tract layer's tracts (cached until a region, the tracts or their placement change); fires `selection` when computed. */
+  /**
+   * The regions' selection of a tract layer's tracts, computed again only when a region that applies
+   * to the layer, the tracts or their placement change (the same array otherwise); fires `selection` when computed.
+   */
   private selectionFor(layer: TractLayer, tracts: Tractogram): Uint8Array | null {
     const id = layer.element?.id ?? '';
-    const regions = this.regions.filter((r) => !r.spec.target || r.spec.target === id).map((r) => r.region()).filter((r): r is Region => r !== null);
+    const applying = this.regions.filter((r) => !r.spec.target || r.spec.target === id);
+    const regions = applying.map((r) => r.region()).filter((r): r is Region => r !== null);
     const placement = `${layer.style.transform ? Array.from(layer.style.transform).join(',') : ''}|${layer.style.offsetMm.join(',')}`;
+    const key = `${applying.map((r) => `${r.id}.${r.version}`).join(' ')}|${placement}`;
     const cached = this.selections.get(layer);
-    if (cached && cached.tracts === tracts && cached.version === this.regionsVersion && cached.placement === placement) return cached.mask;
+    if (cached && cached.tracts === tracts && cached.key === key) return cached.mask;
     const mask = regions.length > 0 ? regionSelection({ points: worldPoints(tracts, layer.style), offsets: tracts.offsets }, regions) : null;
-    this.selections.set(layer, { tracts, version: this.regionsVersion, placement, mask });
+    this.selections.set(layer, { tracts, key, mask });
     if (mask || cached?.mask) {
       const total = Math.max(0, tracts.offsets.length - 1);
       const selected = mask ? selectedIndices(mask).length : total;
@@ -553,7 +556,8 @@ export class ViewerLayers {
     for (const state of frame.tracts) {
       const layer = layers.get(state.key);
       if (layer?.fibres && layer.tracts) {
-        tracts.push({ state, tracts: layer.tracts, geometry: layer.fibres, colouring: state.style.threshold ? layer.scalarColouring() : null, target: layer.element ?? viewer });
+        const selected = state.style.unselected === 'hide' ? layer.selection : null;
+        tracts.push({ state, tracts: layer.tracts, geometry: layer.fibres, colouring: state.style.threshold ? layer.scalarColouring() : null, target: layer.element ?? viewer, selected });
       }
     }
     const meshes = this.meshes;
@@ -635,6 +639,7 @@ const TRACT_CHILD_PROPERTIES: Readonly<Record<string, string>> = {
   transform: 'transform',
   groups: 'groups',
   hidden: 'hidden',
+  unselected: 'unselected',
 };
 
 /** Every style attribute of a `<bvv-tracts>` child, by attribute name. */

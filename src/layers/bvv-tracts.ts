@@ -50,6 +50,8 @@ export class BvvTracts extends BvvLayerElement {
   @property({ type: Boolean }) lighting = false;
   /** Dots at both ends of every shown streamline. */
   @property({ type: Boolean }) endpoints = false;
+  /** Streamlines the `<bvv-roi>` regions do not select: `hide` (not drawn) or `dim` (drawn in dark grey). */
+  @property() unselected = 'hide';
   /** 0-1: a deterministic subset (a streamline's fixed hash against it; 0.1's subset lies inside 0.2's). */
   @property({ type: Number }) fraction = 1;
   /** At most this many streamlines, the same way (0 or absent: no cap). */

@@ -22,6 +22,7 @@ import {
   PADDING_VERTICES,
   draftTracts,
   lineChunks16,
+  vertexSelection,
   type FibreGeometry,
   type IndexChunk,
 } from '../tracts/fibre-geometry.js';
@@ -31,7 +32,7 @@ import { peelUniforms, type PeelInputs } from './mesh-pass.js';
 import { drawWithDepth, type ColourDepthTargets, type GeometryOutput } from './render-targets.js';
 import type { TractFrameState } from './frame-state.js';
 import { withDefines } from './shader-source.js';
-import { createVertexTextures, type VertexTextures } from './vertex-textures.js';
+import { byteTexture, createVertexTextures, type BufferTexture, type VertexTextures } from './vertex-textures.js';
 import { disableAttributes, trackedBuffer, trackedProgram, type ShaderPair } from './twgl-tracking.js';
 
 /**
@@ -61,8 +62,15 @@ export class FibreBuffers {
   readonly chunks: IndexChunk[] | null;
   readonly geometry: Pick<
     FibreGeometry,
-    'boxMin' | 'boxSize' | 'maxLengthMm' | 'lineStarts' | 'simplifiedStarts' | 'vertexStarts' | 'simplifiedVertexStarts' | 'tractCount'
+    'boxMin' | 'boxSize' | 'maxLengthMm' | 'lineStarts' | 'simplifiedStarts' | 'vertexStarts' | 'simplifiedVertexStarts' | 'tractCount' | 'sourceStreamline'
   >;
+  /**
+   * The regions' selection, or null without one: a byte per vertex of each vertex buffer (255 where
+   * the vertex's tract is selected), by the vertex buffer it goes with; and, made on first use, their
+   * R8 texture copies for pulled segments.
+   */
+  private selection: Map<WebGLBuffer, WebGLBuffer> | null = null;
+  private readonly selectionTextures = new Map<WebGLBuffer, BufferTexture | null>();
   /** Tracts an interactive draft draws from the simplified buffer. */
   readonly draftTracts: number;
   /** The scalars are per point (dpv, TSF): the colour changes along a tract, which simplification would smear. */
@@ -88,8 +96,8 @@ export class FibreBuffers {
     this.scalars = geometry.scalars ? trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.scalars) : null;
     this.simplifiedVertices = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.simplifiedVertices);
     this.simplifiedScalars = geometry.simplifiedScalars ? trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.simplifiedScalars) : null;
-    const { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, vertexStarts, simplifiedVertexStarts, tractCount } = geometry;
-    this.geometry = { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, vertexStarts, simplifiedVertexStarts, tractCount };
+    const { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, vertexStarts, simplifiedVertexStarts, tractCount, sourceStreamline } = geometry;
+    this.geometry = { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, vertexStarts, simplifiedVertexStarts, tractCount, sourceStreamline };
     this.draftTracts = draftTracts(geometry);
     this.perPointScalars = geometry.scalarInfo?.perPoint ?? false;
     this.vertexCounts = new Map([
@@ -107,7 +115,47 @@ export class FibreBuffers {
     return this.textures.get(source.vertices)!;
   }
 
+  /**
+   * Sets the regions' selection (a byte per streamline of the file, nonzero: selected), or with null
+   * removes it: a byte per vertex of both vertex buffers, uploaded (about 1/12 of the vertices' bytes);
+   * the vertices themselves are not touched.
+   */
+  setSelection(selected: Uint8Array | null): void {
+    this.releaseSelection();
+    if (!selected) return;
+    const gl = this.gl;
+    const { vertexStarts, simplifiedVertexStarts } = this.geometry;
+    this.selection = new Map([
+      [this.vertices, trackedBuffer(gl, this.registry, gl.ARRAY_BUFFER, vertexSelection(this.geometry, vertexStarts, selected))],
+      [this.simplifiedVertices, trackedBuffer(gl, this.registry, gl.ARRAY_BUFFER, vertexSelection(this.geometry, simplifiedVertexStarts, selected))],
+    ]);
+  }
+
+  /** The selection bytes that go with a vertex buffer, or null without a selection. */
+  selectionOf(vertices: WebGLBuffer): WebGLBuffer | null {
+    return this.selection?.get(vertices) ?? null;
+  }
+
+  /** The R8 texture copy of a vertex buffer's selection bytes (WebGL2's pulled segments), made on first use; null without a selection or when it cannot be. */
+  selectionTexture(vertices: WebGLBuffer): BufferTexture | null {
+    const bytes = this.selectionOf(vertices);
+    if (!bytes) return null;
+    if (!this.selectionTextures.has(vertices)) {
+      const count = this.vertexCounts.get(vertices)!;
+      this.selectionTextures.set(vertices, byteTexture(this.gl as WebGL2RenderingContext, this.registry, bytes, count));
+    }
+    return this.selectionTextures.get(vertices)!;
+  }
+
+  private releaseSelection(): void {
+    for (const buffer of this.selection?.values() ?? []) this.registry.release(buffer);
+    for (const texture of this.selectionTextures.values()) this.registry.release(texture?.texture);
+    this.selection = null;
+    this.selectionTextures.clear();
+  }
+
   dispose(): void {
+    this.releaseSelection();
     for (const buffer of [this.vertices, this.indices, this.simplified, this.scalars, this.simplifiedVertices, this.simplifiedScalars]) {
       if (buffer) this.registry.release(buffer);
     }
@@ -301,6 +349,7 @@ export class FibrePass {
       u_threshold: style.threshold ?? [0, 0],
       u_lighting: style.lighting,
       u_opacity: peel ? style.opacity : 1,
+      u_dimUnselected: style.unselected === 'dim',
       ...peelUniforms(peel, empty),
       ...request.cuts,
       u_viewToWorld: this.viewToWorld(camera),
@@ -326,11 +375,11 @@ export class FibrePass {
   }
 
   private vertexSource(buffers: FibreBuffers): VertexSource {
-    return { vertices: buffers.vertices, scalars: buffers.scalars };
+    return { vertices: buffers.vertices, scalars: buffers.scalars, selected: buffers.selectionOf(buffers.vertices) };
   }
 
   private simplifiedVertexSource(buffers: FibreBuffers): VertexSource {
-    return { vertices: buffers.simplifiedVertices, scalars: buffers.simplifiedScalars };
+    return { vertices: buffers.simplifiedVertices, scalars: buffers.simplifiedScalars, selected: buffers.selectionOf(buffers.simplifiedVertices) };
   }
 
   /** 1-pixel LINES: the full or the simplified index buffer over the full vertex buffer. */
@@ -361,7 +410,7 @@ export class FibrePass {
     const instances = vertexCount - 1;
     if (instances <= 0) return;
     const gl = this.gl;
-    const { vertices, scalars } = source;
+    const { vertices, scalars, selected } = source;
     const at = (vertex: number) => (vertex + PADDING_VERTICES) * FIBRE_VERTEX_BYTES;
     const position = (offset: number) => ({ buffer: vertices, numComponents: 4, type: gl.UNSIGNED_SHORT, normalize: true, stride: FIBRE_VERTEX_BYTES, offset });
     const colourFlags = (offset: number) => ({ buffer: vertices, numComponents: 4, type: gl.UNSIGNED_BYTE, normalize: true, stride: FIBRE_VERTEX_BYTES, offset });
@@ -376,6 +425,7 @@ export class FibrePass {
       a_scalars: scalars
         ? { buffer: scalars, numComponents: 2, type: gl.FLOAT, stride: 4, offset: PADDING_VERTICES * 4 }
         : ({ value: [0, 0] } as unknown as twgl.AttribInfo),
+      a_selected: selectedAttribute(gl, selected, PADDING_VERTICES),
     };
     twgl.setBuffersAndAttributes(gl, program, {
       numElements: 0,
@@ -384,7 +434,7 @@ export class FibrePass {
     const divided: number[] = [];
     for (const name of Object.keys(perInstance)) {
       const location = program.attribLocations[name];
-      if (location === undefined || (name === 'a_scalars' && !scalars)) continue;
+      if (location === undefined || (name === 'a_scalars' && !scalars) || (name === 'a_selected' && !selected)) continue;
       instancing.divisor(location, 1);
       divided.push(location);
     }
@@ -407,11 +457,18 @@ export class FibrePass {
       this.drawSegments(this.use(shape, output, uniforms, false), source, vertexCount);
       return;
     }
+    const selected = buffers.selectionOf(source.vertices) ? buffers.selectionTexture(source.vertices) : null;
+    if (buffers.selectionOf(source.vertices) && !selected) {
+      this.drawSegments(this.use(shape, output, uniforms, false), source, vertexCount);
+      return;
+    }
     this.use(shape, output, {
       ...uniforms,
       u_vertexData: textures.vertices.texture,
       u_scalarData: textures.scalars?.texture ?? this.options.emptyTexture2d,
       u_pullScalars: textures.scalars !== null,
+      u_selectedData: selected?.texture ?? this.options.emptyTexture2d,
+      u_pullSelected: selected !== null,
     });
     this.gl.drawArrays(this.gl.TRIANGLES, 0, 6 * segments);
   }
@@ -429,7 +486,7 @@ export class FibrePass {
    * vertex itself, the ones before and after it (the buffer's padding vertices make both exist for
    * every drawn vertex), and its scalar (a constant 0 without scalars).
    */
-  private bindVertices(program: twgl.ProgramInfo, { vertices: buffer, scalars }: VertexSource, baseIndex: number): void {
+  private bindVertices(program: twgl.ProgramInfo, { vertices: buffer, scalars, selected }: VertexSource, baseIndex: number): void {
     const gl = this.gl;
     const baseVertex = baseIndex + PADDING_VERTICES;
     const at = (vertex: number) => vertex * FIBRE_VERTEX_BYTES;
@@ -446,15 +503,25 @@ export class FibrePass {
         a_scalar: scalars
           ? { buffer: scalars, numComponents: 1, type: gl.FLOAT, stride: 4, offset: baseVertex * 4 }
           : ({ value: [0] } as unknown as twgl.AttribInfo),
+        a_selected: selectedAttribute(gl, selected, baseVertex),
       },
     });
   }
 }
 
-/** A vertex buffer (full or simplified) and its scalars. */
+/** The `a_selected` attribute from a selection byte buffer starting at `vertex`, or the constant 1 (selected) without one. */
+function selectedAttribute(gl: GL, selected: WebGLBuffer | null, vertex: number): twgl.AttribInfo {
+  // NOTE: twgl sets a constant attribute for `value` (its types do not say so).
+  return selected
+    ? { buffer: selected, numComponents: 1, type: gl.UNSIGNED_BYTE, normalize: true, stride: 1, offset: vertex }
+    : ({ value: [1] } as unknown as twgl.AttribInfo);
+}
+
+/** A vertex buffer (full or simplified), its scalars and the regions' selection bytes. */
 export interface VertexSource {
   vertices: WebGLBuffer;
   scalars: WebGLBuffer | null;
+  selected: WebGLBuffer | null;
 }
 
 /**

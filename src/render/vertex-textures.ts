@@ -76,3 +76,8 @@ export function createVertexTextures(
   }
   return { vertices: vertexTexture, scalars: scalarTexture };
 }
+
+/** Copies `elements` bytes of `buffer` (one a vertex) into a new R8 texture, or null when it does not fit one. */
+export function byteTexture(gl: WebGL2RenderingContext, registry: GpuResourceRegistry, buffer: WebGLBuffer, elements: number): BufferTexture | null {
+  return bufferTexture(gl, registry, buffer, elements, { bytes: 1, internalFormat: gl.R8, format: gl.RED, type: gl.UNSIGNED_BYTE });
+}

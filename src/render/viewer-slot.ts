@@ -33,6 +33,8 @@ export class ViewerSlot implements ContextClient {
   private volume: Volume | null = null;
   /** Per tract layer: packs the tracts again for a restored context (the packed arrays are not kept on the CPU). */
   private readonly repackFibres = new Map<string, () => FibreGeometry | null>();
+  /** The regions' selection of each tract layer (a byte per streamline), for a restored context. */
+  private readonly fibreSelections = new Map<string, Uint8Array>();
   private readonly meshes = new Map<string, MeshGeometry>();
   private released = false;
 
@@ -78,16 +80,37 @@ export class ViewerSlot implements ContextClient {
   /**
    * Uploads (or with null removes) a tract layer's packed tracts under `key`. `repack` gives them
    * again after a lost context; without it the geometry is kept for that (the element passes one, so
-   * the packed arrays, as large as on the GPU, can go).
+   * the packed arrays, as large as on the GPU, can go). `selected`: the regions' selection of the
+   * streamlines (see setFibreSelection); absent, the one set before stays.
    */
-  setFibres(key: string, geometry: FibreGeometry | null, repack: (() => FibreGeometry | null) | null = null): void {
+  setFibres(key: string, geometry: FibreGeometry | null, repack: (() => FibreGeometry | null) | null = null, selected?: Uint8Array | null): void {
+    if (selected) this.fibreSelections.set(key, selected);
+    else if (selected === null) this.fibreSelections.delete(key);
     const pipeline = this.context.pipeline;
     this.resources.fibres.get(key)?.dispose();
     this.resources.fibres.delete(key);
     this.repackFibres.delete(key);
-    if (!geometry) return;
-    if (geometry.tractCount > 0 && pipeline) this.resources.fibres.set(key, pipeline.createFibres(geometry, this.registry));
+    if (!geometry) {
+      this.fibreSelections.delete(key);
+      return;
+    }
+    if (geometry.tractCount > 0 && pipeline) {
+      const buffers = pipeline.createFibres(geometry, this.registry);
+      // A restored context's buffers take the selection they had.
+      buffers.setSelection(this.fibreSelections.get(key) ?? null);
+      this.resources.fibres.set(key, buffers);
+    }
     this.repackFibres.set(key, repack ?? (() => geometry));
+  }
+
+  /**
+   * Sets (or with null removes) the regions' selection of a tract layer's streamlines (a byte per
+   * streamline of its file, nonzero: selected): a byte per vertex on the GPU, kept across a lost context.
+   */
+  setFibreSelection(key: string, selected: Uint8Array | null): void {
+    if (selected) this.fibreSelections.set(key, selected);
+    else this.fibreSelections.delete(key);
+    this.resources.fibres.get(key)?.setSelection(selected);
   }
 
   /**

@@ -61,6 +61,8 @@ export interface PickTracts {
   /** The scalar colouring's values, when a threshold hides some (else null). */
   colouring: TractColouring | null;
   target: Element;
+  /** The regions' selection (a byte per streamline, 0: not selected) when the unselected are not drawn, else null. */
+  selected: Uint8Array | null;
 }
 
 /** The scene as the picker sees it. */
@@ -180,6 +182,7 @@ function pickTracts(layer: PickTracts, frame: FrameState, ray: PickRay, px: numb
   for (let tract = 0; tract < state.tractsShown; tract++) {
     if (geometry.lengthsMm[tract]! < style.minLengthMm) continue;
     const s = geometry.sourceStreamline[tract]!;
+    if (layer.selected && !layer.selected[s]) continue;
     if (boxMisses(boxes, s, m, d, near, halfW, halfH, px, py, tubes ? style.radiusMm * pxPerMmAtUnitDepth : 0, lineReach, corner)) continue;
     let havePrev = false;
     let ax = 0, ay = 0, ad = 0, ap = 0;

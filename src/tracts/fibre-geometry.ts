@@ -13,6 +13,8 @@ export const VERTEX_LAST = 2;
  * index i is buffer vertex i + PADDING_VERTICES.
  */
 export const PADDING_VERTICES = 1;
+/** A vertex's selection byte: its tract is selected (drawn as usual), or not (hidden or dimmed). */
+export const VERTEX_SELECTED = 255;
 /** Largest value of a normalised uint16. */
 const UINT16_MAX = 65535;
 /**
@@ -347,6 +349,24 @@ export function tractColour(points: Float32Array, first: number, last: number): 
  * Tracts shown of a packed set for `fraction` (0-1) and `maxTracts`: the tracts are in ascending
  * fraction hash, so the subset is the first ones, those with hash < fraction, at most maxTracts.
  */
+/**
+ * One byte per vertex of a vertex buffer (its padding included, which stays 0): VERTEX_SELECTED where
+ * `selected[sourceStreamline[tract]]` is nonzero for the vertex's tract, else 0. `vertexStarts` is the
+ * buffer's (tractCount + 1 entries, index space: the full or the simplified vertices).
+ */
+export function vertexSelection(
+  geometry: Pick<FibreGeometry, 'sourceStreamline' | 'tractCount'>,
+  vertexStarts: Uint32Array,
+  selected: Uint8Array,
+): Uint8Array {
+  const { sourceStreamline, tractCount } = geometry;
+  const bytes = new Uint8Array(vertexStarts[tractCount]! + 2 * PADDING_VERTICES);
+  for (let tract = 0; tract < tractCount; tract++) {
+    if (selected[sourceStreamline[tract]!]) bytes.fill(VERTEX_SELECTED, vertexStarts[tract]! + PADDING_VERTICES, vertexStarts[tract + 1]! + PADDING_VERTICES);
+  }
+  return bytes;
+}
+
 export function tractsShown(geometry: Pick<FibreGeometry, 'tractHashes' | 'tractCount'>, fraction: number, maxTracts: number): number {
   const hashes = geometry.tractHashes;
   let lo = 0;

@@ -46,6 +46,8 @@ export interface TractLayerStyle {
   transform: mat4 | null;
   groups: string;
   hidden: boolean;
+  /** Streamlines the regions do not select: not drawn (`hide`) or drawn in dark grey (`dim`). */
+  unselected: 'hide' | 'dim';
 }
 
 export const DEFAULT_TRACT_STYLE: TractLayerStyle = {
@@ -66,6 +68,7 @@ export const DEFAULT_TRACT_STYLE: TractLayerStyle = {
   transform: null,
   groups: '',
   hidden: false,
+  unselected: 'hide',
 };
 
 /** Widest line and largest tube radius accepted (CSS px, mm): beyond these a value is a typo. */
@@ -127,6 +130,10 @@ export const TRACT_ATTRIBUTE_PARSERS: Record<string, (style: TractLayerStyle, va
   radius: (style, value) => apply(parseNumber(value, 'radius', 0.01, MAX_TUBE_RADIUS_MM), (radiusMm) => ({ ...style, radiusMm })),
   lighting: (style, value) => ok({ ...style, lighting: Boolean(value) }),
   endpoints: (style, value) => ok({ ...style, endpoints: Boolean(value) }),
+  unselected: (style, value) => {
+    const unselected = String(value ?? '').trim() || 'hide';
+    return unselected === 'hide' || unselected === 'dim' ? ok({ ...style, unselected }) : bad(`unselected="${unselected.slice(0, 40)}": expected "hide" or "dim"`);
+  },
   fraction: (style, value) => apply(parseNumber(value, 'fraction', 0, 1), (fraction) => ({ ...style, fraction })),
   'max-tracts': (style, value) => {
     if (value === null || value === undefined || value === '' || (typeof value === 'number' && !Number.isFinite(value) && value > 0)) {

@@ -104,14 +104,7 @@ function fileName(url: string): string {
 }
 
 /** The tracts packed for the GPU as `packing` asks, and what could not be honoured. */
-export function packTracts(tracts: Tractogram, packing: TractPacking, files: ScalarFiles = {}, selection: Uint8Array | null = null): { geometry: FibreGeometry; problems: StyleIssue[] } {
+export function packTracts(tracts: Tractogram, packing: TractPacking, files: ScalarFiles = {}): { geometry: FibreGeometry; problems: StyleIssue[] } {
   const style = resolveTractStyle(tracts, packing, files);
-  if (selection) {
-    // The regions' selection (src/tracts/selection.ts) narrows the groups' streamlines.
-    const groups = style.options.include;
-    const include = new Uint8Array(selection.length);
-    for (let s = 0; s < include.length; s++) include[s] = selection[s]! && (!groups || groups[s]) ? 1 : 0;
-    style.options.include = include;
-  }
   return { geometry: buildFibreGeometry(tracts, style.options), problems: style.problems };
 }

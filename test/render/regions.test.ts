@@ -31,17 +31,27 @@ function addRoi(viewer: BrainVolumeViewer, attributes: Record<string, string>): 
   return roi;
 }
 
+const FRONT = { widthPx: TEST_SIZE_PX, heightPx: TEST_SIZE_PX, pose: { azimuthDeg: 0, elevationDeg: 0, zoom: 1 }, background: [0, 0, 0] as [number, number, number], volume: { data: uniformVolume(0), window: { min: 0, max: 1 }, opacity: 1, light: 1, steps: 50 } };
+
+/** The pixel where each line crosses x = 0 (seen from the front). */
+function linePixels(): [number, number][] {
+  return Z.map((z) => projectToPixel(FRONT, [0, 0, z])!.map(Math.floor) as [number, number]);
+}
+
+/** What each of the three lines looks like near x = 0: 'red' (drawn as it is), 'grey' (dimmed: r = g = b, dark but not black) or 'none'. */
+async function lineLooks(viewer: BrainVolumeViewer, x = 0): Promise<('red' | 'grey' | 'none')[]> {
+  const pixels = await viewerPixels(viewer);
+  return linePixels().map(([px, py]) => {
+    const around = [-1, 0, 1].map((dy) => pixelAt(pixels, TEST_SIZE_PX, px + x, py + dy));
+    if (around.some(([r, g, b]) => r > 120 && g < 60 && b < 60)) return 'red';
+    if (around.some(([r, g, b]) => Math.max(r, g, b) - Math.min(r, g, b) <= 4 && r >= 20 && r <= 90)) return 'grey';
+    return 'none';
+  });
+}
+
 /** Which of the three lines show: a red pixel near where each crosses x = 0. */
 async function linesShown(viewer: BrainVolumeViewer): Promise<boolean[]> {
-  const pixels = await viewerPixels(viewer);
-  const scene = { widthPx: TEST_SIZE_PX, heightPx: TEST_SIZE_PX, pose: { azimuthDeg: 0, elevationDeg: 0, zoom: 1 }, background: [0, 0, 0] as [number, number, number], volume: { data: uniformVolume(0), window: { min: 0, max: 1 }, opacity: 1, light: 1, steps: 50 } };
-  return Z.map((z) => {
-    const [px, py] = projectToPixel(scene, [0, 0, z])!.map(Math.floor) as [number, number];
-    return [-1, 0, 1].some((dy) => {
-      const [r, g, b] = pixelAt(pixels, TEST_SIZE_PX, px, py + dy);
-      return r > 120 && g < 60 && b < 60;
-    });
-  });
+  return (await lineLooks(viewer)).map((look) => look === 'red');
 }
 
 function nextEvent<T>(viewer: BrainVolumeViewer, type: string): Promise<T> {
@@ -123,6 +133,54 @@ describe('regions (<bvv-roi>)', () => {
     await viewerPixels(viewer);
     expect([...viewer.selectedStreamlines(a)]).to.deep.equal([0]);
     expect([...viewer.selectedStreamlines(b)]).to.deep.equal([0, 1, 2]);
+  });
+
+  it('unselected="dim" draws the unselected in dark grey for every shape (lines, wide lines, tubes, dots); they are picked then, and not when hidden', async () => {
+    const viewer = viewerWithLines();
+    viewer.setAttribute('unselected', 'dim');
+    addRoi(viewer, { center: '3 0 2', radius: '5' });
+    expect(await lineLooks(viewer)).to.deep.equal(['grey', 'red', 'grey']);
+    await saveImage('roi-dim-wide', await viewerPixels(viewer));
+    viewer.setAttribute('tract-width', '1');
+    expect(await lineLooks(viewer), '1-pixel lines').to.deep.equal(['grey', 'red', 'grey']);
+    viewer.setAttribute('tract-shape', 'tubes');
+    viewer.setAttribute('tract-radius', '1.5');
+    expect(await lineLooks(viewer), 'tubes').to.deep.equal(['grey', 'red', 'grey']);
+    await saveImage('roi-dim-tubes', await viewerPixels(viewer));
+    // Endpoint dots at x = 25: dimmed too (the tubes end there; the dots are twice their radius).
+    viewer.setAttribute('tract-endpoints', '');
+    const [px] = projectToPixel(FRONT, [25 + 2, 0, 0])!;
+    const [cx] = projectToPixel(FRONT, [0, 0, 0])!;
+    expect(await lineLooks(viewer, Math.floor(px - cx)), 'dots').to.deep.equal(['grey', 'red', 'grey']);
+    // Picking: a dimmed line is drawn, so picked; hidden, it is not.
+    const [lx, ly] = linePixels()[0]!;
+    const rect = viewer.getBoundingClientRect();
+    const picked = await viewer.pickAt(rect.left + lx + 0.5, rect.top + ly + 0.5);
+    expect(picked?.layer === 'tracts' && picked.streamline, 'dimmed line picked').to.equal(0);
+    viewer.setAttribute('unselected', 'hide');
+    expect(await lineLooks(viewer)).to.deep.equal(['none', 'red', 'none']);
+    const missed = await viewer.pickAt(rect.left + lx + 0.5, rect.top + ly + 0.5);
+    expect(missed?.layer === 'tracts' ? missed.streamline : null, 'hidden line not picked').to.equal(null);
+  });
+
+  it('a region change uploads a byte per vertex and keeps the packed tracts; the bytes go with the region', async () => {
+    const viewer = viewerWithLines();
+    await viewerPixels(viewer);
+    const before = viewer.gpuResources;
+    const roi = addRoi(viewer, { center: '0 0 -15', radius: '3' });
+    expect(await linesShown(viewer)).to.deep.equal([true, false, false]);
+    const selecting = viewer.gpuResources;
+    // Two byte buffers (the full and the simplified vertices, padding included) and, for the wide lines, their R8 copies.
+    // Straight lines simplify to their two ends.
+    const selectionBytes = LINES.reduce((n, line) => n + line.length, 2) + (2 * LINES.length + 2);
+    expect(selecting.buffers - before.buffers).to.equal(2);
+    expect(selecting.bytes - before.bytes).to.be.within(selectionBytes, 2 * selectionBytes);
+    roi.setAttribute('center', '0 0 15');
+    expect(await linesShown(viewer)).to.deep.equal([false, false, true]);
+    expect(viewer.gpuResources.buffers).to.equal(selecting.buffers);
+    roi.remove();
+    expect(await linesShown(viewer)).to.deep.equal([true, true, true]);
+    expect([viewer.gpuResources.buffers, viewer.gpuResources.bytes]).to.deep.equal([before.buffers, before.bytes]);
   });
 
   it('exportTracts writes the selection in each format, read back by the loaders with the same points', async () => {
