@@ -39,6 +39,13 @@ vec3 dimmedColour(vec3 colour, float dim) {
   return vec3(0.12 + 0.18 * dot(colour, vec3(0.299, 0.587, 0.114)));
 }
 
+#include "dimmed-depth.glsl"
+
+// The depth a fragment writes: a dimmed tract's is DIMMED_WINDOW_DEPTH.
+float dimmedDepth(float depth, float dim) {
+  return dim > 0.5 ? DIMMED_WINDOW_DEPTH : depth;
+}
+
 // Illuminated lines (Zöckler et al.): the diffuse term of a line lit along the view direction.
 vec3 litAlongLine(vec3 colour, vec3 tangent, vec3 toEye) {
   if (!u_lighting) return colour;

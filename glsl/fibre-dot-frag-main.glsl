@@ -23,7 +23,7 @@ void main() {
   vec3 surface = v_centreView.xyz + v_centreView.w * normal;
   if (cutAwayView(surface)) discard;
   vec4 clip = u_viewToClip * vec4(surface, 1.0);
-  float depth = 0.5 * clip.z / clip.w + 0.5;
+  float depth = dimmedDepth(0.5 * clip.z / clip.w + 0.5, v_dim);
 #ifdef FRAG_DEPTH
   FRAG_DEPTH = depth;
 #else

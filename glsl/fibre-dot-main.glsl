@@ -34,5 +34,5 @@ void main() {
   v_dim = dimOf(a_selected);
   gl_PointSize = 2.0 * radiusPx;
   bool end = firstPoint(flags) || lastPoint(flags);
-  gl_Position = !end || tooShort(a_positionLength) || unselectedAway(a_selected) || centre.z > 0.0 ? CULLED : u_viewToClip * vec4(centre, 1.0);
+  gl_Position = !end || tooShort(a_positionLength) || unselectedAway(a_selected) || centre.z > 0.0 ? CULLED : dimmedClip(u_viewToClip * vec4(centre, 1.0), v_dim);
 }

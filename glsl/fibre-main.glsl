@@ -29,5 +29,5 @@ void main() {
   v_colour = vertexColour(a_colourFlags.rgb, v_tangent);
   v_dim = dimOf(a_selected);
   // Every vertex of a short (or hidden unselected) tract lands outside the clip volume, so the whole tract is culled.
-  gl_Position = tooShort(a_positionLength) || unselectedAway(a_selected) ? CULLED : u_worldToClip * vec4(world, 1.0);
+  gl_Position = tooShort(a_positionLength) || unselectedAway(a_selected) ? CULLED : dimmedClip(u_worldToClip * vec4(world, 1.0), v_dim);
 }

@@ -84,7 +84,7 @@ void main() {
   vec3 hit = ray * t;
   float along = segmentMm > 1e-6 ? clamp(dot(hit - s, axis) / segmentMm, 0.0, 1.0) : 0.0;
   if (cutAwayView(hit)) discard;
-  float depth = windowDepth(hit);
+  float depth = dimmedDepth(windowDepth(hit), v_dim);
 #ifdef FRAG_DEPTH
   FRAG_DEPTH = depth;
 #else

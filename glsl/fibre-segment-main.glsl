@@ -184,7 +184,7 @@ void main() {
   float alongPx = stretch * pixelsOf(u_radiusMm * (tanTurn + abs(dot(d, normalize(-q)))), z) + SLACK_PX;
   vec2 corner = (atEnd ? pe : ps) + side * a_corner.y * acrossPx + along * (atEnd ? alongPx : -alongPx);
   vec4 clip = u_viewToClip * vec4(0.0, 0.0, z, 1.0);
-  gl_Position = vec4(corner / (0.5 * u_viewportPx), clip.z / clip.w, 1.0);
+  gl_Position = dimmedClip(vec4(corner / (0.5 * u_viewportPx), clip.z / clip.w, 1.0), v_dim);
 #else
   // Interior joints stretch the quad along by as much as the turn opens the outer side.
   vec2 neighbour = atEnd ? pixelOf(viewOf(worldMm(a_after))) - pe : ps - pixelOf(viewOf(worldMm(a_before)));
@@ -196,6 +196,6 @@ void main() {
   v_along = atEnd ? 1.0 : 0.0;
   v_tangent = d;
   v_toEye = -q;
-  gl_Position = vec4(corner / (0.5 * u_viewportPx), clip.z / clip.w, 1.0);
+  gl_Position = dimmedClip(vec4(corner / (0.5 * u_viewportPx), clip.z / clip.w, 1.0), v_dim);
 #endif
 }

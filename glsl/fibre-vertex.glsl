@@ -22,6 +22,13 @@ float dimOf(float selected) {
   return selected < 0.5 ? 1.0 : 0.0;
 }
 
+#include "dimmed-depth.glsl"
+
+/** A dimmed vertex's clip position moved to DIMMED_WINDOW_DEPTH (x, y unchanged); others as they are. */
+vec4 dimmedClip(vec4 clip, float dim) {
+  return dim > 0.5 ? vec4(clip.xy, (2.0 * DIMMED_WINDOW_DEPTH - 1.0) * clip.w, clip.w) : clip;
+}
+
 /** Clip position of a culled vertex: outside the clip volume, so its primitive is dropped. */
 const vec4 CULLED = vec4(2.0, 2.0, 2.0, 1.0);
 

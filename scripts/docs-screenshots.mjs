@@ -80,6 +80,17 @@ const SHOTS = [
       { tag: 'bvv-volume', src: '/test/fixtures/colour/labels_int16.nii.gz', lut: '/test/fixtures/colour/labels_lut.txt', labels: '10 17 49 53', opacity: '0.8' },
     ],
   },
+  {
+    // docs/api.md, "Regions": the demo's 10k tracts dissected by an include sphere and an exclude box
+    // (the unselected dimmed), the regions drawn translucent, the controls panel's region list.
+    file: 'regions.png',
+    attributes: { opacity: '2', unselected: 'dim', controls: '', azimuth: '-60', elevation: '15', zoom: '1.3' },
+    scrollControls: true,
+    children: [
+      { tag: 'bvv-roi', shape: 'sphere', center: '-30 -20 20', radius: '8', mode: 'include', label: 'left' },
+      { tag: 'bvv-roi', shape: 'box', center: '0 -20 10', size: '4 60 40', mode: 'exclude', label: 'midline' },
+    ],
+  },
   { file: 'paper-scene.png', page: 'paper.html', attributes: {} },
   { file: 'paper-scene-labels.png', page: 'paper.html', attributes: { 'network-labels': '', 'hide-tracts': '', opacity: '1.5' } },
 ];
@@ -137,6 +148,13 @@ try {
       await page.mouse.click(box.x + box.width * shot.click[0], box.y + box.height * shot.click[1]);
       console.log(`  picked: ${await picked}`);
       await page.evaluate(() => document.querySelector('brain-volume-viewer').renderComplete);
+    }
+    if (shot.scrollControls) {
+      // The controls panel scrolled to its end (its last fieldsets: the region list).
+      await page.evaluate(() => {
+        const panel = document.querySelector('brain-volume-viewer').shadowRoot.querySelector('.controls');
+        panel.scrollTop = panel.scrollHeight;
+      });
     }
     const target = shot.fullPage ? page : page.locator('brain-volume-viewer');
     await target.screenshot({ path: join(out, shot.file) });

@@ -18,6 +18,7 @@ import { colourBarStyles, colourBars, paintColourBars } from './element/colour-b
 import { LayerChildren } from './element/layer-children.js';
 import { BvvLayerElement } from './layers/layer-element.js';
 import { tractColourBars, tractLayerRow } from './element/tract-layer-ui.js';
+import { regionControls } from './element/region-ui.js';
 import { canvasPng } from './element/snapshot.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
 import { parseVolumeBytes } from './element/volume-bytes.js';
@@ -331,8 +332,14 @@ export class BrainVolumeViewer extends LitElement {
         this.layers.volumeChildChanged(child, changed);
         this.statusVersion++;
       },
-      roiChildren: (children) => this.layers.syncRoiChildren(children),
-      roiChanged: (child, changed) => this.layers.roiChildChanged(child, changed),
+      roiChildren: (children) => {
+        this.layers.syncRoiChildren(children);
+        this.statusVersion++;
+      },
+      roiChanged: (child, changed) => {
+        this.layers.roiChildChanged(child, changed);
+        this.statusVersion++;
+      },
     });
     // The controllers register themselves with the element (addController) and live as long as it.
     new OrbitControls(this, () => this.drafts.interacted());
@@ -362,7 +369,11 @@ export class BrainVolumeViewer extends LitElement {
           return viewer.gpu;
         },
         viewer: this,
-        dispatchEvent: (event) => this.dispatchEvent(event),
+        dispatchEvent: (event) => {
+          // A new selection changes the panel's count.
+          if (event.type === 'selection') this.statusVersion++;
+          return this.dispatchEvent(event);
+        },
         requestFrame: () => this.scheduler.requestFrame(),
         parseVolumeBytes: (bytes, owned) => parseVolumeBytes(bytes, owned, { slices: this.mosaicSlices, columns: this.mosaicColumns }),
       },
@@ -628,6 +639,17 @@ export class BrainVolumeViewer extends LitElement {
     return { worldToClip: frame.camera.worldToClip, textureToWorld: placement.textureToWorld, point: frame.cuts.slices.point, shown: this.cutSettings.shown };
   }
 
+  /** @internal Where the panel's "Add sphere" puts a region: the slices' crossing point, else the scene's centre. */
+  regionPlacementPoint(): [number, number, number] {
+    return this.slicePoint();
+  }
+
+  /** @internal The name of an exported selection of the first tract layer (the panel's download). */
+  get selectionFileName(): string {
+    const layer = this.layers.tractLayerOf(null);
+    return layer ? this.layers.selectionName(layer) : 'selection';
+  }
+
   /** The slices' crossing point now (RAS+ mm): the attribute's, else the scene's centre. */
   private slicePoint(): [number, number, number] {
     const frame = buildFrameState(this, this.layers, [1, 1], 1, false, this.cutSettings);
@@ -687,6 +709,7 @@ export class BrainVolumeViewer extends LitElement {
               tractGroups: tractGroupNames(layers.tracts),
               tractLayers: tractLayers.map((layer) => tractLayerRow(this, layer)),
               slices: this.sliceControlsRow(),
+              regions: tractLayers.length > 0 ? regionControls(this, layers.selectionCounts()) : null,
             },
             { collapsed: this.controlsCollapsed, setCollapsed: (collapsed) => (this.controlsCollapsed = collapsed) },
           )

@@ -2,6 +2,7 @@ import { css, html, nothing, type TemplateResult } from 'lit';
 import { parseWindow, type IntensityWindow } from '../volume/intensity-window.js';
 import { parseVector3 } from './attributes.js';
 import { parseGroupList } from '../tracts/tract-style.js';
+import { EXPORT_FORMATS, REGION_MODES, type ExportFormat, type RegionControls } from './region-ui.js';
 
 /** The properties the panel moves, and what it needs to know about the data on show. */
 export interface ControlsHost {
@@ -38,6 +39,8 @@ export interface ControlsData {
   tractLayers: TractLayerRow[];
   /** The slice planes (with a volume): a position slider and a toggle each. */
   slices: SliceControlsRow | null;
+  /** The region list and the export button (with tracts). */
+  regions: RegionControls | null;
 }
 
 /** The slice planes' positions (RAS+ mm) within the volume's box, which are shown, and how to change them. */
@@ -168,6 +171,7 @@ export function controlsPanel(host: ControlsHost, data: ControlsData, fold: Cont
       ${groupToggles(host, data.tractGroups)}
     </fieldset>
     ${data.tractLayers.length > 0 ? html`<fieldset part="tract-layers"><legend>Tract layers</legend>${data.tractLayers.map(tractLayerRow)}</fieldset>` : nothing}
+    ${data.regions ? regionList(data.regions) : nothing}
     </div>
   </form>`;
 }
@@ -200,6 +204,46 @@ function tractLayerRow(row: TractLayerRow, i: number): TemplateResult {
     ${slider('Opacity', `bvv-tract-layer-${i}-opacity`, row.opacity, 0, 1, 0.05, (v) => row.set({ opacity: v }))}
     ${slider('Fraction', `bvv-tract-layer-${i}-fraction`, row.fraction, 0, 1, 0.01, (v) => row.set({ fraction: v }))}
   </div>`;
+}
+
+/** Smallest and largest radius of a sphere's slider, mm. */
+const RADIUS_MIN_MM = 0.5;
+const RADIUS_MAX_MM = 40;
+
+/** The regions: a row each (mode, a sphere's radius, remove), add a sphere, the selection's count and its export. */
+function regionList(regions: RegionControls): TemplateResult {
+  // The format is read from its menu when the button is pressed (a new render keeps the menu's choice).
+  const exportChosen = (e: Event) => {
+    const menu = (e.target as HTMLElement).parentElement?.querySelector('select');
+    regions.exportSelection((menu?.value as ExportFormat | undefined) ?? 'trx');
+  };
+  return html`<fieldset part="regions">
+    <legend>Regions</legend>
+    <output class="selected" aria-live="polite">${regions.selected} of ${regions.total} streamlines selected</output>
+    ${regions.rows.map(
+      (row, i) => html`<div class="region" part="region">
+        <div class="region-head">
+          <span>${row.label}</span>
+          <select id=${`bvv-region-${i}-mode`} aria-label=${`${row.label} mode`} @change=${(e: Event) => row.set({ mode: (e.target as HTMLSelectElement).value })}>
+            ${REGION_MODES.map((mode) => html`<option value=${mode} ?selected=${mode === row.mode}>${mode}</option>`)}
+          </select>
+          <button type="button" aria-label=${`Remove ${row.label}`} @click=${() => row.remove()}>✕</button>
+        </div>
+        ${row.shape === 'sphere'
+          ? slider('Radius (mm)', `bvv-region-${i}-radius`, row.radius, RADIUS_MIN_MM, RADIUS_MAX_MM, 0.5, (v) => row.set({ radius: v }))
+          : nothing}
+      </div>`,
+    )}
+    <div class="region-actions">
+      <button type="button" id="bvv-add-region" @click=${() => regions.addSphere()}>Add sphere</button>
+    </div>
+    <div class="region-actions">
+      <select id="bvv-export-format" aria-label="Export format">
+        ${EXPORT_FORMATS.map((f) => html`<option value=${f}>${f.toUpperCase()}</option>`)}
+      </select>
+      <button type="button" id="bvv-export" @click=${exportChosen}>Export selection</button>
+    </div>
+  </fieldset>`;
 }
 
 /** One toggle per TRX group: `tract-groups` lists the groups shown (empty = all). */
@@ -304,5 +348,24 @@ export const controlsStyles = css`
   }
   .controls .mode {
     opacity: 0.8;
+  }
+  .controls .region {
+    display: flex;
+    flex-direction: column;
+    gap: 0.15em;
+    padding-top: 0.2em;
+  }
+  .controls .region-head,
+  .controls .region-actions {
+    display: flex;
+    align-items: center;
+    gap: 0.4em;
+  }
+  .controls .region-head span {
+    flex: 1;
+  }
+  .controls select,
+  .controls button:not(.fold) {
+    font: inherit;
   }
 `;

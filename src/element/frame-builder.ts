@@ -97,9 +97,10 @@ export function buildFrameState(
     volume: view.hideVolume ? null : volume,
     sliceSource: volume,
     tracts: layers.tractFrameStates(view.hideTracts, view.tractDetail === 'full', draft),
-    meshes: layers.meshes
-      .frameStates(meshes)
-      .filter((state) => !(state.key === MeshLayers.networkKey ? view.hideNetwork : view.hideSurfaces)),
+    meshes: [
+      ...layers.meshes.frameStates(meshes).filter((state) => !(state.key === MeshLayers.networkKey ? view.hideNetwork : view.hideSurfaces)),
+      ...layers.regionFrameStates(),
+    ],
     cuts: cutSettings.cuts(view, bounds.center),
     overlays: layers.overlayFrameStates(),
   };

@@ -4,12 +4,17 @@ import type { Volume } from '../loaders/types.js';
 import { composeAffine } from '../scene/layer-transforms.js';
 import type { mat4 } from 'gl-matrix';
 import { DEFAULT_REGION, applyRegionAttributes, type RegionSpec } from '../tracts/region-attributes.js';
-import { invertRowMajor, type Region, type RegionShape } from '../tracts/selection.js';
+import { invertRowMajor, type Region, type RegionMode, type RegionShape } from '../tracts/selection.js';
+import type { MeshFrameState } from '../render/frame-state.js';
+import { buildRegionMesh, type RegionMeshShape } from '../render/mesh-geometry.js';
+import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { LayerSource } from '../types.js';
 import { LayerLoader, isVolume, layerError, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
 
 /** What regions need from the viewer. */
 export interface RegionLayersHost extends LayerLoaderHost {
+  /** The GPU slot, when there is one: the region's shape is uploaded to it. */
+  readonly slot: ViewerSlot | null;
   /** Volume bytes to a Volume (NIfTI/MGH by content), as for the viewer's own volume. */
   parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume>;
   ownsBytes(urls: string[]): boolean;
@@ -33,6 +38,15 @@ const REGION_PROPERTIES: Readonly<Record<string, string>> = {
  * and with `src` its label volume loaded. `region` is what the selection applies; `changed` is called
  * whenever it changes.
  */
+/** The colour of a region's shape by its mode (rgb 0-1): include green, exclude red, endpoint blue. */
+export const REGION_COLOURS: Readonly<Record<RegionMode, readonly number[]>> = {
+  include: [0.25, 0.85, 0.35],
+  exclude: [0.95, 0.25, 0.2],
+  endpoint: [0.3, 0.55, 1],
+};
+/** Regions' shapes are translucent (depth-peeled with the other translucent layers). */
+export const REGION_OPACITY = 0.3;
+
 /** Numbers the regions for the selection cache's keys. */
 let nextRegionId = 0;
 
@@ -71,6 +85,8 @@ export class RegionLayer {
       if (attribute) styled[attribute] = values[attribute];
     }
     if (Object.keys(styled).length > 0) this.applyAttributes(styled);
+    // Showing or hiding the shape changes the picture, not the selection.
+    if (changed.includes('hidden')) this.onChange();
     if (changed.includes('data')) {
       const data = this.element.takeAssignedData();
       if (data) this.load(data);
@@ -93,7 +109,32 @@ export class RegionLayer {
 
   private changedRegion(): void {
     this.version++;
+    this.uploadShape(this.host.slot);
     this.onChange();
+  }
+
+  /** The key of the region's shape among the viewer's meshes. */
+  get meshKey(): string {
+    return `roi:${this.id}`;
+  }
+
+  /** A sphere's or box's shape as drawn (a label volume's region is not drawn), or null. */
+  meshShape(): RegionMeshShape | null {
+    if (this.element.src || this.labelVolume) return null;
+    const shape = this.region()?.shape;
+    return shape && shape.kind !== 'labels' ? shape : null;
+  }
+
+  /** Uploads the shape's mesh (in the mode's colour) to a slot, or removes it when there is none. */
+  uploadShape(slot: ViewerSlot | null): void {
+    const shape = this.meshShape();
+    slot?.setMesh(this.meshKey, shape ? buildRegionMesh(shape, REGION_COLOURS[this.spec.mode]) : null);
+  }
+
+  /** This frame's state of the shape, or null when it is not drawn. */
+  meshState(): MeshFrameState | null {
+    if (this.element.hidden || !this.meshShape()) return null;
+    return { key: this.meshKey, kind: 'regions', index: -1, opacity: REGION_OPACITY, overlay: null, minScalar: -Infinity };
   }
 
   region(): Region | null {
@@ -109,9 +150,10 @@ export class RegionLayer {
     return { shape: { kind: 'box', min, max }, mode: spec.mode };
   }
 
-  /** Stops a running load (the child left the viewer). */
+  /** Stops a running load and removes the shape (the child left the viewer). */
   dispose(): void {
     this.loader.abort();
+    this.host.slot?.setMesh(this.meshKey, null);
   }
 
   /** Reports a problem on this region's element. */

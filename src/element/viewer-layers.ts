@@ -7,9 +7,9 @@ import type { BvvVolume } from '../layers/bvv-volume.js';
 import { OverlayLayer, type OverlayLayersHost } from './overlay-layers.js';
 import { RegionLayer, type RegionLayersHost } from './region-layers.js';
 import type { BvvRoi } from '../layers/bvv-roi.js';
-import { regionSelection, selectedIndices, type Region } from '../tracts/selection.js';
+import { countSelected, regionSelection, selectedIndices, type Region } from '../tracts/selection.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
-import type { FrameState, OverlayFrameState, TractFrameState } from '../render/frame-state.js';
+import type { FrameState, MeshFrameState, OverlayFrameState, TractFrameState } from '../render/frame-state.js';
 import type { OverlayPick, PickScene, PickTracts } from '../scene/picking.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { SceneBounds } from '../scene/camera.js';
@@ -279,6 +279,11 @@ export class ViewerLayers {
     if (changed) this.regionsChanged();
   }
 
+  /** The regions' shapes drawn this frame. */
+  regionFrameStates(): MeshFrameState[] {
+    return this.regions.map((region) => region.meshState()).filter((s): s is MeshFrameState => s !== null);
+  }
+
   /** A `<bvv-roi>` child's properties changed. */
   roiChildChanged(child: BvvRoi, changed: string[]): void {
     this.regions.find((region) => region.element === child)?.changed(changed);
@@ -290,6 +295,19 @@ export class ViewerLayers {
     if (!layer?.tracts) return null;
     const total = Math.max(0, layer.tracts.offsets.length - 1);
     return layer.selection ? selectedIndices(layer.selection) : Uint32Array.from({ length: total }, (_, i) => i);
+  }
+
+  /** The regions' selection over every tract layer: streamlines selected and in all. */
+  selectionCounts(): { selected: number; total: number } {
+    let selected = 0;
+    let total = 0;
+    for (const layer of this.tractLayers) {
+      if (!layer.tracts) continue;
+      const count = Math.max(0, layer.tracts.offsets.length - 1);
+      total += count;
+      selected += layer.selection ? countSelected(layer.selection) : count;
+    }
+    return { selected, total };
   }
 
   /** The name of an exported selection: the include regions' labels joined by "+", else "selection". */
@@ -339,7 +357,7 @@ export class ViewerLayers {
     this.selections.set(layer, { tracts, key, mask });
     if (mask || cached?.mask) {
       const total = Math.max(0, tracts.offsets.length - 1);
-      const selected = mask ? selectedIndices(mask).length : total;
+      const selected = mask ? countSelected(mask) : total;
       const detail: SelectionEventDetail = { target: layer.element ?? this.host.viewer, selected, total };
       this.host.dispatchEvent(new CustomEvent('selection', { detail }));
     }
@@ -535,6 +553,9 @@ export class ViewerLayers {
     this.uploadOrReport('surfaces', () => {
       for (const [key, geometry] of this.meshes.surfaceMeshes(0)) slot.setMesh(key, geometry);
     });
+    this.uploadOrReport('regions', () => {
+      for (const region of this.regions) region.uploadShape(slot);
+    });
     this.uploadOrReport('network', () => slot.setMesh(MeshLayers.networkKey, this.meshes.networkMesh()));
     for (const overlay of this.overlays) this.uploadOrReport('volume', () => overlay.upload(slot), overlay.element);
   }
@@ -564,7 +585,7 @@ export class ViewerLayers {
     const surfaces: PickScene['surfaces'] = [];
     let network: PickScene['network'] = null;
     for (const state of frame.meshes) {
-      if (state.opacity <= 0) continue;
+      if (state.opacity <= 0 || state.kind === 'regions') continue;
       if (state.kind === 'network') {
         if (meshes.network) network = { state, network: meshes.network };
         continue;

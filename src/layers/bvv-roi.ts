@@ -31,6 +31,8 @@ export class BvvRoi extends BvvLayerElement {
   @property() labels = '';
   /** The id of the `<bvv-tracts>` layer it applies to; empty: every tract layer. */
   @property() target = '';
+  /** Hides the region's shape in the view (it still selects). */
+  @property({ type: Boolean, reflect: true }) override hidden = false;
 
   private data: LayerSource<Volume> | null = null;
 

@@ -52,7 +52,7 @@ export interface OverlayFrameState {
 export interface MeshFrameState {
   key: string;
   /** Which `clip-layers` name covers it. */
-  kind: 'surfaces' | 'network';
+  kind: 'surfaces' | 'network' | 'regions';
   /** Surfaces: the surface's place in the viewer's list (0 for the network). */
   index: number;
   /** 1 = opaque (drawn with the fibres); below 1 = translucent (depth-peeled). */

@@ -161,27 +161,9 @@ export function buildNetworkMesh(network: Network, style: NetworkStyle = DEFAULT
     const r = radii[index]!;
     const colour = groupColour(groups.indexOf(node.group ?? ''), groups.length);
     const first = v;
-    for (let ring = 0; ring <= SPHERE_RINGS; ring++) {
-      const theta = (ring / SPHERE_RINGS) * Math.PI;
-      for (let seg = 0; seg <= SPHERE_SEGMENTS; seg++) {
-        const phi = (seg / SPHERE_SEGMENTS) * 2 * Math.PI;
-        const n = [Math.sin(theta) * Math.cos(phi), Math.sin(theta) * Math.sin(phi), Math.cos(theta)];
-        put(
-          [node.position[0] + r * n[0]!, node.position[1] + r * n[1]!, node.position[2] + r * n[2]!],
-          n,
-          colour,
-          ALWAYS_SHOWN,
-        );
-      }
-    }
-    for (let ring = 0; ring < SPHERE_RINGS; ring++) {
-      for (let seg = 0; seg < SPHERE_SEGMENTS; seg++) {
-        const a = first + ring * (SPHERE_SEGMENTS + 1) + seg;
-        const b = a + SPHERE_SEGMENTS + 1;
-        indices.set([a, b, a + 1, a + 1, b, b + 1], t);
-        t += 6;
-      }
-    }
+    forSphereVertex((n) => put([node.position[0] + r * n[0]!, node.position[1] + r * n[1]!, node.position[2] + r * n[2]!], n, colour, ALWAYS_SHOWN));
+    indices.set(sphereIndices(first), t);
+    t += sphereTriangles * 3;
   }
 
   for (const edge of edges) {
@@ -209,6 +191,80 @@ export function buildNetworkMesh(network: Network, style: NetworkStyle = DEFAULT
     }
   }
   return packMesh(positions, normals, colours, scalars, indices);
+}
+
+/** Rings and segments of a region's sphere (larger on screen than a node's). */
+const REGION_SPHERE = { rings: 16, segments: 24 };
+
+/** Calls `put` with the unit normal of each vertex of a UV sphere, ring by ring. */
+function forSphereVertex(put: (normal: number[]) => void, rings = SPHERE_RINGS, segments = SPHERE_SEGMENTS): void {
+  for (let ring = 0; ring <= rings; ring++) {
+    const theta = (ring / rings) * Math.PI;
+    for (let seg = 0; seg <= segments; seg++) {
+      const phi = (seg / segments) * 2 * Math.PI;
+      put([Math.sin(theta) * Math.cos(phi), Math.sin(theta) * Math.sin(phi), Math.cos(theta)]);
+    }
+  }
+}
+
+/** The triangles of the sphere forSphereVertex lays out, its first vertex at `first`. */
+function sphereIndices(first: number, rings = SPHERE_RINGS, segments = SPHERE_SEGMENTS): Uint32Array {
+  const indices = new Uint32Array(rings * segments * 6);
+  let t = 0;
+  for (let ring = 0; ring < rings; ring++) {
+    for (let seg = 0; seg < segments; seg++) {
+      const a = first + ring * (segments + 1) + seg;
+      const b = a + segments + 1;
+      indices.set([a, b, a + 1, a + 1, b, b + 1], t);
+      t += 6;
+    }
+  }
+  return indices;
+}
+
+/** A region's shape to draw: a sphere or an axis-aligned box, RAS+ mm. */
+export type RegionMeshShape =
+  | { kind: 'sphere'; center: readonly number[]; radius: number }
+  | { kind: 'box'; min: readonly number[]; max: readonly number[] };
+
+/**
+ * A `<bvv-roi>` sphere or box as a mesh of one colour (rgb 0-1): a UV sphere, or a box of six faces
+ * with their own vertices (flat normals), in world RAS+ mm.
+ */
+export function buildRegionMesh(shape: RegionMeshShape, colour: readonly number[]): MeshGeometry {
+  const rgba = [...colour.map((c) => Math.round(Math.min(1, Math.max(0, c)) * 255)), 255];
+  const positions: number[] = [];
+  const normals: number[] = [];
+  let indices: Uint32Array;
+  if (shape.kind === 'sphere') {
+    forSphereVertex((n) => {
+      positions.push(...n.map((c, a) => shape.center[a]! + shape.radius * c));
+      normals.push(...n);
+    }, REGION_SPHERE.rings, REGION_SPHERE.segments);
+    indices = sphereIndices(0, REGION_SPHERE.rings, REGION_SPHERE.segments);
+  } else {
+    const faces: number[] = [];
+    for (let axis = 0; axis < 3; axis++) {
+      for (const side of [0, 1]) {
+        const [u, w] = [(axis + 1) % 3, (axis + 2) % 3];
+        const first = positions.length / 3;
+        for (const [i, j] of [[0, 0], [1, 0], [1, 1], [0, 1]] as const) {
+          const p = [0, 0, 0];
+          p[axis] = side ? shape.max[axis]! : shape.min[axis]!;
+          p[u] = i ? shape.max[u]! : shape.min[u]!;
+          p[w] = j ? shape.max[w]! : shape.min[w]!;
+          positions.push(...p);
+          normals.push(...[0, 1, 2].map((a) => (a === axis ? (side ? 1 : -1) : 0)));
+        }
+        faces.push(first, first + 1, first + 2, first, first + 2, first + 3);
+      }
+    }
+    indices = Uint32Array.from(faces);
+  }
+  const count = positions.length / 3;
+  const colours = new Uint8Array(count * 4);
+  for (let v = 0; v < count; v++) colours.set(rgba, 4 * v);
+  return packMesh(Float32Array.from(positions), Float32Array.from(normals), colours, new Float32Array(count).fill(ALWAYS_SHOWN), indices);
 }
 
 /** Two unit vectors perpendicular to `axis` and to each other. */

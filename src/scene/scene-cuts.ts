@@ -137,8 +137,9 @@ export function outsideSlab(cuts: SceneCuts, point: ArrayLike<number>): boolean 
 }
 
 /** The uniforms of glsl/cut.glsl for one kind of layer: its clip planes (if clip-layers names it) and, for tracts, the slab. */
-export function cutUniforms(cuts: SceneCuts, layer: Exclude<ClipLayer, 'volume'>): Record<string, unknown> {
-  const planes = cuts.clipLayers.has(layer) ? cuts.clipPlanes : [];
+export function cutUniforms(cuts: SceneCuts, layer: Exclude<ClipLayer, 'volume'> | 'regions'): Record<string, unknown> {
+  // Regions' shapes are never cut: a region is where it is, whatever is cut away around it.
+  const planes = layer !== 'regions' && cuts.clipLayers.has(layer) ? cuts.clipPlanes : [];
   const slab = layer === 'tracts' && cuts.slices.shown.some(Boolean) ? cuts.tractSlabMm : 0;
   return {
     u_clipCount: planes.length,

@@ -34,6 +34,13 @@ export interface SelectionTracts {
   offsets: Uint32Array;
 }
 
+/** How many streamlines a selection keeps. */
+export function countSelected(selected: Uint8Array): number {
+  let n = 0;
+  for (let s = 0; s < selected.length; s++) if (selected[s]) n++;
+  return n;
+}
+
 /** A 0/1 per streamline: 1 = selected. */
 export function regionSelection(tracts: SelectionTracts, regions: readonly Region[]): Uint8Array {
   const count = Math.max(0, tracts.offsets.length - 1);

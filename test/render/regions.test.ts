@@ -11,6 +11,7 @@ import { parseTractogram } from '../../src/loaders/index.js';
 import { mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { projectToPixel } from './support/reference-raycaster.js';
 import { straight, tractsFrom, uniformVolume } from './support/synthetic.js';
+import { buildRegionMesh } from '../../src/render/mesh-geometry.js';
 
 type P = [number, number, number];
 /** Three red lines along x at z = -15, 0 and 15 (y = 0), in a 64 mm block seen from the front: one above the other. */
@@ -24,8 +25,10 @@ function viewerWithLines(): BrainVolumeViewer {
   return viewer;
 }
 
-function addRoi(viewer: BrainVolumeViewer, attributes: Record<string, string>): HTMLElement {
+/** A `<bvv-roi>` child; its shape is hidden (so the lines' colours are read through nothing) unless `shown`. */
+function addRoi(viewer: BrainVolumeViewer, attributes: Record<string, string>, shown = false): HTMLElement {
   const roi = document.createElement('bvv-roi');
+  roi.hidden = !shown;
   for (const [name, value] of Object.entries(attributes)) roi.setAttribute(name, value);
   viewer.append(roi);
   return roi;
@@ -163,18 +166,39 @@ describe('regions (<bvv-roi>)', () => {
     expect(missed?.layer === 'tracts' ? missed.streamline : null, 'hidden line not picked').to.equal(null);
   });
 
-  it('a region change uploads a byte per vertex and keeps the packed tracts; the bytes go with the region', async () => {
+  it('regions are drawn as translucent shapes in their mode\'s colour (include green, exclude red), hidden hides one', async () => {
+    const viewer = viewerWithLines();
+    const sphere = addRoi(viewer, { center: '-12 0 7', radius: '5', mode: 'include' }, true);
+    addRoi(viewer, { shape: 'box', center: '12 0 7', size: '8 8 8', mode: 'exclude' }, true);
+    const pixels = await viewerPixels(viewer);
+    await saveImage('roi-shapes', pixels);
+    const [sx, sy] = projectToPixel(FRONT, [-12, 0, 7])!.map(Math.floor) as [number, number];
+    const [bx, by] = projectToPixel(FRONT, [12, 0, 7])!.map(Math.floor) as [number, number];
+    const [sr, sg, sb] = pixelAt(pixels, TEST_SIZE_PX, sx, sy);
+    const [br, bg, bb] = pixelAt(pixels, TEST_SIZE_PX, bx, by);
+    expect(sg > 40 && sg > 2 * sr && sg > 2 * sb, `sphere pixel ${[sr, sg, sb]}`).to.equal(true);
+    expect(br > 40 && br > 2 * bg && br > 2 * bb, `box pixel ${[br, bg, bb]}`).to.equal(true);
+    (sphere as HTMLElement).hidden = true;
+    const hidden = await viewerPixels(viewer);
+    expect(pixelAt(hidden, TEST_SIZE_PX, sx, sy), 'hidden sphere').to.deep.equal([0, 0, 0]);
+    expect(pixelAt(hidden, TEST_SIZE_PX, bx, by)[0], 'the box stays').to.equal(br);
+  });
+
+  it('a region change uploads a byte per vertex (and the region\'s mesh) and keeps the packed tracts; the bytes go with the region', async () => {
     const viewer = viewerWithLines();
     await viewerPixels(viewer);
     const before = viewer.gpuResources;
     const roi = addRoi(viewer, { center: '0 0 -15', radius: '3' });
     expect(await linesShown(viewer)).to.deep.equal([true, false, false]);
     const selecting = viewer.gpuResources;
-    // Two byte buffers (the full and the simplified vertices, padding included) and, for the wide lines, their R8 copies.
+    // Two byte buffers (the full and the simplified vertices, padding included) and, for the wide lines,
+    // their R8 copies; and the region's shape, a mesh of two buffers (drawn or hidden).
     // Straight lines simplify to their two ends.
     const selectionBytes = LINES.reduce((n, line) => n + line.length, 2) + (2 * LINES.length + 2);
-    expect(selecting.buffers - before.buffers).to.equal(2);
-    expect(selecting.bytes - before.bytes).to.be.within(selectionBytes, 2 * selectionBytes);
+    const mesh = buildRegionMesh({ kind: 'sphere', center: [0, 0, -15], radius: 3 }, [1, 1, 1]);
+    const meshBytes = mesh.vertices.byteLength + mesh.indices.byteLength;
+    expect(selecting.buffers - before.buffers).to.equal(4);
+    expect(selecting.bytes - before.bytes - meshBytes).to.be.within(selectionBytes, 2 * selectionBytes);
     roi.setAttribute('center', '0 0 15');
     expect(await linesShown(viewer)).to.deep.equal([false, false, true]);
     expect(viewer.gpuResources.buffers).to.equal(selecting.buffers);
