@@ -38,7 +38,28 @@ function absurdNifti() {
   return header;
 }
 
+const selection = await import(join(ROOT, 'src', 'tracts', 'selection.ts'));
+const geometry = await import(join(ROOT, 'src', 'tracts', 'fibre-geometry.ts'));
+const tracts100k = loaders.parseTrk(trk100k());
+const labels = loaders.parseNifti(new Uint8Array(readFileSync(join(ROOT, 'test', 'fixtures', 'colour', 'labels_int16.nii.gz'))));
+/** Regions of docs/api.md's example (the arcuate sphere, the midline box) and a label volume's two labels. */
+const SPHERE = { shape: { kind: 'sphere', center: [-38, -20, 28], radius: 8 }, mode: 'include' };
+const BOX = { shape: { kind: 'box', min: [-2, -50, -10], max: [2, 10, 30] }, mode: 'exclude' };
+const LABELS = { shape: { kind: 'labels', volume: labels, labels: new Set([10, 49]), worldToVoxel: selection.invertRowMajor(Array.from(labels.affine)) }, mode: 'endpoint' };
+const packed100k = geometry.buildFibreGeometry(tracts100k);
+const selected100k = selection.regionSelection(tracts100k, [SPHERE]);
+
 const cases = [
+  // Virtual dissection (docs/api.md, "Regions"): the CPU selection a region change runs, and the byte per
+  // vertex it becomes for the GPU, on 100k streamlines (7.15M points, 7.15M segments).
+  ['regionSelection 100k: an include sphere (r 8 mm)', () => selection.regionSelection(tracts100k, [SPHERE])],
+  ['regionSelection 100k: an include sphere and an exclude box', () => selection.regionSelection(tracts100k, [SPHERE, BOX])],
+  ['regionSelection 100k: an endpoint label volume (2 labels of a 2 mm atlas)', () => selection.regionSelection(tracts100k, [LABELS])],
+  ['vertexSelection 100k: the selection as a byte per vertex (7.15M + simplified)', () => {
+    geometry.vertexSelection(packed100k, packed100k.vertexStarts, selected100k);
+    geometry.vertexSelection(packed100k, packed100k.simplifiedVertexStarts, selected100k);
+  }],
+
   ['parseTrk synthetic_10k.trk (8.6 MB, 715k points)', () => loaders.parseTrk(read('tracts/synthetic_10k.trk'))],
   ['parseTck synthetic_10k.tck (8.7 MB)', () => loaders.parseTck(read('tracts/synthetic_10k.tck'))],
   ['parseTrx synthetic_10k.trx (10 MB, dps/dpv/groups)', () => loaders.parseTrx(read('tracts/synthetic_10k.trx'))],
@@ -68,7 +89,7 @@ for (const [name, run] of cases) {
 }
 
 const table = ['| case | median ms | best ms |', '|---|---:|---:|', ...rows.map(([n, m, b]) => `| ${n} | ${m.toFixed(1)} | ${b.toFixed(1)} |`)].join('\n');
-const text = `# Loader timings (Node)
+const text = `# Loader and selection timings (Node)
 
 \`node --import tsx bench/loaders.mjs\` (part of \`npm run bench\`), ${new Date().toISOString().slice(0, 10)}, Node ${process.version},
 ${os.cpus().length} × ${os.cpus()[0]?.model ?? 'CPU'}, load average ${os.loadavg()[0].toFixed(2)}; median of ${RUNS} runs after one warm-up.

@@ -207,6 +207,42 @@ describe('regions (<bvv-roi>)', () => {
     expect([viewer.gpuResources.buffers, viewer.gpuResources.bytes]).to.deep.equal([before.buffers, before.bytes]);
   });
 
+  it('the controls panel lists the regions: add a sphere at the scene centre, change its mode and radius, remove it; the count follows', async () => {
+    const viewer = viewerWithLines();
+    viewer.setAttribute('controls', '');
+    await viewerPixels(viewer);
+    const panel = () => viewer.shadowRoot!.querySelector('[part~="regions"]')!;
+    const count = () => panel().querySelector('output.selected')!.textContent!.trim();
+    expect(count()).to.equal('3 of 3 streamlines selected');
+    const selected = nextEvent<SelectionEventDetail>(viewer, 'selection');
+    panel().querySelector<HTMLButtonElement>('#bvv-add-region')!.click();
+    const roi = viewer.querySelector('bvv-roi')!;
+    // The scene's centre (no slices shown): the lines' block is centred on the origin; radius 8 mm reaches the middle line only.
+    expect([roi.center, roi.radius, roi.mode, roi.label]).to.deep.equal(['0 0 0', 8, 'include', 'Region 1']);
+    expect((await selected).selected).to.equal(1);
+    await viewer.updateComplete;
+    expect(count()).to.equal('1 of 3 streamlines selected');
+    const mode = panel().querySelector<HTMLSelectElement>('#bvv-region-0-mode')!;
+    mode.value = 'exclude';
+    mode.dispatchEvent(new Event('change'));
+    expect(roi.mode).to.equal('exclude');
+    roi.hidden = true;
+    expect(await linesShown(viewer)).to.deep.equal([true, false, true]);
+    const radius = panel().querySelector<HTMLInputElement>('#bvv-region-0-radius')!;
+    radius.value = '20';
+    radius.dispatchEvent(new Event('input'));
+    expect(roi.radius).to.equal(20);
+    // 20 mm reaches all three lines (z = -15, 0, 15): all excluded.
+    expect(await linesShown(viewer)).to.deep.equal([false, false, false]);
+    await viewer.updateComplete;
+    panel().querySelector<HTMLButtonElement>('button[aria-label="Remove Region 1"]')!.click();
+    expect(viewer.querySelector('bvv-roi')).to.equal(null);
+    expect(await linesShown(viewer)).to.deep.equal([true, true, true]);
+    await viewer.updateComplete;
+    expect(count()).to.equal('3 of 3 streamlines selected');
+    expect(panel().querySelector('#bvv-export'), 'the export button').to.not.equal(null);
+  });
+
   it('exportTracts writes the selection in each format, read back by the loaders with the same points', async () => {
     const viewer = viewerWithLines();
     addRoi(viewer, { center: '0 0 15', radius: '4', label: 'top' });

@@ -12,8 +12,11 @@ import {
   keptPoints,
   lineChunks16,
   tractsShown,
+  vertexSelection,
+  VERTEX_SELECTED,
   type FibreGeometry,
 } from '../../../src/tracts/fibre-geometry.js';
+import { buildRegionMesh } from '../../../src/render/mesh-geometry.js';
 import { fractionHash, randomTractColour } from '../../../src/tracts/tract-hash.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import type { Tractogram } from '../../../src/loaders/types.js';
@@ -213,4 +216,49 @@ test('drafts: the first tracts of the simplified buffer, as many as fit the segm
   // A small tractogram is drawn whole in drafts.
   const small = buildFibreGeometry(parseTrk(readShared('tracts/tracks300.trk')));
   assert.equal(draftTracts(small), small.tractCount);
+});
+
+test('vertexSelection: 255 on every vertex of a selected tract (in buffer order, through sourceStreamline), 0 elsewhere and on the padding', () => {
+  const trk = parseTrk(readShared('tracts/synthetic_10k.trk'));
+  const geometry = buildFibreGeometry(trk);
+  const selected = new Uint8Array(trk.offsets.length - 1);
+  for (let s = 0; s < selected.length; s += 7) selected[s] = 1;
+  for (const [starts, vertices] of [
+    [geometry.vertexStarts, geometry.vertexCount],
+    [geometry.simplifiedVertexStarts, geometry.simplifiedVertices.byteLength / FIBRE_VERTEX_BYTES],
+  ] as const) {
+    const bytes = vertexSelection(geometry, starts, selected);
+    assert.equal(bytes.length, vertices);
+    assert.equal(bytes[0], 0);
+    assert.equal(bytes[bytes.length - 1], 0);
+    let mismatches = 0;
+    for (let tract = 0; tract < geometry.tractCount; tract++) {
+      const want = selected[geometry.sourceStreamline[tract]!] ? VERTEX_SELECTED : 0;
+      for (let v = starts[tract]!; v < starts[tract + 1]!; v++) if (bytes[v + PADDING_VERTICES] !== want) mismatches++;
+    }
+    assert.equal(mismatches, 0);
+  }
+});
+
+test('buildRegionMesh: a sphere\'s vertices lie on it, a box\'s on its faces with outward normals; one colour', () => {
+  const sphere = buildRegionMesh({ kind: 'sphere', center: [10, -20, 5], radius: 4 }, [0, 1, 0]);
+  const view = new DataView(sphere.vertices.buffer);
+  for (let v = 0; v < sphere.vertexCount; v++) {
+    const p = [0, 1, 2].map((a) => view.getFloat32(v * 24 + 4 * a, true));
+    assert.ok(Math.abs(Math.hypot(p[0]! - 10, p[1]! + 20, p[2]! - 5) - 4) < 1e-4);
+    assert.deepEqual([...sphere.vertices.subarray(v * 24 + 16, v * 24 + 20)], [0, 255, 0, 255]);
+  }
+  assert.deepEqual(sphere.boxMin.map((c) => Math.round(c)), [6, -24, 1]);
+  const box = buildRegionMesh({ kind: 'box', min: [-1, -2, -3], max: [1, 2, 3] }, [1, 0, 0]);
+  assert.equal(box.vertexCount, 24);
+  assert.equal(box.indices.length, 36);
+  const boxView = new DataView(box.vertices.buffer);
+  for (let v = 0; v < box.vertexCount; v++) {
+    const p = [0, 1, 2].map((a) => boxView.getFloat32(v * 24 + 4 * a, true));
+    const n = [0, 1, 2].map((a) => boxView.getInt8(v * 24 + 12 + a));
+    const axis = n.findIndex((c) => c !== 0);
+    assert.equal(Math.abs(p[axis]!), [1, 2, 3][axis], `vertex ${v} on the face its normal says`);
+    assert.equal(Math.sign(n[axis]!), Math.sign(p[axis]!), 'outward');
+  }
+  assert.deepEqual([box.boxMin, box.boxMax], [[-1, -2, -3], [1, 2, 3]]);
 });
