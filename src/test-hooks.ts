@@ -14,6 +14,8 @@ export const testHooks = {
   emptySpaceSkipping: 'on' as EmptySpaceSkipping,
   /** False: parse on the page's own thread, as when no worker can be started. */
   parseWorker: true,
+  /** False: the regions' selection runs on the CPU also on WebGL2 (the GPU's must equal it). */
+  gpuSelection: true,
   /** The clock the draft policy reads (ms): a test replaces it to control when an interaction counts as over. */
   now: () => performance.now(),
 };
@@ -41,4 +43,9 @@ export function setParseWorkerForTesting(enabled: boolean): void {
 /** Replaces the clock of the draft policy (null: the real one), so a test decides when the user "stopped". */
 export function setClockForTesting(now: (() => number) | null): void {
   testHooks.now = now ?? (() => performance.now());
+}
+
+/** Evaluates the regions' selection on the GPU where it can (true) or always on the CPU (false). */
+export function setGpuSelectionForTesting(enabled: boolean): void {
+  testHooks.gpuSelection = enabled;
 }

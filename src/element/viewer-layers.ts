@@ -7,7 +7,8 @@ import type { BvvVolume } from '../layers/bvv-volume.js';
 import { OverlayLayer, type OverlayLayersHost } from './overlay-layers.js';
 import { RegionLayer, type RegionLayersHost } from './region-layers.js';
 import type { BvvRoi } from '../layers/bvv-roi.js';
-import { countSelected, regionSelection, selectedIndices, type Region } from '../tracts/selection.js';
+import { countSelected, regionSelection, selectedIndices, type Region, type SelectionTracts } from '../tracts/selection.js';
+import { testHooks } from '../test-hooks.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
 import type { FrameState, MeshFrameState, OverlayFrameState, TractFrameState } from '../render/frame-state.js';
 import type { OverlayPick, PickScene, PickTracts } from '../scene/picking.js';
@@ -349,11 +350,10 @@ export class ViewerLayers {
     const id = layer.element?.id ?? '';
     const applying = this.regions.filter((r) => !r.spec.target || r.spec.target === id);
     const regions = applying.map((r) => r.region()).filter((r): r is Region => r !== null);
-    const placement = `${layer.style.transform ? Array.from(layer.style.transform).join(',') : ''}|${layer.style.offsetMm.join(',')}`;
-    const key = `${applying.map((r) => `${r.id}.${r.version}`).join(' ')}|${placement}`;
+    const key = `${applying.map((r) => `${r.id}.${r.version}`).join(' ')}|${placementKey(layer.style)}`;
     const cached = this.selections.get(layer);
     if (cached && cached.tracts === tracts && cached.key === key) return cached.mask;
-    const mask = regions.length > 0 ? regionSelection({ points: worldPoints(tracts, layer.style), offsets: tracts.offsets }, regions) : null;
+    const mask = regions.length > 0 ? this.evaluate(layer, { points: this.worldPointsOf(layer, tracts), offsets: tracts.offsets }, regions) : null;
     this.selections.set(layer, { tracts, key, mask });
     if (mask || cached?.mask) {
       const total = Math.max(0, tracts.offsets.length - 1);
@@ -362,6 +362,27 @@ export class ViewerLayers {
       this.host.dispatchEvent(new CustomEvent('selection', { detail }));
     }
     return mask;
+  }
+
+  /**
+   * The regions' selection of a layer's world points: on the GPU where the slot can (WebGL2), else
+   * on the CPU (src/tracts/selection.ts, the rule the GPU follows).
+   */
+  private evaluate(layer: TractLayer, tracts: SelectionTracts, regions: Region[]): Uint8Array {
+    const gpu = testHooks.gpuSelection ? this.host.slot?.selectStreamlines(layer.key, tracts, regions) : null;
+    return gpu ?? regionSelection(tracts, regions);
+  }
+
+  /** Each tract layer's points in world mm as last computed, with the placement they were for (the GPU keeps its copy while they stay the same array). */
+  private readonly worldPointCache = new WeakMap<TractLayer, { tracts: Tractogram; placement: string; points: Float32Array }>();
+
+  private worldPointsOf(layer: TractLayer, tracts: Tractogram): Float32Array {
+    const placement = placementKey(layer.style);
+    const cached = this.worldPointCache.get(layer);
+    if (cached?.tracts === tracts && cached.placement === placement) return cached.points;
+    const points = worldPoints(tracts, layer.style);
+    this.worldPointCache.set(layer, { tracts, placement, points });
+    return points;
   }
 
   /** The overlays shown at a world point (for pickAt). */
@@ -679,6 +700,11 @@ function isSourceList(source: LayerSource<Tractogram> | readonly LayerSource<Tra
 }
 
 /** A tract layer's points in world RAS+ mm (its `transform`, then `offset`); the tracts' own array when both are identity. */
+/** A tract layer's placement (transform and offset) as a cache key. */
+function placementKey(style: TractLayerStyle): string {
+  return `${style.transform ? Array.from(style.transform).join(',') : ''}|${style.offsetMm.join(',')}`;
+}
+
 function worldPoints(tracts: Tractogram, style: TractLayerStyle): Float32Array {
   const t = style.transform;
   const [ox, oy, oz] = style.offsetMm;

@@ -1,3 +1,4 @@
+import { SelectionPass } from './selection-pass.js';
 import * as twgl from 'twgl.js';
 import cubeVert2 from '../../glsl/cube.vert';
 import cubeFrag2 from '../../glsl/cube.frag';
@@ -111,6 +112,11 @@ export abstract class Pipeline {
 
   /** The overlays' colour in the volume's grid for this frame, or null (none, or WebGL1). */
   protected overlayColours(_resources: ViewerResources, _frame: FrameState): WebGLTexture | null {
+    return null;
+  }
+
+  /** The pass that evaluates the regions' selection on the GPU (WebGL2), made on first use; null on WebGL1. */
+  selection(): SelectionPass | null {
     return null;
   }
 
@@ -249,6 +255,13 @@ export class Webgl2Pipeline extends Pipeline {
       this.registry.releaseAll();
       throw error;
     }
+  }
+
+  private selectionPass: SelectionPass | null = null;
+
+  override selection(): SelectionPass {
+    this.selectionPass ??= new SelectionPass(this.gl, this.registry);
+    return this.selectionPass;
   }
 
   override createOverlay(registry: GpuResourceRegistry): OverlaySource {

@@ -1,3 +1,5 @@
+import { SelectionInputs } from './selection-pass.js';
+import type { Region, SelectionTracts } from '../tracts/selection.js';
 import type { Volume } from '../loaders/types.js';
 import type { MosaicLayout } from '../volume/mosaic.js';
 import type { RendererKind, RendererRequest } from './capabilities.js';
@@ -36,6 +38,8 @@ export class ViewerSlot implements ContextClient {
   /** The regions' selection of each tract layer (a byte per streamline), for a restored context. */
   private readonly fibreSelections = new Map<string, Uint8Array>();
   private readonly meshes = new Map<string, MeshGeometry>();
+  /** Per tract layer: its points on the GPU for the regions' selection (while it has regions). */
+  private readonly selectionInputs = new Map<string, SelectionInputs>();
   private released = false;
 
   constructor(
@@ -92,6 +96,7 @@ export class ViewerSlot implements ContextClient {
     this.repackFibres.delete(key);
     if (!geometry) {
       this.fibreSelections.delete(key);
+      this.releaseSelectionInputs(key);
       return;
     }
     if (geometry.tractCount > 0 && pipeline) {
@@ -104,12 +109,40 @@ export class ViewerSlot implements ContextClient {
   }
 
   /**
+   * The regions' selection of a tract layer's streamlines (world RAS+ mm) evaluated on the GPU
+   * (src/render/selection-pass.ts), or null where it cannot be: WebGL1, no context, a label volume
+   * the shader cannot walk. The points go to the GPU once and stay while the layer has regions.
+   */
+  selectStreamlines(key: string, tracts: SelectionTracts, regions: readonly Region[]): Uint8Array | null {
+    const pass = this.context.pipeline?.selection();
+    if (!pass) return null;
+    let inputs = this.selectionInputs.get(key);
+    if (inputs && (inputs.tracts.points !== tracts.points || inputs.tracts.offsets !== tracts.offsets)) {
+      this.releaseSelectionInputs(key);
+      inputs = undefined;
+    }
+    if (!inputs) {
+      inputs = new SelectionInputs(this.context.gl as WebGL2RenderingContext, this.registry, tracts);
+      this.selectionInputs.set(key, inputs);
+    }
+    return pass.select(inputs, regions);
+  }
+
+  private releaseSelectionInputs(key: string): void {
+    this.selectionInputs.get(key)?.dispose();
+    this.selectionInputs.delete(key);
+  }
+
+  /**
    * Sets (or with null removes) the regions' selection of a tract layer's streamlines (a byte per
    * streamline of its file, nonzero: selected): a byte per vertex on the GPU, kept across a lost context.
    */
   setFibreSelection(key: string, selected: Uint8Array | null): void {
     if (selected) this.fibreSelections.set(key, selected);
-    else this.fibreSelections.delete(key);
+    else {
+      this.fibreSelections.delete(key);
+      this.releaseSelectionInputs(key);
+    }
     this.resources.fibres.get(key)?.setSelection(selected);
   }
 
@@ -185,6 +218,7 @@ export class ViewerSlot implements ContextClient {
     this.resources.fibres.clear();
     this.resources.meshes.clear();
     this.resources.overlays.clear();
+    this.selectionInputs.clear();
     this.context.release(this);
     this.overlays.clear();
     this.canvas.remove();
@@ -200,6 +234,7 @@ export class ViewerSlot implements ContextClient {
     this.resources.meshes.clear();
     this.resources.overlays.clear();
     this.resources.composite = new OverlayComposite(this.registry);
+    this.selectionInputs.clear();
     this.events.onContextLost();
   }
 

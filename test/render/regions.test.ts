@@ -192,13 +192,17 @@ describe('regions (<bvv-roi>)', () => {
     expect(await linesShown(viewer)).to.deep.equal([true, false, false]);
     const selecting = viewer.gpuResources;
     // Two byte buffers (the full and the simplified vertices, padding included) and, for the wide lines,
-    // their R8 copies; and the region's shape, a mesh of two buffers (drawn or hidden).
+    // their R8 copies; the region's shape, a mesh of two buffers (drawn or hidden); on WebGL2 the GPU selection's inputs.
     // Straight lines simplify to their two ends.
     const selectionBytes = LINES.reduce((n, line) => n + line.length, 2) + (2 * LINES.length + 2);
     const mesh = buildRegionMesh({ kind: 'sphere', center: [0, 0, -15], radius: 3 }, [1, 1, 1]);
     const meshBytes = mesh.vertices.byteLength + mesh.indices.byteLength;
-    expect(selecting.buffers - before.buffers).to.equal(4);
-    expect(selecting.bytes - before.bytes - meshBytes).to.be.within(selectionBytes, 2 * selectionBytes);
+    // WebGL2 evaluates the selection on the GPU: the points (float32 xyz) and their streamline (float32), padded by one point at each end.
+    const points = LINES.reduce((n, line) => n + line.length, 0);
+    const gpu = viewer.activeRenderer === 'webgl2';
+    const inputBytes = gpu ? (points + 2) * 16 : 0;
+    expect(selecting.buffers - before.buffers).to.equal(gpu ? 6 : 4);
+    expect(selecting.bytes - before.bytes - meshBytes - inputBytes).to.be.within(selectionBytes, 2 * selectionBytes);
     roi.setAttribute('center', '0 0 15');
     expect(await linesShown(viewer)).to.deep.equal([false, false, true]);
     expect(viewer.gpuResources.buffers).to.equal(selecting.buffers);
