@@ -14,8 +14,11 @@ export const testHooks = {
   emptySpaceSkipping: 'on' as EmptySpaceSkipping,
   /** False: parse on the page's own thread, as when no worker can be started. */
   parseWorker: true,
-  /** False: the regions' selection runs on the CPU also on WebGL2 (the GPU's must equal it). */
-  gpuSelection: true,
+  /**
+   * Where the regions' selection runs: 'auto' on the GPU with a hardware WebGL2 context, else on the
+   * CPU; 'gpu' on the GPU with any WebGL2 context (software too); 'cpu' always on the CPU.
+   */
+  gpuSelection: 'auto' as SelectionDevice,
   /** The clock the draft policy reads (ms): a test replaces it to control when an interaction counts as over. */
   now: () => performance.now(),
 };
@@ -45,7 +48,9 @@ export function setClockForTesting(now: (() => number) | null): void {
   testHooks.now = now ?? (() => performance.now());
 }
 
-/** Evaluates the regions' selection on the GPU where it can (true) or always on the CPU (false). */
-export function setGpuSelectionForTesting(enabled: boolean): void {
-  testHooks.gpuSelection = enabled;
+export type SelectionDevice = 'auto' | 'gpu' | 'cpu';
+
+/** Where the regions' selection runs (see testHooks.gpuSelection). */
+export function setSelectionDeviceForTesting(device: SelectionDevice): void {
+  testHooks.gpuSelection = device;
 }

@@ -365,11 +365,12 @@ export class ViewerLayers {
   }
 
   /**
-   * The regions' selection of a layer's world points: on the GPU where the slot can (WebGL2), else
-   * on the CPU (src/tracts/selection.ts, the rule the GPU follows).
+   * The regions' selection of a layer's world points: on the GPU where the slot can (a WebGL2
+   * context on a GPU), else on the CPU (src/tracts/selection.ts, the rule the GPU follows).
    */
   private evaluate(layer: TractLayer, tracts: SelectionTracts, regions: Region[]): Uint8Array {
-    const gpu = testHooks.gpuSelection ? this.host.slot?.selectStreamlines(layer.key, tracts, regions) : null;
+    const device = testHooks.gpuSelection;
+    const gpu = device === 'cpu' ? null : this.host.slot?.selectStreamlines(layer.key, tracts, regions, device === 'gpu');
     return gpu ?? regionSelection(tracts, regions);
   }
 

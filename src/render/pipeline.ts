@@ -69,8 +69,15 @@ export abstract class Pipeline {
   /** The colour-map lookup texture every pass samples (src/colour/colormaps.ts). */
   protected colormaps!: WebGLTexture;
 
+  /**
+   * The context draws in software (SwiftShader, llvmpipe: no GPU). Work the CPU does as well there
+   * (the regions' selection) is not given to it.
+   */
+  readonly softwareRenderer: boolean;
+
   constructor(protected readonly gl: GL) {
     this.registry = new GpuResourceRegistry(gl);
+    this.softwareRenderer = isSoftwareRenderer(gl);
   }
 
   /** The 1x1 empty texture and the colour-map lookup texture, which the passes take in their constructors. */
@@ -375,4 +382,17 @@ export class Webgl1Pipeline extends Pipeline {
     const requested = maxMosaicSize && maxMosaicSize > 0 ? maxMosaicSize : DEFAULT_MAX_MOSAIC_SIZE;
     return new MosaicSampler(this.gl, registry, volume, Math.min(this.deviceMaxMosaicSize, requested));
   }
+}
+
+/** Renderer names of software rasterizers, as browsers report them. */
+const SOFTWARE_RENDERERS = /swiftshader|llvmpipe|softpipe|software|basic render/i;
+
+/** Whether the context's renderer (unmasked where the browser tells) is a software rasterizer. */
+function isSoftwareRenderer(gl: GL): boolean {
+  const renderer: unknown = gl.getParameter(gl.RENDERER);
+  if (typeof renderer === 'string' && SOFTWARE_RENDERERS.test(renderer)) return true;
+  // Chromium masks RENDERER; Firefox tells it there (and warns when the extension is asked for).
+  const debug = gl.getExtension('WEBGL_debug_renderer_info');
+  const unmasked: unknown = debug ? gl.getParameter(debug.UNMASKED_RENDERER_WEBGL) : null;
+  return typeof unmasked === 'string' && SOFTWARE_RENDERERS.test(unmasked);
 }

@@ -111,10 +111,13 @@ export class ViewerSlot implements ContextClient {
   /**
    * The regions' selection of a tract layer's streamlines (world RAS+ mm) evaluated on the GPU
    * (src/render/selection-pass.ts), or null where it cannot be: WebGL1, no context, a label volume
-   * the shader cannot walk. The points go to the GPU once and stay while the layer has regions.
+   * the shader cannot walk, or a software renderer unless `onSoftware` (there the CPU is faster:
+   * bench/REGIONS.md). The points go to the GPU once and stay while the layer has regions.
    */
-  selectStreamlines(key: string, tracts: SelectionTracts, regions: readonly Region[]): Uint8Array | null {
-    const pass = this.context.pipeline?.selection();
+  selectStreamlines(key: string, tracts: SelectionTracts, regions: readonly Region[], onSoftware: boolean): Uint8Array | null {
+    const pipeline = this.context.pipeline;
+    if (!pipeline || (pipeline.softwareRenderer && !onSoftware)) return null;
+    const pass = pipeline.selection();
     if (!pass) return null;
     let inputs = this.selectionInputs.get(key);
     if (inputs && (inputs.tracts.points !== tracts.points || inputs.tracts.offsets !== tracts.offsets)) {

@@ -12,6 +12,7 @@ import { mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX
 import { projectToPixel } from './support/reference-raycaster.js';
 import { straight, tractsFrom, uniformVolume } from './support/synthetic.js';
 import { buildRegionMesh } from '../../src/render/mesh-geometry.js';
+import { setSelectionDeviceForTesting } from '../../src/test-hooks.js';
 
 type P = [number, number, number];
 /** Three red lines along x at z = -15, 0 and 15 (y = 0), in a 64 mm block seen from the front: one above the other. */
@@ -62,7 +63,10 @@ function nextEvent<T>(viewer: BrainVolumeViewer, type: string): Promise<T> {
 }
 
 describe('regions (<bvv-roi>)', () => {
-  afterEach(unmountAll);
+  afterEach(() => {
+    setSelectionDeviceForTesting('auto');
+    unmountAll();
+  });
 
   it('a sphere around the middle line selects it alone: the others are hidden, selectedStreamlines and the selection event say so', async () => {
     const viewer = viewerWithLines();
@@ -185,6 +189,7 @@ describe('regions (<bvv-roi>)', () => {
   });
 
   it('a region change uploads a byte per vertex (and the region\'s mesh) and keeps the packed tracts; the bytes go with the region', async () => {
+    setSelectionDeviceForTesting('cpu');
     const viewer = viewerWithLines();
     await viewerPixels(viewer);
     const before = viewer.gpuResources;
@@ -192,17 +197,14 @@ describe('regions (<bvv-roi>)', () => {
     expect(await linesShown(viewer)).to.deep.equal([true, false, false]);
     const selecting = viewer.gpuResources;
     // Two byte buffers (the full and the simplified vertices, padding included) and, for the wide lines,
-    // their R8 copies; the region's shape, a mesh of two buffers (drawn or hidden); on WebGL2 the GPU selection's inputs.
+    // their R8 copies; the region's shape, a mesh of two buffers (drawn or hidden). The selection on
+    // the CPU here (the GPU's inputs: test/render/selection-gpu.test.ts).
     // Straight lines simplify to their two ends.
     const selectionBytes = LINES.reduce((n, line) => n + line.length, 2) + (2 * LINES.length + 2);
     const mesh = buildRegionMesh({ kind: 'sphere', center: [0, 0, -15], radius: 3 }, [1, 1, 1]);
     const meshBytes = mesh.vertices.byteLength + mesh.indices.byteLength;
-    // WebGL2 evaluates the selection on the GPU: the points (float32 xyz) and their streamline (float32), padded by one point at each end.
-    const points = LINES.reduce((n, line) => n + line.length, 0);
-    const gpu = viewer.activeRenderer === 'webgl2';
-    const inputBytes = gpu ? (points + 2) * 16 : 0;
-    expect(selecting.buffers - before.buffers).to.equal(gpu ? 6 : 4);
-    expect(selecting.bytes - before.bytes - meshBytes - inputBytes).to.be.within(selectionBytes, 2 * selectionBytes);
+    expect(selecting.buffers - before.buffers).to.equal(4);
+    expect(selecting.bytes - before.bytes - meshBytes).to.be.within(selectionBytes, 2 * selectionBytes);
     roi.setAttribute('center', '0 0 15');
     expect(await linesShown(viewer)).to.deep.equal([false, false, true]);
     expect(viewer.gpuResources.buffers).to.equal(selecting.buffers);

@@ -1,7 +1,8 @@
 // The regions' selection evaluated on the GPU (src/render/selection-pass.ts, WebGL2) equals the CPU
 // rule (src/tracts/selection.ts, unit-tested against a brute force), index for index, on the 10k
 // demo tractogram: spheres, a box, an endpoint region, a label volume, five regions at once (two
-// draw targets of four channels), and a moved region. The GPU path is seen to run: its inputs (the
+// draw targets of four channels), and a moved region. The GPU path is forced (by default a software
+// context, as on this machine, leaves the selection to the CPU) and seen to run: its inputs (the
 // points and their streamline, 16 bytes a point) are on the GPU while it selects and not without it.
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
@@ -9,7 +10,7 @@ import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { SelectionEventDetail } from '../../src/events.js';
 import { parseNifti, parseTractogram } from '../../src/loaders/index.js';
 import type { Tractogram } from '../../src/loaders/types.js';
-import { setGpuSelectionForTesting } from '../../src/test-hooks.js';
+import { setSelectionDeviceForTesting } from '../../src/test-hooks.js';
 import { invertRowMajor, regionSelection, selectedIndices, type Region } from '../../src/tracts/selection.js';
 import { mountViewer, unmountAll } from './support/images.js';
 
@@ -78,8 +79,10 @@ describe('the regions\' selection on the GPU', function () {
   before(async () => {
     tracts = parseTractogram(new Uint8Array(await (await fetch(TRACTS)).arrayBuffer()));
   });
+  // On the GPU even where the context is software (as here: by default the CPU runs it there).
+  beforeEach(() => setSelectionDeviceForTesting('gpu'));
   afterEach(() => {
-    setGpuSelectionForTesting(true);
+    setSelectionDeviceForTesting('auto');
     unmountAll();
   });
 
@@ -113,7 +116,7 @@ describe('the regions\' selection on the GPU', function () {
       expect([...viewer.selectedStreamlines()], center).to.deep.equal([...reference]);
     }
     unmountAll();
-    setGpuSelectionForTesting(false);
+    setSelectionDeviceForTesting('cpu');
     const cpu = mountViewer({ 'hide-volume': '', tracts: TRACTS });
     await cpu.renderComplete;
     const before = cpu.gpuResources.bytes;
