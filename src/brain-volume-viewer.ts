@@ -19,6 +19,7 @@ import { LayerChildren } from './element/layer-children.js';
 import { BvvLayerElement } from './layers/layer-element.js';
 import { tractColourBars, tractLayerRow } from './element/tract-layer-ui.js';
 import { regionControls } from './element/region-ui.js';
+import { RegionDrag } from './element/region-drag.js';
 import { canvasPng } from './element/snapshot.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
 import { parseVolumeBytes } from './element/volume-bytes.js';
@@ -314,6 +315,11 @@ export class BrainVolumeViewer extends LitElement {
 
   constructor() {
     super();
+    // First: a Shift-press on a region's shape drags the region (not a slice, not the camera).
+    new RegionDrag(this, {
+      worldToClip: () => buildFrameState(this, this.layers, this.size.sizePx, this.size.ratio, false, this.cutSettings)?.camera.worldToClip ?? null,
+      regions: () => this.layers.grabbableRegions(),
+    });
     // Before the orbit controls: a press on a slice plane's edge drags the plane, not the camera.
     this.sliceControls = new SliceControls(this, {
       view: () => this.sliceView(),

@@ -6,6 +6,7 @@ import type { BvvTracts } from '../layers/bvv-tracts.js';
 import type { BvvVolume } from '../layers/bvv-volume.js';
 import { OverlayLayer, type OverlayLayersHost } from './overlay-layers.js';
 import { RegionLayer, type RegionLayersHost } from './region-layers.js';
+import type { GrabbableRegion } from './region-drag.js';
 import type { BvvRoi } from '../layers/bvv-roi.js';
 import { countSelected, regionSelection, selectedIndices, type Region, type SelectionTracts } from '../tracts/selection.js';
 import { testHooks } from '../test-hooks.js';
@@ -278,6 +279,14 @@ export class ViewerLayers {
     const changed = next.length !== this.regions.length || next.some((r, i) => r !== this.regions[i]);
     this.regions = next;
     if (changed) this.regionsChanged();
+  }
+
+  /** The regions whose shapes are drawn (spheres and boxes not hidden), for dragging by pointer. */
+  grabbableRegions(): GrabbableRegion[] {
+    return this.regions.flatMap((region) => {
+      const shape = region.element.hidden ? null : region.meshShape();
+      return shape ? [{ element: region.element, shape }] : [];
+    });
   }
 
   /** The regions' shapes drawn this frame. */

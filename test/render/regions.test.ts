@@ -213,6 +213,45 @@ describe('regions (<bvv-roi>)', () => {
     expect([viewer.gpuResources.buffers, viewer.gpuResources.bytes]).to.deep.equal([before.buffers, before.bytes]);
   });
 
+  it('Shift-dragging a sphere moves it along the view plane and selects again; Shift+wheel over it changes its radius; without Shift the camera turns', async () => {
+    const viewer = viewerWithLines();
+    const roi = addRoi(viewer, { center: '0 0 0', radius: '4' }, true) as HTMLElement & { center: string; radius: number };
+    await viewer.renderComplete;
+    // (The sphere is drawn over the line it selects: the selection is read, not the picture.)
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([1]);
+    const canvas = viewer.shadowRoot!.querySelector('canvas')!;
+    const rect = viewer.getBoundingClientRect();
+    const at = (p: P) => {
+      const [x, y] = projectToPixel(FRONT, p)!;
+      return [rect.left + x, rect.top + y] as [number, number];
+    };
+    const pointer = (type: string, [x, y]: [number, number], shiftKey: boolean) =>
+      canvas.dispatchEvent(new PointerEvent(type, { clientX: x, clientY: y, pointerId: 5, button: 0, shiftKey, bubbles: true, composed: true, pointerType: 'mouse' }));
+    // Up the screen by 15 mm at the sphere's depth (seen from the front: +z), with a sideways start off the centre.
+    const start = at([1, 0, 1]);
+    const end = at([1, 0, 16]);
+    const selected = nextEvent<SelectionEventDetail>(viewer, 'selection');
+    pointer('pointerdown', start, true);
+    pointer('pointermove', [(start[0] + end[0]) / 2, (start[1] + end[1]) / 2], true);
+    pointer('pointermove', end, true);
+    pointer('pointerup', end, true);
+    expect((await selected).selected).to.equal(1);
+    const centre = roi.center.split(' ').map(Number);
+    expect(centre.every((v, a) => Math.abs(v - [0, 0, 15][a]!) < 0.6), `centre ${roi.center}`).to.equal(true);
+    expect(viewer.azimuth, 'the camera stays').to.equal(0);
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([2]);
+    // The wheel over it, Shift held: a 100 px turn towards the user grows the radius by the zoom step.
+    canvas.dispatchEvent(new WheelEvent('wheel', { clientX: end[0], clientY: end[1], deltaY: -100, shiftKey: true, bubbles: true, composed: true, cancelable: true }));
+    expect(roi.radius).to.be.closeTo(4.4, 0.01);
+    expect(viewer.zoom, 'no zoom').to.equal(1);
+    // Without Shift: the drag turns the camera; the region stays.
+    pointer('pointerdown', end, false);
+    pointer('pointermove', [end[0] + 30, end[1]], false);
+    pointer('pointerup', [end[0] + 30, end[1]], false);
+    expect(viewer.azimuth).to.not.equal(0);
+    expect(roi.center).to.equal(centre.join(' '));
+  });
+
   it('the controls panel lists the regions: add a sphere at the scene centre, change its mode and radius, remove it; the count follows', async () => {
     const viewer = viewerWithLines();
     viewer.setAttribute('controls', '');
