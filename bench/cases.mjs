@@ -10,6 +10,7 @@
  * @property {string} [tracts]      TrackVis/TCK path under the data folder (NiiVue loads it as a mesh)
  * @property {string} [generatedTracts]  instead of `tracts`: a file bench/run.mjs generates into the temp folder
  * @property {number} [frames]      measured frames for this case (default: run.mjs's MEASURED_FRAMES)
+ * @property {number} [runTimeoutMs]  longest one engine may take on this case (default: run.mjs's RUN_TIMEOUT_MS)
  * @property {number} longestDimVoxels  largest of the volume's dims; the "one sample per voxel" step count
  */
 
@@ -43,6 +44,8 @@ export const CASES = [
     longestDimVoxels: 233,
     // Frames cost seconds here: the issue's minimum of 5.
     frames: 5,
+    // Tubes of 7.16M points take minutes to build (NiiVue) and tens of seconds a frame here.
+    runTimeoutMs: 1_200_000,
   },
 ];
 

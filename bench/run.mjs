@@ -56,6 +56,15 @@ const EXTRA_CHROMIUM_FLAGS = ['--enable-precise-memory-info'];
 
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
 const RESULTS_FILE = join(ROOT, 'bench', 'RESULTS.md');
+/** Tables other bench scripts wrote before this one ran (npm run bench runs bench/regions.mjs first), shown in RESULTS.md under their own headings. */
+const COMPANION_FILES = ['REGIONS.md'];
+
+/** The companion tables, each as a section of RESULTS.md (its title one level down). */
+function companionSections() {
+  return COMPANION_FILES.map((name) => join(ROOT, 'bench', name))
+    .filter((path) => existsSync(path))
+    .map((path) => readFileSync(path, 'utf8').replace(/^# /m, '### ').replace(/^(### .*)$/m, `$1 (bench/${path.split(/[\\/]/).pop()})`));
+}
 const SCREENSHOT_DIR = join(os.tmpdir(), 'bvv-bench');
 /** Generated inputs (the 100k tractogram), kept between runs: generating takes a while. */
 const GENERATED_DIR = process.env.BVV_BENCH_DATA || join(os.tmpdir(), 'bvv-bench-data');
@@ -248,7 +257,7 @@ async function runOne(browser, baseUrl, caseDef, engine, frames) {
     };
     const result = await withTimeout(
       page.evaluate((p) => window.benchmark(p), params),
-      RUN_TIMEOUT_MS,
+      caseDef.runTimeoutMs ?? RUN_TIMEOUT_MS,
       tag,
     );
     row.result = result;
@@ -393,7 +402,7 @@ function methodologyText(frames, repeats) {
   \`gpuResources.bytes\` (texture and buffer storage as requested); NiiVue does not report its GPU
   memory.
 - **Checks.** A run fails (and the command exits with status 1) when the engine reports an error,
-  the data is missing, a page throws, the run takes over ${RUN_TIMEOUT_MS / 1000} s, or its screenshot has fewer than
+  the data is missing, a page throws, the run takes over ${RUN_TIMEOUT_MS / 1000} s (${CASES.filter((c) => c.runTimeoutMs).map((c) => `${c.id}: ${c.runTimeoutMs / 1000} s`).join(', ')}), or its screenshot has fewer than
   ${100 * MIN_LIT_FRACTION} % lit pixels (max channel > 8/255).
 - **Not comparable.** Transfer functions and shading differ (NiiVue's default grey colormap and
   gradient-lit surface look vs the paper's equations 1–4), so the pictures are not the same image;
@@ -490,6 +499,7 @@ async function main() {
     totalSeconds,
     methodology: methodologyText(args.frames, args.repeats),
     notes: observations(rows),
+    sections: companionSections(),
   });
   const filtered = Boolean(args.only || args.engines || args.frames !== MEASURED_FRAMES || args.repeats !== REPEATS);
   const out = filtered ? join(SCREENSHOT_DIR, 'RESULTS.partial.md') : RESULTS_FILE;
