@@ -26,8 +26,35 @@ for (const input of document.querySelectorAll('#controls input')) {
     }
     if (input.dataset.clip !== undefined) viewer.setAttribute('clip-planes', input.checked ? input.dataset.clip : '');
     if (input.dataset.clipLayers) viewer.setAttribute('clip-layers', input.checked ? input.dataset.clipLayers : 'volume');
+    if (input.dataset.region !== undefined) setRegion(input.checked);
+    if (input.dataset.dim !== undefined) viewer.setAttribute('unselected', input.checked ? 'dim' : 'hide');
   });
 }
+
+// Virtual dissection: one include sphere (a <bvv-roi> child), its selection's count, and its download.
+const exportButton = document.getElementById('export');
+const selected = document.getElementById('selected');
+function setRegion(on) {
+  viewer.querySelector('bvv-roi')?.remove();
+  if (on) {
+    const roi = document.createElement('bvv-roi');
+    Object.entries({ center: '-30 -20 20', radius: '8', mode: 'include', label: 'sphere' }).forEach(([name, value]) => roi.setAttribute(name, value));
+    viewer.append(roi);
+  }
+  exportButton.disabled = !on;
+  if (!on) selected.textContent = '';
+}
+viewer.addEventListener('selection', (event) => {
+  const { selected: count, total } = event.detail;
+  const roi = viewer.querySelector('bvv-roi');
+  selected.textContent = roi ? `${count} of ${total} streamlines pass through the sphere at (${roi.center}) mm, radius ${roi.radius} mm.` : '';
+});
+exportButton.addEventListener('click', async () => {
+  const blob = await viewer.exportTracts({ format: 'trx' });
+  const link = Object.assign(document.createElement('a'), { href: URL.createObjectURL(blob), download: 'selection.trx' });
+  link.click();
+  setTimeout(() => URL.revokeObjectURL(link.href), 30_000);
+});
 
 // The picked-value readout: what a click (not a drag) points at.
 const picked = document.getElementById('picked');
