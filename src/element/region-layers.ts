@@ -4,7 +4,7 @@ import type { Volume } from '../loaders/types.js';
 import { composeAffine } from '../scene/layer-transforms.js';
 import type { mat4 } from 'gl-matrix';
 import { DEFAULT_REGION, applyRegionAttributes, type RegionSpec } from '../tracts/region-attributes.js';
-import { invertRowMajor, type Region, type RegionMode, type RegionShape } from '../tracts/selection.js';
+import { invertRowMajor, voxelHoldsLabel, type Region, type RegionMode, type RegionShape } from '../tracts/selection.js';
 import type { MeshFrameState } from '../render/frame-state.js';
 import { buildRegionMesh, type RegionMeshShape } from '../render/mesh-geometry.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
@@ -33,11 +33,6 @@ const REGION_PROPERTIES: Readonly<Record<string, string>> = {
   target: 'target',
 };
 
-/**
- * One `<bvv-roi>` child: its attributes parsed (a bad value is reported and the previous one stays),
- * and with `src` its label volume loaded. `region` is what the selection applies; `changed` is called
- * whenever it changes.
- */
 /** The colour of a region's shape by its mode (rgb 0-1): include green, exclude red, endpoint blue. */
 export const REGION_COLOURS: Readonly<Record<RegionMode, readonly number[]>> = {
   include: [0.25, 0.85, 0.35],
@@ -50,6 +45,11 @@ export const REGION_OPACITY = 0.3;
 /** Numbers the regions for the selection cache's keys. */
 let nextRegionId = 0;
 
+/**
+ * One `<bvv-roi>` child: its attributes parsed (a bad value is reported and the previous one stays),
+ * and with `src` its label volume loaded. `region` is what the selection applies; `changed` is called
+ * whenever it changes.
+ */
 export class RegionLayer {
   spec: RegionSpec = DEFAULT_REGION;
   private labelVolume: Volume | null = null;
@@ -102,7 +102,6 @@ export class RegionLayer {
     }
   }
 
-  /** The region the selection applies, or null while its label volume has not arrived. */
   /** Bumped whenever the region changes; with `id`, what a cached selection was computed from. */
   version = 0;
   readonly id = nextRegionId++;
@@ -137,6 +136,7 @@ export class RegionLayer {
     return { key: this.meshKey, kind: 'regions', index: -1, opacity: REGION_OPACITY, overlay: null, minScalar: -Infinity };
   }
 
+  /** The region the selection applies, or null while its label volume has not arrived. */
   region(): Region | null {
     const { spec } = this;
     if (this.element.src || this.labelVolume) {
@@ -206,13 +206,7 @@ function regionAttributes(child: BvvRoi): Record<string, unknown> {
 function hasLabels(volume: Volume, labels: number[] | null): boolean {
   const n = (volume.dims[0] ?? 1) * (volume.dims[1] ?? 1) * (volume.dims[2] ?? 1);
   const wanted = labels ? new Set(labels) : null;
-  const { data, slope, inter } = volume;
-  for (let i = 0; i < n; i++) {
-    const value = data[i]! * slope + inter;
-    if (!Number.isFinite(value)) continue;
-    const label = Math.round(value);
-    if (wanted ? wanted.has(label) : label !== 0) return true;
-  }
+  for (let v = 0; v < n; v++) if (voxelHoldsLabel(volume, v, wanted)) return true;
   return false;
 }
 

@@ -48,7 +48,7 @@ export class TractLayer {
   tracts: Tractogram | null = null;
   /** The packed summary (box, counts, lengths, hashes); the packed arrays live on the GPU. */
   fibres: FibreGeometry | null = null;
-  /** The regions' selection the buffers were packed with (null: every streamline). */
+  /** The regions' selection on the GPU as a byte per vertex (null: every streamline). */
   selection: Uint8Array | null = null;
   /** What the buffers on the GPU were packed with. */
   private packed: TractPacking | null = null;
@@ -201,7 +201,7 @@ export class TractLayer {
     return resolveTractStyle(this.tracts, this.packed, this.files).options.colouring ?? null;
   }
 
-  /** The tracts packed again with the current style and selection (no events: they fired when first packed). */
+  /** The tracts packed again with the current style (no events: they fired when first packed). */
   private repack(): FibreGeometry | null {
     return this.tracts ? packTracts(this.tracts, packingOf(this.style), this.files).geometry : null;
   }

@@ -301,7 +301,7 @@ export class ViewerLayers {
 
   /** The streamlines of a tract layer (its `<bvv-tracts>` element, or null for the root's first) the regions select, ascending; null without that layer. */
   selectedStreamlines(element: Element | null): Uint32Array | null {
-    const layer = this.tractLayers.find((l) => (element ? l.element === element : l.element === null));
+    const layer = this.tractLayerOf(element);
     if (!layer?.tracts) return null;
     const total = Math.max(0, layer.tracts.offsets.length - 1);
     return layer.selection ? selectedIndices(layer.selection) : Uint32Array.from({ length: total }, (_, i) => i);
@@ -709,12 +709,12 @@ function isSourceList(source: LayerSource<Tractogram> | readonly LayerSource<Tra
   return Array.isArray(source);
 }
 
-/** A tract layer's points in world RAS+ mm (its `transform`, then `offset`); the tracts' own array when both are identity. */
 /** A tract layer's placement (transform and offset) as a cache key. */
 function placementKey(style: TractLayerStyle): string {
   return `${style.transform ? Array.from(style.transform).join(',') : ''}|${style.offsetMm.join(',')}`;
 }
 
+/** A tract layer's points in world RAS+ mm (its `transform`, then `offset`); the tracts' own array when both are identity. */
 function worldPoints(tracts: Tractogram, style: TractLayerStyle): Float32Array {
   const t = style.transform;
   const [ox, oy, oz] = style.offsetMm;

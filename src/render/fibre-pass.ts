@@ -457,8 +457,9 @@ export class FibrePass {
       this.drawSegments(this.use(shape, output, uniforms, false), source, vertexCount);
       return;
     }
-    const selected = buffers.selectionOf(source.vertices) ? buffers.selectionTexture(source.vertices) : null;
-    if (buffers.selectionOf(source.vertices) && !selected) {
+    // With a selection, its texture copy too (instanced quads when it cannot be made).
+    const selected = buffers.selectionTexture(source.vertices);
+    if (source.selected && !selected) {
       this.drawSegments(this.use(shape, output, uniforms, false), source, vertexCount);
       return;
     }

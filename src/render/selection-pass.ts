@@ -7,7 +7,8 @@
 import * as twgl from 'twgl.js';
 import selectionVert from '../../glsl/selection.vert';
 import selectionFrag from '../../glsl/selection.frag';
-import type { Region, RegionShape, SelectionTracts } from '../tracts/selection.js';
+import { voxelHoldsLabel, type Region, type RegionShape, type SelectionTracts } from '../tracts/selection.js';
+import { fromRowMajor } from '../scene/camera.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-tracking.js';
 
@@ -160,10 +161,8 @@ export class SelectionPass {
     const common = { u_endpoint: region.mode === 'endpoint', u_maskSize: [width, height], u_labelMask: this.emptyLabels };
     if (shape.kind === 'sphere') return { ...common, u_kind: 0, u_centre: shape.center, u_radius2: shape.radius * shape.radius };
     if (shape.kind === 'box') return { ...common, u_kind: 1, u_min: shape.min, u_max: shape.max };
-    const m = shape.worldToVoxel;
     // Row-major to the column-major mat4 GLSL reads.
-    const worldToVoxel = [0, 1, 2, 3].flatMap((c) => [0, 1, 2, 3].map((r) => m[4 * r + c]!));
-    return { ...common, u_kind: 2, u_worldToVoxel: worldToVoxel, u_labelMask: this.labelMask(shape).texture };
+    return { ...common, u_kind: 2, u_worldToVoxel: fromRowMajor(shape.worldToVoxel), u_labelMask: this.labelMask(shape).texture };
   }
 
   /** Whether the shader's walk (MAX_WALK voxels) covers the longest segment in a label volume's voxels. */
@@ -183,13 +182,7 @@ export class SelectionPass {
     if (cached) this.registry.release(cached.texture);
     const [nx, ny, nz] = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
     const inside = new Uint8Array(nx * ny * nz);
-    const { data, slope, inter } = volume;
-    for (let v = 0; v < inside.length; v++) {
-      const value = data[v]! * slope + inter;
-      if (!Number.isFinite(value)) continue;
-      const label = Math.round(value);
-      inside[v] = (labels ? labels.has(label) : label !== 0) ? 1 : 0;
-    }
+    for (let v = 0; v < inside.length; v++) inside[v] = voxelHoldsLabel(volume, v, labels) ? 1 : 0;
     const mask = { labels: key, texture: this.labelTexture(inside, [nx, ny, nz]) };
     this.labelMasks.set(volume, mask);
     return mask;

@@ -191,18 +191,22 @@ function boxTest(min: readonly number[], max: readonly number[]): RegionTest {
   };
 }
 
+/**
+ * Whether voxel `v` (row-major index of frame 0) of a label volume holds one of `labels` (null: any
+ * nonzero label): its scaled value, rounded to the nearest label; NaN and infinite values hold none.
+ */
+export function voxelHoldsLabel(volume: Volume, v: number, labels: ReadonlySet<number> | null): boolean {
+  const value = volume.data[v]! * volume.slope + volume.inter;
+  if (!Number.isFinite(value)) return false;
+  const label = Math.round(value);
+  return labels ? labels.has(label) : label !== 0;
+}
+
 /** Whether voxel (i, j, k) is part of a label region. */
 function labelVoxelTest(shape: Extract<RegionShape, { kind: 'labels' }>): (i: number, j: number, k: number) => boolean {
   const { volume, labels } = shape;
   const [nx, ny, nz] = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
-  const { data, slope, inter } = volume;
-  return (i, j, k) => {
-    if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) return false;
-    const value = data[i + nx * (j + ny * k)]! * slope + inter;
-    if (!Number.isFinite(value)) return false;
-    const label = Math.round(value);
-    return labels ? labels.has(label) : label !== 0;
-  };
+  return (i, j, k) => i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz && voxelHoldsLabel(volume, i + nx * (j + ny * k), labels);
 }
 
 function labelTest(shape: Extract<RegionShape, { kind: 'labels' }>): RegionTest {
