@@ -64,11 +64,19 @@ export async function* inflatedChunks(
   const iterator = (Symbol.asyncIterator in source ? source[Symbol.asyncIterator]() : source[Symbol.iterator]()) as AsyncIterator<Uint8Array> | Iterator<Uint8Array>;
   let current: Uint8Array = new Uint8Array(0);
   let at = 0;
+  // Set when the consumer stops early: no more input goes in; `waiting` while input is awaited.
+  let stopped = false;
+  let waiting = false;
   const stream = new ReadableStream<BufferSource>(
     {
       async pull(controller) {
+        if (stopped) {
+          controller.close();
+          return;
+        }
         while (at >= current.length) {
-          const next = await iterator.next();
+          waiting = true;
+          const next = await Promise.resolve(iterator.next()).finally(() => (waiting = false));
           if (next.done) {
             input.ended = true;
             controller.close();
@@ -101,12 +109,26 @@ export async function* inflatedChunks(
       }
     }
   } finally {
-    await reader.cancel().catch(() => undefined);
+    stopped = true;
+    // NOTE: cancelling while the inflater still has output in flight makes Node's DecompressionStream
+    // enqueue on a closed controller and throw outside any promise (ERR_INVALID_STATE). With the
+    // input stopped, what is left is at most a step or two of output: read it out instead. Input
+    // still awaited (a stalled download) is not waited for: the inflater is idle then.
+    if (waiting) await reader.cancel().catch(() => undefined);
+    else await drain(reader);
     try {
       await iterator.return?.();
     } catch {
       // the source's own clean-up failed: nothing more to release
     }
+  }
+}
+
+async function drain(reader: ReadableStreamDefaultReader<Uint8Array>): Promise<void> {
+  try {
+    while (!(await reader.read()).done);
+  } catch {
+    // the inflater refused the stopped input, or had already failed: nothing more comes out
   }
 }
 
