@@ -47,6 +47,8 @@ export interface ProgressEventDetail extends LayerTarget {
   loaded: number;
   /** Bytes expected (Content-Length), 0 when the server does not say. */
   total: number;
+  /** Tract layers read while they download: streamlines parsed so far. */
+  streamlines?: number;
 }
 
 export interface ErrorEventDetail extends LayerTarget {

@@ -2,9 +2,9 @@ import { LoaderError } from '../loaders/errors.js';
 import { SIZE_GUARDS } from '../loaders/sniff.js';
 import type { SizeGuard } from '../loaders/size-guard.js';
 import { decompressIfGzip } from '../net/decompress.js';
-import { FetchError, fetchBytes, toBytes } from '../net/fetch-bytes.js';
+import { FetchError, fetchBytes, fetchChunks, toBytes } from '../net/fetch-bytes.js';
 import type { FetchBytesHook, LayerSource } from '../types.js';
-import type { ErrorEventDetail, LayerName, ViewerErrorCode } from '../events.js';
+import type { ErrorEventDetail, LayerName, ProgressEventDetail, ViewerErrorCode } from '../events.js';
 import type { Volume } from '../loaders/types.js';
 
 export type { LayerSource } from '../types.js';
@@ -41,6 +41,19 @@ export interface LayerSpec<T> {
   sizeGuard?: () => SizeGuard;
   /** Puts the data on screen; throwing keeps the previous data and reports the error. */
   apply: (value: T) => void;
+  /**
+   * Parses a file while it downloads (one URL the element fetches itself; a portal's fetchBytes hook
+   * and several URLs go through `parse`). The chunks are the download's, gzip or not.
+   */
+  streamParse?: (chunks: AsyncIterable<Uint8Array>, context: StreamContext) => Promise<T>;
+}
+
+/** What a streamed parse gets besides the chunks. */
+export interface StreamContext {
+  url: string;
+  signal: AbortSignal;
+  /** Streamlines parsed so far: `progress` events carry the count from now on. */
+  streamlines(count: number): void;
 }
 
 /** Turns any thrown thing into the element's error codes. */
@@ -104,8 +117,12 @@ export class LayerLoader<T> {
         value = source;
       } else if (typeof source === 'string') {
         const urls = splitUrls(source);
-        const files = await this.fetchAll(urls, controller.signal);
-        value = await this.spec.parse(await Promise.all(files.map((f) => this.inflate(f))), urls);
+        if (this.spec.streamParse && urls.length === 1 && !this.host.fetchBytes) {
+          value = await this.stream(this.spec.streamParse, urls[0]!, controller.signal);
+        } else {
+          const files = await this.fetchAll(urls, controller.signal);
+          value = await this.spec.parse(await Promise.all(files.map((f) => this.inflate(f))), urls);
+        }
       } else {
         value = await this.spec.parse([await this.inflate(await toBytes(source as ArrayBuffer | ArrayBufferView | Blob))], ['']);
       }
@@ -144,6 +161,30 @@ export class LayerLoader<T> {
     if (this.spec.inflatesItself) return bytes;
     const layer = this.spec.layer;
     return decompressIfGzip(bytes, { guard: this.spec.sizeGuard ?? SIZE_GUARDS[layer], what: this.spec.sizeGuard ? 'the file' : `the ${layer} file` });
+  }
+
+  /** Downloads one URL into a streamed parse; progress carries the bytes and the parse's streamline count. */
+  private stream(streamParse: NonNullable<LayerSpec<T>['streamParse']>, url: string, signal: AbortSignal): Promise<T> {
+    const progress: ProgressEventDetail = { layer: this.spec.layer, loaded: 0, total: 0 };
+    const chunks = fetchChunks(url, {
+      signal,
+      requestInit: this.host.requestInit,
+      crossOrigin: this.host.crossorigin,
+      onProgress: (loaded, total) => {
+        progress.loaded = loaded;
+        progress.total = total;
+        this.emit('progress', { ...progress });
+      },
+    });
+    return streamParse(chunks, {
+      url,
+      signal,
+      streamlines: (count) => {
+        if (signal.aborted) return;
+        progress.streamlines = count;
+        this.emit('progress', { ...progress });
+      },
+    });
   }
 
   /** Downloads every URL in parallel; progress adds the bytes of all of them. */

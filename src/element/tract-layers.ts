@@ -3,7 +3,7 @@ import type { ErrorEventDetail } from '../events.js';
 import type { BvvTracts, TractLayerSummary } from '../layers/bvv-tracts.js';
 import { parseStreamlineWeights, parseTsf } from '../loaders/index.js';
 import type { Tractogram } from '../loaders/types.js';
-import { parseTractsOffPage } from '../parse/client.js';
+import { parseTractsOffPage, streamTractsOffPage } from '../parse/client.js';
 import type { TractFrameState } from '../render/frame-state.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import { boundsOfBox } from '../scene/volume-space.js';
@@ -19,7 +19,7 @@ import {
   type TractPacking,
 } from '../tracts/tract-layer-style.js';
 import { packTracts, resolveTractStyle, type ScalarFiles, type StyleIssue } from '../tracts/tract-style.js';
-import { LayerLoader, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
+import { LayerLoader, type LayerLoaderHost, type LoadTracker, type StreamContext } from './layer-loader.js';
 import type { LayerSource } from '../types.js';
 
 /** What tract layers need from the viewer. */
@@ -82,6 +82,7 @@ export class TractLayer {
         this.prepacked.set(tracts, { geometry, problems, packing });
         return tracts;
       },
+      streamParse: (chunks, context) => this.streamTracts(chunks, context),
       apply: (tracts) => this.setTracts(tracts),
     });
     this.scalarLoader = new LayerLoader<ScalarFiles>(host, loads, {
@@ -132,6 +133,40 @@ export class TractLayer {
     // A new placement (transform, offset) moves the tracts against the regions.
     this.reselect();
     this.host.requestFrame();
+  }
+
+  /**
+   * Parses and packs a download as it arrives (in the parse worker), showing the streamlines received
+   * so far now and then. Packed while the style stays as it was; a file that fails after a partial
+   * picture brings the tracts shown before it back.
+   */
+  private async streamTracts(chunks: AsyncIterable<Uint8Array>, context: StreamContext): Promise<Tractogram> {
+    const packing = packingOf(this.style);
+    const before = this.tracts;
+    let partial = false;
+    try {
+      const packed = await streamTractsOffPage(
+        chunks,
+        packing,
+        {
+          onPartial: ({ tracts, geometry }) => {
+            if (context.signal.aborted || !samePacking(packing, packingOf(this.style))) return;
+            partial = true;
+            // NOTE: no problems are reported for a partial picture: a colour naming TRX values that
+            // only the end of the file holds is checked on the whole file.
+            this.prepacked.set(tracts, { geometry, problems: [], packing });
+            this.setTracts(tracts);
+          },
+          onProgress: (count) => context.streamlines(count),
+        },
+        context.signal,
+      );
+      this.prepacked.set(packed.tracts, { geometry: packed.geometry, problems: packed.problems, packing });
+      return packed.tracts;
+    } catch (error) {
+      if (partial && !context.signal.aborted) this.setTracts(before);
+      throw error;
+    }
   }
 
   /** The URL last asked for, and whether its load failed (setting the same URL again retries only then). */

@@ -34,13 +34,24 @@ function credentialsFor(crossOrigin: string | null | undefined): RequestCredenti
 
 /** Downloads `url` with progress, honouring abort, requestInit, crossorigin and a portal's fetchBytes hook. */
 export async function fetchBytes(url: string, options: FetchOptions): Promise<Uint8Array> {
+  const chunks: Uint8Array[] = [];
+  for await (const chunk of fetchChunks(url, options)) chunks.push(chunk);
+  return concatChunks(chunks);
+}
+
+/**
+ * Downloads `url` as its chunks arrive (what fetchBytes joins): progress after each, the same
+ * FetchErrors. A portal's fetchBytes hook gives its bytes as one chunk.
+ */
+export async function* fetchChunks(url: string, options: FetchOptions): AsyncGenerator<Uint8Array> {
   const { signal, onProgress } = options;
   try {
     if (options.fetchBytes) {
       const result = await options.fetchBytes(url, { signal });
       const bytes = await toBytes(result);
       onProgress?.(bytes.length, bytes.length);
-      return bytes;
+      yield bytes;
+      return;
     }
     const credentials = credentialsFor(options.crossOrigin);
     const response = await fetch(url, {
@@ -55,35 +66,30 @@ export async function fetchBytes(url: string, options: FetchOptions): Promise<Ui
     if (!response.body) {
       const bytes = new Uint8Array(await response.arrayBuffer());
       onProgress?.(bytes.length, bytes.length);
-      return bytes;
+      yield bytes;
+      return;
     }
-    return await readWithProgress(response.body, total, onProgress);
+    const reader = response.body.getReader();
+    let loaded = 0;
+    try {
+      for (;;) {
+        const { done, value } = await reader.read();
+        if (done) break;
+        loaded += value.length;
+        onProgress?.(loaded, Math.max(total, loaded));
+        yield value;
+      }
+    } finally {
+      // A consumer that stops early (a refused file) stops the download.
+      reader.cancel().catch(() => undefined);
+    }
+    onProgress?.(loaded, loaded);
   } catch (error) {
     if (error instanceof FetchError) throw error;
     if (signal.aborted) throw new FetchError('aborted', `Loading ${url} was replaced by a newer load.`);
     const reason = error instanceof Error ? error.message : String(error);
     throw new FetchError('network', `Loading ${url} failed: ${reason}. Check the URL, the network and the server's CORS headers.`);
   }
-}
-
-/** Reads a body stream into one buffer, reporting bytes as they arrive. */
-async function readWithProgress(
-  body: ReadableStream<Uint8Array>,
-  total: number,
-  onProgress: FetchOptions['onProgress'],
-): Promise<Uint8Array> {
-  const reader = body.getReader();
-  const chunks: Uint8Array[] = [];
-  let loaded = 0;
-  for (;;) {
-    const { done, value } = await reader.read();
-    if (done) break;
-    chunks.push(value);
-    loaded += value.length;
-    onProgress?.(loaded, Math.max(total, loaded));
-  }
-  onProgress?.(loaded, loaded);
-  return concatChunks(chunks, loaded);
 }
 
 /** Bytes of anything a caller may hand over directly. */

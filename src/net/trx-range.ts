@@ -8,6 +8,7 @@
 import { concatChunks } from '../loaders/concat.js';
 import { LoaderError, type LoaderOptions } from '../loaders/errors.js';
 import { selectStreamlines } from '../loaders/select.js';
+import { TractogramAssembler } from '../loaders/stream/assemble.js';
 import { streamTractogram } from '../loaders/stream/stream-tractogram.js';
 import type { StreamlineBatch, TrxStreamEnd } from '../loaders/stream/types.js';
 import { FORMAT, classify, countNonFinitePoints, numbersOf, toFloat32, trxFromDirectory } from '../loaders/trx.js';
@@ -132,19 +133,19 @@ export async function readTrxUrl(url: string, options: TrxRangeOptions & HttpRan
 
 /** One streamed download: streamTractogram on the whole file, then the selection taken from it. */
 async function downloadFallback(chunks: AsyncIterable<Uint8Array> | Iterable<Uint8Array>, options: TrxRangeOptions, reason: string, fetched: () => number): Promise<TrxRangeResult> {
-  const batches: StreamlineBatch[] = [];
+  const assembler = new TractogramAssembler();
   const selecting = options.selection !== undefined;
   const streamed = await streamTractogram(chunks, {
     ...(options.maxBytes !== undefined ? { maxBytes: options.maxBytes } : {}),
     ...(options.signal ? { signal: options.signal } : {}),
     onBatch: (batch) => {
-      batches.push(batch);
+      assembler.add(batch);
       if (!selecting) options.onBatch?.(batch);
     },
   });
   if (streamed.format !== 'trx') throw new LoaderError('bad-magic', 'The file is not a TRX file (a zip archive).');
   const end = streamed.end as TrxStreamEnd;
-  const whole = assemble(batches, end);
+  const whole = assembler.finish(end) as TrxTractogram;
   let tractogram = whole;
   let selection: Uint32Array | null = null;
   if (options.selection) {
@@ -162,23 +163,6 @@ async function downloadFallback(chunks: AsyncIterable<Uint8Array> | Iterable<Uin
     delete tractogram.dataPerPoint;
   }
   return { tractogram, selection, via: 'download', reason, fileBytes: fetched(), bytesFetched: fetched(), requests: 1, skipped: Object.keys(end.dpv).map((n) => `dpv/${n}`) };
-}
-
-function assemble(batches: StreamlineBatch[], end: TrxStreamEnd): TrxTractogram {
-  const points = new Float32Array(3 * end.points);
-  const offsets = new Uint32Array(end.streamlines + 1);
-  let p = 0;
-  let s = 0;
-  for (const batch of batches) {
-    points.set(batch.points, 3 * p);
-    for (let i = 0; i < batch.offsets.length - 1; i++) offsets[s + i] = p + batch.offsets[i]!;
-    s += batch.offsets.length - 1;
-    p += batch.points.length / 3;
-  }
-  offsets[s] = p;
-  const trx: TrxTractogram = { points, offsets, header: end.header, dps: end.dps, dpv: end.dpv, groups: end.groups, dpg: end.dpg };
-  if (Object.keys(end.dps).length > 0) trx.dataPerStreamline = end.dps;
-  return trx;
 }
 
 /** Reads the TRX of `source` by ranges; `tail` holds its bytes from `tailStart` to the end. */

@@ -4,7 +4,9 @@
 // Built as dist/parse-worker.js; src/parse/client.ts starts it next to the element's bundle.
 import { LoaderError } from '../loaders/errors.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
-import { buffersOf, type ParseReply, type ParseRequest } from './protocol.js';
+import { ChunkQueue } from './chunk-queue.js';
+import { buffersOf, packedBuffers, type ParseReply, type ParseRequest, type StreamRequest } from './protocol.js';
+import { streamPackedTracts } from './stream-tracts.js';
 
 interface WorkerScope {
   onmessage: ((event: MessageEvent<ParseRequest>) => void) | null;
@@ -12,7 +14,7 @@ interface WorkerScope {
 }
 const scope = globalThis as unknown as WorkerScope;
 
-async function answer(request: ParseRequest): Promise<void> {
+async function answer(request: Exclude<ParseRequest, StreamRequest>): Promise<void> {
   try {
     if (request.kind === 'volume') {
       const volume = await parseVolumeFile(request.bytes, request.cut);
@@ -20,37 +22,63 @@ async function answer(request: ParseRequest): Promise<void> {
       return;
     }
     const packed = await parseTractsFile(request.bytes, request.packing);
-    const { tracts, geometry } = packed;
-    const transfer = buffersOf(
-      tracts.points,
-      tracts.offsets,
-      geometry.vertices,
-      geometry.lineIndices,
-      geometry.simplifiedLines,
-      geometry.simplifiedVertices,
-      geometry.simplifiedVertexStarts,
-      geometry.simplifiedScalars,
-      geometry.scalars,
-      geometry.tractHashes,
-      geometry.lineStarts,
-      geometry.simplifiedStarts,
-      geometry.vertexStarts,
-      geometry.lengthsMm,
-      geometry.sourceStreamline,
-    );
-    scope.postMessage({ id: request.id, ok: true, packed }, transfer);
+    scope.postMessage({ id: request.id, ok: true, packed }, packedBuffers(packed));
   } catch (error) {
-    const reply: ParseReply = {
-      id: request.id,
-      ok: false,
-      code: error instanceof LoaderError ? error.code : 'internal',
-      message: error instanceof Error ? error.message : String(error),
-    };
-    if (error instanceof LoaderError && error.inflatedBytes !== undefined) reply.inflatedBytes = error.inflatedBytes;
-    scope.postMessage(reply);
+    scope.postMessage(failure(request.id, error));
   }
 }
 
-scope.onmessage = (event) => void answer(event.data);
+function failure(id: number, error: unknown): ParseReply {
+  const reply: ParseReply = {
+    id,
+    ok: false,
+    code: error instanceof LoaderError ? error.code : 'internal',
+    message: error instanceof Error ? error.message : String(error),
+  };
+  if (error instanceof LoaderError && error.inflatedBytes !== undefined) reply.inflatedBytes = error.inflatedBytes;
+  return reply;
+}
+
+/** Tractograms arriving chunk by chunk, by stream id. */
+const streams = new Map<number, { queue: ChunkQueue; abort: AbortController }>();
+
+function onStream(request: StreamRequest): void {
+  if (request.kind === 'tracts-stream') {
+    const queue = new ChunkQueue();
+    const abort = new AbortController();
+    streams.set(request.id, { queue, abort });
+    const { id } = request;
+    streamPackedTracts(
+      queue,
+      request.packing,
+      {
+        onPartial: (partial) => scope.postMessage({ id, partial }, packedBuffers(partial)),
+        onProgress: (streamlines) => scope.postMessage({ id, streamlines }),
+      },
+      abort.signal,
+    )
+      .then((packed) => scope.postMessage({ id, ok: true, packed }, packedBuffers(packed)))
+      .catch((error: unknown) => {
+        if (!abort.signal.aborted) scope.postMessage(failure(id, error));
+      })
+      .finally(() => streams.delete(id));
+    return;
+  }
+  const stream = streams.get(request.id);
+  if (!stream) return;
+  if (request.kind === 'chunk') stream.queue.push(request.bytes);
+  else if (request.kind === 'end') stream.queue.close();
+  else {
+    stream.abort.abort();
+    stream.queue.fail(new Error('cancelled'));
+    streams.delete(request.id);
+  }
+}
+
+scope.onmessage = (event) => {
+  const request = event.data;
+  if (request.kind === 'volume' || request.kind === 'tracts') void answer(request);
+  else onStream(request);
+};
 
 scope.postMessage({ ready: true });

@@ -13,7 +13,18 @@ export interface MosaicCut {
 /** What the page asks the parse worker (src/parse/parse-worker.ts): the bytes of a file, gzip or not. */
 export type ParseRequest =
   | { id: number; kind: 'volume'; bytes: Uint8Array; cut: MosaicCut }
-  | { id: number; kind: 'tracts'; bytes: Uint8Array; packing: TractPacking };
+  | { id: number; kind: 'tracts'; bytes: Uint8Array; packing: TractPacking }
+  | StreamRequest;
+
+/**
+ * A tractogram sent as it downloads: `tracts-stream` opens stream `id`, `chunk`s follow in order,
+ * then `end` (the worker answers with the whole file) or `cancel` (the worker stops, answers nothing).
+ */
+export type StreamRequest =
+  | { id: number; kind: 'tracts-stream'; packing: TractPacking }
+  | { id: number; kind: 'chunk'; bytes: Uint8Array }
+  | { id: number; kind: 'end' }
+  | { id: number; kind: 'cancel' };
 
 /** Tracts parsed and packed for the GPU in one go, with what the packing could not honour. */
 export interface PackedTracts {
@@ -22,9 +33,14 @@ export interface PackedTracts {
   problems: StyleIssue[];
 }
 
-/** What the worker answers: `{ready: true}` once after it started, then one reply per request. */
+/**
+ * What the worker answers: `{ready: true}` once after it started, then one reply per request (per
+ * stream: any number of `partial` and `streamlines` replies before the last one).
+ */
 export type ParseReply =
   | { ready: true }
+  | { id: number; partial: PackedTracts }
+  | { id: number; streamlines: number }
   | { id: number; ok: true; volume: Volume }
   | { id: number; ok: true; packed: PackedTracts }
   | { id: number; ok: false; code: LoaderErrorCode | 'internal'; message: string; inflatedBytes?: number };
@@ -34,4 +50,25 @@ export function buffersOf(...views: (ArrayBufferView | null | undefined)[]): Arr
   const buffers = new Set<ArrayBuffer>();
   for (const view of views) if (view && view.buffer instanceof ArrayBuffer) buffers.add(view.buffer);
   return [...buffers];
+}
+
+/** The buffers a packed tractogram's arrays hold, to transfer them. */
+export function packedBuffers({ tracts, geometry }: PackedTracts): ArrayBuffer[] {
+  return buffersOf(
+    tracts.points,
+    tracts.offsets,
+    geometry.vertices,
+    geometry.lineIndices,
+    geometry.simplifiedLines,
+    geometry.simplifiedVertices,
+    geometry.simplifiedVertexStarts,
+    geometry.simplifiedScalars,
+    geometry.scalars,
+    geometry.tractHashes,
+    geometry.lineStarts,
+    geometry.simplifiedStarts,
+    geometry.vertexStarts,
+    geometry.lengthsMm,
+    geometry.sourceStreamline,
+  );
 }

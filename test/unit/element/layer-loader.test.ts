@@ -120,4 +120,38 @@ describe('LayerLoader', () => {
     assert.equal((events.at(-1)!.detail as unknown as ErrorEventDetail).code, 'too-large');
     assert.equal(server.requests.filter((r) => r.path === '/lh.curv' && events.length === 0).length, 0);
   });
+
+  test('a layer that streams parses one URL as it downloads: its counts ride on progress; several URLs and a fetchBytes hook go through parse', async () => {
+    const events: Seen[] = [];
+    const applied: string[] = [];
+    const host = {
+      dispatchEvent: (event: Event) => (events.push({ type: event.type, detail: (event as CustomEvent).detail }), true),
+      fetchBytes: undefined as undefined | ((url: string) => Promise<Uint8Array>),
+    };
+    const layer = new LayerLoader<string>(host, { beginLoad: () => undefined, endLoad: () => undefined }, {
+      layer: 'tracts',
+      isParsed: (_v): _v is string => false,
+      parse: (files) => `parsed ${files.map((f) => f.length).join(' ')}`,
+      streamParse: async (chunks, context) => {
+        let bytes = 0;
+        let count = 0;
+        for await (const chunk of chunks) {
+          bytes += chunk.length;
+          context.streamlines(++count);
+        }
+        return `streamed ${bytes} from ${context.url}`;
+      },
+      apply: (value) => applied.push(value),
+    });
+    await layer.load(server.url('/lh.curv'));
+    assert.deepEqual(applied, [`streamed ${curv.length} from ${server.url('/lh.curv')}`]);
+    const counted = events.filter((e) => e.type === 'progress' && e.detail.streamlines !== undefined);
+    assert.ok(counted.length > 0);
+    assert.equal(counted.at(-1)!.detail.loaded, curv.length);
+    await layer.load(`${server.url('/lh.curv')} ${server.url('/lh.curv')}`);
+    assert.equal(applied.at(-1), `parsed ${curv.length} ${curv.length}`);
+    host.fetchBytes = async () => new Uint8Array(5);
+    await layer.load(server.url('/lh.curv'));
+    assert.equal(applied.at(-1), 'parsed 5');
+  });
 });

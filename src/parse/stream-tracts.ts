@@ -1,0 +1,87 @@
+// A tractogram parsed while it downloads and packed for the GPU, in the parse worker (or on the page
+// when no worker runs): the streamlines received so far are packed and handed out now and then as a
+// partial picture, growing geometrically so that all the partial packing together costs at most about
+// as much again as packing the whole file once; at the end, the whole tractogram, exactly as
+// parseTractsFile gives it for the same bytes. No DOM: it runs in a worker.
+import { TractogramAssembler } from '../loaders/stream/assemble.js';
+import { streamTractogram } from '../loaders/stream/stream-tractogram.js';
+import { packTracts } from '../tracts/tract-style.js';
+import type { TractPacking } from '../tracts/tract-layer-style.js';
+import type { PackedTracts } from './protocol.js';
+
+/** When a partial picture is handed out while a tractogram streams in. */
+export interface PartialPolicy {
+  /** The first one, this long after the first streamlines could have been shown (a file read faster gets none). */
+  firstMs: number;
+  /** The later ones, at least this long after the previous one. */
+  everyMs: number;
+  /** ... and only once the streamlines received are this many times those shown. */
+  growth: number;
+}
+
+/** A quick file (parsed within 400 ms) is packed once; a long one shows at 0.4 s, then when it has doubled, at most once a second. */
+export const PARTIAL_POLICY: PartialPolicy = { firstMs: 400, everyMs: 1000, growth: 2 };
+/** Streamline counts go out at most this often. */
+const PROGRESS_EVERY_MS = 100;
+
+export interface StreamTractsCallbacks {
+  /** The streamlines so far, packed (their header is empty, their colours need only what came). */
+  onPartial?(packed: PackedTracts): void;
+  /** Streamlines parsed so far. */
+  onProgress?(streamlines: number): void;
+}
+
+/**
+ * Parses and packs a tractogram (TRK, TCK, TRX; gzip by its magic) from chunks as they arrive.
+ * Resolves with the whole file, parsed and packed; rejects with the parsers' LoaderErrors, or the
+ * signal's reason once aborted.
+ */
+export async function streamPackedTracts(
+  chunks: AsyncIterable<Uint8Array>,
+  packing: TractPacking,
+  callbacks: StreamTractsCallbacks = {},
+  signal?: AbortSignal,
+  policy: PartialPolicy = PARTIAL_POLICY,
+): Promise<PackedTracts> {
+  const assembler = new TractogramAssembler();
+  const start = performance.now();
+  let shown = 0;
+  let lastPartial = start;
+  let lastProgress = -Infinity;
+  const due = (now: number) =>
+    callbacks.onPartial !== undefined &&
+    assembler.streamlines > 0 &&
+    assembler.streamlines >= shown * policy.growth &&
+    now - lastPartial >= (shown === 0 ? policy.firstMs : policy.everyMs);
+  const showPartial = () => {
+    const now = performance.now();
+    if (!due(now)) return;
+    const tracts = assembler.soFar();
+    shown = assembler.streamlines;
+    callbacks.onPartial!({ tracts, ...packTracts(tracts, packing) });
+    // Packing takes a while: the next wait starts after it.
+    lastPartial = performance.now();
+  };
+  // NOTE: also on a timer: a download that stalls after its first streamlines still shows them.
+  const timer = callbacks.onPartial ? setInterval(showPartial, Math.max(20, Math.min(policy.firstMs, policy.everyMs) / 2)) : undefined;
+  try {
+    const streamed = await streamTractogram(chunks, {
+      ...(signal ? { signal } : {}),
+      onBatch: (batch, progress) => {
+        assembler.add(batch);
+        const now = performance.now();
+        if (now - lastProgress >= PROGRESS_EVERY_MS) {
+          lastProgress = now;
+          callbacks.onProgress?.(progress.streamlines);
+        }
+        showPartial();
+      },
+    });
+    clearInterval(timer);
+    callbacks.onProgress?.(streamed.end.streamlines);
+    const tracts = assembler.finish(streamed.end);
+    return { tracts, ...packTracts(tracts, packing) };
+  } finally {
+    clearInterval(timer);
+  }
+}

@@ -1,0 +1,184 @@
+// A tractogram parsed and packed while it downloads (src/parse/stream-tracts.ts): the whole file
+// comes out exactly as the whole-file path gives it (parseTractsFile: parseTractogram + packTracts),
+// partial pictures hold the streamlines received so far and grow geometrically, a stalled download
+// still shows what came, and errors are the parsers' codes. Also the assembler alone, on every
+// tractogram of the reference data, against parseTractogram.
+import assert from 'node:assert/strict';
+import { readdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { describe, test } from 'node:test';
+import { gzipSync } from 'fflate';
+import { LoaderError, parseTractogram } from '../../../src/loaders/index.js';
+import { TractogramAssembler } from '../../../src/loaders/stream/assemble.js';
+import { streamTractogram } from '../../../src/loaders/stream/stream-tractogram.js';
+import { ChunkQueue } from '../../../src/parse/chunk-queue.js';
+import { parseTractsFile } from '../../../src/parse/parse-files.js';
+import type { PackedTracts } from '../../../src/parse/protocol.js';
+import { streamPackedTracts } from '../../../src/parse/stream-tracts.js';
+import { DEFAULT_TRACT_STYLE, packingOf } from '../../../src/tracts/tract-layer-style.js';
+import { readShared, sharedDataDir } from '../../helpers/shared-data.js';
+import { prng, randomChunks } from '../../helpers/stream-feed.js';
+
+const PACKING = packingOf(DEFAULT_TRACT_STYLE);
+/** Partial pictures as soon as the streamlines have doubled, with no wait. */
+const EAGER = { firstMs: 0, everyMs: 0, growth: 2 };
+
+async function* slowly(chunks: Uint8Array[]): AsyncGenerator<Uint8Array> {
+  for (const chunk of chunks) {
+    await new Promise((resolve) => setImmediate(resolve));
+    yield chunk;
+  }
+}
+
+function streamlineCount(packed: PackedTracts): number {
+  return packed.tracts.offsets.length - 1;
+}
+
+describe('TractogramAssembler', () => {
+  const files = readdirSync(join(sharedDataDir(), 'tracts')).filter((f) => /\.(trk|tck|trx)$/.test(f));
+  for (const file of files) {
+    test(`${file}: the batches put together are parseTractogram's result`, async () => {
+      const bytes = readShared(`tracts/${file}`);
+      const assembler = new TractogramAssembler();
+      const seen: number[] = [];
+      const streamed = await streamTractogram(randomChunks(bytes, prng(7)), {
+        onBatch: (batch) => {
+          assembler.add(batch);
+          seen.push(assembler.soFar().offsets.length - 1);
+        },
+      });
+      const expected = parseTractogram(bytes);
+      assert.deepStrictEqual(assembler.finish(streamed.end), expected);
+      // Every look on the way holds the streamlines so far, in order.
+      assert.deepStrictEqual(seen, [...seen].sort((a, b) => a - b));
+      assert.equal(seen.at(-1), expected.offsets.length - 1);
+    });
+  }
+
+  test('soFar is a copy: later batches do not change it; its points are the file\'s first streamlines', async () => {
+    const bytes = readShared('tracts/tracks300.trk');
+    const assembler = new TractogramAssembler();
+    let early: ReturnType<TractogramAssembler['soFar']> | null = null;
+    const streamed = await streamTractogram(randomChunks(bytes, prng(3), 4096), {
+      onBatch: (batch) => {
+        assembler.add(batch);
+        if (!early && assembler.streamlines >= 20) early = assembler.soFar();
+      },
+    });
+    const whole = assembler.finish(streamed.end);
+    const first = early!;
+    const n = first.offsets.length - 1;
+    assert.ok(n >= 20 && n < 300, `${n}`);
+    assert.deepStrictEqual(first.offsets, whole.offsets.slice(0, n + 1));
+    assert.deepStrictEqual(first.points, whole.points.slice(0, 3 * whole.offsets[n]!));
+    assert.deepStrictEqual(first.header, {});
+  });
+
+  test('a batch out of order is refused', () => {
+    const assembler = new TractogramAssembler();
+    assert.throws(() => assembler.add({ firstStreamline: 5, points: new Float32Array(3), offsets: new Uint32Array([0, 1]) }), /starts at streamline 5/);
+  });
+});
+
+describe('streamPackedTracts', () => {
+  for (const file of ['synthetic_10k.trk', 'fornix_scalars.trk', 'synthetic_10k.tck', 'synthetic_10k.trx']) {
+    test(`${file}, and gzip-compressed: the whole file packed as parseTractsFile packs it`, async () => {
+      const bytes = readShared(`tracts/${file}`);
+      const expected = await parseTractsFile(bytes, PACKING);
+      for (const input of [bytes, gzipSync(bytes, { level: 1 })]) {
+        const got = await streamPackedTracts(slowly(randomChunks(input, prng(11))), PACKING);
+        assert.deepStrictEqual(got, expected);
+      }
+    });
+  }
+
+  test('partial pictures: the first streamlines, each at least twice the last, packed as the whole would pack them', async () => {
+    const bytes = readShared('tracts/synthetic_10k.trk');
+    const partials: PackedTracts[] = [];
+    const counts: number[] = [];
+    const whole = await streamPackedTracts(slowly(randomChunks(bytes, prng(5), 32 << 10)), PACKING, { onPartial: (p) => partials.push(p), onProgress: (n) => counts.push(n) }, undefined, EAGER);
+    assert.ok(partials.length >= 3, `${partials.length} partial pictures`);
+    for (let i = 1; i < partials.length; i++) assert.ok(streamlineCount(partials[i]!) >= 2 * streamlineCount(partials[i - 1]!));
+    for (const partial of partials) {
+      const n = streamlineCount(partial);
+      assert.ok(n < 10000);
+      assert.deepStrictEqual(partial.tracts.points, whole.tracts.points.slice(0, 3 * whole.tracts.offsets[n]!));
+      assert.equal(partial.geometry.tractCount, n);
+    }
+    // Progress counts rise to the file's count.
+    assert.deepStrictEqual(counts, [...counts].sort((a, b) => a - b));
+    assert.equal(counts.at(-1), 10000);
+  });
+
+  test('a download that stalls after its first streamlines still shows them (the timer), then ends whole', async () => {
+    const bytes = readShared('tracts/tracks300.trk');
+    const queue = new ChunkQueue();
+    const partials: PackedTracts[] = [];
+    let shown!: () => void;
+    const firstShown = new Promise<void>((resolve) => (shown = resolve));
+    const done = streamPackedTracts(
+      queue,
+      PACKING,
+      {
+        onPartial: (p) => {
+          partials.push(p);
+          shown();
+        },
+      },
+      undefined,
+      { firstMs: 10, everyMs: 10, growth: 2 },
+    );
+    const half = Math.floor(bytes.length / 2);
+    queue.push(bytes.slice(0, half));
+    await firstShown;
+    assert.equal(partials.length, 1);
+    const n = streamlineCount(partials[0]!);
+    assert.ok(n > 0 && n < 300, `${n}`);
+    queue.push(bytes.slice(half));
+    queue.close();
+    assert.equal(streamlineCount(await done), 300);
+  });
+
+  test('a file read in one go gets no partial picture under the default policy\'s wait', async () => {
+    const partials: PackedTracts[] = [];
+    await streamPackedTracts(slowly([readShared('tracts/fornix.tck')]), PACKING, { onPartial: (p) => partials.push(p) });
+    assert.equal(partials.length, 0);
+  });
+
+  test('errors are the parsers\' codes; an aborted stream rejects with the signal\'s reason', async () => {
+    const bytes = readShared('tracts/synthetic_10k.trk');
+    await assert.rejects(streamPackedTracts(slowly([bytes.slice(0, bytes.length - 100)]), PACKING), (e: unknown) => e instanceof LoaderError && e.code === 'truncated');
+    await assert.rejects(streamPackedTracts(slowly([new Uint8Array(64).fill(7)]), PACKING), (e: unknown) => e instanceof LoaderError && e.code === 'bad-magic');
+    const abort = new AbortController();
+    const queue = new ChunkQueue();
+    const running = streamPackedTracts(queue, PACKING, {}, abort.signal);
+    queue.push(bytes.slice(0, 5000));
+    abort.abort(new Error('replaced'));
+    queue.push(bytes.slice(5000, 10000));
+    await assert.rejects(running, /replaced/);
+  });
+});
+
+describe('ChunkQueue', () => {
+  test('chunks in order, waits while empty, ends at close; fail throws at the next read and drops what is queued', async () => {
+    const queue = new ChunkQueue();
+    const read = (async () => {
+      const got: number[] = [];
+      for await (const chunk of queue) got.push(chunk[0]!);
+      return got;
+    })();
+    queue.push(new Uint8Array([1]));
+    await new Promise((resolve) => setImmediate(resolve));
+    queue.push(new Uint8Array([2]));
+    queue.close();
+    queue.push(new Uint8Array([3]));
+    assert.deepStrictEqual(await read, [1, 2]);
+
+    const failing = new ChunkQueue();
+    failing.push(new Uint8Array([1]));
+    failing.fail(new Error('cancelled'));
+    await assert.rejects((async () => {
+      for await (const _chunk of failing) assert.fail('no chunk after fail');
+    })(), /cancelled/);
+  });
+});
