@@ -19,7 +19,7 @@ import { GL_PROBE_FILE, glInfoPlugin, noteGlInfo } from './scripts/gl-info.mjs';
 import { goldenPlugin } from './scripts/golden-plugin.mjs';
 import { saveRenderPlugin } from './scripts/save-render-plugin.mjs';
 import { sharedDataMiddleware } from './scripts/shared-data-middleware.mjs';
-import { rangeRouteMiddleware, secureFixtureMiddleware, slowFixtureMiddleware } from './scripts/test-server-routes.mjs';
+import { heldDownloadMiddleware, rangeRouteMiddleware, secureFixtureMiddleware, slowFixtureMiddleware } from './scripts/test-server-routes.mjs';
 import { touchPlugin } from './scripts/touch-plugin.mjs';
 import { freePort } from './scripts/test-services.mjs';
 import { summaryReporter } from './scripts/summary-reporter.mjs';
@@ -217,6 +217,7 @@ export default {
     sharedDataMiddleware(rootDir),
     secureFixtureMiddleware(rootDir),
     slowFixtureMiddleware(rootDir),
+    heldDownloadMiddleware(rootDir),
     await rangeRouteMiddleware(rootDir),
   ],
   browsers,

@@ -73,6 +73,55 @@ export function slowFixtureMiddleware(rootDir) {
   };
 }
 
+/** Held downloads waiting for /release, by key. */
+const held = new Map();
+
+/**
+ * /held?file=<path>&bytes=N&key=K[&cut=M]: a file of the reference data folder sent in two parts:
+ * its first N bytes at once, the rest only once /release?key=K has been asked for (so a test can
+ * look at what a viewer shows of a download that is under way, without timing anything). With `cut`
+ * the answer ends after M bytes (chunked, no Content-Length: a file cut short, not a network error).
+ */
+export function heldDownloadMiddleware(rootDir) {
+  return async (context, next) => {
+    if (context.path === '/release') {
+      const key = String(context.query.key ?? '');
+      const release = held.get(key);
+      held.set(key, 'released');
+      if (typeof release === 'function') release();
+      context.set('Cache-Control', 'no-store');
+      context.body = 'released';
+      return undefined;
+    }
+    if (context.path !== '/held') return next();
+    context.set('Cache-Control', 'no-store');
+    const { sharedDataDir } = await import('./shared-data-middleware.mjs');
+    const base = resolve(sharedDataDir(rootDir));
+    const file = resolve(base, normalize(String(context.query.file ?? '')));
+    if (!file.startsWith(base) || !existsSync(file) || !statSync(file).isFile()) {
+      context.status = 404;
+      return undefined;
+    }
+    const { readFileSync } = await import('node:fs');
+    const { Readable } = await import('node:stream');
+    const key = String(context.query.key ?? '');
+    const bytes = readFileSync(file);
+    const end = context.query.cut ? Math.min(bytes.length, Number(context.query.cut)) : bytes.length;
+    const first = Math.min(end, Number(context.query.bytes ?? 0));
+    if (!context.query.cut) context.length = bytes.length;
+    context.type = 'application/octet-stream';
+    context.body = Readable.from(
+      (async function* () {
+        yield bytes.subarray(0, first);
+        if (held.get(key) !== 'released') await new Promise((r) => held.set(key, r));
+        held.delete(key);
+        for (let at = first; at < end; at += SLOW_CHUNK_BYTES) yield bytes.subarray(at, Math.min(end, at + SLOW_CHUNK_BYTES));
+      })(),
+    );
+    return undefined;
+  };
+}
+
 /**
  * /range/<path> and /no-range/<path>: files of the reference data folder, test/fixtures/ and the
  * OME-Zarr test images (written once by scripts/ome-zarr-fixtures.mjs under ome-zarr/), served as

@@ -58,6 +58,8 @@ export async function streamPackedTracts(
     if (!due(now)) return;
     const tracts = assembler.soFar();
     shown = assembler.streamlines;
+    lastProgress = now;
+    callbacks.onProgress?.(shown);
     callbacks.onPartial!({ tracts, ...packTracts(tracts, packing) });
     // Packing takes a while: the next wait starts after it.
     lastPartial = performance.now();
