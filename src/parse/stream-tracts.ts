@@ -1,7 +1,7 @@
 // A tractogram parsed while it downloads and packed for the GPU, in the parse worker (or on the page
 // when no worker runs): the streamlines received so far are packed and handed out now and then as a
-// partial picture, growing geometrically so that all the partial packing together costs at most about
-// as much again as packing the whole file once; at the end, the whole tractogram, exactly as
+// partial picture, growing geometrically so that all the partial packing together costs a fraction
+// of packing the whole file once; at the end, the whole tractogram, exactly as
 // parseTractsFile gives it for the same bytes. No DOM: it runs in a worker.
 import { TractogramAssembler } from '../loaders/stream/assemble.js';
 import { streamTractogram } from '../loaders/stream/stream-tractogram.js';
@@ -17,10 +17,16 @@ export interface PartialPolicy {
   everyMs: number;
   /** ... and only once the streamlines received are this many times those shown. */
   growth: number;
+  /** The first one shows at most this many (the first streamlines of the file): packing them is quick. */
+  firstMax: number;
 }
 
-/** A quick file (parsed within 400 ms) is packed once; a long one shows at 0.4 s, then when it has doubled, at most once a second. */
-export const PARTIAL_POLICY: PartialPolicy = { firstMs: 400, everyMs: 1000, growth: 2 };
+/**
+ * A quick file (parsed within 400 ms) is packed once. A long one shows its first 20 000 streamlines
+ * (or what came) at 0.4 s, then all that came each time that is four times as many, at most once a
+ * second: the partial packing adds up to about a third of the whole file's.
+ */
+export const PARTIAL_POLICY: PartialPolicy = { firstMs: 400, everyMs: 1000, growth: 4, firstMax: 20_000 };
 /** Streamline counts go out at most this often. */
 const PROGRESS_EVERY_MS = 100;
 
@@ -56,10 +62,10 @@ export async function streamPackedTracts(
   const showPartial = () => {
     const now = performance.now();
     if (!due(now)) return;
-    const tracts = assembler.soFar();
-    shown = assembler.streamlines;
+    const tracts = assembler.soFar(shown === 0 ? policy.firstMax : Infinity);
+    shown = tracts.offsets.length - 1;
     lastProgress = now;
-    callbacks.onProgress?.(shown);
+    callbacks.onProgress?.(assembler.streamlines);
     callbacks.onPartial!({ tracts, ...packTracts(tracts, packing) });
     // Packing takes a while: the next wait starts after it.
     lastPartial = performance.now();

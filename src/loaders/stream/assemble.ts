@@ -7,14 +7,10 @@ import type { BatchValues, StreamEnd, StreamlineBatch, TrxStreamEnd } from './ty
 /** Named values gathered batch by batch. */
 class Column {
   readonly parts: Float32Array[] = [];
-  length = 0;
   constructor(readonly components: number) {}
-  push(values: Float32Array): void {
-    this.parts.push(values);
-    this.length += values.length;
-  }
-  joined(): BatchValues {
-    return { components: this.components, values: joinFloats(this.parts, this.length) };
+  /** The first `rows` rows. */
+  joined(rows: number): BatchValues {
+    return { components: this.components, values: joinFloats(this.parts, rows * this.components) };
   }
 }
 
@@ -53,12 +49,17 @@ export class TractogramAssembler {
   }
 
   /**
-   * The streamlines so far as a tractogram of their own (copies: the assembler goes on growing). Its
-   * header is empty: only the end of the file says what parseTractogram's header holds.
+   * The streamlines so far (at most the first `limit`) as a tractogram of their own (copies: the
+   * assembler goes on growing). Its header is empty: only the end of the file says what
+   * parseTractogram's header holds.
    */
-  soFar(): Tractogram {
-    const tractogram: Tractogram = { points: joinFloats(this.points, this.pointFloats), offsets: this.joinedOffsets(), header: {} };
-    this.addValues(tractogram);
+  soFar(limit = this.count): Tractogram {
+    const n = Math.max(0, Math.min(limit, this.count));
+    const offsets = this.joinedOffsets().slice(0, n + 1);
+    const points = offsets[n]!;
+    const tractogram: Tractogram = { points: joinFloats(this.points, 3 * points), offsets, header: {} };
+    if (this.perPoint.size > 0) tractogram.dataPerPoint = joinColumns(this.perPoint, points);
+    if (this.perStreamline.size > 0) tractogram.dataPerStreamline = joinColumns(this.perStreamline, n);
     return tractogram;
   }
 
@@ -75,7 +76,8 @@ export class TractogramAssembler {
       return trx;
     }
     const tractogram: Tractogram = { points, offsets, header: end.header };
-    this.addValues(tractogram);
+    if (this.perPoint.size > 0) tractogram.dataPerPoint = joinColumns(this.perPoint, this.pointCount);
+    if (this.perStreamline.size > 0) tractogram.dataPerStreamline = joinColumns(this.perStreamline, this.count);
     return tractogram;
   }
 
@@ -89,11 +91,6 @@ export class TractogramAssembler {
     out[this.count] = this.pointCount;
     return out;
   }
-
-  private addValues(tractogram: Tractogram): void {
-    if (this.perPoint.size > 0) tractogram.dataPerPoint = joinColumns(this.perPoint);
-    if (this.perStreamline.size > 0) tractogram.dataPerStreamline = joinColumns(this.perStreamline);
-  }
 }
 
 /** Whether a stream's end is a TRX one (it carries the per-streamline arrays and groups). */
@@ -105,20 +102,23 @@ function gather(columns: Map<string, Column>, values: Record<string, BatchValues
   for (const [name, v] of Object.entries(values ?? {})) {
     let column = columns.get(name);
     if (!column) columns.set(name, (column = new Column(v.components)));
-    column.push(v.values);
+    column.parts.push(v.values);
   }
 }
 
-function joinColumns(columns: Map<string, Column>): Record<string, BatchValues> {
-  return Object.fromEntries([...columns].map(([name, column]) => [name, column.joined()]));
+function joinColumns(columns: Map<string, Column>, rows: number): Record<string, BatchValues> {
+  return Object.fromEntries([...columns].map(([name, column]) => [name, column.joined(rows)]));
 }
 
+/** The first `length` floats of the parts, one after another. */
 function joinFloats(parts: Float32Array[], length: number): Float32Array {
   const out = new Float32Array(length);
   let at = 0;
   for (const part of parts) {
-    out.set(part, at);
-    at += part.length;
+    if (at >= length) break;
+    const take = Math.min(part.length, length - at);
+    out.set(take === part.length ? part : part.subarray(0, take), at);
+    at += take;
   }
   return out;
 }

@@ -21,7 +21,7 @@ import { prng, randomChunks } from '../../helpers/stream-feed.js';
 
 const PACKING = packingOf(DEFAULT_TRACT_STYLE);
 /** Partial pictures as soon as the streamlines have doubled, with no wait. */
-const EAGER = { firstMs: 0, everyMs: 0, growth: 2 };
+const EAGER = { firstMs: 0, everyMs: 0, growth: 2, firstMax: Infinity };
 
 async function* slowly(chunks: Uint8Array[]): AsyncGenerator<Uint8Array> {
   for (const chunk of chunks) {
@@ -110,6 +110,18 @@ describe('streamPackedTracts', () => {
     assert.equal(counts.at(-1), 10000);
   });
 
+  test('the first partial picture holds at most firstMax streamlines (the first of the file); later ones grow by the factor asked', async () => {
+    const bytes = readShared('tracts/synthetic_10k.trk');
+    const partials: number[] = [];
+    const policy = { firstMs: 0, everyMs: 0, growth: 4, firstMax: 100 };
+    // A first chunk of ~2300 streamlines: the first picture still holds only 100.
+    const chunks = [bytes.subarray(0, 2_000_000), ...randomChunks(bytes.subarray(2_000_000), prng(9), 256 << 10)];
+    await streamPackedTracts(slowly(chunks), PACKING, { onPartial: (p) => partials.push(streamlineCount(p)) }, undefined, policy);
+    assert.equal(partials[0], 100);
+    assert.ok(partials.length >= 2, `${partials}`);
+    for (let i = 1; i < partials.length; i++) assert.ok(partials[i]! >= 4 * partials[i - 1]!, `${partials}`);
+  });
+
   test('a download that stalls after its first streamlines still shows them (the timer), then ends whole', async () => {
     const bytes = readShared('tracts/tracks300.trk');
     const queue = new ChunkQueue();
@@ -126,7 +138,7 @@ describe('streamPackedTracts', () => {
         },
       },
       undefined,
-      { firstMs: 10, everyMs: 10, growth: 2 },
+      { firstMs: 10, everyMs: 10, growth: 2, firstMax: Infinity },
     );
     const half = Math.floor(bytes.length / 2);
     queue.push(bytes.slice(0, half));

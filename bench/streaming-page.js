@@ -1,0 +1,58 @@
+// Benchmark page of bench/streaming.mjs, on the built bundle (dist/, with its parse worker).
+// window.streamBench({ url, whole, sizePx }) shows the MNI T1, then adds a <bvv-tracts src=url> and
+// measures from that moment: the first frame drawn with streamlines on show, the `load` event, and
+// renderComplete (the whole file drawn). `whole` loads the file through a fetchBytes hook instead,
+// which takes the whole-file path (download, then parse and pack): the same file, not streamed.
+const MNI = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
+
+window.streamBench = async ({ url, whole, sizePx }) => {
+  const viewer = document.createElement('brain-volume-viewer');
+  viewer.style.width = viewer.style.height = `${sizePx}px`;
+  viewer.setAttribute('opacity', '2');
+  document.body.append(viewer);
+  viewer.src = MNI;
+  await viewer.renderComplete;
+  if (whole) viewer.fetchBytes = async (u) => new Uint8Array(await (await fetch(u)).arrayBuffer());
+  const layer = document.createElement('bvv-tracts');
+  let firstPicture = null;
+  let firstCount = 0;
+  let loadMs = null;
+  const shownCounts = new Set();
+  let peakHeap = 0;
+  let sampling = true;
+  const sample = () => {
+    peakHeap = Math.max(peakHeap, performance.memory?.usedJSHeapSize ?? 0);
+    if (sampling) requestAnimationFrame(sample);
+  };
+  sample();
+  const t0 = performance.now();
+  viewer.addEventListener('render', () => {
+    const n = layer.summary?.streamlines ?? 0;
+    if (n === 0) return;
+    shownCounts.add(n);
+    if (firstPicture === null) {
+      firstPicture = performance.now() - t0;
+      firstCount = n;
+    }
+  });
+  const loaded = new Promise((resolve, reject) => {
+    viewer.addEventListener('load', (e) => e.detail.layer === 'tracts' && resolve(undefined));
+    viewer.addEventListener('error', (e) => reject(new Error(`${e.detail.code}: ${e.detail.message}`)));
+  }).then(() => (loadMs = performance.now() - t0));
+  layer.src = url;
+  viewer.append(layer);
+  await loaded;
+  await viewer.renderComplete;
+  const allMs = performance.now() - t0;
+  sampling = false;
+  return {
+    firstPictureMs: firstPicture,
+    firstCount,
+    loadMs,
+    allMs,
+    pictures: shownCounts.size,
+    streamlines: layer.summary?.streamlines ?? 0,
+    peakPageHeapMb: peakHeap / 2 ** 20,
+    renderer: viewer.renderer,
+  };
+};

@@ -1,0 +1,97 @@
+// npm run bench:streaming (also part of npm run bench): tracts drawn while they download (issue 16),
+// in Chromium on the built bundle: from adding a <bvv-tracts src> to an MNI T1 scene, the time to the
+// first frame with streamlines on show, to `load`, and to the whole file drawn (renderComplete), for
+// the file streamed (parsed in the parse worker as it arrives, partial pictures) and for the same file
+// through the whole-file path (download, then parse). Written to bench/STREAMING.md.
+//
+//   node bench/streaming.mjs [--only=10k,100k,1m]
+import { startDevServer } from '@web/dev-server';
+import { createReadStream, existsSync, statSync, writeFileSync } from 'node:fs';
+import os from 'node:os';
+import { basename, dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { chromiumLaunchOptions } from '../scripts/browsers.mjs';
+import { sharedDataDir, sharedDataMiddleware } from '../scripts/shared-data-middleware.mjs';
+
+const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
+const SIZE_PX = 512;
+/** Where npm run bench (bench/run.mjs) and bench/prepare-scale.mjs leave the generated tractograms. */
+const GENERATED = [process.env.BVV_BENCH_DATA, '/tmp/bvv-bench-data', join(ROOT, 'node_modules', '.cache', 'brain-volume-viewer', 'bench-data')].filter(Boolean);
+const CASES = [
+  { id: '10k', file: join(sharedDataDir(ROOT), 'tracts', 'synthetic_10k.trk') },
+  { id: '100k', file: GENERATED.map((d) => join(d, 'synthetic_100k.trk')).find((f) => existsSync(f)), make: 'npm run bench (bench/run.mjs generates it)' },
+  { id: '1m', file: GENERATED.map((d) => join(d, 'synthetic_1m.trk')).find((f) => existsSync(f)), make: 'node --import tsx bench/prepare-scale.mjs' },
+];
+const only = process.argv.find((a) => a.startsWith('--only='))?.slice(7).split(',');
+
+/** /bench-file/<id>: a case's file, with its Content-Length (a static server). */
+const files = new Map(CASES.filter((c) => c.file).map((c) => [c.id, c.file]));
+const fileRoute = async (context, next) => {
+  const id = /^\/bench-file\/([^/]+)$/.exec(context.path)?.[1];
+  if (!id || !files.has(id)) return next();
+  const file = files.get(id);
+  context.type = 'application/octet-stream';
+  context.length = statSync(file).size;
+  context.body = createReadStream(file);
+  return undefined;
+};
+
+const server = await startDevServer({
+  config: { rootDir: ROOT, port: 0, hostname: '127.0.0.1', middleware: [sharedDataMiddleware(ROOT), fileRoute] },
+  readCliArgs: false,
+  readFileConfig: false,
+  logStartMessage: false,
+});
+const base = `http://127.0.0.1:${server.server.address().port}`;
+const browser = await chromium.launch(chromiumLaunchOptions({ args: [...chromiumLaunchOptions().args, '--enable-precise-memory-info'] }));
+const rows = [];
+try {
+  for (const c of CASES) {
+    if (only && !only.includes(c.id)) continue;
+    if (!c.file) {
+      rows.push({ c, missing: `not generated (${c.make})` });
+      continue;
+    }
+    for (const whole of [false, true]) {
+      const page = await browser.newPage({ viewport: { width: SIZE_PX + 40, height: SIZE_PX + 40 }, deviceScaleFactor: 1 });
+      page.setDefaultTimeout(0);
+      await page.goto(`${base}/bench/streaming.html`);
+      await page.waitForFunction(() => typeof window.streamBench === 'function' && customElements.get('brain-volume-viewer'));
+      const result = await page.evaluate((params) => window.streamBench(params), { url: `/bench-file/${c.id}`, whole, sizePx: SIZE_PX });
+      await page.close();
+      rows.push({ c, whole, result });
+      const r = result;
+      console.log(`${c.id} ${whole ? 'whole file' : 'streamed'}: first picture ${r.firstPictureMs.toFixed(0)} ms (${r.firstCount} streamlines), load ${r.loadMs.toFixed(0)} ms, all drawn ${r.allMs.toFixed(0)} ms, ${r.pictures} pictures, page heap ${r.peakPageHeapMb.toFixed(0)} MB`);
+    }
+  }
+} finally {
+  await browser.close();
+  await server.stop();
+}
+
+const s = (ms) => (ms / 1000).toFixed(2);
+const table = [
+  '| tractogram | path | first picture, s (streamlines on it) | `load`, s | whole file drawn, s | pictures with tracts | peak page JS heap, MB |',
+  '|---|---|---:|---:|---:|---:|---:|',
+  ...rows.map(({ c, whole, result: r, missing }) =>
+    missing
+      ? `| ${c.id} | | ${missing} | | | | |`
+      : `| ${basename(c.file)} (${(statSync(c.file).size / 2 ** 20).toFixed(1)} MiB, ${r.streamlines} streamlines) | ${whole ? 'whole file (fetchBytes hook)' : 'streamed'} | ${s(r.firstPictureMs)} (${r.firstCount}) | ${s(r.loadMs)} | ${s(r.allMs)} | ${r.pictures} | ${r.peakPageHeapMb.toFixed(0)} |`,
+  ),
+].join('\n');
+const text = `# Tracts while they download (Chromium)
+
+\`node bench/streaming.mjs\` (part of \`npm run bench\`), ${new Date().toISOString().slice(0, 10)}, Node ${process.version},
+${os.cpus().length} × ${os.cpus()[0]?.model ?? 'CPU'}, load average ${os.loadavg()[0].toFixed(2)} at the end, Chromium on SwiftShader
+(no GPU), the built bundle (dist/) with its parse worker, a ${SIZE_PX}×${SIZE_PX} viewer showing the MNI T1 (opacity 2). One
+run each, local server (127.0.0.1, Content-Length, no compression). Times from appending \`<bvv-tracts src>\` to the viewer:
+the first frame drawn with streamlines on show (a \`render\` event), \`load\`, and renderComplete (the whole file drawn).
+"Whole file" loads the same URL through a \`fetchBytes\` hook, which the element treats as a file handed over whole
+(download, then parse and pack in the worker): what every load did before tracts were streamed. The page's heap only
+(the parse worker's is not in it).
+
+${table}
+`;
+writeFileSync(join(ROOT, 'bench', 'STREAMING.md'), text);
+console.log('\nwrote bench/STREAMING.md');
