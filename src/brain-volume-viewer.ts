@@ -170,6 +170,12 @@ export class BrainVolumeViewer extends LitElement {
   @property() renderer: RendererRequest = 'auto';
   /** Largest mosaic texture side on the WebGL1 path; 0 = the device limit capped at 4096. */
   @property({ type: Number, attribute: 'max-mosaic-size' }) maxMosaicSize = 0;
+  /**
+   * Most MB of GPU buffers one tract layer may take; a larger tractogram keeps the first tracts in
+   * fraction-hash order that fit (a uniform random subset) and fires `gpu-budget`. 0 = automatic:
+   * 1024 MB, or a quarter of `navigator.deviceMemory` when smaller.
+   */
+  @property({ type: Number, attribute: 'gpu-memory-budget' }) gpuMemoryBudget = 0;
   /** Slices in a mosaic image given as `src` (PNG or JPEG, the paper's input format). */
   @property({ type: Number, attribute: 'mosaic-slices' }) mosaicSlices = 0;
   /** Tiles per row of a mosaic image given as `src`. */
@@ -376,8 +382,8 @@ export class BrainVolumeViewer extends LitElement {
         },
         viewer: this,
         dispatchEvent: (event) => {
-          // A new selection changes the panel's count.
-          if (event.type === 'selection') this.statusVersion++;
+          // A new selection changes the panel's count; a budget cut its tract layer's note.
+          if (event.type === 'selection' || event.type === 'gpu-budget') this.statusVersion++;
           return this.dispatchEvent(event);
         },
         requestFrame: () => this.scheduler.requestFrame(),
@@ -771,6 +777,8 @@ export class BrainVolumeViewer extends LitElement {
     }
     // Before a new volume arrives, so that it comes up at this frame.
     if (changed.has('frame')) this.layers.setFrame(this.frame);
+    // Before new tracts arrive, so that they are packed within it.
+    if (changed.has('gpuMemoryBudget')) this.layers.setGpuMemoryBudget(this.gpuMemoryBudget);
     // Root tract styles first, so the layers `tracts` makes now start with them.
     const tractStyle: Record<string, unknown> = {};
     for (const [property, attribute] of Object.entries(ROOT_TRACT_PROPERTIES) as [keyof typeof ROOT_TRACT_PROPERTIES, string][]) {

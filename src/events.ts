@@ -92,6 +92,17 @@ export interface SliceChangeEventDetail {
 }
 
 /** The element's events, for typed addEventListener. */
+/** `gpu-budget`: a tract layer was cut to the viewer's `gpu-memory-budget`. */
+export interface GpuBudgetEventDetail extends LayerTarget {
+  layer: 'tracts';
+  /** Tracts kept (the first in fraction-hash order: a uniform random subset) of those packed. */
+  kept: number;
+  of: number;
+  /** MB the kept tracts take on the GPU, and the budget. */
+  gpuMb: number;
+  budgetMb: number;
+}
+
 export interface BrainVolumeViewerEventMap {
   pick: CustomEvent<PickResult>;
   selection: CustomEvent<SelectionEventDetail>;
@@ -101,4 +112,5 @@ export interface BrainVolumeViewerEventMap {
   error: CustomEvent<ErrorEventDetail>;
   abort: CustomEvent<AbortEventDetail>;
   render: CustomEvent<RenderEventDetail>;
+  'gpu-budget': CustomEvent<GpuBudgetEventDetail>;
 }

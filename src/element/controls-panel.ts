@@ -71,6 +71,8 @@ export interface TractLayerRow {
   hidden: boolean | null;
   opacity: number;
   fraction: number;
+  /** A line under the sliders (what the GPU memory budget kept), or null. */
+  note: string | null;
   set(change: { hidden?: boolean; opacity?: number; fraction?: number }): void;
 }
 
@@ -203,6 +205,7 @@ function tractLayerRow(row: TractLayerRow, i: number): TemplateResult {
     </div>
     ${slider('Opacity', `bvv-tract-layer-${i}-opacity`, row.opacity, 0, 1, 0.05, (v) => row.set({ opacity: v }))}
     ${slider('Fraction', `bvv-tract-layer-${i}-fraction`, row.fraction, 0, 1, 0.01, (v) => row.set({ fraction: v }))}
+    ${row.note ? html`<small class="note">${row.note}</small>` : nothing}
   </div>`;
 }
 

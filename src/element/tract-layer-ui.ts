@@ -36,6 +36,7 @@ export function tractLayerRow(viewer: RootTractHost, layer: TractLayer): TractLa
     hidden: element ? style.hidden : null,
     opacity: style.opacity,
     fraction: style.fraction,
+    note: budgetNote(layer),
     set(change) {
       if (element) {
         if (change.hidden !== undefined) element.hidden = change.hidden;
@@ -47,4 +48,11 @@ export function tractLayerRow(viewer: RootTractHost, layer: TractLayer): TractLa
       if (change.fraction !== undefined) viewer.tractFraction = change.fraction;
     },
   };
+}
+
+/** "GPU budget: 41 % of the tracts (412 000 of 1 000 000)", for a layer the budget cut. */
+function budgetNote(layer: TractLayer): string | null {
+  const fit = layer.fit;
+  if (!fit || fit.kept >= fit.of) return null;
+  return `GPU budget: ${Math.floor((100 * fit.kept) / fit.of)} % of the tracts (${fit.kept.toLocaleString('en')} of ${fit.of.toLocaleString('en')})`;
 }

@@ -19,6 +19,7 @@ import {
   type TractPacking,
 } from '../tracts/tract-layer-style.js';
 import { packTracts, resolveTractStyle, type ScalarFiles, type StyleIssue } from '../tracts/tract-style.js';
+import { fibreGpuBytes, geometryPrefix, tractsWithinBudget } from '../tracts/gpu-budget.js';
 import { LayerLoader, type LayerLoaderHost, type LoadTracker, type StreamContext } from './layer-loader.js';
 import type { LayerSource } from '../types.js';
 
@@ -30,6 +31,17 @@ export interface TractLayersHost extends LayerLoaderHost {
   ownsBytes(urls: string[]): boolean;
   /** The regions' selection of this layer's tracts (1 = shown), or null when no region applies. */
   selectionFor(layer: TractLayer, tracts: Tractogram): Uint8Array | null;
+  /** Most bytes of GPU buffers a tract layer may take (`gpu-memory-budget`). */
+  readonly gpuBudgetBytes: number;
+}
+
+/** What the GPU memory budget did to a layer: the tracts kept of those packed, and the bytes they take. */
+export interface BudgetFit {
+  kept: number;
+  of: number;
+  gpuBytes: number;
+  /** The budget counted WebGL2's texture copy for pulled segments (wide lines, tubes). */
+  pulled: boolean;
 }
 
 /** A `bad-attribute` or packing problem, reported on the layer's element (or the viewer for the root layers). */
@@ -52,6 +64,8 @@ export class TractLayer {
   selection: Uint8Array | null = null;
   /** What the buffers on the GPU were packed with. */
   private packed: TractPacking | null = null;
+  /** How the packed tracts fitted the GPU memory budget (null: no tracts). */
+  fit: BudgetFit | null = null;
   private files: ScalarFiles = {};
   /** The weights or TSF URL loaded (or loading) for the colour. */
   private scalarUrl = '';
@@ -130,6 +144,7 @@ export class TractLayer {
       if (scalarUrl && colour.mode === 'scalar') void this.scalarLoader.load(colour.name);
     }
     this.repackIfNeeded(false);
+    this.refit();
     // A new placement (transform, offset) moves the tracts against the regions.
     this.reselect();
     this.host.requestFrame();
@@ -208,8 +223,10 @@ export class TractLayer {
       const early = this.prepacked.get(tracts);
       this.prepacked.delete(tracts);
       const result = early && samePacking(early.packing, packing) ? early : packTracts(tracts, packing, this.files);
-      geometry = result.geometry;
+      geometry = this.withinBudget(result.geometry, true);
       for (const problem of result.problems) this.report(this, { code: problem.code, attribute: 'color', message: problem.message });
+    } else {
+      this.fit = null;
     }
     this.host.slot?.setFibres(this.key, geometry, () => this.repack(), selection);
     this.tracts = tracts;
@@ -238,7 +255,34 @@ export class TractLayer {
 
   /** The tracts packed again with the current style (no events: they fired when first packed). */
   private repack(): FibreGeometry | null {
-    return this.tracts ? packTracts(this.tracts, packingOf(this.style), this.files).geometry : null;
+    return this.tracts ? this.withinBudget(packTracts(this.tracts, packingOf(this.style), this.files).geometry, false) : null;
+  }
+
+  /**
+   * The packed tracts cut to the GPU memory budget: the first tracts in fraction-hash order (a uniform
+   * random subset; a larger budget keeps a superset) whose buffers fit. With `announce`, a cut that
+   * differs from the last one fires `gpu-budget`.
+   */
+  private withinBudget(geometry: FibreGeometry, announce: boolean): FibreGeometry {
+    const pulled = pullsSegments(this.style);
+    const budget = this.host.gpuBudgetBytes;
+    const kept = tractsWithinBudget(geometry, budget, pulled);
+    const previous = this.fit;
+    this.fit = { kept, of: geometry.tractCount, gpuBytes: fibreGpuBytes(geometry, kept, pulled), pulled };
+    if (announce && kept < geometry.tractCount && (previous?.kept !== kept || previous.of !== geometry.tractCount)) {
+      const detail = { layer: 'tracts', kept, of: geometry.tractCount, gpuMb: this.fit.gpuBytes / 2 ** 20, budgetMb: budget / 2 ** 20, ...(this.element ? { target: this.element } : {}) };
+      this.host.dispatchEvent(new CustomEvent('gpu-budget', { detail }));
+    }
+    return geometryPrefix(geometry, kept);
+  }
+
+  /** The budget changed, or the style now draws pulled segments (or no longer): packs again when the cut would change. */
+  refit(): void {
+    if (!this.tracts || !this.fit) return;
+    const pulled = pullsSegments(this.style);
+    const fitsWhole = this.fit.kept === this.fit.of && this.fit.pulled === pulled && this.fit.gpuBytes <= this.host.gpuBudgetBytes;
+    if (fitsWhole) return;
+    this.setTracts(this.tracts);
   }
 
   /** The regions changed: uploads the new selection's bytes (the packed tracts stay) when it differs. */
@@ -317,10 +361,17 @@ export class TractLayer {
             points: tracts.points.length / 3,
             maxLengthMm: fibres.tractCount > 0 ? fibres.maxLengthMm : 0,
             scalar: fibres.scalarInfo && range ? { name: fibres.scalarInfo.name, range } : null,
+            gpuMb: (this.fit?.gpuBytes ?? 0) / 2 ** 20,
+            budget: this.fit && this.fit.kept < this.fit.of ? { kept: this.fit.kept, of: this.fit.of } : null,
           }
         : null;
     element.showing(tracts, summary);
   }
+}
+
+/** Whether a style draws pulled segments (WebGL2's wide lines and tubes read a texture copy of the vertices). */
+function pullsSegments(style: TractLayerStyle): boolean {
+  return style.shape === 'tubes' || style.widthPx > 1;
 }
 
 /** The world box of several tract layers together, as scene bounds; null when none has tracts. */

@@ -19,6 +19,7 @@ import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
 import { volumeSpace, type VolumeSpace } from '../scene/volume-space.js';
 import { intensityStats, volumeFrame, volumeFrames, type IntensityStats } from '../volume/intensity-window.js';
 import { asColourVolume, colourIntensity } from '../volume/colour-volume.js';
+import { deviceMemoryGiB, gpuBudgetBytes } from '../tracts/gpu-budget.js';
 import { LayerLoader, errorCode, isVolume, layerError, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, type TractLayerStyle } from '../tracts/tract-layer-style.js';
@@ -113,6 +114,9 @@ export class ViewerLayers {
       parseVolumeBytes: (bytes: Uint8Array, owned: boolean) => host.parseVolumeBytes(bytes, owned),
       ownsBytes: (urls: string[]) => this.ownsBytes(urls),
       selectionFor: (layer: TractLayer, tracts: Tractogram) => this.selectionFor(layer, tracts),
+      get gpuBudgetBytes() {
+        return layers.gpuBudgetBytes;
+      },
       get volumeTransform() {
         return layers.transforms.volume;
       },
@@ -185,6 +189,21 @@ export class ViewerLayers {
   }
 
   /** `frame`: shows that frame of the volume (uploading it alone); one past the last is refused and the frame on show stays. */
+  /** Most bytes of GPU buffers one tract layer may take (`gpu-memory-budget`; 0 MB: automatic). */
+  private gpuBudgetBytes = gpuBudgetBytes(0, deviceMemoryGiB());
+
+  /** Sets `gpu-memory-budget` (MB, 0: automatic); a value that is not a size keeps the budget and fires `error`. */
+  setGpuMemoryBudget(mb: number): void {
+    if (!Number.isFinite(mb) || mb < 0) {
+      this.host.dispatchEvent(layerError('tracts', { code: 'bad-attribute', message: `gpu-memory-budget: "${mb}" is not a size in MB (0 for the automatic budget); the budget stays ${(this.gpuBudgetBytes / 2 ** 20).toFixed(0)} MB.` }, { attribute: 'gpu-memory-budget' }));
+      return;
+    }
+    const bytes = gpuBudgetBytes(mb, deviceMemoryGiB());
+    if (bytes === this.gpuBudgetBytes) return;
+    this.gpuBudgetBytes = bytes;
+    for (const layer of this.tractLayers) layer.refit();
+  }
+
   setFrame(frame: number): void {
     if (!Number.isInteger(frame) || frame < 0) {
       this.host.dispatchEvent(new CustomEvent('error', { detail: { layer: 'volume', url: '', code: 'bad-attribute', attribute: 'frame', message: `frame: "${frame}" is not a frame number (0, 1, 2, ...); the frame on show stays.` } }));

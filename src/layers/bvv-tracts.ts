@@ -15,6 +15,10 @@ export interface TractLayerSummary {
   maxLengthMm: number;
   /** The scalar colouring in use: its name and the colour range drawn (null for the other colour modes). */
   scalar: { name: string; range: [number, number] } | null;
+  /** MB of GPU buffers the layer takes (vertices, indices, scalars, selection bytes, WebGL2's texture copy for wide lines and tubes). */
+  gpuMb: number;
+  /** When the viewer's `gpu-memory-budget` cut the layer: the tracts kept (then `drawn` = kept) of those packed; else null. */
+  budget: { kept: number; of: number } | null;
 }
 
 /**

@@ -346,10 +346,6 @@ export function tractColour(points: Float32Array, first: number, last: number): 
 }
 
 /**
- * Tracts shown of a packed set for `fraction` (0-1) and `maxTracts`: the tracts are in ascending
- * fraction hash, so the subset is the first ones, those with hash < fraction, at most maxTracts.
- */
-/**
  * One byte per vertex of a vertex buffer (its padding included, which stays 0): VERTEX_SELECTED where
  * `selected[sourceStreamline[tract]]` is nonzero for the vertex's tract, else 0. `vertexStarts` is the
  * buffer's (tractCount + 1 entries, index space: the full or the simplified vertices).
@@ -367,6 +363,10 @@ export function vertexSelection(
   return bytes;
 }
 
+/**
+ * Tracts shown of a packed set for `fraction` (0-1) and `maxTracts`: the tracts are in ascending
+ * fraction hash, so the subset is the first ones, those with hash < fraction, at most maxTracts.
+ */
 export function tractsShown(geometry: Pick<FibreGeometry, 'tractHashes' | 'tractCount'>, fraction: number, maxTracts: number): number {
   const hashes = geometry.tractHashes;
   let lo = 0;

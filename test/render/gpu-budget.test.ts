@@ -1,0 +1,89 @@
+// `gpu-memory-budget` (issue 16): a tract layer larger than the budget keeps the first tracts in
+// fraction-hash order that fit, which draws exactly what `max-tracts` = that count draws of the whole
+// layer; `gpu-budget` and the layer's summary say so, the GPU holds less, and a larger budget brings
+// every tract back. A budget that is not a size is refused.
+import { expect } from '@esm-bundle/chai';
+import '../../src/brain-volume-viewer.js';
+import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
+import type { ErrorEventDetail, GpuBudgetEventDetail } from '../../src/events.js';
+import type { BvvTracts } from '../../src/layers/bvv-tracts.js';
+import { difference, expectSameAsGpu, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+
+const TRACTS = '/shared-data/tracts/synthetic_10k.trk';
+/** support/tolerance.ts: two states that must draw the same scene. */
+const SAME_SCENE = 'same-scene';
+
+async function layerViewer(attributes: Record<string, string>, layerAttributes: Record<string, string> = {}): Promise<{ viewer: BrainVolumeViewer; layer: BvvTracts; budgets: GpuBudgetEventDetail[] }> {
+  const viewer = mountViewer(attributes);
+  const budgets: GpuBudgetEventDetail[] = [];
+  viewer.addEventListener('gpu-budget', (e) => budgets.push((e as CustomEvent<GpuBudgetEventDetail>).detail));
+  const layer = document.createElement('bvv-tracts') as BvvTracts;
+  for (const [name, value] of Object.entries({ src: TRACTS, ...layerAttributes })) layer.setAttribute(name, value);
+  viewer.append(layer);
+  await viewer.renderComplete;
+  return { viewer, layer, budgets };
+}
+
+describe('gpu-memory-budget', function () {
+  this.timeout(120000);
+  afterEach(unmountAll);
+
+  it('keeps the first tracts that fit: the picture of max-tracts = kept, less on the GPU, said by gpu-budget and the summary', async () => {
+    const whole = await layerViewer({});
+    const all = whole.layer.summary!;
+    expect(all.budget).to.equal(null);
+    expect(whole.budgets).to.deep.equal([]);
+    const wholePixels = await viewerPixels(whole.viewer);
+    const wholeBytes = whole.viewer.gpuResources.bytes;
+    expect(all.gpuMb).to.be.above(4);
+
+    const cut = await layerViewer({ 'gpu-memory-budget': '2' });
+    const summary = cut.layer.summary!;
+    expect(summary.budget).to.not.equal(null);
+    const { kept, of } = summary.budget!;
+    expect(of).to.equal(all.drawn);
+    expect(kept).to.be.above(100).and.below(of);
+    expect(summary.drawn).to.equal(kept);
+    expect(summary.gpuMb).to.be.at.most(2);
+    expect(cut.budgets).to.have.length(1);
+    expect(cut.budgets[0]).to.include({ layer: 'tracts', kept, of, budgetMb: 2 });
+    expect(cut.budgets[0]!.target).to.equal(cut.layer);
+    expect(whole.viewer.gpuResources.bytes - cut.viewer.gpuResources.bytes).to.be.above((all.gpuMb - 2) * 2 ** 20 * 0.9);
+    expect(wholeBytes).to.equal(whole.viewer.gpuResources.bytes);
+    const cutPixels = await viewerPixels(cut.viewer);
+    expect(cut.viewer.shadowRoot!.textContent).to.not.include('GPU budget');
+
+    // The same tracts as the whole layer's first `kept`.
+    const capped = await layerViewer({}, { 'max-tracts': String(kept) });
+    expectSameAsGpu(cutPixels, await viewerPixels(capped.viewer), SAME_SCENE, 'budget vs max-tracts');
+    expect(difference(cutPixels, wholePixels).outliers).to.be.above(100);
+
+    // A budget big enough brings every tract back; 0 is the automatic budget (1 GB here).
+    cut.viewer.setAttribute('gpu-memory-budget', '0');
+    const back = await viewerPixels(cut.viewer);
+    expect(cut.layer.summary!.budget).to.equal(null);
+    expect(cut.layer.summary!.drawn).to.equal(all.drawn);
+    expectSameAsGpu(back, wholePixels, SAME_SCENE, 'budget lifted vs whole');
+  });
+
+  it('the controls panel says what the budget kept; tubes (a texture copy on WebGL2) keep fewer', async () => {
+    const { viewer, layer } = await layerViewer({ 'gpu-memory-budget': '2', controls: '' });
+    expect(viewer.shadowRoot!.querySelector('[part~="tract-layer"]')!.textContent).to.match(/GPU budget: \d+ % of the tracts \([\d,]+ of 10,000\)/);
+    const lines = layer.summary!.budget!.kept;
+    layer.setAttribute('shape', 'tubes');
+    await viewer.renderComplete;
+    expect(layer.summary!.budget!.kept).to.be.below(lines);
+    expect(layer.summary!.gpuMb).to.be.at.most(2);
+  });
+
+  it('a budget that is not a size is refused with bad-attribute; the budget stays', async () => {
+    const { viewer, layer } = await layerViewer({ 'gpu-memory-budget': '2' });
+    const kept = layer.summary!.budget!.kept;
+    const errors: ErrorEventDetail[] = [];
+    viewer.addEventListener('error', (e) => errors.push((e as CustomEvent<ErrorEventDetail>).detail));
+    viewer.setAttribute('gpu-memory-budget', '-5');
+    await viewer.renderComplete;
+    expect(errors.map((e) => [e.code, e.attribute])).to.deep.equal([['bad-attribute', 'gpu-memory-budget']]);
+    expect(layer.summary!.budget!.kept).to.equal(kept);
+  });
+});
