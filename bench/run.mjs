@@ -57,7 +57,7 @@ const EXTRA_CHROMIUM_FLAGS = ['--enable-precise-memory-info'];
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
 const RESULTS_FILE = join(ROOT, 'bench', 'RESULTS.md');
 /** Tables other bench scripts wrote before this one ran (npm run bench runs bench/regions.mjs first), shown in RESULTS.md under their own headings. */
-const COMPANION_FILES = ['REGIONS.md'];
+const COMPANION_FILES = ['REGIONS.md', 'STREAMING.md'];
 
 /** The companion tables, each as a section of RESULTS.md (its title one level down). */
 function companionSections() {

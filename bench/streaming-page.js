@@ -52,6 +52,9 @@ window.streamBench = async ({ url, whole, sizePx }) => {
     allMs,
     pictures: shownCounts.size,
     streamlines: layer.summary?.streamlines ?? 0,
+    drawn: layer.summary?.drawn ?? 0,
+    gpuMb: layer.summary?.gpuMb ?? 0,
+    budget: layer.summary?.budget ?? null,
     peakPageHeapMb: peakHeap / 2 ** 20,
     renderer: viewer.renderer,
   };

@@ -4,7 +4,7 @@
 // the file streamed (parsed in the parse worker as it arrives, partial pictures) and for the same file
 // through the whole-file path (download, then parse). Written to bench/STREAMING.md.
 //
-//   node bench/streaming.mjs [--only=10k,100k,1m]
+//   npm run build && node bench/streaming.mjs [--only=10k,100k,1m]
 import { startDevServer } from '@web/dev-server';
 import { createReadStream, existsSync, statSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
@@ -72,12 +72,12 @@ try {
 
 const s = (ms) => (ms / 1000).toFixed(2);
 const table = [
-  '| tractogram | path | first picture, s (streamlines on it) | `load`, s | whole file drawn, s | pictures with tracts | peak page JS heap, MB |',
-  '|---|---|---:|---:|---:|---:|---:|',
+  '| tractogram | path | first picture, s (streamlines on it) | `load`, s | whole file drawn, s | pictures with tracts | tracts on the GPU (MB) | peak page JS heap, MB |',
+  '|---|---|---:|---:|---:|---:|---:|---:|',
   ...rows.map(({ c, whole, result: r, missing }) =>
     missing
-      ? `| ${c.id} | | ${missing} | | | | |`
-      : `| ${basename(c.file)} (${(statSync(c.file).size / 2 ** 20).toFixed(1)} MiB, ${r.streamlines} streamlines) | ${whole ? 'whole file (fetchBytes hook)' : 'streamed'} | ${s(r.firstPictureMs)} (${r.firstCount}) | ${s(r.loadMs)} | ${s(r.allMs)} | ${r.pictures} | ${r.peakPageHeapMb.toFixed(0)} |`,
+      ? `| ${c.id} | | ${missing} | | | | | |`
+      : `| ${basename(c.file)} (${(statSync(c.file).size / 2 ** 20).toFixed(1)} MiB, ${r.streamlines} streamlines) | ${whole ? 'whole file (fetchBytes hook)' : 'streamed'} | ${s(r.firstPictureMs)} (${r.firstCount}) | ${s(r.loadMs)} | ${s(r.allMs)} | ${r.pictures} | ${r.drawn}${r.budget ? ` (budget: ${((100 * r.budget.kept) / r.budget.of).toFixed(0)} %)` : ''} (${r.gpuMb.toFixed(0)}) | ${r.peakPageHeapMb.toFixed(0)} |`,
   ),
 ].join('\n');
 const text = `# Tracts while they download (Chromium)
@@ -89,7 +89,8 @@ run each, local server (127.0.0.1, Content-Length, no compression). Times from a
 the first frame drawn with streamlines on show (a \`render\` event), \`load\`, and renderComplete (the whole file drawn).
 "Whole file" loads the same URL through a \`fetchBytes\` hook, which the element treats as a file handed over whole
 (download, then parse and pack in the worker): what every load did before tracts were streamed. The page's heap only
-(the parse worker's is not in it).
+(the parse worker's is not in it). The default \`gpu-memory-budget\` (1024 MB here) applies: "tracts on the GPU" says how
+many of the file's tracts it kept and the MB their buffers take.
 
 ${table}
 `;

@@ -54,6 +54,8 @@ export interface StreamContext {
   signal: AbortSignal;
   /** Streamlines parsed so far: `progress` events carry the count from now on. */
   streamlines(count: number): void;
+  /** The download's length (Content-Length), 0 while unknown. */
+  expectedBytes(): number;
 }
 
 /** Turns any thrown thing into the element's error codes. */
@@ -184,6 +186,7 @@ export class LayerLoader<T> {
         progress.streamlines = count;
         this.emit('progress', { ...progress });
       },
+      expectedBytes: () => progress.total,
     });
   }
 

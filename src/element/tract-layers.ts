@@ -173,6 +173,7 @@ export class TractLayer {
             this.setTracts(tracts);
           },
           onProgress: (count) => context.streamlines(count),
+          expectedBytes: () => context.expectedBytes(),
         },
         context.signal,
       );

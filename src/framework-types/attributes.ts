@@ -31,6 +31,8 @@ export interface BrainVolumeViewerAttributes {
   window?: string;
   renderer?: RendererRequest;
   'max-mosaic-size'?: NumberAttribute;
+  /** MB per tract layer; 0 = automatic. */
+  'gpu-memory-budget'?: NumberAttribute;
   'mosaic-slices'?: NumberAttribute;
   'mosaic-columns'?: NumberAttribute;
   /** #rgb or #rrggbb. */
@@ -132,6 +134,7 @@ export type BrainVolumeViewerProperties = Partial<
     | 'minTractLength'
     | 'tractOffset'
     | 'maxMosaicSize'
+    | 'gpuMemoryBudget'
     | 'mosaicSlices'
     | 'mosaicColumns'
     | 'hideVolume'

@@ -61,12 +61,12 @@ class ParseWorker {
    * Opens a stream: `take` gets every reply to it until it returns true. Returns the stream's id and
    * `send` for its chunks (transferred: they must be the caller's own), `end` and `cancel`.
    */
-  openStream(packing: TractPacking, take: ReplyHandler, fail: (error: Error) => void): { send(bytes: Uint8Array): void; end(): void; cancel(): void } {
+  openStream(packing: TractPacking, take: ReplyHandler, fail: (error: Error) => void): { send(bytes: Uint8Array, expectedBytes: number): void; end(): void; cancel(): void } {
     const id = this.nextId++;
     this.handlers.set(id, { take, fail });
     this.worker.postMessage({ id, kind: 'tracts-stream', packing } satisfies StreamRequest);
     return {
-      send: (bytes) => this.worker.postMessage({ id, kind: 'chunk', bytes } satisfies StreamRequest, ownBuffer(bytes)),
+      send: (bytes, expectedBytes) => this.worker.postMessage({ id, kind: 'chunk', bytes, expectedBytes } satisfies StreamRequest, ownBuffer(bytes)),
       end: () => this.worker.postMessage({ id, kind: 'end' } satisfies StreamRequest),
       cancel: () => {
         this.handlers.delete(id);
@@ -199,7 +199,7 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
     for await (const chunk of chunks) {
       // A refused file is not downloaded to its end (leaving the loop cancels the download).
       if (settled) break;
-      stream.send(chunk);
+      stream.send(chunk, callbacks.expectedBytes?.() ?? 0);
     }
     if (!settled) stream.end();
     return await done;

@@ -40,13 +40,14 @@ function failure(id: number, error: unknown): ParseReply {
 }
 
 /** Tractograms arriving chunk by chunk, by stream id. */
-const streams = new Map<number, { queue: ChunkQueue; abort: AbortController }>();
+const streams = new Map<number, { queue: ChunkQueue; abort: AbortController; expectedBytes: number }>();
 
 function onStream(request: StreamRequest): void {
   if (request.kind === 'tracts-stream') {
     const queue = new ChunkQueue();
     const abort = new AbortController();
-    streams.set(request.id, { queue, abort });
+    const stream = { queue, abort, expectedBytes: 0 };
+    streams.set(request.id, stream);
     const { id } = request;
     streamPackedTracts(
       queue,
@@ -54,6 +55,7 @@ function onStream(request: StreamRequest): void {
       {
         onPartial: (partial) => scope.postMessage({ id, partial }, packedBuffers(partial)),
         onProgress: (streamlines) => scope.postMessage({ id, streamlines }),
+        expectedBytes: () => stream.expectedBytes,
       },
       abort.signal,
     )
@@ -66,7 +68,10 @@ function onStream(request: StreamRequest): void {
   }
   const stream = streams.get(request.id);
   if (!stream) return;
-  if (request.kind === 'chunk') stream.queue.push(request.bytes);
+  if (request.kind === 'chunk') {
+    stream.expectedBytes = request.expectedBytes;
+    stream.queue.push(request.bytes);
+  }
   else if (request.kind === 'end') stream.queue.close();
   else {
     stream.abort.abort();

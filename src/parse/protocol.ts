@@ -22,7 +22,7 @@ export type ParseRequest =
  */
 export type StreamRequest =
   | { id: number; kind: 'tracts-stream'; packing: TractPacking }
-  | { id: number; kind: 'chunk'; bytes: Uint8Array }
+  | { id: number; kind: 'chunk'; bytes: Uint8Array; expectedBytes: number }
   | { id: number; kind: 'end' }
   | { id: number; kind: 'cancel' };
 

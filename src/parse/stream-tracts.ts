@@ -19,14 +19,19 @@ export interface PartialPolicy {
   growth: number;
   /** The first one shows at most this many (the first streamlines of the file): packing them is quick. */
   firstMax: number;
+  /** None once this many have come: packing (and drawing) more only delays the whole file. */
+  lastMax: number;
+  /** None once this share of the file's bytes (when its length is known) has come: the whole is near. */
+  lastShare: number;
 }
 
 /**
  * A quick file (parsed within 400 ms) is packed once. A long one shows its first 20 000 streamlines
- * (or what came) at 0.4 s, then all that came each time that is four times as many, at most once a
- * second: the partial packing adds up to about a third of the whole file's.
+ * (or what came) at 0.4 s, then all that came each time that is four times as many, at most every
+ * 2 s, up to 200 000 streamlines or half the file's bytes; then the whole file. Measured (bench/STREAMING.md): on 1M
+ * streamlines, partial pictures up to 1M doubled the time to `load` on two cores without a GPU.
  */
-export const PARTIAL_POLICY: PartialPolicy = { firstMs: 400, everyMs: 1000, growth: 4, firstMax: 20_000 };
+export const PARTIAL_POLICY: PartialPolicy = { firstMs: 400, everyMs: 2000, growth: 4, firstMax: 20_000, lastMax: 200_000, lastShare: 0.5 };
 /** Streamline counts go out at most this often. */
 const PROGRESS_EVERY_MS = 100;
 
@@ -35,6 +40,8 @@ export interface StreamTractsCallbacks {
   onPartial?(packed: PackedTracts): void;
   /** Streamlines parsed so far. */
   onProgress?(streamlines: number): void;
+  /** The file's length in bytes as the download says (Content-Length), 0 when unknown. */
+  expectedBytes?(): number;
 }
 
 /**
@@ -50,6 +57,15 @@ export async function streamPackedTracts(
   policy: PartialPolicy = PARTIAL_POLICY,
 ): Promise<PackedTracts> {
   const assembler = new TractogramAssembler();
+  let received = 0;
+  const counted = (async function* () {
+    for await (const chunk of chunks) {
+      received += chunk.length;
+      yield chunk;
+    }
+  })();
+  const expected = () => callbacks.expectedBytes?.() ?? 0;
+  const nearEnd = () => expected() > 0 && received >= policy.lastShare * expected();
   const start = performance.now();
   let shown = 0;
   let lastPartial = start;
@@ -57,6 +73,8 @@ export async function streamPackedTracts(
   const due = (now: number) =>
     callbacks.onPartial !== undefined &&
     assembler.streamlines > 0 &&
+    assembler.streamlines <= policy.lastMax &&
+    !nearEnd() &&
     assembler.streamlines >= shown * policy.growth &&
     now - lastPartial >= (shown === 0 ? policy.firstMs : policy.everyMs);
   const showPartial = () => {
@@ -73,7 +91,7 @@ export async function streamPackedTracts(
   // NOTE: also on a timer: a download that stalls after its first streamlines still shows them.
   const timer = callbacks.onPartial ? setInterval(showPartial, Math.max(20, Math.min(policy.firstMs, policy.everyMs) / 2)) : undefined;
   try {
-    const streamed = await streamTractogram(chunks, {
+    const streamed = await streamTractogram(counted, {
       ...(signal ? { signal } : {}),
       onBatch: (batch, progress) => {
         assembler.add(batch);

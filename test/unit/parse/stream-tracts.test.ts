@@ -21,7 +21,7 @@ import { prng, randomChunks } from '../../helpers/stream-feed.js';
 
 const PACKING = packingOf(DEFAULT_TRACT_STYLE);
 /** Partial pictures as soon as the streamlines have doubled, with no wait. */
-const EAGER = { firstMs: 0, everyMs: 0, growth: 2, firstMax: Infinity };
+const EAGER = { firstMs: 0, everyMs: 0, growth: 2, firstMax: Infinity, lastMax: Infinity, lastShare: 1 };
 
 async function* slowly(chunks: Uint8Array[]): AsyncGenerator<Uint8Array> {
   for (const chunk of chunks) {
@@ -113,13 +113,21 @@ describe('streamPackedTracts', () => {
   test('the first partial picture holds at most firstMax streamlines (the first of the file); later ones grow by the factor asked', async () => {
     const bytes = readShared('tracts/synthetic_10k.trk');
     const partials: number[] = [];
-    const policy = { firstMs: 0, everyMs: 0, growth: 4, firstMax: 100 };
+    const policy = { firstMs: 0, everyMs: 0, growth: 4, firstMax: 100, lastMax: Infinity, lastShare: 1 };
     // A first chunk of ~2300 streamlines: the first picture still holds only 100.
     const chunks = [bytes.subarray(0, 2_000_000), ...randomChunks(bytes.subarray(2_000_000), prng(9), 256 << 10)];
     await streamPackedTracts(slowly(chunks), PACKING, { onPartial: (p) => partials.push(streamlineCount(p)) }, undefined, policy);
     assert.equal(partials[0], 100);
     assert.ok(partials.length >= 2, `${partials}`);
     for (let i = 1; i < partials.length; i++) assert.ok(partials[i]! >= 4 * partials[i - 1]!, `${partials}`);
+    // None once lastMax have come.
+    const capped: number[] = [];
+    await streamPackedTracts(slowly(randomChunks(bytes, prng(9), 64 << 10)), PACKING, { onPartial: (p) => capped.push(streamlineCount(p)) }, undefined, { ...policy, firstMax: Infinity, growth: 1.5, lastMax: 2000 });
+    assert.ok(capped.length >= 2 && capped.every((n) => n <= 2000), `${capped}`);
+    // None once half the file's bytes have come (its length known).
+    const halves: number[] = [];
+    await streamPackedTracts(slowly(randomChunks(bytes, prng(9), 64 << 10)), PACKING, { onPartial: (p) => halves.push(streamlineCount(p)), expectedBytes: () => bytes.length }, undefined, { ...policy, firstMax: Infinity, growth: 1.5, lastShare: 0.5 });
+    assert.ok(halves.length >= 2 && halves.every((n) => n < 5200), `${halves}`);
   });
 
   test('a download that stalls after its first streamlines still shows them (the timer), then ends whole', async () => {
@@ -138,7 +146,7 @@ describe('streamPackedTracts', () => {
         },
       },
       undefined,
-      { firstMs: 10, everyMs: 10, growth: 2, firstMax: Infinity },
+      { firstMs: 10, everyMs: 10, growth: 2, firstMax: Infinity, lastMax: Infinity, lastShare: 1 },
     );
     const half = Math.floor(bytes.length / 2);
     queue.push(bytes.slice(0, half));
