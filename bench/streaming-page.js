@@ -5,7 +5,10 @@
 // which takes the whole-file path (download, then parse and pack): the same file, not streamed.
 const MNI = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
 
-window.streamBench = async ({ url, whole, sizePx }) => {
+/** The viewer's canvas as a PNG data URL (the context keeps its drawing buffer). */
+const canvasShot = (viewer) => viewer.shadowRoot.querySelector('canvas').toDataURL('image/png');
+
+window.streamBench = async ({ url, whole, sizePx, shots }) => {
   const viewer = document.createElement('brain-volume-viewer');
   viewer.style.width = viewer.style.height = `${sizePx}px`;
   viewer.setAttribute('opacity', '2');
@@ -16,6 +19,7 @@ window.streamBench = async ({ url, whole, sizePx }) => {
   const layer = document.createElement('bvv-tracts');
   let firstPicture = null;
   let firstCount = 0;
+  let firstShot = null;
   let loadMs = null;
   const shownCounts = new Set();
   let peakHeap = 0;
@@ -33,6 +37,7 @@ window.streamBench = async ({ url, whole, sizePx }) => {
     if (firstPicture === null) {
       firstPicture = performance.now() - t0;
       firstCount = n;
+      if (shots) firstShot = canvasShot(viewer);
     }
   });
   const loaded = new Promise((resolve, reject) => {
@@ -57,5 +62,6 @@ window.streamBench = async ({ url, whole, sizePx }) => {
     budget: layer.summary?.budget ?? null,
     peakPageHeapMb: peakHeap / 2 ** 20,
     renderer: viewer.renderer,
+    ...(shots ? { firstShot, wholeShot: canvasShot(viewer) } : {}),
   };
 };

@@ -4,7 +4,7 @@
 // the file streamed (parsed in the parse worker as it arrives, partial pictures) and for the same file
 // through the whole-file path (download, then parse). Written to bench/STREAMING.md.
 //
-//   npm run build && node bench/streaming.mjs [--only=10k,100k,1m]
+//   npm run build && node bench/streaming.mjs [--only=10k,100k,1m] [--shots]
 import { startDevServer } from '@web/dev-server';
 import { createReadStream, existsSync, statSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
@@ -24,6 +24,8 @@ const CASES = [
   { id: '1m', file: GENERATED.map((d) => join(d, 'synthetic_1m.trk')).find((f) => existsSync(f)), make: 'node --import tsx bench/prepare-scale.mjs' },
 ];
 const only = process.argv.find((a) => a.startsWith('--only='))?.slice(7).split(',');
+/** --shots: the largest case's first and last pictures (streamed) into docs/images/ for docs/large-data.md. */
+const shots = process.argv.includes('--shots');
 
 /** /bench-file/<id>: a case's file, with its Content-Length (a static server). */
 const files = new Map(CASES.filter((c) => c.file).map((c) => [c.id, c.file]));
@@ -58,7 +60,16 @@ try {
       page.setDefaultTimeout(0);
       await page.goto(`${base}/bench/streaming.html`);
       await page.waitForFunction(() => typeof window.streamBench === 'function' && customElements.get('brain-volume-viewer'));
-      const result = await page.evaluate((params) => window.streamBench(params), { url: `/bench-file/${c.id}`, whole, sizePx: SIZE_PX });
+      const shoot = shots && !whole && c === CASES.filter((k) => k.file).at(-1);
+      const result = await page.evaluate((params) => window.streamBench(params), { url: `/bench-file/${c.id}`, whole, sizePx: SIZE_PX, shots: shoot });
+      if (shoot) {
+        for (const [key, name] of [['firstShot', 'first'], ['wholeShot', 'whole']]) {
+          const file = join(ROOT, 'docs', 'images', `streaming-${c.id}-${name}.png`);
+          writeFileSync(file, Buffer.from(result[key].split(',')[1], 'base64'));
+          console.log(`wrote ${file}`);
+          delete result[key];
+        }
+      }
       await page.close();
       rows.push({ c, whole, result });
       const r = result;

@@ -42,6 +42,8 @@ export interface BudgetFit {
   gpuBytes: number;
   /** The budget counted WebGL2's texture copy for pulled segments (wide lines, tubes). */
   pulled: boolean;
+  /** The budget it was cut to, bytes. */
+  budget: number;
 }
 
 /** A `bad-attribute` or packing problem, reported on the layer's element (or the viewer for the root layers). */
@@ -269,7 +271,7 @@ export class TractLayer {
     const budget = this.host.gpuBudgetBytes;
     const kept = tractsWithinBudget(geometry, budget, pulled);
     const previous = this.fit;
-    this.fit = { kept, of: geometry.tractCount, gpuBytes: fibreGpuBytes(geometry, kept, pulled), pulled };
+    this.fit = { kept, of: geometry.tractCount, gpuBytes: fibreGpuBytes(geometry, kept, pulled), pulled, budget };
     if (announce && kept < geometry.tractCount && (previous?.kept !== kept || previous.of !== geometry.tractCount)) {
       const detail = { layer: 'tracts', kept, of: geometry.tractCount, gpuMb: this.fit.gpuBytes / 2 ** 20, budgetMb: budget / 2 ** 20, ...(this.element ? { target: this.element } : {}) };
       this.host.dispatchEvent(new CustomEvent('gpu-budget', { detail }));
@@ -277,12 +279,19 @@ export class TractLayer {
     return geometryPrefix(geometry, kept);
   }
 
-  /** The budget changed, or the style now draws pulled segments (or no longer): packs again when the cut would change. */
+  /** The budget changed, or the style now draws pulled segments (or no longer): packs again only when the cut changes. */
   refit(): void {
-    if (!this.tracts || !this.fit) return;
+    const { fibres, fit } = this;
+    if (!this.tracts || !fibres || !fit) return;
     const pulled = pullsSegments(this.style);
-    const fitsWhole = this.fit.kept === this.fit.of && this.fit.pulled === pulled && this.fit.gpuBytes <= this.host.gpuBudgetBytes;
-    if (fitsWhole) return;
+    const budget = this.host.gpuBudgetBytes;
+    if (fit.pulled === pulled && fit.budget === budget) return;
+    // All of it is on the GPU: the packed summary (its starts) says whether all of it still fits.
+    if (fit.kept === fit.of && tractsWithinBudget(fibres, budget, pulled) === fit.of) {
+      this.fit = { ...fit, pulled, budget, gpuBytes: fibreGpuBytes(fibres, fit.of, pulled) };
+      this.updateElement();
+      return;
+    }
     this.setTracts(this.tracts);
   }
 

@@ -26,12 +26,12 @@ export interface PartialPolicy {
 }
 
 /**
- * A quick file (parsed within 400 ms) is packed once. A long one shows its first 20 000 streamlines
+ * A quick file (parsed within 400 ms) is packed once. A long one shows its first 5000 streamlines
  * (or what came) at 0.4 s, then all that came each time that is four times as many, at most every
  * 2 s, up to 200 000 streamlines or half the file's bytes; then the whole file. Measured (bench/STREAMING.md): on 1M
  * streamlines, partial pictures up to 1M doubled the time to `load` on two cores without a GPU.
  */
-export const PARTIAL_POLICY: PartialPolicy = { firstMs: 400, everyMs: 2000, growth: 4, firstMax: 20_000, lastMax: 200_000, lastShare: 0.5 };
+export const PARTIAL_POLICY: PartialPolicy = { firstMs: 400, everyMs: 2000, growth: 4, firstMax: 5000, lastMax: 200_000, lastShare: 0.5 };
 /** Streamline counts go out at most this often. */
 const PROGRESS_EVERY_MS = 100;
 

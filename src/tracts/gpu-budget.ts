@@ -3,6 +3,9 @@
 // budget's size (a larger budget keeps a superset), and their buffers are prefixes of the packed ones.
 import { FIBRE_VERTEX_BYTES, PADDING_VERTICES, type FibreGeometry } from './fibre-geometry.js';
 
+/** What the byte count reads of a packed layer (its starts survive when the packed arrays are dropped). */
+type BudgetGeometry = Pick<FibreGeometry, 'vertexStarts' | 'simplifiedVertexStarts' | 'lineStarts' | 'simplifiedStarts' | 'scalarInfo' | 'tractCount'>;
+
 /** Bytes a vertex takes in WebGL2's texture copy for pulled segments (wide lines, tubes): fibre-pass.ts. */
 const PULLED_TEXTURE_BYTES_PER_VERTEX = 16;
 /** The automatic budget: 1 GiB, or a quarter of the device's memory (navigator.deviceMemory) when smaller. */
@@ -26,16 +29,18 @@ export function gpuBudgetBytes(mb: number, deviceMemoryGiB?: number): number {
  * (12 B a vertex, with their padding), their scalars, both index buffers, a selection byte per vertex
  * and, when `pulled` (WebGL2 wide lines and tubes), the texture copy of the vertices those draw.
  */
-export function fibreGpuBytes(g: FibreGeometry, tracts = g.tractCount, pulled = false): number {
+export function fibreGpuBytes(g: BudgetGeometry, tracts = g.tractCount, pulled = false): number {
   const full = g.vertexStarts[tracts]! + 2 * PADDING_VERTICES;
   const simplified = g.simplifiedVertexStarts[tracts]! + 2 * PADDING_VERTICES;
-  const perVertex = FIBRE_VERTEX_BYTES + (g.scalars ? 4 : 0) + 1;
+  // NOTE: scalars are packed exactly when there is a scalar colouring (scalarInfo), which a packed
+  // summary without its arrays still says.
+  const perVertex = FIBRE_VERTEX_BYTES + (g.scalarInfo ? 4 : 0) + 1;
   const indices = 4 * (g.lineStarts[tracts]! + g.simplifiedStarts[tracts]!);
   return (full + simplified) * perVertex + indices + (pulled ? (full + simplified) * PULLED_TEXTURE_BYTES_PER_VERTEX : 0);
 }
 
 /** Most tracts (a prefix in fraction-hash order) whose buffers fit `budgetBytes`. */
-export function tractsWithinBudget(g: FibreGeometry, budgetBytes: number, pulled = false): number {
+export function tractsWithinBudget(g: BudgetGeometry, budgetBytes: number, pulled = false): number {
   if (fibreGpuBytes(g, g.tractCount, pulled) <= budgetBytes) return g.tractCount;
   let lo = 0;
   let hi = g.tractCount;
