@@ -23,6 +23,7 @@ import { RegionDrag } from './element/region-drag.js';
 import { canvasPng } from './element/snapshot.js';
 import { LoadStatus, statusOverlay, statusStyles } from './element/status-overlay.js';
 import { parseVolumeBytes } from './element/volume-bytes.js';
+import { defaultMaxVolumeBytes } from './volume/ome-zarr.js';
 import { ViewerLayers, type TransformedLayer } from './element/viewer-layers.js';
 import { selectStreamlines } from './loaders/select.js';
 import { writeTck } from './loaders/write-tck.js';
@@ -75,6 +76,7 @@ const DOM_ONLY_PROPERTIES: ReadonlySet<PropertyKey> = new Set([
   'interactionScale',
   'hideColorbar',
   'pickMovesSlices',
+  'maxVolumeMb',
 ]);
 /** URL attributes, by the layer they load (`tracts` has implicit tract layers of its own). */
 const URL_ATTRIBUTES = { src: 'volume', surfaces: 'surfaces', overlays: 'overlays', network: 'network' } as const;
@@ -144,7 +146,11 @@ export class BrainVolumeViewer extends LitElement {
   `;
   static override styles = [BrainVolumeViewer.baseStyles, controlsStyles, statusStyles, colourBarStyles];
 
-  /** Volume URL: NIfTI-1/2 (`.nii`, `.nii.gz`), MGH/MGZ or a mosaic image, detected by content. Setting it again retries. */
+  /**
+   * Volume URL: NIfTI-1/2 (`.nii`, `.nii.gz`), MGH/MGZ or a mosaic image, detected by content; or an
+   * OME-Zarr image, a URL whose path ends in `.zarr` or `.zarr/` (coarsest level first, then the
+   * finest that fits `max-volume-mb` and the device). Setting it again retries.
+   */
   @property({ hasChanged: alwaysChanged }) src = '';
   /** Tractogram URL: TrackVis `.trk`, MRtrix `.tck` or TRX `.trx`, gzip allowed. */
   @property({ hasChanged: alwaysChanged }) tracts = '';
@@ -170,6 +176,12 @@ export class BrainVolumeViewer extends LitElement {
   @property() renderer: RendererRequest = 'auto';
   /** Largest mosaic texture side on the WebGL1 path; 0 = the device limit capped at 4096. */
   @property({ type: Number, attribute: 'max-mosaic-size' }) maxMosaicSize = 0;
+  /**
+   * Most MiB of voxels (one frame) an OME-Zarr `src` may bring: the finest level within it (and the
+   * device's texture limit) is shown. 0 = 256 MiB, or a quarter of `navigator.deviceMemory` when that
+   * is less. Read when a load starts.
+   */
+  @property({ type: Number, attribute: 'max-volume-mb' }) maxVolumeMb = 0;
   /** Slices in a mosaic image given as `src` (PNG or JPEG, the paper's input format). */
   @property({ type: Number, attribute: 'mosaic-slices' }) mosaicSlices = 0;
   /** Tiles per row of a mosaic image given as `src`. */
@@ -304,6 +316,8 @@ export class BrainVolumeViewer extends LitElement {
   @state() private controlsCollapsed = false;
 
   private readonly status = new LoadStatus();
+  /** The last valid `max-volume-mb` (0: the device default). */
+  private volumeBudgetMb = 0;
   private gpu: ViewerSlot | null = null;
   private stage: HTMLElement | null = null;
   private readonly scheduler = new FrameScheduler(this, { drawFrame: () => this.drawFrame() });
@@ -382,6 +396,9 @@ export class BrainVolumeViewer extends LitElement {
         },
         requestFrame: () => this.scheduler.requestFrame(),
         parseVolumeBytes: (bytes, owned) => parseVolumeBytes(bytes, owned, { slices: this.mosaicSlices, columns: this.mosaicColumns }),
+        get maxVolumeBytes() {
+          return viewer.volumeBudgetMb > 0 ? viewer.volumeBudgetMb * 2 ** 20 : defaultMaxVolumeBytes(deviceMemoryGiB());
+        },
       },
       this.scheduler,
     );
@@ -762,6 +779,8 @@ export class BrainVolumeViewer extends LitElement {
     paintColourBars(this.renderRoot);
     const rendererChanged = (['renderer', 'maxMosaicSize'] as const).some((p) => changed.has(p) && changed.get(p) !== undefined);
     if (rendererChanged) this.createRenderer();
+    // Before `src`: a load started in this update reads the budget.
+    if (changed.has('maxVolumeMb')) this.applyVolumeBudget();
     for (const [property, layer] of Object.entries(URL_ATTRIBUTES) as [keyof typeof URL_ATTRIBUTES, LayerName][]) {
       if (!changed.has(property)) continue;
       // Removing (or emptying) the attribute stops its running load (its progress bar goes: `abort`)
@@ -791,6 +810,18 @@ export class BrainVolumeViewer extends LitElement {
     // Progress, notices and the panel are DOM: redrawing the brain for each progress event of a
     // large download cost a whole frame each (8 frames while the 100k tracts loaded).
     if ([...changed.keys()].some((key) => !DOM_ONLY_PROPERTIES.has(key))) this.scheduler.requestFrame();
+  }
+
+  /** `max-volume-mb`: a number of MiB, 0 for the device default; anything else fires `error` (code `bad-attribute`) and the previous value stays. */
+  private applyVolumeBudget(): void {
+    const mb = this.maxVolumeMb;
+    if (Number.isFinite(mb) && mb >= 0) {
+      this.volumeBudgetMb = mb;
+      return;
+    }
+    const message = `max-volume-mb: "${String(mb)}" is not a number of MiB (0 or more; 0 = the device default); the previous value stays.`;
+    const detail: ErrorEventDetail = { layer: 'volume', url: '', code: 'bad-attribute', attribute: 'max-volume-mb', message };
+    this.dispatchEvent(new CustomEvent('error', { detail }));
   }
 
   /** Parses a slice or clip attribute; a refused value fires `error` (code `bad-attribute`) and the previous one stays. */
@@ -873,6 +904,12 @@ export class BrainVolumeViewer extends LitElement {
     return scale < 1 ? 'draft' : 'drawn';
   }
 
+}
+
+/** `navigator.deviceMemory` (GiB; Chromium only), undefined where the browser does not tell. */
+function deviceMemoryGiB(): number | undefined {
+  const memory = typeof navigator === 'undefined' ? undefined : (navigator as { deviceMemory?: unknown }).deviceMemory;
+  return typeof memory === 'number' ? memory : undefined;
 }
 
 /** The tag name. */

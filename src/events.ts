@@ -43,11 +43,16 @@ export interface LoadEventDetail extends LayerTarget {
 
 export interface ProgressEventDetail extends LayerTarget {
   layer: LayerName;
-  /** Bytes received so far. */
+  /** Bytes received so far (chunks read, with `unit: 'chunks'`). */
   loaded: number;
-  /** Bytes expected (Content-Length), 0 when the server does not say. */
+  /** Bytes expected (Content-Length), 0 when the server does not say; chunks in all with `unit: 'chunks'`. */
   total: number;
+  /** What `loaded` and `total` count: absent for bytes; `chunks` for an OME-Zarr `src` (every level it reads). */
+  unit?: ProgressUnit;
 }
+
+/** What a `progress` event counts besides bytes. */
+export type ProgressUnit = 'chunks';
 
 export interface ErrorEventDetail extends LayerTarget {
   /**

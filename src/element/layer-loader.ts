@@ -4,7 +4,7 @@ import type { SizeGuard } from '../loaders/size-guard.js';
 import { decompressIfGzip } from '../net/decompress.js';
 import { FetchError, fetchBytes, toBytes } from '../net/fetch-bytes.js';
 import type { FetchBytesHook, LayerSource } from '../types.js';
-import type { ErrorEventDetail, LayerName, ViewerErrorCode } from '../events.js';
+import type { ErrorEventDetail, LayerName, ProgressEventDetail, ProgressUnit, ViewerErrorCode } from '../events.js';
 import type { Volume } from '../loaders/types.js';
 
 export type { LayerSource } from '../types.js';
@@ -41,7 +41,24 @@ export interface LayerSpec<T> {
   sizeGuard?: () => SizeGuard;
   /** Puts the data on screen; throwing keeps the previous data and reports the error. */
   apply: (value: T) => void;
+  /**
+   * A URL this layer reads itself, in many requests (an OME-Zarr image: metadata, then chunks),
+   * instead of fetching one file and parsing it: the task to run, or null for an ordinary file.
+   */
+  loadsItself?: (url: string) => LoadTask<T> | null;
 }
+
+/** What a layer's own load task is given: the abort signal, progress, and a way to show data before the end. */
+export interface LoadStep<T> {
+  readonly signal: AbortSignal;
+  /** Fires `progress` (nothing once the load was replaced); `unit` says what is counted. */
+  progress(loaded: number, total: number, unit?: ProgressUnit): void;
+  /** Puts an intermediate result on screen (a coarse level) without `load`; nothing once replaced. */
+  show(value: T): void;
+}
+
+/** Reads a source and resolves with the final data (shown by the loader, which then fires `load`). */
+export type LoadTask<T> = (step: LoadStep<T>) => Promise<T>;
 
 /** Turns any thrown thing into the element's error codes. */
 export function errorCode(error: unknown): ViewerErrorCode {
@@ -91,30 +108,59 @@ export class LayerLoader<T> {
   ) {}
 
   /** Starts loading `source`; resolves when it is applied, failed or replaced (never rejects), saying which. */
-  async load(source: LayerSource<T>): Promise<'applied' | 'failed' | 'replaced'> {
+  load(source: LayerSource<T>): Promise<'applied' | 'failed' | 'replaced'> {
+    if (typeof source === 'string') {
+      const own = this.spec.loadsItself?.(source.trim());
+      if (own) return this.run(source, own);
+    }
+    return this.run(typeof source === 'string' ? source : '', async ({ signal }) => {
+      if (this.spec.isParsed(source)) return source;
+      if (typeof source === 'string') {
+        const urls = splitUrls(source);
+        const files = await this.fetchAll(urls, signal);
+        return this.spec.parse(await Promise.all(files.map((f) => this.inflate(f))), urls);
+      }
+      return this.spec.parse([await this.inflate(await toBytes(source as ArrayBuffer | ArrayBufferView | Blob))], ['']);
+    });
+  }
+
+  /** True while a load runs. */
+  get running(): boolean {
+    return this.controller !== null;
+  }
+
+  /**
+   * Runs a load task under this loader's contract (`url` names it in the events): a newer load
+   * aborts it, its result is applied and `load` fires, a failure fires `error` and leaves what is on
+   * screen (including what the task showed on the way). Never rejects.
+   */
+  async run(url: string, task: LoadTask<T>): Promise<'applied' | 'failed' | 'replaced'> {
     this.abort();
     const controller = new AbortController();
     this.controller = controller;
-    const url = typeof source === 'string' ? source : '';
     this.url = url;
     this.loads.beginLoad();
+    const signal = controller.signal;
+    const step: LoadStep<T> = {
+      signal,
+      progress: (loaded, total, unit) => {
+        if (signal.aborted) return;
+        const detail: ProgressEventDetail = { layer: this.spec.layer, loaded, total };
+        if (unit) detail.unit = unit;
+        this.emit('progress', detail);
+      },
+      show: (value) => {
+        if (!signal.aborted) this.spec.apply(value);
+      },
+    };
     try {
-      let value: T;
-      if (this.spec.isParsed(source)) {
-        value = source;
-      } else if (typeof source === 'string') {
-        const urls = splitUrls(source);
-        const files = await this.fetchAll(urls, controller.signal);
-        value = await this.spec.parse(await Promise.all(files.map((f) => this.inflate(f))), urls);
-      } else {
-        value = await this.spec.parse([await this.inflate(await toBytes(source as ArrayBuffer | ArrayBufferView | Blob))], ['']);
-      }
-      if (controller.signal.aborted) return 'replaced';
+      const value = await task(step);
+      if (signal.aborted) return 'replaced';
       this.spec.apply(value);
       this.emit('load', { layer: this.spec.layer, url });
       return 'applied';
     } catch (error) {
-      if (controller.signal.aborted || (error instanceof FetchError && error.code === 'aborted')) return 'replaced';
+      if (signal.aborted || (error instanceof FetchError && error.code === 'aborted')) return 'replaced';
       const cause = error instanceof UrlError ? error.cause : error;
       const detail: ErrorEventDetail = {
         layer: this.spec.layer,

@@ -9,6 +9,8 @@ export interface LayerStatus {
   state: 'loading' | 'error';
   loaded: number;
   total: number;
+  /** 'chunks' when `loaded` and `total` count an OME-Zarr image's chunks, else bytes. */
+  unit?: ProgressEventDetail['unit'];
   code?: string;
   message?: string;
 }
@@ -33,8 +35,8 @@ export class LoadStatus {
   /** By layer, and for layer children by child: several `<bvv-tracts>` each show their own. */
   readonly layers = new Map<unknown, LayerStatus>();
 
-  progress({ layer, loaded, total, target }: ProgressEventDetail): void {
-    this.layers.set(target ?? layer, { layer, state: 'loading', loaded, total, ...nameOf(target) });
+  progress({ layer, loaded, total, unit, target }: ProgressEventDetail): void {
+    this.layers.set(target ?? layer, { layer, state: 'loading', loaded, total, ...(unit ? { unit } : {}), ...nameOf(target) });
   }
 
   loaded({ layer, target }: { layer: LayerName; target?: Element }): void {
@@ -64,6 +66,12 @@ function nameOf(target: Element | undefined): { name?: string } {
   return name ? { name } : {};
 }
 
+/** "3.1 of 8.4 MB", or for an OME-Zarr image "12 of 60 chunks". */
+function progressText(item: LayerStatus): string {
+  if (item.unit === 'chunks') return `${item.loaded}${item.total ? ` of ${item.total}` : ''} chunks`;
+  return `${megabytes(item.loaded)}${item.total ? ` of ${megabytes(item.total)}` : ''} MB`;
+}
+
 /** Megabytes with one decimal, for the progress text. */
 function megabytes(bytes: number): string {
   return (bytes / 1e6).toFixed(1);
@@ -85,7 +93,7 @@ export function statusOverlay(
       const label = item.name ? `${LAYER_LABELS[item.layer]} (${item.name})` : LAYER_LABELS[item.layer];
       return item.state === 'loading'
         ? html`<div class="progress" part="progress">
-            <span class="label">${label}: ${megabytes(item.loaded)}${item.total ? ` of ${megabytes(item.total)}` : ''} MB</span>
+            <span class="label">${label}: ${progressText(item)}</span>
             <progress part="progress-bar" aria-label="${label} loading" max=${item.total || nothing}
               .value=${item.total ? Math.min(item.loaded, item.total) : 0}></progress>
           </div>`

@@ -19,7 +19,10 @@ import { composeAffine, parseTransform } from '../scene/layer-transforms.js';
 import { volumeSpace, type VolumeSpace } from '../scene/volume-space.js';
 import { intensityStats, volumeFrame, volumeFrames, type IntensityStats } from '../volume/intensity-window.js';
 import { asColourVolume, colourIntensity } from '../volume/colour-volume.js';
-import { LayerLoader, errorCode, isVolume, layerError, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadTracker } from './layer-loader.js';
+import { LayerLoader, errorCode, isVolume, layerError, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadStep, type LoadTracker } from './layer-loader.js';
+import { credentialsFor } from '../net/fetch-bytes.js';
+import { defaultMaxVolumeBytes } from '../volume/ome-zarr.js';
+import { isOmeZarrUrl, loadOmeZarrVolume, readOmeZarrFrame, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, type TractLayerStyle } from '../tracts/tract-layer-style.js';
 import { TractLayer, tractLayersBounds, tractProblemDetail, type TractLayerProblem, type TractLayersHost } from './tract-layers.js';
@@ -37,6 +40,8 @@ export interface ViewerLayersHost extends LayerLoaderHost {
   requestFrame(): void;
   /** Volume bytes to a Volume (NIfTI/MGH by content, or a mosaic image cut by the element's attributes). */
   parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume>;
+  /** Most bytes of one frame's voxels an OME-Zarr `src` may bring (`max-volume-mb`), read when its load starts; absent: the default. */
+  readonly maxVolumeBytes?: number;
 }
 
 /**
@@ -54,6 +59,12 @@ export class ViewerLayers {
   /** The `frame` asked for, and the one on show. */
   private requestedFrame = 0;
   shownFrame = 0;
+  /** Where each volume read from an OME-Zarr image came from (to read another frame of it). */
+  private readonly omeZarrSources = new WeakMap<Volume, OmeZarrVolumeSource>();
+  /** The OME-Zarr image of the volume on show (null for any other volume). */
+  private omeZarr: OmeZarrVolumeSource | null = null;
+  /** The read of another frame of the OME-Zarr image that runs (not a new `src`), if any. */
+  private frameRead: object | null = null;
   volumeStats: IntensityStats | null = null;
   /** The volume's cube in the world, after `volume-transform`. */
   volumePlacement: VolumeSpace | null = null;
@@ -124,6 +135,7 @@ export class ViewerLayers {
         isParsed: isVolume,
         parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, this.ownsBytes(urls)),
         apply: (volume) => this.setVolume(volume),
+        loadsItself: (url) => (isOmeZarrUrl(url) ? (step) => this.loadOmeZarr(url, step) : null),
       }),
       surfaces: new LayerLoader<Surface[]>(host, loads, {
         layer: 'surfaces',
@@ -151,6 +163,8 @@ export class ViewerLayers {
 
   /** Starts loading a layer from a source (URLs or data), or with null removes its data. */
   load<K extends keyof ViewerLayers['loaders']>(layer: K, source: LayerSource<unknown> | null): void {
+    // A new volume replaces a running read of another frame: that read is not the one to wait for.
+    if (layer === 'volume') this.frameRead = null;
     if (source !== null) {
       void (this.loaders[layer] as LayerLoader<unknown>).load(source);
       return;
@@ -168,19 +182,89 @@ export class ViewerLayers {
     if (drawn && (drawn.components ?? 1) !== 1 && drawn.components !== 3) {
       throw new LoaderError('unsupported', `This ${drawn.datatype} volume has ${drawn.components} values per voxel; the viewer shows one value or a colour per voxel.`);
     }
+    const source = volume ? (this.omeZarrSources.get(volume) ?? null) : null;
+    if (source) {
+      // One frame of the image, read at the `frame` asked for (loadOmeZarr reported one past the last).
+      this.showFrame(volume, drawn, 0);
+      this.omeZarr = source;
+      this.shownFrame = source.frame;
+      // `frame` changed while this level was read: read that frame once this load has finished.
+      if (this.requestedFrame !== source.frame && this.requestedFrame < source.frames) queueMicrotask(() => this.readOmeZarrFrame());
+      return;
+    }
     let frame = this.requestedFrame;
     if (drawn && frame >= volumeFrames(drawn)) {
       this.reportFrame(frame, volumeFrames(drawn), 'frame 0 is shown');
       frame = 0;
     }
     this.showFrame(volume, drawn, frame);
+    this.omeZarr = null;
+  }
+
+  /**
+   * An OME-Zarr `src`: the coarsest level shown first, then the finest that fits `max-volume-mb` and
+   * the renderer (ome-zarr-volume.ts); progress counts chunks over both levels.
+   */
+  private async loadOmeZarr(url: string, step: LoadStep<Volume>): Promise<Volume> {
+    if (this.host.fetchBytes) {
+      throw new LoaderError('unsupported', `${url} is an OME-Zarr image, read in many requests; a fetchBytes hook hands over one file per URL. Pass the credentials in requestInit instead.`);
+    }
+    const credentials = credentialsFor(this.host.crossorigin);
+    const requestInit = credentials ? { ...this.host.requestInit, credentials } : this.host.requestInit;
+    const { volume, source } = await loadOmeZarrVolume(url, {
+      signal: step.signal,
+      requestInit,
+      maxVolumeBytes: this.host.maxVolumeBytes ?? defaultMaxVolumeBytes(),
+      limit: () => this.host.slot?.volumeTextureLimit ?? null,
+      frameOf: (frames) => {
+        if (this.requestedFrame < frames) return this.requestedFrame;
+        this.reportFrame(this.requestedFrame, frames, 'frame 0 is shown');
+        return 0;
+      },
+      onProgress: (loaded, total) => step.progress(loaded, total, 'chunks'),
+      onCoarse: (coarse, coarseSource) => {
+        this.omeZarrSources.set(coarse, coarseSource);
+        step.show(coarse);
+      },
+    });
+    this.omeZarrSources.set(volume, source);
+    return volume;
+  }
+
+  /**
+   * `frame` of an OME-Zarr volume: reads that frame of the level on show, with the volume's
+   * `progress`, `load` and `abort` events (a newer frame replaces a running read). While a new
+   * `src` loads, nothing: that load reads the frame asked for, or reads it after (setVolume).
+   */
+  private readOmeZarrFrame(): void {
+    const source = this.omeZarr;
+    const loader = this.loaders.volume;
+    if (!source || (loader.running && !this.frameRead)) return;
+    const frame = this.requestedFrame;
+    if (frame === source.frame && !this.frameRead) return;
+    if (frame >= source.frames) {
+      this.reportFrame(frame, source.frames, `frame ${this.shownFrame} stays`);
+      return;
+    }
+    const token = {};
+    this.frameRead = token;
+    void loader
+      .run(source.url, async (step) => {
+        const read = await readOmeZarrFrame(source, frame, { signal: step.signal, onProgress: (loaded, total) => step.progress(loaded, total, 'chunks') });
+        this.omeZarrSources.set(read.volume, read.source);
+        return read.volume;
+      })
+      .finally(() => {
+        if (this.frameRead === token) this.frameRead = null;
+      });
   }
 
   /** The volume as drawn (colour volumes as three components per voxel), every frame. */
   private drawnVolume: Volume | null = null;
 
-  /** Frames of the volume (0 without one). */
+  /** Frames of the volume (0 without one); of an OME-Zarr image, its `t` axis (one frame is read at a time). */
   get frames(): number {
+    if (this.omeZarr) return this.omeZarr.frames;
     return this.drawnVolume ? volumeFrames(this.drawnVolume) : 0;
   }
 
@@ -191,6 +275,10 @@ export class ViewerLayers {
       return;
     }
     this.requestedFrame = frame;
+    if (this.omeZarr) {
+      this.readOmeZarrFrame();
+      return;
+    }
     const drawn = this.drawnVolume;
     if (!drawn || frame === this.shownFrame) return;
     if (frame >= volumeFrames(drawn)) {

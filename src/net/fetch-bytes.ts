@@ -26,7 +26,7 @@ export interface FetchOptions {
 }
 
 /** Credentials mode the `crossorigin` attribute asks for, as <img crossorigin> defines it. */
-function credentialsFor(crossOrigin: string | null | undefined): RequestCredentials | undefined {
+export function credentialsFor(crossOrigin: string | null | undefined): RequestCredentials | undefined {
   if (crossOrigin === 'use-credentials') return 'include';
   if (crossOrigin === 'anonymous' || crossOrigin === '') return 'same-origin';
   return undefined;

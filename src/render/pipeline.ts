@@ -109,6 +109,9 @@ export abstract class Pipeline {
     for (let i = 0; i < count; i++) this.layers.push(ColourDepthTargets.create(this.gl, this.registry, storage));
   }
 
+  /** What volume texture this device holds, with a viewer's `max-mosaic-size` (null: the device limit). */
+  abstract volumeTextureLimit(maxMosaicSize: number | null): VolumeTextureLimit;
+
   /** Uploads a viewer's volume into `registry`; throws RangeError if the device cannot hold it. */
   abstract createVolume(volume: Volume, registry: GpuResourceRegistry, maxMosaicSize: number | null): VolumeSampler;
 
@@ -289,6 +292,10 @@ export class Webgl2Pipeline extends Pipeline {
     return this.overlayPass.update(resources.composite, resources.overlays, frame.overlays, overlayGridDims(base.dims, edgesMm, frame.overlays), base.id);
   }
 
+  volumeTextureLimit(): VolumeTextureLimit {
+    return { kind: '3d', maxSide: this.capabilities.max3dTextureSize };
+  }
+
   createVolume(volume: Volume, registry: GpuResourceRegistry): VolumeSampler {
     return new Texture3dSampler(this.gl, registry, volume, this.capabilities.floatLinear, this.capabilities.max3dTextureSize);
   }
@@ -378,11 +385,25 @@ export class Webgl1Pipeline extends Pipeline {
   }
 
   /** The mosaic is no larger than `max-mosaic-size`, the device limit, and 4096 by default. */
+  volumeTextureLimit(maxMosaicSize: number | null): VolumeTextureLimit {
+    return { kind: 'mosaic', maxSize: this.mosaicSize(maxMosaicSize) };
+  }
+
   createVolume(volume: Volume, registry: GpuResourceRegistry, maxMosaicSize: number | null): VolumeSampler {
+    return new MosaicSampler(this.gl, registry, volume, this.mosaicSize(maxMosaicSize));
+  }
+
+  private mosaicSize(maxMosaicSize: number | null): number {
     const requested = maxMosaicSize && maxMosaicSize > 0 ? maxMosaicSize : DEFAULT_MAX_MOSAIC_SIZE;
-    return new MosaicSampler(this.gl, registry, volume, Math.min(this.deviceMaxMosaicSize, requested));
+    return Math.min(this.deviceMaxMosaicSize, requested);
   }
 }
+
+/**
+ * The largest volume a pipeline holds: a 3D texture of at most `maxSide` voxels a side (WebGL2), or
+ * a mosaic of at most `maxSize`² texels (WebGL1; larger volumes are box-filtered to fit, planMosaic).
+ */
+export type VolumeTextureLimit = { kind: '3d'; maxSide: number } | { kind: 'mosaic'; maxSize: number };
 
 /** Renderer names of software rasterizers, as browsers report them. */
 const SOFTWARE_RENDERERS = /swiftshader|llvmpipe|softpipe|software|basic render/i;

@@ -7,7 +7,7 @@ import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 import type { FrameState } from './frame-state.js';
 import { GpuContext, type ContextClient } from './gpu-context.js';
 import { GpuResourceRegistry, type GpuResourceCounts } from './gpu-resources.js';
-import type { ViewerResources } from './pipeline.js';
+import type { ViewerResources, VolumeTextureLimit } from './pipeline.js';
 import type { MeshGeometry } from './mesh-geometry.js';
 import { MosaicSampler } from './volume-samplers.js';
 import { OverlayComposite, type OverlayData } from './overlay-pass.js';
@@ -70,6 +70,12 @@ export class ViewerSlot implements ContextClient {
   /** The mosaic the WebGL1 path packed the volume into (null on WebGL2). */
   get mosaicLayout(): MosaicLayout | null {
     return this.resources.volume instanceof MosaicSampler ? this.resources.volume.layout : null;
+  }
+
+  /** The largest volume texture this slot's context holds (with its `max-mosaic-size`); null without a live context. */
+  get volumeTextureLimit(): VolumeTextureLimit | null {
+    const pipeline = this.context.pipeline;
+    return pipeline && !this.released ? pipeline.volumeTextureLimit(this.maxMosaicSize) : null;
   }
 
   /** Uploads a volume's first frame (3D texture or mosaic); throws RangeError if the device cannot hold it. */
