@@ -134,6 +134,11 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   overlay: { chromium: [0.021, 0], firefox: [0.028, 0], webkit: [0.045, 0] },
   'volume-frame': { chromium: [0.031, 8], firefox: [0.0, 0], webkit: [0.018, 0] },
   'overlay-slice': { chromium: [0.002, 0], firefox: [0.008, 0], webkit: [0.008, 0] },
+  // ome-zarr-src.test.ts: the MNI T1 as OME-Zarr (NGFF 0.4 and 0.5) against the same T1 as NIfTI, both
+  // paths (the same voxels and affine: identical pixels); a frame of the 5D image against the reference
+  // (7 silhouette pixels of the cube in Chromium, off by at most 9 levels). Chromium only so far.
+  'ome-zarr-vs-nifti': { chromium: [0.0, 0] },
+  'ome-zarr-5d-frame': { chromium: [0.03, 7] },
 };
 
 /** BOUND_FACTOR × the worst engine's measurement, at least the floors; the mean rounded up to 0.01. */
