@@ -5,33 +5,41 @@ import terser from '@rollup/plugin-terser';
 import esbuild from 'rollup-plugin-esbuild';
 import { glslRollup } from './scripts/glsl-plugin.mjs';
 
-// NOTE: zarrita loads its blosc, lz4 and zstd codecs with import(), each about 0.6 MB of WebAssembly
-// as base64: the element's bundles leave them in files of their own next to the bundle
-// (dist/codecs/), fetched only by an OME-Zarr image that uses them; bundles that must be one file
-// (Node, the Python widget, which is imported from a blob: URL) inline them (inlineDynamicImports).
 const plugins = () => [glslRollup(), nodeResolve({ browser: true }), esbuild({ target: 'es2022', tsconfig: 'tsconfig.json' })];
+
+// NOTE: zarrita loads its blosc, lz4 and zstd codecs with import(); each is 0.05-0.75 MB of
+// WebAssembly as base64. The element's bundles leave them out and import them from one copy next to
+// the bundle (dist/codecs/, unminified, no source map: it is almost all base64), fetched only when an
+// OME-Zarr image uses that codec. The Python widget, imported from a blob: URL, cannot import files
+// next to it: it inlines them.
+const CODECS = ['blosc', 'lz4', 'zstd'];
+const codecImports = {
+  external: CODECS.map((name) => `numcodecs/${name}`),
+  paths: Object.fromEntries(CODECS.map((name) => [`numcodecs/${name}`, `./codecs/${name}.js`])),
+};
 
 export default [
   {
     input: 'src/brain-volume-viewer.ts',
     output: [
-      { dir: 'dist', entryFileNames: 'brain-volume-viewer.js', chunkFileNames: 'codecs/[name]-[hash].js', format: 'es', sourcemap: true },
-      {
-        dir: 'dist',
-        entryFileNames: 'brain-volume-viewer.min.js',
-        chunkFileNames: 'codecs/[name]-[hash].min.js',
-        format: 'es',
-        sourcemap: true,
-        plugins: [terser({ module: true, ecma: 2020 })],
-      },
+      { file: 'dist/brain-volume-viewer.js', format: 'es', sourcemap: true, paths: codecImports.paths },
+      { file: 'dist/brain-volume-viewer.min.js', format: 'es', sourcemap: true, paths: codecImports.paths, plugins: [terser({ module: true, ecma: 2020 })] },
     ],
+    external: codecImports.external,
     plugins: plugins(),
+  },
+  {
+    // zarrita's codecs, each a file of its own (see CODECS).
+    input: Object.fromEntries(CODECS.map((name) => [name, `numcodecs/${name}`])),
+    output: { dir: 'dist/codecs', format: 'es', entryFileNames: '[name].js', chunkFileNames: '[name].js', sourcemap: false },
+    plugins: [nodeResolve({ browser: true })],
   },
   {
     // For Node and server-side rendering: lit's node build shims HTMLElement and customElements, so
     // importing the package there defines nothing harmful and throws nothing.
     input: 'src/brain-volume-viewer.ts',
-    output: { file: 'dist/brain-volume-viewer.node.js', format: 'es', sourcemap: false, inlineDynamicImports: true },
+    output: { file: 'dist/brain-volume-viewer.node.js', format: 'es', sourcemap: false, paths: codecImports.paths },
+    external: codecImports.external,
     plugins: [glslRollup(), nodeResolve({ exportConditions: ['node'] }), esbuild({ target: 'es2022', tsconfig: 'tsconfig.json' })],
   },
   {

@@ -120,6 +120,18 @@ describe('embedding: the published bundles on their own pages', function () {
     expect(page.win.bvvErrors, 'errors on the page after rendering').to.deep.equal([]);
   });
 
+  it('the CDN bundle reads OME-Zarr images: its codecs load from dist/codecs/ (blosc for NGFF 0.4, zstd for 0.5)', async () => {
+    const page = await openFrame('/test/fixtures/embed/ome-zarr.html');
+    await waitFor('the element defined', () => page.win.customElements.get('brain-volume-viewer'));
+    for (const id of ['v04', 'v05']) {
+      const viewer = page.doc.getElementById(id) as BrainVolumeViewer;
+      await viewer.renderComplete;
+      expect(viewer.volume?.dims, `${id}: level 1 (max-volume-mb 2)`).to.deep.equal([99, 117, 95]);
+    }
+    const codecs = page.win.performance.getEntriesByType('resource').map((e) => new URL(e.name).pathname).filter((p) => p.startsWith('/dist/codecs/'));
+    expect(codecs).to.include.members(['/dist/codecs/blosc.js', '/dist/codecs/zstd.js']);
+  });
+
   for (const name of ['plain-html', 'react', 'vue', 'svelte']) {
     it(`docs/examples/${name} renders, hears load, and its opacity slider reaches the element`, async () => {
       const page = await openFrame(`/docs/examples/${name}/index.html${FIXTURE_DATA}`);

@@ -50,6 +50,8 @@ function allowed(path: string): boolean {
   if (/^dist\/(brain-volume-viewer(\.min)?|loaders|parse-worker)\.js(\.map)?$/.test(path)) return true;
   // The Node / SSR build ships without a source map.
   if (path === 'dist/brain-volume-viewer.node.js') return true;
+  // zarrita's WebAssembly codecs, imported by the bundles when an OME-Zarr image needs one (no source maps).
+  if (/^dist\/codecs\/[\w-]+\.js$/.test(path)) return true;
   return /^dist\/types\/[\w/-]+\.d\.ts$/.test(path);
 }
 
