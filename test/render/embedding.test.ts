@@ -120,7 +120,7 @@ describe('embedding: the published bundles on their own pages', function () {
     expect(page.win.bvvErrors, 'errors on the page after rendering').to.deep.equal([]);
   });
 
-  it('the CDN bundle reads OME-Zarr images: its codecs load from dist/codecs/ (blosc for NGFF 0.4, zstd for 0.5)', async () => {
+  it('the CDN bundle reads OME-Zarr images (NGFF 0.4 and 0.5): their Zstandard codec loads from dist/codecs/', async () => {
     const page = await openFrame('/test/fixtures/embed/ome-zarr.html');
     await waitFor('the element defined', () => page.win.customElements.get('brain-volume-viewer'));
     for (const id of ['v04', 'v05']) {
@@ -129,7 +129,8 @@ describe('embedding: the published bundles on their own pages', function () {
       expect(viewer.volume?.dims, `${id}: level 1 (max-volume-mb 2)`).to.deep.equal([99, 117, 95]);
     }
     const codecs = page.win.performance.getEntriesByType('resource').map((e) => new URL(e.name).pathname).filter((p) => p.startsWith('/dist/codecs/'));
-    expect(codecs).to.include.members(['/dist/codecs/blosc.js', '/dist/codecs/zstd.js']);
+    // zarr-python 3 writes Zstandard chunks in both formats; no other codec file is fetched.
+    expect(codecs.filter((p) => !p.startsWith('/dist/codecs/chunk-'))).to.deep.equal(['/dist/codecs/zstd.js']);
   });
 
   for (const name of ['plain-html', 'react', 'vue', 'svelte']) {
