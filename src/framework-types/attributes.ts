@@ -31,6 +31,8 @@ export interface BrainVolumeViewerAttributes {
   window?: string;
   renderer?: RendererRequest;
   'max-mosaic-size'?: NumberAttribute;
+  /** MiB of voxels an OME-Zarr `src` may bring; 0 = the device default. */
+  'max-volume-mb'?: NumberAttribute;
   'mosaic-slices'?: NumberAttribute;
   'mosaic-columns'?: NumberAttribute;
   /** #rgb or #rrggbb. */
@@ -132,6 +134,7 @@ export type BrainVolumeViewerProperties = Partial<
     | 'minTractLength'
     | 'tractOffset'
     | 'maxMosaicSize'
+    | 'maxVolumeMb'
     | 'mosaicSlices'
     | 'mosaicColumns'
     | 'hideVolume'
