@@ -57,8 +57,8 @@ export interface LoadStep<T> {
   show(value: T): void;
 }
 
-/** Reads a source and resolves with the final data (shown by the loader, which then fires `load`). */
-export type LoadTask<T> = (step: LoadStep<T>) => Promise<T>;
+/** Reads a source and gives the final data, or a promise of it (shown by the loader, which then fires `load`). */
+export type LoadTask<T> = (step: LoadStep<T>) => T | Promise<T>;
 
 /** Turns any thrown thing into the element's error codes. */
 export function errorCode(error: unknown): ViewerErrorCode {
@@ -113,14 +113,14 @@ export class LayerLoader<T> {
       const own = this.spec.loadsItself?.(source.trim());
       if (own) return this.run(source, own);
     }
-    return this.run(typeof source === 'string' ? source : '', async ({ signal }) => {
+    return this.run(typeof source === 'string' ? source : '', ({ signal }) => {
+      // Parsed data is applied at once, within this call, as it always was.
       if (this.spec.isParsed(source)) return source;
       if (typeof source === 'string') {
         const urls = splitUrls(source);
-        const files = await this.fetchAll(urls, signal);
-        return this.spec.parse(await Promise.all(files.map((f) => this.inflate(f))), urls);
+        return this.fetchAll(urls, signal).then(async (files) => this.spec.parse(await Promise.all(files.map((f) => this.inflate(f))), urls));
       }
-      return this.spec.parse([await this.inflate(await toBytes(source as ArrayBuffer | ArrayBufferView | Blob))], ['']);
+      return toBytes(source as ArrayBuffer | ArrayBufferView | Blob).then(async (bytes) => this.spec.parse([await this.inflate(bytes)], ['']));
     });
   }
 
@@ -154,7 +154,9 @@ export class LayerLoader<T> {
       },
     };
     try {
-      const value = await task(step);
+      const result = task(step);
+      // A task that returns its value (parsed data) applies it before run() returns its promise.
+      const value = result instanceof Promise ? await result : result;
       if (signal.aborted) return 'replaced';
       this.spec.apply(value);
       this.emit('load', { layer: this.spec.layer, url });
