@@ -33,6 +33,8 @@ export interface BrainVolumeViewerAttributes {
   'max-mosaic-size'?: NumberAttribute;
   /** MB per tract layer; 0 = automatic. */
   'gpu-memory-budget'?: NumberAttribute;
+  /** MiB of voxels an OME-Zarr `src` may bring; 0 = the device default. */
+  'max-volume-mb'?: NumberAttribute;
   'mosaic-slices'?: NumberAttribute;
   'mosaic-columns'?: NumberAttribute;
   /** #rgb or #rrggbb. */
@@ -135,6 +137,7 @@ export type BrainVolumeViewerProperties = Partial<
     | 'tractOffset'
     | 'maxMosaicSize'
     | 'gpuMemoryBudget'
+    | 'maxVolumeMb'
     | 'mosaicSlices'
     | 'mosaicColumns'
     | 'hideVolume'

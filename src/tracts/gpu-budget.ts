@@ -11,12 +11,6 @@ const PULLED_TEXTURE_BYTES_PER_VERTEX = 16;
 /** The automatic budget: 1 GiB, or a quarter of the device's memory (navigator.deviceMemory) when smaller. */
 export const DEFAULT_GPU_BUDGET_MB = 1024;
 
-/** The device's memory in GiB as the browser reports it (navigator.deviceMemory: Chromium only, at most 8), or undefined. */
-export function deviceMemoryGiB(): number | undefined {
-  const memory = (globalThis.navigator as { deviceMemory?: number } | undefined)?.deviceMemory;
-  return typeof memory === 'number' && memory > 0 ? memory : undefined;
-}
-
 /** The budget `gpu-memory-budget` = `mb` means (0: automatic), in bytes. */
 export function gpuBudgetBytes(mb: number, deviceMemoryGiB?: number): number {
   if (mb > 0) return mb * 2 ** 20;

@@ -120,6 +120,19 @@ describe('embedding: the published bundles on their own pages', function () {
     expect(page.win.bvvErrors, 'errors on the page after rendering').to.deep.equal([]);
   });
 
+  it('the CDN bundle reads OME-Zarr images (NGFF 0.4 and 0.5): their Zstandard codec loads from dist/codecs/', async () => {
+    const page = await openFrame('/test/fixtures/embed/ome-zarr.html');
+    await waitFor('the element defined', () => page.win.customElements.get('brain-volume-viewer'));
+    for (const id of ['v04', 'v05']) {
+      const viewer = page.doc.getElementById(id) as BrainVolumeViewer;
+      await viewer.renderComplete;
+      expect(viewer.volume?.dims, `${id}: level 1 (max-volume-mb 2)`).to.deep.equal([99, 117, 95]);
+    }
+    const codecs = page.win.performance.getEntriesByType('resource').map((e) => new URL(e.name).pathname).filter((p) => p.startsWith('/dist/codecs/'));
+    // zarr-python 3 writes Zstandard chunks in both formats; no other codec file is fetched.
+    expect(codecs.filter((p) => !p.startsWith('/dist/codecs/chunk-'))).to.deep.equal(['/dist/codecs/zstd.js']);
+  });
+
   for (const name of ['plain-html', 'react', 'vue', 'svelte']) {
     it(`docs/examples/${name} renders, hears load, and its opacity slider reaches the element`, async () => {
       const page = await openFrame(`/docs/examples/${name}/index.html${FIXTURE_DATA}`);
