@@ -59,7 +59,7 @@ export interface StreamContext {
   signal: AbortSignal;
   /** Streamlines parsed so far: `progress` events carry the count from now on. */
   streamlines(count: number): void;
-  /** The download's length (Content-Length), 0 while unknown. */
+  /** The download's length as the server declares it (Content-Length), 0 when it does not (or not yet). */
   expectedBytes(): number;
 }
 
@@ -213,7 +213,9 @@ export class LayerLoader<T> {
   /** Downloads one URL into a streamed parse; progress carries the bytes and the parse's streamline count. */
   private stream(streamParse: NonNullable<LayerSpec<T>['streamParse']>, url: string, signal: AbortSignal): Promise<T> {
     const progress: ProgressEventDetail = { layer: this.spec.layer, loaded: 0, total: 0 };
+    let declared = 0;
     const chunks = fetchChunks(url, {
+      onLength: (bytes) => (declared = bytes),
       signal,
       requestInit: this.host.requestInit,
       crossOrigin: this.host.crossorigin,
@@ -231,7 +233,7 @@ export class LayerLoader<T> {
         progress.streamlines = count;
         this.emit('progress', { ...progress });
       },
-      expectedBytes: () => progress.total,
+      expectedBytes: () => declared,
     });
   }
 

@@ -23,6 +23,8 @@ export interface FetchOptions {
   crossOrigin?: string | null | undefined;
   fetchBytes?: FetchBytesHook | undefined;
   onProgress?: ((loaded: number, total: number) => void) | undefined;
+  /** The length the server declares (Content-Length), 0 when it declares none; once, before the first chunk. */
+  onLength?: ((bytes: number) => void) | undefined;
 }
 
 /** Credentials mode the `crossorigin` attribute asks for, as <img crossorigin> defines it. */
@@ -63,6 +65,7 @@ export async function* fetchChunks(url: string, options: FetchOptions): AsyncGen
       throw new FetchError(`http-${response.status}`, `Loading ${url} failed: HTTP ${response.status} ${response.statusText}.`);
     }
     const total = Number(response.headers.get('content-length')) || 0;
+    options.onLength?.(total);
     if (!response.body) {
       const bytes = new Uint8Array(await response.arrayBuffer());
       onProgress?.(bytes.length, bytes.length);

@@ -139,6 +139,8 @@ describe('LayerLoader', () => {
           bytes += chunk.length;
           context.streamlines(++count);
         }
+        // The declared length (Content-Length), not the bytes so far.
+        assert.equal(context.expectedBytes(), curv.length);
         return `streamed ${bytes} from ${context.url}`;
       },
       apply: (value) => applied.push(value),

@@ -33,10 +33,15 @@ async function scene(): Promise<{ viewer: BrainVolumeViewer; layer: BvvTracts; e
   return { viewer, layer, events };
 }
 
-/** Waits (in animation frames) until the layer shows some streamlines, then for a frame drawn with them; the canvas as it is. */
+/**
+ * Waits (in animation frames) until the layer shows some streamlines, then for a frame drawn with
+ * them; the canvas as it is. NOTE: the frame that first showed them may have finished already; a
+ * change that draws the same picture (a minimum length no tract is short of) asks for one more.
+ */
 async function partialPicture(viewer: BrainVolumeViewer, layer: BvvTracts, atLeast = 1): Promise<Uint8ClampedArray> {
   while ((layer.summary?.streamlines ?? 0) < atLeast) await animationFrames(1);
   const drawn = viewer.framesDrawn;
+  layer.setAttribute('min-length', layer.getAttribute('min-length') === '0.001' ? '0.002' : '0.001');
   while (viewer.framesDrawn <= drawn) await animationFrames(1);
   const canvas = viewer.shadowRoot!.querySelector('canvas')!;
   const blob = await new Promise<Blob>((resolve) => canvas.toBlob((b) => resolve(b!), 'image/png'));
