@@ -6,24 +6,13 @@ import '../../src/brain-volume-viewer.js';
 import { MIN_ZOOM, SnapshotError, type BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { AbortEventDetail, ErrorEventDetail } from '../../src/events.js';
 import { animationFrames, difference, expectSameAsGpu, expectNotBlank, mountViewer, unmountAll, viewerPixels } from './support/images.js';
+import { nextEvent } from './support/events.js';
 import { syntheticVolume } from './support/synthetic.js';
 
 const MNI_1MM = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
 const TRACTS = '/test/fixtures/nibabel_standard.trk';
 /** support/tolerance.ts: two states that must draw the same scene. */
 const SAME_SCENE = 'same-scene';
-
-function nextEvent<T>(viewer: BrainVolumeViewer, type: string, accept: (detail: T) => boolean = () => true): Promise<T> {
-  return new Promise((resolve) => {
-    const listener = (event: Event) => {
-      const detail = (event as CustomEvent<T>).detail;
-      if (!accept(detail)) return;
-      viewer.removeEventListener(type, listener);
-      resolve(detail);
-    };
-    viewer.addEventListener(type, listener);
-  });
-}
 
 function part(viewer: BrainVolumeViewer, name: string): HTMLElement | null {
   return viewer.shadowRoot!.querySelector(`[part~="${name}"]`);

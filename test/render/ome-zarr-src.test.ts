@@ -10,6 +10,7 @@ import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { AbortEventDetail, ErrorEventDetail, ProgressEventDetail } from '../../src/events.js';
 import type { Volume } from '../../src/loaders/types.js';
 import { expectMatch, expectMismatch, expectNotBlank, expectSameAsGpu, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { nextEvent } from './support/events.js';
 import { referenceRender } from './support/reference-raycaster.js';
 import { syntheticVolume } from './support/synthetic.js';
 
@@ -28,18 +29,6 @@ const MNI_DIMS = [
   [99, 117, 95],
   [50, 59, 48],
 ];
-
-function nextEvent<T>(viewer: BrainVolumeViewer, type: string, accept: (detail: T) => boolean = () => true): Promise<T> {
-  return new Promise((resolve) => {
-    const listener = (event: Event) => {
-      const detail = (event as CustomEvent<T>).detail;
-      if (!accept(detail)) return;
-      viewer.removeEventListener(type, listener);
-      resolve(detail);
-    };
-    viewer.addEventListener(type, listener);
-  });
-}
 
 /** Every event of these types on `viewer`, in order, with the dims of the volume on show at that moment. */
 function recordEvents(viewer: BrainVolumeViewer, types: string[]): { type: string; detail: unknown; dims: number[] | null }[] {
