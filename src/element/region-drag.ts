@@ -1,6 +1,6 @@
 // Regions placed by pointer: with Shift held (or the `<bvv-roi>` focused), a press on a sphere's or a
 // box's shape drags it along the view plane (its centre stays at its depth), and the wheel over a
-// sphere changes its radius. Registered before the slice and orbit controls, so such a press or wheel
+// sphere changes its radius, over a box its size (all three edges by the same factor). Registered before the slice and orbit controls, so such a press or wheel
 // neither moves a slice nor turns or zooms the camera; without Shift they do as before.
 import type { ReactiveController, ReactiveControllerHost } from 'lit';
 import { mat4, vec4 } from 'gl-matrix';
@@ -8,7 +8,7 @@ import type { BvvRoi } from '../layers/bvv-roi.js';
 import type { RegionMeshShape } from '../render/mesh-geometry.js';
 import { capturePointer } from '../scene/orbit-controls.js';
 
-/** Radius change per 100 px of wheel delta (the camera's zoom step). */
+/** Radius (or box edge) change per 100 px of wheel delta (the camera's zoom step). */
 const RADIUS_STEP = 1.1;
 /** Smallest radius the wheel gives, mm. */
 const MIN_RADIUS_MM = 0.5;
@@ -124,14 +124,25 @@ export class RegionDrag implements ReactiveController {
     if (!(canvas instanceof HTMLCanvasElement)) return;
     const m = this.callbacks.worldToClip();
     const hit = m ? this.regionAt(event, canvas, m) : null;
-    if (!hit || hit.region.shape.kind !== 'sphere') return;
+    if (!hit) return;
     event.preventDefault();
     event.stopImmediatePropagation();
     // Shift turns a vertical wheel into a horizontal one in some browsers.
     const delta = event.deltaY || event.deltaX;
     const pixels = event.deltaMode === WheelEvent.DOM_DELTA_LINE ? delta * 16 : delta;
-    const radius = Math.max(MIN_RADIUS_MM, hit.region.shape.radius * RADIUS_STEP ** (-pixels / 100));
-    hit.region.element.radius = Number(radius.toFixed(DECIMALS));
+    const factor = RADIUS_STEP ** (-pixels / 100);
+    const { shape, element } = hit.region;
+    // NOTE: from the element's own value, not the shape as drawn: several wheel events can come
+    // before the next frame draws the last change.
+    if (shape.kind === 'sphere') {
+      const radius = element.radius > 0 ? element.radius : shape.radius;
+      element.radius = Number(Math.max(MIN_RADIUS_MM, radius * factor).toFixed(DECIMALS));
+      return;
+    }
+    // A box keeps its centre and its proportions (each edge at least a sphere's smallest diameter).
+    const given = element.size.trim().split(/\s+/).map(Number);
+    const edges = given.length === 3 && given.every((v) => v > 0) ? given : [0, 1, 2].map((a) => shape.max[a]! - shape.min[a]!);
+    element.size = edges.map((edge) => Number(Math.max(2 * MIN_RADIUS_MM, edge * factor).toFixed(DECIMALS))).join(' ');
   };
 
   /** Moves the region at most once an animation frame (each move selects again). */

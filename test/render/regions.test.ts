@@ -90,6 +90,28 @@ describe('regions (<bvv-roi>)', () => {
     expect(await linesShown(viewer)).to.deep.equal([true, true, true]);
   });
 
+  it('Shift+wheel over a box scales its size about its centre (all edges by the zoom step), and selects again', async () => {
+    const viewer = viewerWithLines();
+    const roi = addRoi(viewer, { shape: 'box', center: '0 0 8', size: '10 4 20', mode: 'include' }, true) as HTMLElement & { center: string; size: string };
+    await viewer.renderComplete;
+    // (The box is drawn over the lines it selects: the selection is read, not the picture.)
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([1, 2]);
+    const canvas = viewer.shadowRoot!.querySelector('canvas')!;
+    const rect = viewer.getBoundingClientRect();
+    const [x, y] = projectToPixel(FRONT, [0, 0, 8])!;
+    const wheel = (deltaY: number) =>
+      canvas.dispatchEvent(new WheelEvent('wheel', { clientX: rect.left + x, clientY: rect.top + y, deltaY, shiftKey: true, bubbles: true, composed: true, cancelable: true }));
+    wheel(-100);
+    expect(roi.size.split(' ').map(Number)).to.deep.equal([11, 4.4, 22]);
+    expect(roi.center).to.equal('0 0 8');
+    expect(viewer.zoom, 'no zoom').to.equal(1);
+    // Shrunk far: the edges stop at 1 mm, and the box (z 7.5 to 8.5) no longer meets the lines it held.
+    for (let i = 0; i < 40; i++) wheel(100);
+    expect(roi.size.split(' ').map(Number)).to.deep.equal([1, 1, 1]);
+    await viewer.renderComplete;
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([]);
+  });
+
   it('a box and an endpoint sphere together (every region must be met)', async () => {
     const viewer = viewerWithLines();
     addRoi(viewer, { shape: 'box', center: '0 0 8', size: '10 4 20', mode: 'include' });
