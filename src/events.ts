@@ -87,6 +87,12 @@ export interface RenderEventDetail {
   quality: RenderQuality;
   /** Fraction of the drawing buffer's width and height the frame was drawn at (1 for 'full'). */
   scale: number;
+  /**
+   * Streamlines the frame drew, over every tract layer: after `fraction`, `max-tracts` and the GPU
+   * memory budget, and in an interactive draft its cap (the fibre shaders then hide those shorter
+   * than the minimum length, and the regions' unselected ones).
+   */
+  tracts: number;
 }
 
 /** The user moved the slices (keys, a plane's edge, the panel, a pick): the new crossing point and the plane moved. */

@@ -20,6 +20,7 @@ import { volumeSpace, type VolumeSpace } from '../scene/volume-space.js';
 import { intensityStats, volumeFrame, volumeFrames, type IntensityStats } from '../volume/intensity-window.js';
 import { asColourVolume, colourIntensity } from '../volume/colour-volume.js';
 import { gpuBudgetBytes } from '../tracts/gpu-budget.js';
+import { draftTracts, tractsInFrame } from '../tracts/fibre-geometry.js';
 import { deviceMemoryGiB } from './device-memory.js';
 import { LayerLoader, errorCode, isVolume, layerError, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadStep, type LoadTracker } from './layer-loader.js';
 import { credentialsFor } from '../net/fetch-bytes.js';
@@ -274,6 +275,16 @@ export class ViewerLayers {
   }
 
   /** `frame`: shows that frame of the volume (uploading it alone); one past the last is refused and the frame on show stays. */
+  /** Streamlines a frame of these tract states draws: those shown, or in a draft the draft's cap (the fibre pass's rule). */
+  tractsDrawn(states: readonly TractFrameState[]): number {
+    let drawn = 0;
+    for (const state of states) {
+      const fibres = this.tractLayers.find((layer) => layer.key === state.key)?.fibres;
+      drawn += tractsInFrame(state, fibres ? draftTracts(fibres) : state.tractsShown);
+    }
+    return drawn;
+  }
+
   /** Most bytes of GPU buffers one tract layer may take (`gpu-memory-budget`; 0 MB: automatic). */
   private gpuBudgetBytes = gpuBudgetBytes(0, deviceMemoryGiB());
 

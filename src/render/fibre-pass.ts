@@ -21,6 +21,7 @@ import {
   FIBRE_VERTEX_BYTES,
   PADDING_VERTICES,
   draftTracts,
+  tractsInFrame,
   lineChunks16,
   vertexSelection,
   type FibreGeometry,
@@ -314,7 +315,7 @@ export class FibrePass {
     const simplified =
       state.draft ||
       (testHooks.fibreSimplification && !state.fullDetail && !perVertexColour && pixelMm >= SIMPLIFIED_MIN_PIXEL_TOLERANCES * FIBRE_SIMPLIFY_MM);
-    const tracts = state.draft ? Math.min(state.tractsShown, buffers.draftTracts) : state.tractsShown;
+    const tracts = tractsInFrame(state, buffers.draftTracts);
     if (tracts === 0) return;
     const colour = style.colour;
     const range = state.scalarRange ?? [0, 1];

@@ -384,6 +384,11 @@ export function tractsShown(geometry: Pick<FibreGeometry, 'tractHashes' | 'tract
   return Math.min(lo, Math.max(0, Math.floor(maxTracts)));
 }
 
+/** Tracts a frame draws of a layer: those shown, in an interactive draft at most `draftCap` (draftTracts). */
+export function tractsInFrame(state: { tractsShown: number; draft: boolean }, draftCap: number): number {
+  return state.draft ? Math.min(state.tractsShown, draftCap) : state.tractsShown;
+}
+
 /** Tracts of the simplified buffer an interactive draft draws: as many as fit DRAFT_SEGMENT_BUDGET segments. */
 export function draftTracts(geometry: Pick<FibreGeometry, 'simplifiedStarts' | 'tractCount'>): number {
   const starts = geometry.simplifiedStarts;

@@ -76,7 +76,9 @@ describe('interactive drafts and refinement', function () {
     const viewer = mountViewer(attributes);
     await viewer.renderComplete;
     let draft: Uint8ClampedArray | null = null;
+    const drawn: [string, number][] = [];
     viewer.addEventListener('render', (e) => {
+      drawn.push([e.detail.quality, e.detail.tracts]);
       if (e.detail.quality === 'interactive') draft = canvasPixels(viewer);
     });
     let clock = 0;
@@ -91,6 +93,10 @@ describe('interactive drafts and refinement', function () {
     await saveImage('interaction-tracts-refined', refined);
     expect(difference(refined, expected).maxAbs, 'refined frame vs untouched viewer').to.be.at.most(REFINED_MAX_LEVELS);
     expect(difference(draft!, expected).maxAbs, 'the draft differs from the full picture').to.be.greaterThan(REFINED_MAX_LEVELS);
+    // The render events say what was drawn: the draft a subset of the tracts, the refined frame all of them.
+    const draftTracts = drawn.find(([quality]) => quality === 'interactive')![1];
+    expect(draftTracts).to.be.above(0).and.below(10000);
+    expect(drawn.at(-1)).to.deep.equal(['full', 10000]);
   });
 
   it('interaction-scale="1" draws every frame in full', async () => {
