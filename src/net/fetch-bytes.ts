@@ -77,7 +77,10 @@ export async function* fetchChunks(url: string, options: FetchOptions): AsyncGen
     try {
       for (;;) {
         const { done, value } = await reader.read();
+        // NOTE: a read after the download was aborted is refused here, whatever the body still gives.
+        if (signal.aborted) throw new FetchError('aborted', `Loading ${url} was replaced by a newer load.`);
         if (done) break;
+        if (value.length === 0) continue;
         loaded += value.length;
         onProgress?.(loaded, Math.max(total, loaded));
         yield value;

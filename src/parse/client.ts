@@ -198,7 +198,7 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
   try {
     for await (const chunk of chunks) {
       // A refused file is not downloaded to its end (leaving the loop cancels the download).
-      if (settled) break;
+      if (settled || signal.aborted) break;
       stream.send(chunk, callbacks.expectedBytes?.() ?? 0);
     }
     if (!settled) stream.end();

@@ -13,6 +13,8 @@ import { TRAILING_SLACK_BYTES, UNBOUNDED, beyondDeclaredSize, inflateStepBytes, 
 const YIELD_EVERY_MS = 30;
 /** What inflaters say of damaged (not merely cut) deflate data: zlib's messages, Chromium's and Firefox's wrappers. */
 const DAMAGED_DATA = /invalid|incorrect|unknown compression|header check|not valid|corrupt|junk/i;
+/** Most output read out of an inflater stopped early before it is cancelled. */
+const DRAIN_MAX_BYTES = 4 << 20;
 /** Bytes of the gzip trailer (CRC-32, ISIZE). */
 const TRAILER_BYTES = 8;
 
@@ -124,12 +126,24 @@ export async function* inflatedChunks(
   }
 }
 
+/**
+ * Reads out what the inflater still gives, at most DRAIN_MAX_BYTES (then cancels: WebKit's inflater
+ * can have far more of a bomb's output ready, and reads that resolve at once would starve the page).
+ */
 async function drain(reader: ReadableStreamDefaultReader<Uint8Array>): Promise<void> {
+  let drained = 0;
   try {
-    while (!(await reader.read()).done);
+    for (;;) {
+      const { done, value } = await reader.read();
+      if (done) return;
+      drained += value.length;
+      if (drained > DRAIN_MAX_BYTES) break;
+    }
   } catch {
     // the inflater refused the stopped input, or had already failed: nothing more comes out
+    return;
   }
+  await reader.cancel().catch(() => undefined);
 }
 
 function keepLast(previous: Uint8Array, piece: Uint8Array, n: number): Uint8Array {
