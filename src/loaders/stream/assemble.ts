@@ -55,7 +55,7 @@ export class TractogramAssembler {
    */
   soFar(limit = this.count): Tractogram {
     const n = Math.max(0, Math.min(limit, this.count));
-    const offsets = this.joinedOffsets().slice(0, n + 1);
+    const offsets = this.joinedOffsets(n);
     const points = offsets[n]!;
     const tractogram: Tractogram = { points: joinFloats(this.points, 3 * points), offsets, header: {} };
     if (this.perPoint.size > 0) tractogram.dataPerPoint = joinColumns(this.perPoint, points);
@@ -81,15 +81,29 @@ export class TractogramAssembler {
     return tractogram;
   }
 
-  private joinedOffsets(): Uint32Array {
-    const out = new Uint32Array(this.count + 1);
+  /** The offsets of the first `n` streamlines and where the next starts (n + 1 entries). */
+  private joinedOffsets(n = this.count): Uint32Array {
+    const out = new Uint32Array(n + 1);
     let at = 0;
     for (const part of this.offsets) {
-      out.set(part, at);
+      if (at >= n) break;
+      const take = Math.min(part.length, n - at);
+      out.set(take === part.length ? part : part.subarray(0, take), at);
+      at += take;
+    }
+    // The next streamline's start: the points taken when all are in, else the (n+1)-th's offset.
+    out[n] = n === this.count ? this.pointCount : this.offsetOf(n);
+    return out;
+  }
+
+  /** Where streamline `s` (< count) starts, in points. */
+  private offsetOf(s: number): number {
+    let at = 0;
+    for (const part of this.offsets) {
+      if (s < at + part.length) return part[s - at]!;
       at += part.length;
     }
-    out[this.count] = this.pointCount;
-    return out;
+    return this.pointCount;
   }
 }
 
