@@ -69,6 +69,7 @@ export const CASES = [
  * @property {number} [tractOpacity]  our `tract-opacity`
  * @property {number} [fiberRadius]  NiiVue's mesh `fiberRadius` (its own tubes: a CPU tube mesh, `fiberSides` 5), mm
  * @property {boolean} [qualityReference]  not a timing row: the high-step picture PSNR is measured against
+ * @property {string} [psnrAgainst]  the quality reference row this row's PSNR is taken against (default ours-reference)
  */
 
 /** @type {EngineConfig[]} */
@@ -83,6 +84,10 @@ export const ENGINES = [
   // tissue before A reaches 1. At 10x the opacity rays stop near the surface, as NiiVue's default
   // (opaque-looking) rendering does: same sampling density, a different picture (so no PSNR).
   { id: 'ours-s1vox-o60', engine: 'ours', steps: 'longest', opacity: 60, renderer: 'auto', cases: ['mni-t1', 'paper-t1-256'], noPsnr: true },
+  // Opacity 1: the translucent look that shows fibres inside the anatomy. A ray seldom reaches A = 1
+  // and crosses the whole head: the frame is all samples. Its PSNR is taken against a reference at
+  // the same opacity.
+  { id: 'ours-s1vox-o1', engine: 'ours', steps: 'longest', opacity: 1, renderer: 'auto', cases: ['mni-t1', 'paper-t1-256'], psnrAgainst: 'ours-reference-o1' },
   // The paper's WebGL1 path: the volume in a 2D mosaic, whole (4096) and at the paper's mobile size (1024).
   { id: 'ours-webgl1-4096', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 4096, cases: ['mni-t1', 'mni-t1-10k'] },
   { id: 'ours-webgl1-1024', engine: 'ours', steps: 50, opacity: 6, renderer: 'webgl1', maxMosaicSize: 1024, cases: ['mni-t1', 'mni-t1-10k'] },
@@ -172,6 +177,7 @@ export const ENGINES = [
   },
   // Four samples per voxel: the picture the other rows' PSNR is taken against (its time is not compared).
   { id: 'ours-reference', engine: 'ours', steps: 'reference', opacity: 6, renderer: 'webgl2', tractDetail: 'full', qualityReference: true },
+  { id: 'ours-reference-o1', engine: 'ours', steps: 'reference', opacity: 1, renderer: 'webgl2', tractDetail: 'full', qualityReference: true, cases: ['mni-t1', 'paper-t1-256'] },
 ];
 
 /** Samples per voxel (along the longest edge) of the quality reference. */

@@ -110,3 +110,68 @@ export function longTaskRecorder() {
     },
   };
 }
+
+/**
+ * The sampling floor of this machine's WebGL2: trilinear samples per second of a bare full-screen
+ * pass (width x height, `samples` samples of an R8 3D texture of size³ per pixel along a ray, a
+ * constant loop bound and nothing else), the median of `frames` timed draws after one untimed.
+ * A frame of N samples cannot take less than N / this rate.
+ */
+export function samplingFloor({ width = 800, height = 600, samples = 128, size = 256, frames = 5 } = {}) {
+  const canvas = document.createElement('canvas');
+  canvas.width = width;
+  canvas.height = height;
+  const gl = canvas.getContext('webgl2');
+  if (!gl) throw new Error('no WebGL2');
+  const texels = new Uint8Array(size * size * size);
+  for (let i = 0; i < texels.length; i++) texels[i] = (i * 2654435761) >>> 24;
+  const texture = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_3D, texture);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+  gl.texImage3D(gl.TEXTURE_3D, 0, gl.R8, size, size, size, 0, gl.RED, gl.UNSIGNED_BYTE, texels);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+  const compile = (type, source) => {
+    const shader = gl.createShader(type);
+    gl.shaderSource(shader, source);
+    gl.compileShader(shader);
+    if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS)) throw new Error(gl.getShaderInfoLog(shader));
+    return shader;
+  };
+  const program = gl.createProgram();
+  gl.attachShader(program, compile(gl.VERTEX_SHADER, '#version 300 es\nin vec2 a;out vec2 uv;void main(){uv=a*0.5+0.5;gl_Position=vec4(a,0.0,1.0);}'));
+  gl.attachShader(
+    program,
+    compile(
+      gl.FRAGMENT_SHADER,
+      `#version 300 es
+precision highp float; precision highp sampler3D;
+uniform sampler3D u_volume; in vec2 uv; out vec4 colour;
+void main() {
+  vec3 p = vec3(uv, 0.0);
+  vec3 dp = vec3(0.1, 0.05, 1.0) / float(${samples});
+  float sum = 0.0;
+  for (int i = 0; i < ${samples}; i++) { sum += texture(u_volume, p).r; p += dp; }
+  colour = vec4(vec3(sum / float(${samples})), 1.0);
+}`,
+    ),
+  );
+  gl.bindAttribLocation(program, 0, 'a');
+  gl.linkProgram(program);
+  gl.useProgram(program);
+  gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
+  gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([-1, -1, 3, -1, -1, 3]), gl.STATIC_DRAW);
+  gl.enableVertexAttribArray(0);
+  gl.vertexAttribPointer(0, 2, gl.FLOAT, false, 0, 0);
+  const pixel = new Uint8Array(4);
+  const draw = () => {
+    const t = performance.now();
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    return performance.now() - t;
+  };
+  draw();
+  const ms = median(Array.from({ length: frames }, draw));
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return { ms, samplesPerSecond: (width * height * samples) / (ms / 1000), width, height, samples, size };
+}

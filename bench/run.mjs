@@ -321,6 +321,21 @@ function bestOf(passes) {
   return row;
 }
 
+/** The sampling floor (bench/page-util.js samplingFloor) in a fresh page, or null when it fails. */
+async function measureSamplingFloor(browser, baseUrl) {
+  const context = await browser.newContext();
+  try {
+    const page = await context.newPage();
+    await page.goto(`${baseUrl}/bench/ours.html`);
+    return await page.evaluate(async () => (await import('/bench/page-util.js')).samplingFloor());
+  } catch (error) {
+    console.warn(`sampling floor: ${error.message}`);
+    return null;
+  } finally {
+    await context.close();
+  }
+}
+
 /**
  * PSNR (dB) of each of our rows' last picture against the quality reference of its case (same view,
  * ${REFERENCE_SAMPLES_PER_VOXEL} samples per voxel), computed in the browser from the screenshots.
@@ -333,7 +348,8 @@ async function addPsnr(browser, baseUrl, rows) {
     await page.goto(`${baseUrl}/bench/ours.html`);
     const dataUrl = (file) => `data:image/png;base64,${readFileSync(file).toString('base64')}`;
     for (const row of rows) {
-      const reference = rows.find((r) => r.caseId === row.caseId && r.engineId === 'ours-reference' && r.result?.ok && r.screenshot);
+      const against = ENGINES.find((e) => e.id === row.engineId)?.psnrAgainst ?? 'ours-reference';
+      const reference = rows.find((r) => r.caseId === row.caseId && r.engineId === against && r.result?.ok && r.screenshot);
       if (!reference || row.engineId.startsWith('niivue') || row.noPsnr || !row.result?.ok || !row.screenshot) continue;
       row.psnrDb = await page.evaluate(
         async ([a, b]) => (await import('/bench/page-util.js')).psnr(a, b),
@@ -443,6 +459,7 @@ async function main() {
   const browserVersion = browser.version();
   const runs = [];
   let rows = [];
+  let floor = null;
   try {
     for (const caseDef of cases) {
       const generationError = ensureGenerated(caseDef);
@@ -453,7 +470,7 @@ async function main() {
         // Alternate the order so that a burst of outside load does not always hit the same engine.
         // The quality reference runs once, last: only its picture is used.
         const order = pass % 2 ? [...timed].reverse() : timed;
-        if (pass === args.repeats - 1) order.push(...engines.filter((e) => e.qualityReference));
+        if (pass === args.repeats - 1) order.push(...engines.filter((e) => e.qualityReference && (!e.cases || e.cases.includes(caseDef.id))));
         for (const engine of order) {
           const t = performance.now();
           const run = await runOne(browser, baseUrl, caseDef, engine, engine.qualityReference ? 1 : frames);
@@ -472,6 +489,7 @@ async function main() {
       engines.map((e) => runs.filter((r) => r.caseId === c.id && r.engineId === e.id)).filter((passes) => passes.length).map(bestOf),
     );
     await addPsnr(browser, baseUrl, rows);
+    floor = await measureSamplingFloor(browser, baseUrl);
   } finally {
     await browser.close();
     await server.stop();
@@ -488,11 +506,14 @@ async function main() {
     `WebGL renderer "${gpu}"`,
     `1-min load average ${loadAverageAtStart.toFixed(2)} at start, ${os.loadavg()[0].toFixed(2)} at end`,
   ].join(', ');
+  const floorText = floor
+    ? `${(floor.samplesPerSecond / 1e6).toFixed(0)} M trilinear samples/s (a bare full-screen pass at the end of the run: ${floor.width}×${floor.height} pixels × ${floor.samples} samples of a ${floor.size}³ R8 3D texture in ${floor.ms.toFixed(0)} ms); a frame of N samples takes at least N / this`
+    : 'not measured';
   const totalSeconds = (performance.now() - started) / 1000;
   const markdown = resultsMarkdown({
     date: new Date().toISOString(),
     command: process.argv.length > 2 ? `node bench/run.mjs ${process.argv.slice(2).join(' ')}` : 'npm run bench',
-    machine,
+    machine: `${machine}\n- sampling floor: ${floorText}`,
     browser: `Chromium ${browserVersion} headless (playwright-core), devicePixelRatio ${first?.devicePixelRatio ?? '?'}`,
     bundle: `ours = ${bundleText}; NiiVue = @niivue/niivue ${NIIVUE_VERSION} (node_modules/@niivue/niivue/dist/index.js)`,
     rows,

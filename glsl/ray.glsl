@@ -7,17 +7,23 @@ struct Ray {
   float sEnter;  // where the ray enters the unit cube (0 when the near plane is already inside)
 };
 
-// Entry and exit parameters of origin + t * direction through the unit cube (slab test).
-vec2 slabSpan(vec3 origin, vec3 direction) {
+// Entry and exit parameters of origin + t * direction through the box lo..hi (slab test); the
+// entry is not before t = 0.
+vec2 boxSpan(vec3 origin, vec3 direction, vec3 lo, vec3 hi) {
   vec3 safe = vec3(
     abs(direction.x) > 1e-9 ? direction.x : 1e-9,
     abs(direction.y) > 1e-9 ? direction.y : 1e-9,
     abs(direction.z) > 1e-9 ? direction.z : 1e-9);
-  vec3 t0 = -origin / safe;
-  vec3 t1 = (vec3(1.0) - origin) / safe;
+  vec3 t0 = (lo - origin) / safe;
+  vec3 t1 = (hi - origin) / safe;
   vec3 tNear = min(t0, t1);
   vec3 tFar = max(t0, t1);
   return vec2(max(max(tNear.x, tNear.y), max(tNear.z, 0.0)), min(min(tFar.x, tFar.y), tFar.z));
+}
+
+// The same through the unit cube.
+vec2 slabSpan(vec3 origin, vec3 direction) {
+  return boxSpan(origin, direction, vec3(0.0), vec3(1.0));
 }
 
 // The entry is the last of the three planes the ray crosses into the cube: the colour cube's front

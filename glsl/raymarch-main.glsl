@@ -31,11 +31,15 @@ uniform vec2 u_texelToIntensity;     // windowed intensity = texel * x + y, then
 uniform int u_volumeClipCount;
 uniform vec4 u_volumeClipPlanes[MAX_CLIP_PLANES];
 #ifdef BVV_BRICKS
-// Empty-space skipping: the including file defines `vec2 brickRange(vec3 cell)`, the min and max
-// texel of a brick (and its apron) of the grid in src/volume/brick-grid.ts.
+// Empty-space skipping: the including file defines `float brickDistance(vec3 cell)`, the distance
+// in bricks (Chebyshev) from a brick of the grid in src/volume/brick-grid.ts to the nearest one the
+// window does not map wholly to 0 (brickDistances): 0 for such a brick.
 uniform bool u_skipEmpty;
 uniform vec3 u_brickCells;           // bricks per unit of texture space (dims / brick voxels)
 uniform vec3 u_brickCount;           // bricks along each axis (integers)
+// The box (texture space) of the bricks the window does not map to 0: outside it a sample adds 0.
+uniform vec3 u_occupiedMin;
+uniform vec3 u_occupiedMax;
 
 #endif
 
@@ -86,16 +90,19 @@ bool clipRay(Ray ray, inout float sStart, inout float sStop) {
 }
 
 #ifdef BVV_BRICKS
-// Where the ray leaves the brick holding `p`, and whether the window maps all of that brick to 0.
+// Whether the window maps all of the brick holding `p` to 0, and where the ray leaves it: for an
+// empty brick at distance d, where it leaves the cube of bricks within d - 1 of it (all empty), so
+// one step leaps over them.
 float brickExit(Ray ray, vec3 p, out bool empty) {
   vec3 cell = clamp(floor(p * u_brickCells), vec3(0.0), u_brickCount - 1.0);
-  vec2 range = brickRange(cell) * u_texelToIntensity.x + u_texelToIntensity.y;
-  empty = max(range.x, range.y) <= 0.0;
+  float away = brickDistance(cell);
+  empty = away > 0.0;
+  float reach = max(away - 1.0, 0.0);
   vec3 safe = vec3(
     abs(ray.direction.x) > 1e-9 ? ray.direction.x : 1e-9,
     abs(ray.direction.y) > 1e-9 ? ray.direction.y : 1e-9,
     abs(ray.direction.z) > 1e-9 ? ray.direction.z : 1e-9);
-  vec3 bound = mix(cell, min(cell + 1.0, u_brickCount), step(0.0, safe)) / u_brickCells;
+  vec3 bound = mix(cell - reach, min(cell + 1.0 + reach, u_brickCount), step(0.0, safe)) / u_brickCells;
   vec3 t = (min(bound, vec3(1.0)) - ray.origin) / safe;
   return min(min(t.x, t.y), t.z);
 }
@@ -131,6 +138,18 @@ bool marchVolume(vec2 uv, inout vec4 accumulated) {
   // their places on the unclipped ray's grid, so what the planes do not cut is unchanged.
   float sClipStart = ray.sEnter;
   if (!clipRay(ray, sClipStart, sEnd)) return false;
+#if defined(BVV_BRICKS) && !defined(BVV_PROJECTION)
+  // The paper's compositing adds nothing where every sample is 0: the march covers only the box of
+  // the non-empty bricks (the samples keep their places). A ray that misses the box costs nothing,
+  // where it would have walked every brick along it (most of the frame's work outside a brain).
+  // (Not for the projections: their picture of an empty ray is not "nothing".)
+  if (u_skipEmpty) {
+    vec2 occupied = boxSpan(ray.origin, ray.direction, u_occupiedMin, u_occupiedMax);
+    sClipStart = max(sClipStart, occupied.x);
+    sEnd = min(sEnd, occupied.y);
+    if (sEnd <= sClipStart) return false;
+  }
+#endif
 
   // Samples sit at sEnter + k ds whatever the layers. One loop, each step either composes the next
   // layer (once the march has passed it, or has ended) or takes a sample: no nested loops, which

@@ -28,8 +28,8 @@ float sampleVolume(vec3 p) {
 #define BVV_BRICKS 1
 uniform sampler3D u_bricks;
 
-vec2 brickRange(vec3 cell) {
-  return texelFetch(u_bricks, ivec3(cell), 0).rg;
+float brickDistance(vec3 cell) {
+  return floor(texelFetch(u_bricks, ivec3(cell), 0).r * 255.0 + 0.5);
 }
 
 #ifdef BVV_OVERLAYS

@@ -1,6 +1,6 @@
 import * as twgl from 'twgl.js';
 import type { Volume } from '../loaders/types.js';
-import { BRICK_VOXELS, buildBrickGrid, type BrickGrid } from '../volume/brick-grid.js';
+import { BRICK_VOXELS, brickDistances, buildBrickGrid, occupiedBox, type BrickGrid, type TextureBox } from '../volume/brick-grid.js';
 import { intensityStats, type IntensityWindow } from '../volume/intensity-window.js';
 import { buildMosaic, planMosaic, type MosaicLayout } from '../volume/mosaic.js';
 import { volumeTextureData, type VolumeTextureFormat } from '../volume/volume-texture.js';
@@ -37,15 +37,19 @@ function colourTextureData(volume: Volume): { format: 'rgba8'; width: number; he
 
 /**
  * WebGL2: frame 0 in a 3D texture with trilinear filtering and clamp-to-edge; the window and
- * scl_slope/inter are one multiply-add in the shader, so changing the window uploads nothing.
+ * scl_slope/inter are one multiply-add in the shader. Changing the window uploads only the bricks'
+ * distances (brickDistances: one byte per 8³ voxels) for empty-space skipping.
  */
 export class Texture3dSampler implements VolumeSampler {
   private readonly texture: WebGLTexture;
   private readonly rawPerTexel: number;
-  /** Per-brick texel ranges (RG32F, nearest): the ray skips bricks the window maps to zero. */
+  /** Per-brick distance to the nearest brick the window does not map to zero (R8, nearest): the ray leaps over empty bricks. */
   private readonly bricks: WebGLTexture;
   private readonly brickCells: [number, number, number];
   private readonly brickCount: [number, number, number];
+  private readonly grid: BrickGrid;
+  /** occupiedBox of the window whose brick distances the texture holds. */
+  private occupied: { scale: number; offset: number; box: TextureBox } | null = null;
   /** The texture's size in voxels (the grid overlays are resampled into). */
   readonly dims: [number, number, number];
   /** Tells this upload from any other (the overlay composite is redrawn for a new one). */
@@ -55,7 +59,7 @@ export class Texture3dSampler implements VolumeSampler {
   private readonly inter: number;
 
   constructor(
-    gl: WebGL2RenderingContext,
+    private readonly gl: WebGL2RenderingContext,
     private readonly registry: GpuResourceRegistry,
     volume: Volume,
     floatLinear: boolean,
@@ -100,34 +104,58 @@ export class Texture3dSampler implements VolumeSampler {
     this.dims = dims;
     const grid = brickRangesAsSampled(buildBrickGrid('intensities' in data ? data.intensities : data.texels, dims), data.format);
     if (testHooks.emptySpaceSkipping === 'skip-everything') grid.ranges.fill(-1e30);
+    this.grid = grid;
     this.brickCount = grid.counts;
     this.brickCells = [dims[0] / BRICK_VOXELS, dims[1] / BRICK_VOXELS, dims[2] / BRICK_VOXELS];
+    const [bx, by, bz] = grid.counts;
     this.bricks = twgl.createTexture(gl, {
       target: gl.TEXTURE_3D,
-      width: grid.counts[0],
-      height: grid.counts[1],
-      depth: grid.counts[2],
-      internalFormat: gl.RG32F,
-      format: gl.RG,
-      type: gl.FLOAT,
-      src: grid.ranges,
+      width: bx,
+      height: by,
+      depth: bz,
+      internalFormat: gl.R8,
+      format: gl.RED,
+      type: gl.UNSIGNED_BYTE,
+      src: new Uint8Array(bx * by * bz),
       auto: false,
       minMag: gl.NEAREST,
       wrap: gl.CLAMP_TO_EDGE,
     });
-    registry.track('texture', this.bricks, grid.ranges.byteLength);
+    registry.track('texture', this.bricks, bx * by * bz);
   }
 
   uniforms(window: IntensityWindow): Record<string, unknown> {
     const width = window.max - window.min;
+    const scale = (this.rawPerTexel * this.slope) / width;
+    const offset = (this.inter - window.min) / width;
+    const occupied = this.occupiedFor(scale, offset);
     return {
       u_volume: this.texture,
-      u_texelToIntensity: [(this.rawPerTexel * this.slope) / width, (this.inter - window.min) / width],
+      u_texelToIntensity: [scale, offset],
       u_bricks: this.bricks,
       u_brickCells: this.brickCells,
       u_brickCount: this.brickCount,
+      u_occupiedMin: occupied.min,
+      u_occupiedMax: occupied.max,
       u_skipEmpty: testHooks.emptySpaceSkipping !== 'off',
     };
+  }
+
+  /**
+   * The box of the bricks this window does not map to 0; a new window also uploads the bricks'
+   * distances (two passes over the bricks and a texture of one byte per brick).
+   */
+  private occupiedFor(scale: number, offset: number): TextureBox {
+    if (this.occupied?.scale !== scale || this.occupied.offset !== offset) {
+      const gl = this.gl;
+      const [bx, by, bz] = this.brickCount;
+      gl.bindTexture(gl.TEXTURE_3D, this.bricks);
+      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, bx, by, bz, gl.RED, gl.UNSIGNED_BYTE, brickDistances(this.grid, scale, offset));
+      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+      this.occupied = { scale, offset, box: occupiedBox(this.grid, this.dims, scale, offset) };
+    }
+    return this.occupied.box;
   }
 
   dispose(): void {

@@ -97,3 +97,80 @@ export function emptyBrickFraction(grid: BrickGrid, scale: number, offset: numbe
   }
   return bricks > 0 ? empty / bricks : 0;
 }
+
+/** A box in texture space (0..1 on each axis), `min` > `max` on some axis when it is empty. */
+export interface TextureBox {
+  min: [number, number, number];
+  max: [number, number, number];
+}
+
+/**
+ * The box of the bricks whose range the window (texel -> texel * scale + offset) does not map wholly
+ * to zero, in texture space: each brick's own voxels (not its apron), for a volume of `dims` voxels.
+ * A sample outside it lies in an empty brick, whose range covers that sample's voxels, and is 0.
+ * Empty (min 1, max 0) when every brick is.
+ */
+export function occupiedBox(grid: BrickGrid, dims: [number, number, number], scale: number, offset: number): TextureBox {
+  const [bx, by] = grid.counts;
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  const bricks = grid.ranges.length / 2;
+  for (let i = 0; i < bricks; i++) {
+    if (Math.max(grid.ranges[2 * i]! * scale + offset, grid.ranges[2 * i + 1]! * scale + offset) <= 0) continue;
+    const cell = [i % bx, Math.floor(i / bx) % by, Math.floor(i / (bx * by))];
+    for (let axis = 0; axis < 3; axis++) {
+      lo[axis] = Math.min(lo[axis]!, cell[axis]!);
+      hi[axis] = Math.max(hi[axis]!, cell[axis]!);
+    }
+  }
+  if (lo[0] === Infinity) return { min: [1, 1, 1], max: [0, 0, 0] };
+  const edge = (c: number, axis: number) => Math.min(1, (c * BRICK_VOXELS) / dims[axis]!);
+  return {
+    min: [edge(lo[0]!, 0), edge(lo[1]!, 1), edge(lo[2]!, 2)],
+    max: [edge(hi[0]! + 1, 0), edge(hi[1]! + 1, 1), edge(hi[2]! + 1, 2)],
+  };
+}
+
+/**
+ * Largest brick distance stored; farther bricks store this. A leap of 16 bricks is 128 voxels, past
+ * what a ray inside the occupied box (occupiedBox) usually crosses empty, and the cap keeps the
+ * transform linear in the bricks (33 per brick and axis).
+ */
+export const MAX_BRICK_DISTANCE = 16;
+
+/**
+ * For each brick, how many bricks away (Chebyshev: the largest of the three axis offsets) the
+ * nearest brick is whose range the window (texel -> texel * scale + offset) does not map wholly to
+ * zero: 0 for such a brick, and for an empty one d means every brick within d - 1 of it is empty
+ * too, so a ray can leap over that whole cube of bricks. Capped at MAX_BRICK_DISTANCE; no
+ * non-empty brick at all stores the cap everywhere. Separable (one pass per axis, min over the line
+ * of max(|i - j|, d(j))), x fastest like the grid.
+ */
+export function brickDistances(grid: BrickGrid, scale: number, offset: number): Uint8Array {
+  const [bx, by, bz] = grid.counts;
+  const n = bx * by * bz;
+  let d = new Float32Array(n);
+  for (let i = 0; i < n; i++) {
+    d[i] = Math.max(grid.ranges[2 * i]! * scale + offset, grid.ranges[2 * i + 1]! * scale + offset) > 0 ? 0 : Infinity;
+  }
+  const strides = [1, bx, bx * by];
+  const lengths = [bx, by, bz];
+  for (let axis = 0; axis < 3; axis++) {
+    const stride = strides[axis]!;
+    const length = lengths[axis]!;
+    const next = new Float32Array(n);
+    for (let start = 0; start < n; start++) {
+      // The first brick of each line along this axis.
+      if (Math.floor(start / stride) % length !== 0) continue;
+      for (let i = 0; i < length; i++) {
+        let best = MAX_BRICK_DISTANCE;
+        const from = Math.max(0, i - MAX_BRICK_DISTANCE);
+        const to = Math.min(length - 1, i + MAX_BRICK_DISTANCE);
+        for (let j = from; j <= to; j++) best = Math.min(best, Math.max(Math.abs(i - j), d[start + j * stride]!));
+        next[start + i * stride] = best;
+      }
+    }
+    d = next;
+  }
+  return Uint8Array.from(d, (v) => Math.min(MAX_BRICK_DISTANCE, v));
+}

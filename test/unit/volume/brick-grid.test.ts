@@ -1,6 +1,15 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { BRICK_APRON_VOXELS, BRICK_VOXELS, buildBrickGrid, emptyBrickFraction } from '../../../src/volume/brick-grid.js';
+import {
+  BRICK_APRON_VOXELS,
+  BRICK_VOXELS,
+  MAX_BRICK_DISTANCE,
+  brickDistances,
+  buildBrickGrid,
+  emptyBrickFraction,
+  occupiedBox,
+  type BrickGrid,
+} from '../../../src/volume/brick-grid.js';
 import { parseNifti } from '../../../src/loaders/nifti.js';
 import { intensityStats } from '../../../src/volume/intensity-window.js';
 import { readShared } from '../../helpers/shared-data.js';
@@ -94,4 +103,65 @@ test('most of the MNI T1 is empty space under its default window; a window below
   assert.ok(fraction > 0.5 && fraction < 0.95, `empty fraction ${fraction}`);
   const below = { min: min - 10, max: robust.max };
   assert.equal(emptyBrickFraction(grid, volume.slope / (below.max - below.min), (volume.inter - below.min) / (below.max - below.min)), 0);
+});
+
+/** A grid of `counts` bricks whose non-empty ones (range 0..1) are `occupied` (x, y, z), the rest 0..0. */
+function gridWith(counts: [number, number, number], occupied: [number, number, number][]): BrickGrid {
+  const ranges = new Float32Array(counts[0] * counts[1] * counts[2] * 2);
+  for (const [x, y, z] of occupied) ranges[((z * counts[1] + y) * counts[0] + x) * 2 + 1] = 1;
+  return { counts, ranges };
+}
+
+test('brick distances are the brute-force Chebyshev distance to the nearest non-empty brick, capped', () => {
+  const counts: [number, number, number] = [23, 7, 5];
+  const occupied: [number, number, number][] = [[2, 1, 1], [20, 6, 4], [11, 3, 0]];
+  const grid = gridWith(counts, occupied);
+  const distances = brickDistances(grid, 1, 0);
+  for (let z = 0; z < counts[2]; z++)
+    for (let y = 0; y < counts[1]; y++)
+      for (let x = 0; x < counts[0]; x++) {
+        const nearest = Math.min(...occupied.map(([ox, oy, oz]) => Math.max(Math.abs(x - ox), Math.abs(y - oy), Math.abs(z - oz))));
+        assert.equal(distances[(z * counts[1] + y) * counts[0] + x], Math.min(nearest, MAX_BRICK_DISTANCE), `brick ${x},${y},${z}`);
+      }
+  // The window decides what is empty: shifted below every range, nothing is; above, everything is.
+  assert.ok(brickDistances(grid, 1, 0.5).every((d) => d === 0));
+  assert.ok(brickDistances(grid, 1, -2).every((d) => d === MAX_BRICK_DISTANCE));
+  // A long empty line reaches the cap.
+  assert.equal(brickDistances(gridWith([40, 1, 1], [[0, 0, 0]]), 1, 0)[39], MAX_BRICK_DISTANCE);
+});
+
+test('the occupied box is the texture-space box of the non-empty bricks\' own voxels', () => {
+  const dims: [number, number, number] = [37, 20, 9];
+  const grid = gridWith([5, 3, 2], [[1, 0, 1], [3, 2, 1]]);
+  const box = occupiedBox(grid, dims, 1, 0);
+  assert.deepEqual(box.min, [8 / 37, 0, 8 / 9]);
+  // The last brick along y and z is cut by the volume's edge.
+  assert.deepEqual(box.max, [32 / 37, 1, 1]);
+  const none = occupiedBox(grid, dims, 1, -2);
+  assert.ok(none.min[0] > none.max[0], 'every brick empty: an empty box');
+});
+
+test('no sample of the blob volume outside its occupied box, nor in a brick of distance d > 0, is above the window', () => {
+  const dims: [number, number, number] = [72, 56, 40];
+  const data = blobVolume(dims);
+  const grid = buildBrickGrid(data, dims);
+  // Window: value -> (value - 700) / 100, so most of the blob is empty too.
+  const scale = 1 / 100;
+  const offset = -7;
+  const box = occupiedBox(grid, dims, scale, offset);
+  const distances = brickDistances(grid, scale, offset);
+  assert.ok(distances.some((d) => d > 1), 'some bricks can be leapt over');
+  let seed = 11;
+  const random = () => ((seed = (seed * 1664525 + 1013904223) >>> 0) / 2 ** 32);
+  let outside = 0;
+  for (let n = 0; n < 20000; n++) {
+    const p = [random(), random(), random()] as [number, number, number];
+    const v = trilinear(data, dims, p) * scale + offset;
+    const cell = p.map((c, i) => Math.min(grid.counts[i]! - 1, Math.floor((c * dims[i]!) / BRICK_VOXELS)));
+    const d = distances[(cell[2]! * grid.counts[1] + cell[1]!) * grid.counts[0] + cell[0]!]!;
+    const inBox = p.every((c, i) => c >= box.min[i]! && c <= box.max[i]!);
+    if (!inBox) outside++;
+    if (!inBox || d > 0) assert.ok(v <= 1e-9, `sample ${v} at ${p} (distance ${d}, in box ${inBox})`);
+  }
+  assert.ok(outside > 1000, `${outside} samples outside the box`);
 });
