@@ -2,8 +2,12 @@
 // device without an extension, no parse worker, ...). Nothing in the library sets them; they are
 // not part of the public API. One place, so a reader sees every such switch at once.
 
-/** 'skip-everything' marks every brick empty (a defect that shows the brick grid is read). */
-export type EmptySpaceSkipping = 'on' | 'off' | 'skip-everything';
+/**
+ * Defects that show the skipping is read and tested: 'skip-everything' marks every brick empty;
+ * 'leap-too-far' adds one brick to every empty brick's distance (a leap lands one brick past the
+ * empty ones); 'box-too-small' cuts the occupied box by one brick on every side.
+ */
+export type EmptySpaceSkipping = 'on' | 'off' | 'skip-everything' | 'leap-too-far' | 'box-too-small';
 
 export const testHooks = {
   /** Extensions treated as missing ("webgl2" makes WebGL2 contexts unavailable, "highp" mediump-only). */

@@ -151,9 +151,18 @@ export class Texture3dSampler implements VolumeSampler {
       const [bx, by, bz] = this.brickCount;
       gl.bindTexture(gl.TEXTURE_3D, this.bricks);
       gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, bx, by, bz, gl.RED, gl.UNSIGNED_BYTE, brickDistances(this.grid, scale, offset));
+      const distances = brickDistances(this.grid, scale, offset);
+      if (testHooks.emptySpaceSkipping === 'leap-too-far') distances.forEach((d, i) => (distances[i] = d > 0 ? d + 1 : 0));
+      gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, bx, by, bz, gl.RED, gl.UNSIGNED_BYTE, distances);
       gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
-      this.occupied = { scale, offset, box: occupiedBox(this.grid, this.dims, scale, offset) };
+      const box = occupiedBox(this.grid, this.dims, scale, offset);
+      if (testHooks.emptySpaceSkipping === 'box-too-small') {
+        for (let axis = 0; axis < 3; axis++) {
+          box.min[axis] += BRICK_VOXELS / this.dims[axis]!;
+          box.max[axis] -= BRICK_VOXELS / this.dims[axis]!;
+        }
+      }
+      this.occupied = { scale, offset, box };
     }
     return this.occupied.box;
   }

@@ -1,7 +1,8 @@
 // Empty-space skipping (and the two-samples-an-iteration loop inside non-empty bricks, which only
 // runs with it) must not change the picture: every scene is drawn with the brick grid in use
 // and without it, and the two images may differ by at most one level per channel (floating point).
-// A grid that marks every brick empty must blank the volume, which shows the grid is really read.
+// A grid that marks every brick empty must blank the volume, which shows the grid is really read;
+// a leap one brick too far, or an occupied box one brick too small, must change the picture.
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import { setEmptySpaceSkippingForTesting, type EmptySpaceSkipping } from '../../src/test-hooks.js';
@@ -94,4 +95,15 @@ describe('empty-space skipping (WebGL2)', function () {
     expect(lit(broken), 'nothing is sampled when every brick is empty').to.equal(0);
     expect(difference(broken, full).maxAbs).to.be.greaterThan(SKIP_MAX_LEVELS);
   });
+
+  for (const defect of ['leap-too-far', 'box-too-small'] as const) {
+    it(`${defect}: the defect changes the MNI T1 at one sample per voxel by more than the bound`, async () => {
+      const attributes = { src: MNI, steps: '233', azimuth: '30', elevation: '20' };
+      const broken = await render(defect, () => {}, attributes);
+      const full = await render('on', () => {}, attributes);
+      const d = difference(broken, full);
+      console.log(`${defect}: max ${d.maxAbs} mean ${d.meanAbs.toFixed(4)}`);
+      expect(d.maxAbs, `${defect} changes the picture`).to.be.greaterThan(SKIP_MAX_LEVELS);
+    });
+  }
 });
