@@ -143,7 +143,7 @@ export class Texture3dSampler implements VolumeSampler {
 
   /**
    * The box of the bricks this window does not map to 0; a new window also uploads the bricks'
-   * distances (two passes over the bricks and a texture of one byte per brick).
+   * distances (one transform over the bricks, the box read from it, a texture of one byte per brick).
    */
   private occupiedFor(scale: number, offset: number): TextureBox {
     if (this.occupied?.scale !== scale || this.occupied.offset !== offset) {
@@ -152,10 +152,10 @@ export class Texture3dSampler implements VolumeSampler {
       gl.bindTexture(gl.TEXTURE_3D, this.bricks);
       gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
       const distances = brickDistances(this.grid, scale, offset);
+      const box = occupiedBox(distances, this.brickCount, this.dims);
       if (testHooks.emptySpaceSkipping === 'leap-too-far') distances.forEach((d, i) => (distances[i] = d > 0 ? d + 1 : 0));
       gl.texSubImage3D(gl.TEXTURE_3D, 0, 0, 0, 0, bx, by, bz, gl.RED, gl.UNSIGNED_BYTE, distances);
       gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
-      const box = occupiedBox(this.grid, this.dims, scale, offset);
       if (testHooks.emptySpaceSkipping === 'box-too-small') {
         for (let axis = 0; axis < 3; axis++) {
           box.min[axis] += BRICK_VOXELS / this.dims[axis]!;

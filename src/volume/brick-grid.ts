@@ -88,12 +88,17 @@ function brickSpan(b: number, n: number): [number, number] {
   return [Math.max(0, b * BRICK_VOXELS - BRICK_APRON_VOXELS), Math.min(n - 1, (b + 1) * BRICK_VOXELS - 1 + BRICK_APRON_VOXELS)];
 }
 
+/** Whether texel -> texel * scale + offset (the window) maps brick `i`'s whole range to zero or below. */
+function brickEmpty(grid: BrickGrid, i: number, scale: number, offset: number): boolean {
+  return Math.max(grid.ranges[2 * i]! * scale + offset, grid.ranges[2 * i + 1]! * scale + offset) <= 0;
+}
+
 /** Fraction of bricks whose whole range maps to zero under texel -> texel * scale + offset (window applied). */
 export function emptyBrickFraction(grid: BrickGrid, scale: number, offset: number): number {
   const bricks = grid.ranges.length / 2;
   let empty = 0;
   for (let i = 0; i < bricks; i++) {
-    if (Math.max(grid.ranges[2 * i]! * scale + offset, grid.ranges[2 * i + 1]! * scale + offset) <= 0) empty++;
+    if (brickEmpty(grid, i, scale, offset)) empty++;
   }
   return bricks > 0 ? empty / bricks : 0;
 }
@@ -105,18 +110,17 @@ export interface TextureBox {
 }
 
 /**
- * The box of the bricks whose range the window (texel -> texel * scale + offset) does not map wholly
- * to zero, in texture space: each brick's own voxels (not its apron), for a volume of `dims` voxels.
- * A sample outside it lies in an empty brick, whose range covers that sample's voxels, and is 0.
- * Empty (min 1, max 0) when every brick is.
+ * The box of the non-empty bricks (distance 0 in `distances`, brickDistances of the same window) in
+ * texture space: each brick's own voxels (not its apron), for a grid of `counts` bricks over a volume
+ * of `dims` voxels. A sample outside it lies in an empty brick, whose range covers that sample's
+ * voxels, and is 0. Empty (min 1, max 0) when every brick is.
  */
-export function occupiedBox(grid: BrickGrid, dims: [number, number, number], scale: number, offset: number): TextureBox {
-  const [bx, by] = grid.counts;
+export function occupiedBox(distances: Uint8Array, counts: [number, number, number], dims: [number, number, number]): TextureBox {
+  const [bx, by] = counts;
   const lo = [Infinity, Infinity, Infinity];
   const hi = [-Infinity, -Infinity, -Infinity];
-  const bricks = grid.ranges.length / 2;
-  for (let i = 0; i < bricks; i++) {
-    if (Math.max(grid.ranges[2 * i]! * scale + offset, grid.ranges[2 * i + 1]! * scale + offset) <= 0) continue;
+  for (let i = 0; i < distances.length; i++) {
+    if (distances[i] !== 0) continue;
     const cell = [i % bx, Math.floor(i / bx) % by, Math.floor(i / (bx * by))];
     for (let axis = 0; axis < 3; axis++) {
       lo[axis] = Math.min(lo[axis]!, cell[axis]!);
@@ -151,7 +155,7 @@ export function brickDistances(grid: BrickGrid, scale: number, offset: number): 
   const n = bx * by * bz;
   let d = new Float32Array(n);
   for (let i = 0; i < n; i++) {
-    d[i] = Math.max(grid.ranges[2 * i]! * scale + offset, grid.ranges[2 * i + 1]! * scale + offset) > 0 ? 0 : Infinity;
+    d[i] = brickEmpty(grid, i, scale, offset) ? Infinity : 0;
   }
   const strides = [1, bx, bx * by];
   const lengths = [bx, by, bz];

@@ -86,24 +86,14 @@ export class TractogramAssembler {
     const out = new Uint32Array(n + 1);
     let at = 0;
     for (const part of this.offsets) {
-      if (at >= n) break;
-      const take = Math.min(part.length, n - at);
+      if (at > n) break;
+      const take = Math.min(part.length, n + 1 - at);
       out.set(take === part.length ? part : part.subarray(0, take), at);
       at += take;
     }
-    // The next streamline's start: the points taken when all are in, else the (n+1)-th's offset.
-    out[n] = n === this.count ? this.pointCount : this.offsetOf(n);
+    // All streamlines taken (n = count): the next would start after the last point.
+    if (at <= n) out[n] = this.pointCount;
     return out;
-  }
-
-  /** Where streamline `s` (< count) starts, in points. */
-  private offsetOf(s: number): number {
-    let at = 0;
-    for (const part of this.offsets) {
-      if (s < at + part.length) return part[s - at]!;
-      at += part.length;
-    }
-    return this.pointCount;
   }
 }
 

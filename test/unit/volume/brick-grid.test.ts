@@ -133,11 +133,11 @@ test('brick distances are the brute-force Chebyshev distance to the nearest non-
 test('the occupied box is the texture-space box of the non-empty bricks\' own voxels', () => {
   const dims: [number, number, number] = [37, 20, 9];
   const grid = gridWith([5, 3, 2], [[1, 0, 1], [3, 2, 1]]);
-  const box = occupiedBox(grid, dims, 1, 0);
+  const box = occupiedBox(brickDistances(grid, 1, 0), grid.counts, dims);
   assert.deepEqual(box.min, [8 / 37, 0, 8 / 9]);
   // The last brick along y and z is cut by the volume's edge.
   assert.deepEqual(box.max, [32 / 37, 1, 1]);
-  const none = occupiedBox(grid, dims, 1, -2);
+  const none = occupiedBox(brickDistances(grid, 1, -2), grid.counts, dims);
   assert.ok(none.min[0] > none.max[0], 'every brick empty: an empty box');
 });
 
@@ -148,8 +148,8 @@ test('no sample of the blob volume outside its occupied box, nor in a brick of d
   // Window: value -> (value - 700) / 100, so most of the blob is empty too.
   const scale = 1 / 100;
   const offset = -7;
-  const box = occupiedBox(grid, dims, scale, offset);
   const distances = brickDistances(grid, scale, offset);
+  const box = occupiedBox(distances, grid.counts, dims);
   assert.ok(distances.some((d) => d > 1), 'some bricks can be leapt over');
   let seed = 11;
   const random = () => ((seed = (seed * 1664525 + 1013904223) >>> 0) / 2 ** 32);
