@@ -3,7 +3,7 @@ import type { ErrorEventDetail } from '../events.js';
 import type { BvvTracts, TractLayerSummary } from '../layers/bvv-tracts.js';
 import { parseStreamlineWeights, parseTsf } from '../loaders/index.js';
 import type { Tractogram } from '../loaders/types.js';
-import { parseTractsOffPage, streamTractsOffPage } from '../parse/client.js';
+import { dropSelectionSet, parseTractsOffPage, streamTractsOffPage } from '../parse/client.js';
 import type { TractFrameState } from '../render/frame-state.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import { boundsOfBox } from '../scene/volume-space.js';
@@ -315,6 +315,7 @@ export class TractLayer {
   dispose(): void {
     this.abort();
     this.host.slot?.setFibres(this.key, null);
+    dropSelectionSet(this);
   }
 
   /** The range a scalar colouring is drawn with: the style's, else the 2nd to 98th percentile. */

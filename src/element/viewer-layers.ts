@@ -8,7 +8,8 @@ import { OverlayLayer, type OverlayLayersHost } from './overlay-layers.js';
 import { RegionLayer, type RegionLayersHost } from './region-layers.js';
 import type { GrabbableRegion } from './region-drag.js';
 import type { BvvRoi } from '../layers/bvv-roi.js';
-import { countSelected, regionSelection, selectedIndices, type Region, type SelectionTracts } from '../tracts/selection.js';
+import { countSelected, placedPoints, regionSelection, selectedIndices, type Region } from '../tracts/selection.js';
+import { selectOffPage } from '../parse/client.js';
 import { testHooks } from '../test-hooks.js';
 import type { Network, Surface, Tractogram, Volume } from '../loaders/types.js';
 import type { FrameState, MeshFrameState, OverlayFrameState, TractFrameState } from '../render/frame-state.js';
@@ -423,7 +424,8 @@ export class ViewerLayers {
     const layer = this.tractLayerOf(element);
     if (!layer?.tracts) return null;
     const total = Math.max(0, layer.tracts.offsets.length - 1);
-    return layer.selection ? selectedIndices(layer.selection) : Uint32Array.from({ length: total }, (_, i) => i);
+    const selection = this.currentSelection(layer);
+    return selection ? selectedIndices(selection) : Uint32Array.from({ length: total }, (_, i) => i);
   }
 
   /** The regions' selection over every tract layer: streamlines selected and in all. */
@@ -470,18 +472,35 @@ export class ViewerLayers {
     this.host.requestFrame();
   }
 
-  /**
-   * The regions' selection of a tract layer's tracts, computed again only when a region that applies
-   * to the layer, the tracts or their placement change (the same array otherwise); fires `selection` when computed.
-   */
-  private selectionFor(layer: TractLayer, tracts: Tractogram): Uint8Array | null {
+  /** The regions that apply to a tract layer now, and the key of what a selection of them is computed from. */
+  private selectionInputs(layer: TractLayer): { regions: Region[]; key: string } {
     const id = layer.element?.id ?? '';
     const applying = this.regions.filter((r) => !r.spec.target || r.spec.target === id);
     const regions = applying.map((r) => r.region()).filter((r): r is Region => r !== null);
-    const key = `${applying.map((r) => `${r.id}.${r.version}`).join(' ')}|${placementKey(layer.style)}`;
+    return { regions, key: `${applying.map((r) => `${r.id}.${r.version}`).join(' ')}|${placementKey(layer.style)}` };
+  }
+
+  /**
+   * The regions' selection of a tract layer's tracts, computed again only when a region that applies
+   * to the layer, the tracts or their placement change (the same array otherwise); fires `selection` when computed.
+   * On the GPU it is there at once; on the CPU it is computed in the parse worker and this returns what
+   * is on show until it arrives (the last selection of the same tracts, else none selected), and the
+   * layer takes the new one then (reselect). renderComplete waits for it.
+   */
+  private selectionFor(layer: TractLayer, tracts: Tractogram): Uint8Array | null {
+    const { regions, key } = this.selectionInputs(layer);
     const cached = this.selections.get(layer);
     if (cached && cached.tracts === tracts && cached.key === key) return cached.mask;
-    const mask = regions.length > 0 ? this.evaluate(layer, { points: this.worldPointsOf(layer, tracts), offsets: tracts.offsets }, regions) : null;
+    if (regions.length === 0) return this.settleSelection(layer, tracts, key, null);
+    const device = testHooks.gpuSelection;
+    const gpu = device === 'cpu' ? null : this.host.slot?.selectStreamlines(layer.key, { points: this.worldPointsOf(layer, tracts), offsets: tracts.offsets }, regions, device === 'gpu');
+    if (gpu) return this.settleSelection(layer, tracts, key, gpu);
+    return this.selectOffPage(layer, tracts, key, regions, cached?.tracts === tracts ? cached.mask : null);
+  }
+
+  /** Keeps a selection just computed and fires `selection` (not when it stays "every streamline"). */
+  private settleSelection(layer: TractLayer, tracts: Tractogram, key: string, mask: Uint8Array | null): Uint8Array | null {
+    const cached = this.selections.get(layer);
     this.selections.set(layer, { tracts, key, mask });
     if (mask || cached?.mask) {
       const total = Math.max(0, tracts.offsets.length - 1);
@@ -492,14 +511,52 @@ export class ViewerLayers {
     return mask;
   }
 
+  /** Each tract layer's selection being computed off the page: what for, and what is on show meanwhile. */
+  private readonly pendingSelections = new Map<TractLayer, PendingSelection>();
+
   /**
-   * The regions' selection of a layer's world points: on the GPU where the slot can (a WebGL2
-   * context on a GPU), else on the CPU (src/tracts/selection.ts, the rule the GPU follows).
+   * Starts the selection in the parse worker (one at a time a layer: a change while one runs is
+   * evaluated after it, the result in between dropped) and returns what shows meanwhile: `previous`
+   * (the same tracts' last selection), or none selected for tracts not yet selected.
    */
-  private evaluate(layer: TractLayer, tracts: SelectionTracts, regions: Region[]): Uint8Array {
-    const device = testHooks.gpuSelection;
-    const gpu = device === 'cpu' ? null : this.host.slot?.selectStreamlines(layer.key, tracts, regions, device === 'gpu');
-    return gpu ?? regionSelection(tracts, regions);
+  private selectOffPage(layer: TractLayer, tracts: Tractogram, key: string, regions: Region[], previous: Uint8Array | null): Uint8Array | null {
+    const running = this.pendingSelections.get(layer);
+    if (running) {
+      if (running.tracts !== tracts || running.key !== key) running.stale = true;
+      return running.tracts === tracts ? running.showing : previous ?? new Uint8Array(Math.max(0, tracts.offsets.length - 1));
+    }
+    const showing = previous ?? new Uint8Array(Math.max(0, tracts.offsets.length - 1));
+    const pending: PendingSelection = { tracts, key, regions, showing, stale: false, settled: false };
+    this.pendingSelections.set(layer, pending);
+    this.loads.beginLoad();
+    void selectOffPage(layer, tracts, layer.style, regions)
+      .then((mask) => {
+        if (!pending.stale && !pending.settled) this.settleSelection(layer, tracts, key, mask);
+      })
+      .catch((error: unknown) => {
+        // The page's own evaluation threw: nothing a region can mend; the selection stays as shown.
+        console.error('brain-volume-viewer: the regions\' selection failed', error);
+      })
+      .finally(() => {
+        this.pendingSelections.delete(layer);
+        // The layer takes the selection now kept, or starts one for what changed meanwhile (before the load ends, so renderComplete keeps waiting).
+        if (this.tractLayers.includes(layer)) layer.reselect();
+        this.loads.endLoad();
+      });
+    return showing;
+  }
+
+  /** A tract layer's selection now: one being computed off the page is computed here at once (`selectedStreamlines` must not read a stale one). */
+  private currentSelection(layer: TractLayer): Uint8Array | null {
+    const pending = this.pendingSelections.get(layer);
+    if (pending && layer.tracts && !pending.settled) {
+      const { regions, key } = this.selectionInputs(layer);
+      const tracts = layer.tracts;
+      pending.settled = true;
+      this.settleSelection(layer, tracts, key, regions.length > 0 ? regionSelection({ points: placedPoints(tracts.points, layer.style), offsets: tracts.offsets }, regions) : null);
+      layer.reselect();
+    }
+    return layer.selection;
   }
 
   /** Each tract layer's points in world mm as last computed, with the placement they were for (the GPU keeps its copy while they stay the same array). */
@@ -509,7 +566,7 @@ export class ViewerLayers {
     const placement = placementKey(layer.style);
     const cached = this.worldPointCache.get(layer);
     if (cached?.tracts === tracts && cached.placement === placement) return cached.points;
-    const points = worldPoints(tracts, layer.style);
+    const points = placedPoints(tracts.points, layer.style);
     this.worldPointCache.set(layer, { tracts, placement, points });
     return points;
   }
@@ -829,23 +886,20 @@ function isSourceList(source: LayerSource<Tractogram> | readonly LayerSource<Tra
 }
 
 /** A tract layer's placement (transform and offset) as a cache key. */
+/** A selection being computed off the page for a tract layer. */
+interface PendingSelection {
+  tracts: Tractogram;
+  key: string;
+  regions: Region[];
+  /** What the layer shows until it arrives. */
+  showing: Uint8Array | null;
+  /** The regions, tracts or placement changed since it started: its answer is dropped. */
+  stale: boolean;
+  /** Computed on the page meanwhile (`currentSelection`): its answer is dropped. */
+  settled: boolean;
+}
+
 function placementKey(style: TractLayerStyle): string {
   return `${style.transform ? Array.from(style.transform).join(',') : ''}|${style.offsetMm.join(',')}`;
 }
 
-/** A tract layer's points in world RAS+ mm (its `transform`, then `offset`); the tracts' own array when both are identity. */
-function worldPoints(tracts: Tractogram, style: TractLayerStyle): Float32Array {
-  const t = style.transform;
-  const [ox, oy, oz] = style.offsetMm;
-  if (!t && ox === 0 && oy === 0 && oz === 0) return tracts.points;
-  const source = tracts.points;
-  const out = new Float32Array(source.length);
-  for (let p = 0; p < source.length; p += 3) {
-    const [x, y, z] = [source[p]!, source[p + 1]!, source[p + 2]!];
-    for (let r = 0; r < 3; r++) {
-      const world = t ? t[r]! * x + t[4 + r]! * y + t[8 + r]! * z + t[12 + r]! : r === 0 ? x : r === 1 ? y : z;
-      out[p + r] = world + style.offsetMm[r]!;
-    }
-  }
-  return out;
-}

@@ -1,9 +1,10 @@
 import { LoaderError } from '../loaders/errors.js';
-import type { Volume } from '../loaders/types.js';
+import type { Tractogram, Volume } from '../loaders/types.js';
 import { testHooks } from '../test-hooks.js';
+import { placedPoints, regionSelection, type Placement, type Region } from '../tracts/selection.js';
 import type { TractPacking } from '../tracts/tract-layer-style.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
-import type { MosaicCut, PackedTracts, ParseReply, ParseRequest, StreamRequest } from './protocol.js';
+import type { MosaicCut, PackedTracts, ParseReply, ParseRequest, SelectRequest, StreamRequest, WireRegion } from './protocol.js';
 import { streamPackedTracts, type StreamTractsCallbacks } from './stream-tracts.js';
 
 /** A worker that has not said it is ready by then is given up (the page parses itself). */
@@ -19,6 +20,8 @@ function workerUrl(): URL {
 
 /** What the last parse ran on: tests read it to know both paths were taken. */
 export let lastParseThread: 'worker' | 'page' | null = null;
+/** What the last off-page selection ran on (tests). */
+export let lastSelectionThread: 'worker' | 'page' | null = null;
 
 /** A request before it gets its id (distributes over the union). */
 type Unsent<T> = T extends unknown ? Omit<T, 'id'> : never;
@@ -47,14 +50,59 @@ class ParseWorker {
    * Sends a request. The bytes are transferred only when `owned` (the element fetched them); a buffer
    * the page handed to the element (`viewer.volume = arrayBuffer`) is copied, never detached under it.
    */
-  request(message: Unsent<Exclude<ParseRequest, StreamRequest>>, owned: boolean): Promise<FinalReply> {
-    const id = this.nextId++;
+  request(message: Unsent<Extract<ParseRequest, { kind: 'volume' | 'tracts' }>>, owned: boolean): Promise<FinalReply> {
     const buffer = message.bytes.buffer;
-    const transfer = owned && buffer instanceof ArrayBuffer ? [buffer] : [];
+    return this.ask(message, owned && buffer instanceof ArrayBuffer ? [buffer] : []);
+  }
+
+  private ask(message: Unsent<ParseRequest>, transfer: ArrayBuffer[] = []): Promise<FinalReply> {
+    const id = this.nextId++;
     return new Promise((resolve, reject) => {
       this.handlers.set(id, { take: (reply) => 'ok' in reply && (resolve(reply), true), fail: reject });
       this.worker.postMessage({ ...message, id }, transfer);
     });
+  }
+
+  /** The streamlines each selection set holds here (what they are, see `selectionKey`). */
+  private readonly heldSets = new Map<number, string>();
+  private readonly heldVolumes = new Set<number>();
+
+  /**
+   * The regions' selection of set `set`. The streamlines (copied: the page keeps its own) and label
+   * volumes go only when the worker does not hold them as they are now.
+   */
+  async select(set: number, tracts: Tractogram, placement: Placement, regions: readonly Region[]): Promise<Uint8Array> {
+    const key = selectionKey(tracts, placement);
+    const fresh = this.heldSets.get(set) !== key;
+    const volumes: { id: number; volume: Volume }[] = [];
+    const wire = regions.map((region): WireRegion => {
+      if (region.shape.kind !== 'labels') return { mode: region.mode, shape: region.shape };
+      const { volume, labels, worldToVoxel } = region.shape;
+      const id = volumeNumber(volume);
+      if (!this.heldVolumes.has(id)) volumes.push({ id, volume: { ...volume, header: {} } });
+      return { mode: region.mode, shape: { kind: 'labels', volume: id, labels: labels ? [...labels] : null, worldToVoxel } };
+    });
+    const message: Unsent<SelectRequest> = { kind: 'select', set, regions: wire, ...(volumes.length > 0 ? { volumes } : {}) };
+    if (fresh) message.tracts = { points: tracts.points, offsets: tracts.offsets, placement: { transform: placement.transform ? Array.from(placement.transform) : null, offsetMm: [...placement.offsetMm] } };
+    // Held from now on (a later request is answered after this one, in order).
+    this.heldSets.set(set, key);
+    for (const { id } of volumes) this.heldVolumes.add(id);
+    const reply = await this.ask(message).catch((error: unknown) => {
+      this.heldSets.delete(set);
+      throw error;
+    });
+    if (!reply.ok || !('selection' in reply)) {
+      // Whatever went wrong, the worker's copy is not trusted again.
+      this.heldSets.delete(set);
+      throw reply.ok ? new Error('the parse worker answered a selection request with something else') : errorFrom(reply);
+    }
+    return reply.selection;
+  }
+
+  /** Lets the worker free a set and volumes the page no longer has. */
+  drop(sets: number[], volumes: number[]): void {
+    const held = { sets: sets.filter((s) => this.heldSets.delete(s)), volumes: volumes.filter((v) => this.heldVolumes.delete(v)) };
+    if (held.sets.length + held.volumes.length > 0) this.worker.postMessage({ id: 0, kind: 'select-drop', ...held } satisfies SelectRequest);
   }
 
   /**
@@ -126,6 +174,69 @@ function parseWorker(): Promise<ParseWorker | null> {
     worker.addEventListener('error', onError);
   });
   return started;
+}
+
+/** Numbers for objects sent to the worker by reference (streamline arrays, label volumes), with a registry that frees the worker's copy once the page's is gone. */
+const objectNumbers = new WeakMap<object, number>();
+let nextObjectNumber = 1;
+const freed = typeof FinalizationRegistry === 'undefined' ? null : new FinalizationRegistry<{ sets: number[]; volumes: number[] }>(({ sets, volumes }) => {
+  void started?.then((worker) => worker?.drop(sets, volumes));
+});
+
+function numberOf(object: object, volume: boolean): number {
+  let n = objectNumbers.get(object);
+  if (n === undefined) {
+    n = nextObjectNumber++;
+    objectNumbers.set(object, n);
+    if (volume) freed?.register(object, { sets: [], volumes: [n] });
+  }
+  return n;
+}
+
+const volumeNumber = (volume: Volume) => numberOf(volume, true);
+
+/** What a selection set holds: these streamlines, placed so. */
+function selectionKey(tracts: Tractogram, placement: Placement): string {
+  const transform = placement.transform ? Array.from(placement.transform).join(',') : '';
+  return `${numberOf(tracts.points, false)}.${numberOf(tracts.offsets, false)}|${transform}|${placement.offsetMm.join(',')}`;
+}
+
+/** The selection set of an owner (a tract layer): one per owner, freed in the worker when the owner is gone. */
+function selectionSet(owner: object): number {
+  let n = objectNumbers.get(owner);
+  if (n === undefined) {
+    n = nextObjectNumber++;
+    objectNumbers.set(owner, n);
+    freed?.register(owner, { sets: [n], volumes: [] });
+  }
+  return n;
+}
+
+/**
+ * The regions' selection (1 per selected streamline, src/tracts/selection.ts) of an owner's tracts
+ * placed in the world, evaluated in the parse worker, which keeps the owner's streamlines between calls
+ * (a region moved sends the regions alone); here, after a turn of the event loop, when there is no
+ * worker or it fails.
+ */
+export async function selectOffPage(owner: object, tracts: Tractogram, placement: Placement, regions: readonly Region[]): Promise<Uint8Array> {
+  const worker = await parseWorker();
+  if (worker) {
+    try {
+      const selection = await worker.select(selectionSet(owner), tracts, placement, regions);
+      lastSelectionThread = 'worker';
+      return selection;
+    } catch {
+      // Evaluated here instead (the same rule).
+    }
+  }
+  lastSelectionThread = 'page';
+  return regionSelection({ points: placedPoints(tracts.points, placement), offsets: tracts.offsets }, regions);
+}
+
+/** The owner's tracts are gone (the layer left): the worker frees its copy now rather than at garbage collection. */
+export function dropSelectionSet(owner: object): void {
+  const n = objectNumbers.get(owner);
+  if (n !== undefined) void started?.then((worker) => worker?.drop([n], []));
 }
 
 function errorFrom(reply: Extract<ParseReply, { ok: false }>): Error {

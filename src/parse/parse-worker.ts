@@ -5,7 +5,8 @@
 import { LoaderError } from '../loaders/errors.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
 import { ChunkQueue } from './chunk-queue.js';
-import { buffersOf, packedBuffers, type ParseReply, type ParseRequest, type StreamRequest } from './protocol.js';
+import { buffersOf, packedBuffers, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest } from './protocol.js';
+import { SelectionStore } from './selection-store.js';
 import { streamPackedTracts } from './stream-tracts.js';
 
 interface WorkerScope {
@@ -14,7 +15,18 @@ interface WorkerScope {
 }
 const scope = globalThis as unknown as WorkerScope;
 
-async function answer(request: Exclude<ParseRequest, StreamRequest>): Promise<void> {
+const selections = new SelectionStore();
+
+function select(request: SelectRequest): void {
+  try {
+    const selection = selections.handle(request);
+    if (selection) scope.postMessage({ id: request.id, ok: true, selection }, buffersOf(selection));
+  } catch (error) {
+    scope.postMessage(failure(request.id, error));
+  }
+}
+
+async function answer(request: Extract<ParseRequest, { kind: 'volume' | 'tracts' }>): Promise<void> {
   try {
     if (request.kind === 'volume') {
       const volume = await parseVolumeFile(request.bytes, request.cut);
@@ -83,6 +95,7 @@ function onStream(request: StreamRequest): void {
 scope.onmessage = (event) => {
   const request = event.data;
   if (request.kind === 'volume' || request.kind === 'tracts') void answer(request);
+  else if (request.kind === 'select' || request.kind === 'select-drop') select(request);
   else onStream(request);
 };
 

@@ -1,6 +1,7 @@
 import type { LoaderErrorCode } from '../loaders/errors.js';
 import type { Tractogram, Volume } from '../loaders/types.js';
 import type { FibreGeometry } from '../tracts/fibre-geometry.js';
+import type { Placement, RegionMode, RegionShape } from '../tracts/selection.js';
 import type { TractPacking } from '../tracts/tract-layer-style.js';
 import type { StyleIssue } from '../tracts/tract-style.js';
 
@@ -14,7 +15,31 @@ export interface MosaicCut {
 export type ParseRequest =
   | { id: number; kind: 'volume'; bytes: Uint8Array; cut: MosaicCut }
   | { id: number; kind: 'tracts'; bytes: Uint8Array; packing: TractPacking }
+  | SelectRequest
   | StreamRequest;
+
+/**
+ * The regions' selection of a tract layer's streamlines (src/tracts/selection.ts), evaluated in the
+ * worker. The worker keeps each layer's streamlines (`set`, placed in the world) and each label volume
+ * (by number) between requests: `tracts` and `volumes` come only when the worker does not hold them
+ * (yet, or any more as they are now); `select-drop` lets go of sets and volumes the page no longer has.
+ */
+export type SelectRequest =
+  | {
+      id: number;
+      kind: 'select';
+      set: number;
+      tracts?: { points: Float32Array; offsets: Uint32Array; placement: Placement };
+      volumes?: { id: number; volume: Volume }[];
+      regions: WireRegion[];
+    }
+  | { id: number; kind: 'select-drop'; sets: number[]; volumes: number[] };
+
+/** A region as sent to the worker: a label volume by its number. */
+export interface WireRegion {
+  mode: RegionMode;
+  shape: Exclude<RegionShape, { kind: 'labels' }> | { kind: 'labels'; volume: number; labels: number[] | null; worldToVoxel: readonly number[] };
+}
 
 /**
  * A tractogram sent as it downloads: `tracts-stream` opens stream `id`, `chunk`s follow in order,
@@ -43,6 +68,7 @@ export type ParseReply =
   | { id: number; streamlines: number }
   | { id: number; ok: true; volume: Volume }
   | { id: number; ok: true; packed: PackedTracts }
+  | { id: number; ok: true; selection: Uint8Array }
   | { id: number; ok: false; code: LoaderErrorCode | 'internal'; message: string; inflatedBytes?: number };
 
 /** The ArrayBuffers under typed arrays, once each (a transfer list must not repeat one). */

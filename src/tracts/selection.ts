@@ -34,6 +34,32 @@ export interface SelectionTracts {
   offsets: Uint32Array;
 }
 
+/** Where a tract layer's points go in the world: its `transform` (column-major 4x4, or none), then `offsetMm`. */
+export interface Placement {
+  transform: ArrayLike<number> | null;
+  offsetMm: readonly number[];
+}
+
+/** Points (x, y, z mm) placed in the world as `placement` says; the array itself when it moves nothing. */
+export function placedPoints(source: Float32Array, { transform: t, offsetMm }: Placement): Float32Array {
+  const [ox, oy, oz] = [offsetMm[0] ?? 0, offsetMm[1] ?? 0, offsetMm[2] ?? 0];
+  if (!t && ox === 0 && oy === 0 && oz === 0) return source;
+  const out = new Float32Array(source.length);
+  for (let p = 0; p < source.length; p += 3) {
+    const [x, y, z] = [source[p]!, source[p + 1]!, source[p + 2]!];
+    if (t) {
+      out[p] = t[0]! * x + t[4]! * y + t[8]! * z + t[12]! + ox;
+      out[p + 1] = t[1]! * x + t[5]! * y + t[9]! * z + t[13]! + oy;
+      out[p + 2] = t[2]! * x + t[6]! * y + t[10]! * z + t[14]! + oz;
+    } else {
+      out[p] = x + ox;
+      out[p + 1] = y + oy;
+      out[p + 2] = z + oz;
+    }
+  }
+  return out;
+}
+
 /** How many streamlines a selection keeps. */
 export function countSelected(selected: Uint8Array): number {
   let n = 0;
