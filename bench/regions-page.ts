@@ -4,6 +4,7 @@
 // the time until the new selection (the `selection` event) and until the picture shows it (renderComplete).
 import '../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../src/brain-volume-viewer.js';
+import { lastSelectionThread } from '../src/parse/client.js';
 import { setSelectionDeviceForTesting } from '../src/test-hooks.js';
 
 interface Params {
@@ -72,7 +73,7 @@ window.regionBench = async ({ copies, gpu, moves, sizePx }) => {
     await viewer.renderComplete;
     frameMs.push(performance.now() - t0);
   }
-  const result = { streamlines, points, renderer: viewer.activeRenderer, selectMs: median(selectMs), pictureMs: median(pictureMs), frameMs: median(frameMs), selected };
+  const result = { streamlines, points, renderer: viewer.activeRenderer, thread: lastSelectionThread, selectMs: median(selectMs), pictureMs: median(pictureMs), frameMs: median(frameMs), selected };
   viewer.remove();
   return result;
 };

@@ -45,7 +45,7 @@ try {
       await page.waitForFunction(() => typeof window.regionBench === 'function');
       const result = await page.evaluate((params) => window.regionBench(params), { copies, gpu, moves: MOVES, sizePx: SIZE_PX });
       await page.close();
-      rows.push({ ...result, path: gpu ? `GPU (${result.renderer})` : 'CPU (main thread)' });
+      rows.push({ ...result, path: gpu ? `GPU (${result.renderer})` : `CPU (${result.thread === 'worker' ? 'parse worker' : 'main thread'})` });
       console.log(`${result.streamlines} streamlines, ${gpu ? 'GPU' : 'CPU'}: selection ${result.selectMs.toFixed(0)} ms, picture ${result.pictureMs.toFixed(0)} ms, a frame ${result.frameMs.toFixed(0)} ms; selected ${result.selected.join(', ')}`);
     }
   }

@@ -6,7 +6,7 @@ import type { mat4 } from 'gl-matrix';
 import { DEFAULT_REGION, applyRegionAttributes, type RegionSpec } from '../tracts/region-attributes.js';
 import { invertRowMajor, voxelHoldsLabel, type Region, type RegionMode, type RegionShape } from '../tracts/selection.js';
 import type { MeshFrameState } from '../render/frame-state.js';
-import { buildRegionMesh, type RegionMeshShape } from '../render/mesh-geometry.js';
+import { buildLabelRegionMesh, buildRegionMesh, type MeshGeometry, type RegionMeshShape } from '../render/mesh-geometry.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
 import type { LayerSource } from '../types.js';
 import { LayerLoader, isVolume, layerError, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
@@ -117,7 +117,7 @@ export class RegionLayer {
     return `roi:${this.id}`;
   }
 
-  /** A sphere's or box's shape as drawn (a label volume's region is not drawn), or null. */
+  /** A sphere's or box's shape (the shapes a pointer drags), or null (a label volume's region, drawn as its voxels). */
   meshShape(): RegionMeshShape | null {
     if (this.element.src || this.labelVolume) return null;
     const shape = this.region()?.shape;
@@ -127,12 +127,36 @@ export class RegionLayer {
   /** Uploads the shape's mesh (in the mode's colour) to a slot, or removes it when there is none. */
   uploadShape(slot: ViewerSlot | null): void {
     const shape = this.meshShape();
-    slot?.setMesh(this.meshKey, shape ? buildRegionMesh(shape, REGION_COLOURS[this.spec.mode]) : null);
+    this.drawn = shape ? buildRegionMesh(shape, REGION_COLOURS[this.spec.mode]) : this.labelMesh();
+    slot?.setMesh(this.meshKey, this.drawn);
+  }
+
+  /** The mesh on the GPU (null: nothing drawn, e.g. while the label volume loads). */
+  private drawn: MeshGeometry | null = null;
+  /** The label region's voxel outline, kept while the volume, labels, placement and mode stay the same (it walks the whole grid). */
+  private labelMeshCache: { key: string; volume: Volume; mesh: MeshGeometry | null } | null = null;
+
+  private labelMesh(): MeshGeometry | null {
+    const region = this.region();
+    if (!region || region.shape.kind !== 'labels') return null;
+    const voxelToWorld = this.labelVoxelToWorld(region.shape.volume);
+    const { volume, labels } = region.shape;
+    const key = `${this.spec.mode}|${labels ? [...labels].join(' ') : '*'}|${voxelToWorld.join(' ')}`;
+    const cached = this.labelMeshCache;
+    if (cached && cached.volume === volume && cached.key === key) return cached.mesh;
+    const mesh = buildLabelRegionMesh({ volume, labels, voxelToWorld }, REGION_COLOURS[this.spec.mode]);
+    this.labelMeshCache = { key, volume, mesh };
+    return mesh;
+  }
+
+  /** `volume-transform` changed: a label region moves with the volume (its selection and its outline). */
+  placementChanged(): void {
+    if (this.labelVolume) this.changedRegion();
   }
 
   /** This frame's state of the shape, or null when it is not drawn. */
   meshState(): MeshFrameState | null {
-    if (this.element.hidden || !this.meshShape()) return null;
+    if (this.element.hidden || !this.drawn) return null;
     return { key: this.meshKey, kind: 'regions', index: -1, opacity: REGION_OPACITY, overlay: null, minScalar: -Infinity };
   }
 
@@ -153,6 +177,8 @@ export class RegionLayer {
   /** Stops a running load and removes the shape (the child left the viewer). */
   dispose(): void {
     this.loader.abort();
+    this.drawn = null;
+    this.labelMeshCache = null;
     this.host.slot?.setMesh(this.meshKey, null);
   }
 
@@ -189,8 +215,12 @@ export class RegionLayer {
     this.changedRegion();
   }
 
+  private labelVoxelToWorld(volume: Volume): number[] {
+    return composeAffine(this.host.volumeTransform, volume.affine);
+  }
+
   private labelShape(volume: Volume, spec: RegionSpec): RegionShape {
-    const voxelToWorld = composeAffine(this.host.volumeTransform, volume.affine);
+    const voxelToWorld = this.labelVoxelToWorld(volume);
     return { kind: 'labels', volume, labels: spec.labels ? new Set(spec.labels) : null, worldToVoxel: invertRowMajor(voxelToWorld) };
   }
 }

@@ -436,7 +436,8 @@ export class ViewerLayers {
       if (!layer.tracts) continue;
       const count = Math.max(0, layer.tracts.offsets.length - 1);
       total += count;
-      selected += layer.selection ? countSelected(layer.selection) : count;
+      const mask = this.keptSelection(layer);
+      selected += mask ? countSelected(mask) : count;
     }
     return { selected, total };
   }
@@ -531,7 +532,10 @@ export class ViewerLayers {
     this.loads.beginLoad();
     void selectOffPage(layer, tracts, layer.style, regions)
       .then((mask) => {
-        if (!pending.stale && !pending.settled) this.settleSelection(layer, tracts, key, mask);
+        if (pending.stale || pending.settled) return;
+        // Settled before the event, so a listener reading the selection gets this one, not a second evaluation.
+        pending.settled = true;
+        this.settleSelection(layer, tracts, key, mask);
       })
       .catch((error: unknown) => {
         // The page's own evaluation threw: nothing a region can mend; the selection stays as shown.
@@ -556,7 +560,16 @@ export class ViewerLayers {
       this.settleSelection(layer, tracts, key, regions.length > 0 ? regionSelection({ points: placedPoints(tracts.points, layer.style), offsets: tracts.offsets }, regions) : null);
       layer.reselect();
     }
-    return layer.selection;
+    return this.keptSelection(layer);
+  }
+
+  /**
+   * The selection last computed for the layer's tracts and regions as they are now (it reaches the layer
+   * at its next reselect), else what the layer shows.
+   */
+  private keptSelection(layer: TractLayer): Uint8Array | null {
+    const kept = this.selections.get(layer);
+    return kept && kept.tracts === layer.tracts && kept.key === this.selectionInputs(layer).key ? kept.mask : layer.selection;
   }
 
   /** Each tract layer's points in world mm as last computed, with the placement they were for (the GPU keeps its copy while they stay the same array). */
@@ -743,7 +756,10 @@ export class ViewerLayers {
       };
       this.host.dispatchEvent(new CustomEvent('error', { detail }));
     }
-    if (layer === 'volume') this.placeVolume();
+    if (layer === 'volume') {
+      this.placeVolume();
+      for (const region of this.regions) region.placementChanged();
+    }
     this.host.requestFrame();
   }
 
@@ -885,7 +901,6 @@ function isSourceList(source: LayerSource<Tractogram> | readonly LayerSource<Tra
   return Array.isArray(source);
 }
 
-/** A tract layer's placement (transform and offset) as a cache key. */
 /** A selection being computed off the page for a tract layer. */
 interface PendingSelection {
   tracts: Tractogram;
@@ -899,6 +914,7 @@ interface PendingSelection {
   settled: boolean;
 }
 
+/** A tract layer's placement (transform and offset) as a cache key. */
 function placementKey(style: TractLayerStyle): string {
   return `${style.transform ? Array.from(style.transform).join(',') : ''}|${style.offsetMm.join(',')}`;
 }

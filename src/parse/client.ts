@@ -22,6 +22,8 @@ function workerUrl(): URL {
 export let lastParseThread: 'worker' | 'page' | null = null;
 /** What the last off-page selection ran on (tests). */
 export let lastSelectionThread: 'worker' | 'page' | null = null;
+/** How often streamlines and label volumes went to the worker for a selection (tests: a region moved sends neither). */
+export const selectionSent = { tracts: 0, volumes: 0 };
 
 /** A request before it gets its id (distributes over the union). */
 type Unsent<T> = T extends unknown ? Omit<T, 'id'> : never;
@@ -83,7 +85,11 @@ class ParseWorker {
       return { mode: region.mode, shape: { kind: 'labels', volume: id, labels: labels ? [...labels] : null, worldToVoxel } };
     });
     const message: Unsent<SelectRequest> = { kind: 'select', set, regions: wire, ...(volumes.length > 0 ? { volumes } : {}) };
-    if (fresh) message.tracts = { points: tracts.points, offsets: tracts.offsets, placement: { transform: placement.transform ? Array.from(placement.transform) : null, offsetMm: [...placement.offsetMm] } };
+    if (fresh) {
+      message.tracts = { points: tracts.points, offsets: tracts.offsets, placement: { transform: placement.transform ? Array.from(placement.transform) : null, offsetMm: [...placement.offsetMm] } };
+      selectionSent.tracts++;
+    }
+    selectionSent.volumes += volumes.length;
     // Held from now on (a later request is answered after this one, in order).
     this.heldSets.set(set, key);
     for (const { id } of volumes) this.heldVolumes.add(id);

@@ -1,4 +1,6 @@
-import type { Network, Surface } from '../loaders/types.js';
+import { vec3 } from 'gl-matrix';
+import type { Network, Surface, Volume } from '../loaders/types.js';
+import { voxelHoldsLabel } from '../tracts/selection.js';
 
 /** Bytes per mesh vertex: position float32 x3, normal snorm8 x4, colour unorm8 x4, scalar float32. */
 export const MESH_VERTEX_BYTES = 24;
@@ -298,4 +300,99 @@ function hslToRgb(h: number, s: number, l: number): number[] {
   const m = l - c / 2;
   const [r, g, b] = h < 60 ? [c, x, 0] : h < 120 ? [x, c, 0] : h < 180 ? [0, c, x] : h < 240 ? [0, x, c] : h < 300 ? [x, 0, c] : [c, 0, x];
   return [r, g, b].map((v) => Math.round((v + m) * 255));
+}
+
+/** A label-volume region as drawn: its voxels holding `labels` (null: any nonzero value) in frame 0, placed by `voxelToWorld` (row-major 4x4). */
+export interface LabelRegionMeshShape {
+  volume: Volume;
+  labels: ReadonlySet<number> | null;
+  voxelToWorld: readonly number[];
+}
+
+/**
+ * A label-volume region as a mesh of one colour: the faces between its voxels and the rest (voxel i
+ * spans i - 1/2 to i + 1/2, as the selection reads it), neighbouring faces of a slice merged into
+ * rectangles (greedy meshing), so a region is drawn with as many quads as its outline needs, not one a
+ * voxel face. Null when no voxel holds the labels.
+ */
+export function buildLabelRegionMesh(shape: LabelRegionMeshShape, colour: readonly number[]): MeshGeometry | null {
+  const { volume, labels, voxelToWorld: m } = shape;
+  const dims = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
+  const inside = new Uint8Array(dims[0]! * dims[1]! * dims[2]!);
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-1, -1, -1];
+  for (let v = 0, k = 0; k < dims[2]!; k++) {
+    for (let j = 0; j < dims[1]!; j++) {
+      for (let i = 0; i < dims[0]!; i++, v++) {
+        if (!voxelHoldsLabel(volume, v, labels)) continue;
+        inside[v] = 1;
+        const ijk = [i, j, k];
+        for (let a = 0; a < 3; a++) (lo[a] = Math.min(lo[a]!, ijk[a]!)), (hi[a] = Math.max(hi[a]!, ijk[a]!));
+      }
+    }
+  }
+  if (hi[0]! < 0) return null;
+  const stride = [1, dims[0]!, dims[0]! * dims[1]!];
+  // Voxel-space directions placed in the world: the linear part's columns; a mirroring affine turns faces inside out.
+  const column = (a: number) => vec3.fromValues(m[a]!, m[4 + a]!, m[8 + a]!);
+  const toWorld = (p: number[]) => [0, 1, 2].map((r) => m[4 * r]! * p[0]! + m[4 * r + 1]! * p[1]! + m[4 * r + 2]! * p[2]! + m[4 * r + 3]!);
+  const columns = [column(0), column(1), column(2)];
+  const mirrored = vec3.dot(columns[0]!, vec3.cross(vec3.create(), columns[1]!, columns[2]!)) < 0;
+  const positions: number[] = [];
+  const normals: number[] = [];
+  const faces: number[] = [];
+  for (let d = 0; d < 3; d++) {
+    const [u, w] = [(d + 1) % 3, (d + 2) % 3];
+    const [nu, nw] = [hi[u]! - lo[u]! + 1, hi[w]! - lo[w]! + 1];
+    const open = new Uint8Array(nu * nw);
+    for (const side of [-1, 1]) {
+      // e_u x e_w = e_d in voxel space: the outward normal is side * e_d, placed (and flipped when mirrored).
+      const normal = [...vec3.scale(vec3.create(), vec3.cross(vec3.create(), columns[u]!, columns[w]!), side * (mirrored ? -1 : 1))];
+      for (let slice = lo[d]!; slice <= hi[d]!; slice++) {
+        // The neighbour across the face is outside when it lies beyond the grid.
+        const edge = slice + side < 0 || slice + side >= dims[d]!;
+        const step = side * stride[d]!;
+        for (let b = 0; b < nw; b++) {
+          let v = slice * stride[d]! + (lo[w]! + b) * stride[w]! + lo[u]! * stride[u]!;
+          for (let a = 0; a < nu; a++, v += stride[u]!) open[a + nu * b] = inside[v] === 1 && (edge || inside[v + step] !== 1) ? 1 : 0;
+        }
+        for (let b = 0; b < nw; b++) {
+          for (let a = 0; a < nu; a++) {
+            if (!open[a + nu * b]) continue;
+            let width = 1;
+            while (a + width < nu && open[a + width + nu * b]) width++;
+            let height = 1;
+            while (b + height < nw && rowOpen(open, nu, a, width, b + height)) height++;
+            for (let y = b; y < b + height; y++) open.fill(0, a + nu * y, a + width + nu * y);
+            const first = positions.length / 3;
+            const corner = [0, 0, 0];
+            corner[d] = slice + side / 2;
+            // Counter-clockwise about the outward normal: (0,0) (1,0) (1,1) (0,1) in (u, w) for +e_d.
+            const order = (side > 0) !== mirrored ? CORNERS : CORNERS_REVERSED;
+            for (const [i, j] of order) {
+              corner[u] = lo[u]! + a - 0.5 + i * width;
+              corner[w] = lo[w]! + b - 0.5 + j * height;
+              positions.push(...toWorld(corner));
+              normals.push(...normal);
+            }
+            faces.push(first, first + 1, first + 2, first, first + 2, first + 3);
+          }
+        }
+      }
+    }
+  }
+  const count = positions.length / 3;
+  const rgba = [...colour.map((c) => Math.round(Math.min(1, Math.max(0, c)) * 255)), 255];
+  const colours = new Uint8Array(count * 4);
+  for (let v = 0; v < count; v++) colours.set(rgba, 4 * v);
+  return packMesh(Float32Array.from(positions), Float32Array.from(normals), colours, new Float32Array(count).fill(ALWAYS_SHOWN), Uint32Array.from(faces));
+}
+
+const CORNERS = [[0, 0], [1, 0], [1, 1], [0, 1]] as const;
+const CORNERS_REVERSED = [[0, 0], [0, 1], [1, 1], [1, 0]] as const;
+
+/** Whether cells a .. a + width - 1 of row `row` are all open. */
+function rowOpen(open: Uint8Array, nu: number, a: number, width: number, row: number): boolean {
+  for (let x = a; x < a + width; x++) if (!open[x + nu * row]) return false;
+  return true;
 }

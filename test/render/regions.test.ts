@@ -8,11 +8,12 @@ import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail, SelectionEventDetail } from '../../src/events.js';
 import { parseTractogram } from '../../src/loaders/index.js';
-import { mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { difference, mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { projectToPixel } from './support/reference-raycaster.js';
 import { straight, tractsFrom, uniformVolume } from './support/synthetic.js';
 import { buildRegionMesh } from '../../src/render/mesh-geometry.js';
-import { setSelectionDeviceForTesting } from '../../src/test-hooks.js';
+import { lastSelectionThread, selectionSent } from '../../src/parse/client.js';
+import { setParseWorkerForTesting, setSelectionDeviceForTesting } from '../../src/test-hooks.js';
 
 type P = [number, number, number];
 /** Three red lines along x at z = -15, 0 and 15 (y = 0), in a 64 mm block seen from the front: one above the other. */
@@ -65,6 +66,7 @@ function nextEvent<T>(viewer: BrainVolumeViewer, type: string): Promise<T> {
 describe('regions (<bvv-roi>)', () => {
   afterEach(() => {
     setSelectionDeviceForTesting('auto');
+    setParseWorkerForTesting(true);
     unmountAll();
   });
 
@@ -131,6 +133,39 @@ describe('regions (<bvv-roi>)', () => {
     const detail = await refused;
     expect([detail.code, detail.attribute, detail.layer]).to.deep.equal(['empty-region', 'labels', 'regions']);
     expect([...viewer.selectedStreamlines()]).to.deep.equal([1]);
+  });
+
+  it('on the CPU the selection runs in the parse worker: streamlines and label volume sent once, a region moved sends the regions alone; the page gives the same answer without a worker', async () => {
+    setSelectionDeviceForTesting('cpu');
+    const run = async () => {
+      const viewer = viewerWithLines();
+      addRoi(viewer, { src: '/test/fixtures/colour/labels_int16.nii.gz', labels: '2', mode: 'include' });
+      const sphere = addRoi(viewer, { shape: 'sphere', center: '0 0 0', radius: '40', mode: 'include' });
+      await nextEvent(viewer, 'load');
+      await viewer.renderComplete;
+      const first = [...viewer.selectedStreamlines()];
+      const sent = { ...selectionSent };
+      // Shrunk to the middle line's neighbourhood, then moved off every line.
+      sphere.setAttribute('radius', '3');
+      await viewer.renderComplete;
+      const second = [...viewer.selectedStreamlines()];
+      sphere.setAttribute('center', '0 20 0');
+      await viewer.renderComplete;
+      const pixels = await viewerPixels(viewer);
+      return { first, second, third: [...viewer.selectedStreamlines()], thread: lastSelectionThread, resent: { tracts: selectionSent.tracts - sent.tracts, volumes: selectionSent.volumes - sent.volumes }, pixels };
+    };
+    const before = { ...selectionSent };
+    const inWorker = await run();
+    expect(inWorker.thread).to.equal('worker');
+    expect([inWorker.first, inWorker.second, inWorker.third]).to.deep.equal([[1], [1], []]);
+    expect([selectionSent.tracts - before.tracts, selectionSent.volumes - before.volumes], 'the first selection sends the streamlines and the label volume').to.deep.equal([1, 1]);
+    expect(inWorker.resent, 'a region changed sends neither again').to.deep.equal({ tracts: 0, volumes: 0 });
+    unmountAll();
+    setParseWorkerForTesting(false);
+    const onPage = await run();
+    expect(onPage.thread).to.equal('page');
+    expect([onPage.first, onPage.second, onPage.third]).to.deep.equal([inWorker.first, inWorker.second, inWorker.third]);
+    expect(difference(inWorker.pixels, onPage.pixels).maxAbs).to.equal(0);
   });
 
   it('refused values keep the selection: radius 0, a target naming no layer', async () => {
@@ -208,6 +243,34 @@ describe('regions (<bvv-roi>)', () => {
     const hidden = await viewerPixels(viewer);
     expect(pixelAt(hidden, TEST_SIZE_PX, sx, sy), 'hidden sphere').to.deep.equal([0, 0, 0]);
     expect(pixelAt(hidden, TEST_SIZE_PX, bx, by)[0], 'the box stays').to.equal(br);
+  });
+
+  it('a label-volume region is drawn as its voxels\' outline in its mode\'s colour, hidden hides it, and it moves (selection and outline) with volume-transform', async () => {
+    const viewer = viewerWithLines();
+    // Label 2 of the fixture: voxels i 1-8, j 2-20, k 2-13 at 1 mm from (-10, -12, -8): x -9.5..-1.5, z -6.5..5.5 mm.
+    const roi = addRoi(viewer, { src: '/test/fixtures/colour/labels_int16.nii.gz', labels: '2', mode: 'include' }, true);
+    await nextEvent(viewer, 'load');
+    await viewer.renderComplete;
+    const pixels = await viewerPixels(viewer);
+    await saveImage('roi-labels', pixels);
+    const at = (p: P, image = pixels) => pixelAt(image, TEST_SIZE_PX, ...(projectToPixel(FRONT, p)!.map(Math.floor) as [number, number]));
+    const [r, g, b] = at([-6, 0, 3]);
+    expect(g > 40 && g > 2 * r && g > 2 * b, `inside the label region ${[r, g, b]}`).to.equal(true);
+    expect(at([6, 0, 3]), 'beside it').to.deep.equal([0, 0, 0]);
+    expect(at([-6, 0, 9]), 'above it').to.deep.equal([0, 0, 0]);
+    expect([...viewer.selectedStreamlines()]).to.deep.equal([1]);
+    roi.hidden = true;
+    expect(at([-6, 0, 3], await viewerPixels(viewer)), 'hidden').to.deep.equal([0, 0, 0]);
+    roi.hidden = false;
+    // 15 mm up with the volume: z 8.5..20.5 holds the top line only.
+    viewer.setAttribute('volume-transform', '1 0 0 0  0 1 0 0  0 0 1 15  0 0 0 1');
+    await viewer.renderComplete;
+    expect([...viewer.selectedStreamlines()], 'the selection follows the region').to.deep.equal([2]);
+    // The camera frames the moved volume, 15 mm up: the top line now crosses the middle of the picture,
+    // and the outline, moved with it, lies on it as it lay on the middle line.
+    const moved = await viewerPixels(viewer);
+    await saveImage('roi-labels-moved', moved);
+    expect(difference(moved, pixels).maxAbs).to.be.at.most(2);
   });
 
   it('a region change uploads a byte per vertex (and the region\'s mesh) and keeps the packed tracts; the bytes go with the region', async () => {

@@ -15,13 +15,14 @@ const pkg = JSON.parse(readFileSync(join(root, 'package.json'), 'utf8'));
 const NEEDS_BUILD = 'run `npm run build` before the tests';
 
 /**
- * Upper bounds of the tarball. With the writers and the new readers it is about 1.5 MB packed, 5.9 MB
- * unpacked (the element bundles, the loaders, the parse worker, their source maps, the types): a bound
- * well above that, so that the features still to come pass, and far below what a stray data file (the
- * demo's 10 MB tractogram) or node_modules would add.
+ * Upper bounds of the tarball. It is about 3.0 MB packed, 12.0 MB unpacked (the element bundles, the
+ * loaders, the parse worker with the CPU selection, their source maps, the Zarr codecs' bundles: zstd
+ * 0.76 MB and blosc 0.61 MB, the types; `npm pack --dry-run --json`, 2026-12-25): a bound above that, so
+ * that the features still to come pass, and below what a stray data file (the demo's 8.6 MB tractogram is
+ * 2.9 MB gzipped, its 256³ T1 6.0 MB) or node_modules would add.
  */
-const MAX_PACKED_BYTES = 3_000_000;
-const MAX_UNPACKED_BYTES = 12_000_000;
+const MAX_PACKED_BYTES = 4_000_000;
+const MAX_UNPACKED_BYTES = 16_000_000;
 
 /** Files every tarball must hold. */
 const REQUIRED = [

@@ -16,10 +16,10 @@ import {
   VERTEX_SELECTED,
   type FibreGeometry,
 } from '../../../src/tracts/fibre-geometry.js';
-import { buildRegionMesh } from '../../../src/render/mesh-geometry.js';
+import { buildLabelRegionMesh, buildRegionMesh, type MeshGeometry } from '../../../src/render/mesh-geometry.js';
 import { fractionHash, randomTractColour } from '../../../src/tracts/tract-hash.js';
 import { parseTrk } from '../../../src/loaders/trk.js';
-import type { Tractogram } from '../../../src/loaders/types.js';
+import type { Tractogram, Volume } from '../../../src/loaders/types.js';
 import { readShared } from '../../helpers/shared-data.js';
 
 function tracts(lines: number[][][]): Tractogram {
@@ -261,4 +261,54 @@ test('buildRegionMesh: a sphere\'s vertices lie on it, a box\'s on its faces wit
     assert.equal(Math.sign(n[axis]!), Math.sign(p[axis]!), 'outward');
   }
   assert.deepEqual([box.boxMin, box.boxMax], [[-1, -2, -3], [1, 2, 3]]);
+});
+
+/** A 4 x 3 x 3 label grid: voxels (1,1,1) and (2,1,1) hold 5, voxel (0,0,0) holds 7. */
+function labelGrid(affine: number[]): Volume {
+  const data = new Uint8Array(36);
+  data[1 + 4 * (1 + 3 * 1)] = 5;
+  data[2 + 4 * (1 + 3 * 1)] = 5;
+  data[0] = 7;
+  return { dims: [4, 3, 3], voxelSize: [2, 2, 2], datatype: 'uint8', data, slope: 1, inter: 0, affine, header: {} };
+}
+
+/** Each triangle's corners, its winding normal and its stored normal. */
+function meshTriangles(mesh: MeshGeometry): { corners: number[][]; winding: number[]; stored: number[] }[] {
+  const view = new DataView(mesh.vertices.buffer, mesh.vertices.byteOffset);
+  const position = (v: number) => [0, 1, 2].map((a) => view.getFloat32(v * 24 + 4 * a, true));
+  return Array.from({ length: mesh.indices.length / 3 }, (_, t) => {
+    const corners = [0, 1, 2].map((c) => position(mesh.indices[3 * t + c]!));
+    const [a, b, c] = corners as [number[], number[], number[]];
+    const e1 = [0, 1, 2].map((k) => b[k]! - a[k]!);
+    const e2 = [0, 1, 2].map((k) => c[k]! - a[k]!);
+    const winding = [e1[1]! * e2[2]! - e1[2]! * e2[1]!, e1[2]! * e2[0]! - e1[0]! * e2[2]!, e1[0]! * e2[1]! - e1[1]! * e2[0]!];
+    const stored = [0, 1, 2].map((k) => view.getInt8(mesh.indices[3 * t]! * 24 + 12 + k));
+    return { corners, winding, stored };
+  });
+}
+
+test('buildLabelRegionMesh: the outline of the voxels holding the labels, merged into rectangles, faces outward (also under a mirroring affine); null when none holds them', () => {
+  const shift = [10, -4, 6];
+  for (const sx of [2, -2]) {
+    const affine = [sx, 0, 0, shift[0]!, 0, 2, 0, shift[1]!, 0, 0, 2, shift[2]!, 0, 0, 0, 1];
+    const volume = labelGrid(affine);
+    const block = buildLabelRegionMesh({ volume, labels: new Set([5]), voxelToWorld: affine }, [0, 1, 0])!;
+    // Two neighbouring voxels: 6 rectangles (the shared face is not drawn, the long sides are one quad each).
+    assert.equal(block.indices.length, 36, `x scale ${sx}: 12 triangles`);
+    // Voxels 1..2 span 0.5..2.5 along i, 1 along j and k spans 0.5..1.5.
+    const ends = [0.5, 2.5].map((i) => sx * i + shift[0]!).sort((a, b) => a - b);
+    assert.deepEqual([block.boxMin, block.boxMax], [[ends[0], 1 + shift[1]!, 1 + shift[2]!], [ends[1], 3 + shift[1]!, 3 + shift[2]!]]);
+    const centre = [sx * 1.5 + shift[0]!, 2 + shift[1]!, 2 + shift[2]!];
+    for (const { corners, winding, stored } of meshTriangles(block)) {
+      const out = [0, 1, 2].map((k) => corners.reduce((sum, c) => sum + c[k]!, 0) / 3 - centre[k]!);
+      const dot = (v: number[]) => v.reduce((sum, c, k) => sum + c * out[k]!, 0);
+      assert.ok(dot(winding) > 0, `x scale ${sx}: counter-clockwise seen from outside`);
+      assert.ok(dot(stored) > 0, `x scale ${sx}: normal points outward`);
+      assert.equal(stored.filter((c) => c !== 0).length, 1, 'an axis normal');
+    }
+    assert.deepEqual([...block.vertices.subarray(16, 20)], [0, 255, 0, 255]);
+    // Any nonzero value: the pair and the lone corner voxel, 6 quads each.
+    assert.equal(buildLabelRegionMesh({ volume, labels: null, voxelToWorld: affine }, [0, 1, 0])!.indices.length, 72);
+    assert.equal(buildLabelRegionMesh({ volume, labels: new Set([9]), voxelToWorld: affine }, [0, 1, 0]), null);
+  }
 });
