@@ -4,7 +4,7 @@ import type { Volume } from '../loaders/types.js';
 import { composeAffine } from '../scene/layer-transforms.js';
 import type { mat4 } from 'gl-matrix';
 import { DEFAULT_REGION, applyRegionAttributes, type RegionSpec } from '../tracts/region-attributes.js';
-import { invertRowMajor, voxelHoldsLabel, type Region, type RegionMode, type RegionShape } from '../tracts/selection.js';
+import { invertRowMajor, labelMask, type Region, type RegionMode, type RegionShape } from '../tracts/selection.js';
 import type { MeshFrameState } from '../render/frame-state.js';
 import { buildLabelRegionMesh, buildRegionMesh, type MeshGeometry, type RegionMeshShape } from '../render/mesh-geometry.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
@@ -20,6 +20,8 @@ export interface RegionLayersHost extends LayerLoaderHost {
   ownsBytes(urls: string[]): boolean;
   /** `volume-transform`: label volumes are placed by their affine and it, as the volume is. */
   readonly volumeTransform: mat4 | null;
+  /** The world boxes of the loaded tract layers a region with this `target` applies to (empty: every layer). */
+  tractBoxes(target: string): { min: number[]; max: number[] }[];
 }
 
 /** `<bvv-roi>` properties and the attributes they carry. */
@@ -190,9 +192,10 @@ export class RegionLayer {
   private applyAttributes(values: Record<string, unknown>): void {
     const { spec, problems } = applyRegionAttributes(this.spec, values);
     for (const problem of problems) this.report('bad-attribute', `${problem.message}; the previous value stays.`, problem.attribute);
-    // Labels that no voxel of the label volume holds select nothing: refused, the previous labels stay.
-    if (this.labelVolume && spec.labels !== this.spec.labels && !hasLabels(this.labelVolume, spec.labels)) {
-      this.report('empty-region', `labels: no voxel of the label volume holds ${describeLabels(spec.labels)}; the previous labels stay.`, 'labels');
+    // Labels that no voxel of the label volume holds, or only voxels away from the tracts, select nothing: refused, the previous labels stay.
+    const problem = this.labelVolume && spec.labels !== this.spec.labels ? this.emptyLabelRegion(this.labelVolume, spec) : null;
+    if (problem) {
+      this.report('empty-region', `labels: ${problem}; the previous labels stay.`, 'labels');
       this.spec = { ...spec, labels: this.spec.labels };
     } else this.spec = spec;
     this.changedRegion();
@@ -204,15 +207,32 @@ export class RegionLayer {
     void this.loader.load(source);
   }
 
-  /** A label volume arrived: refused (an error, the previous region stays) when none of its voxels holds the labels. */
+  /** A label volume arrived: refused (an error, the previous region stays) when none of its voxels holds the labels, or none near the tracts. */
   private setLabelVolume(volume: Volume, spec: RegionSpec): void {
-    if (!hasLabels(volume, spec.labels)) {
-      const message = `No voxel of this label volume holds ${describeLabels(spec.labels)}: the region would be empty; the previous region stays.`;
+    const problem = this.emptyLabelRegion(volume, spec);
+    if (problem) {
+      const message = `This label volume's region is empty: ${problem}; the previous region stays.`;
       this.host.dispatchEvent(layerError('regions', { code: 'empty-region', message }, { url: this.requestedUrl, target: this.element }));
       return;
     }
     this.labelVolume = volume;
     this.changedRegion();
+  }
+
+  /**
+   * Why a label region would select nothing, or null: no voxel holds the labels, or the box of those that
+   * do lies apart from the box of every loaded tract layer it applies to (with none loaded yet, not judged).
+   */
+  private emptyLabelRegion(volume: Volume, spec: RegionSpec): string | null {
+    const mask = labelMask(volume, spec.labels ? new Set(spec.labels) : null);
+    if (!mask) return `no voxel holds ${describeLabels(spec.labels)}`;
+    const tracts = this.host.tractBoxes(spec.target);
+    if (tracts.length === 0) return null;
+    const box = worldBoxOfVoxels(mask.lo, mask.hi, this.labelVoxelToWorld(volume));
+    const apart = (other: { min: number[]; max: number[] }) => [0, 1, 2].some((a) => box.min[a]! > other.max[a]! || box.max[a]! < other.min[a]!);
+    if (!tracts.every(apart)) return null;
+    const mm = (p: number[]) => p.map((c) => c.toFixed(1)).join(' ');
+    return `its voxels holding ${describeLabels(spec.labels)} (${mm(box.min)} to ${mm(box.max)} mm) lie outside the tracts it applies to`;
   }
 
   private labelVoxelToWorld(volume: Volume): number[] {
@@ -232,12 +252,19 @@ function regionAttributes(child: BvvRoi): Record<string, unknown> {
   return values;
 }
 
-/** Whether any voxel of frame 0 holds one of `labels` (null: any nonzero value). */
-function hasLabels(volume: Volume, labels: number[] | null): boolean {
-  const n = (volume.dims[0] ?? 1) * (volume.dims[1] ?? 1) * (volume.dims[2] ?? 1);
-  const wanted = labels ? new Set(labels) : null;
-  for (let v = 0; v < n; v++) if (voxelHoldsLabel(volume, v, wanted)) return true;
-  return false;
+/** The world box of voxels lo..hi (inclusive, each spanning its index ± 1/2) placed by `voxelToWorld` (row-major). */
+function worldBoxOfVoxels(lo: number[], hi: number[], m: number[]): { min: number[]; max: number[] } {
+  const min = [Infinity, Infinity, Infinity];
+  const max = [-Infinity, -Infinity, -Infinity];
+  for (let c = 0; c < 8; c++) {
+    const p = [0, 1, 2].map((a) => ((c >> a) & 1 ? hi[a]! + 0.5 : lo[a]! - 0.5));
+    for (let r = 0; r < 3; r++) {
+      const w = m[4 * r]! * p[0]! + m[4 * r + 1]! * p[1]! + m[4 * r + 2]! * p[2]! + m[4 * r + 3]!;
+      min[r] = Math.min(min[r]!, w);
+      max[r] = Math.max(max[r]!, w);
+    }
+  }
+  return { min, max };
 }
 
 function describeLabels(labels: number[] | null): string {

@@ -134,6 +134,11 @@ export class ViewerLayers {
       get volumeTransform() {
         return layers.transforms.volume;
       },
+      tractBoxes: (target: string) =>
+        this.tractLayers.flatMap((layer) => {
+          const box = !target || target === (layer.element?.id ?? '') ? layer.worldBox() : null;
+          return box ? [box] : [];
+        }),
     };
     this.loaders = {
       volume: new LayerLoader<Volume>(host, loads, {

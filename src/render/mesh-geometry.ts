@@ -1,6 +1,6 @@
 import { vec3 } from 'gl-matrix';
 import type { Network, Surface, Volume } from '../loaders/types.js';
-import { voxelHoldsLabel } from '../tracts/selection.js';
+import { labelMask } from '../tracts/selection.js';
 
 /** Bytes per mesh vertex: position float32 x3, normal snorm8 x4, colour unorm8 x4, scalar float32. */
 export const MESH_VERTEX_BYTES = 24;
@@ -318,20 +318,9 @@ export interface LabelRegionMeshShape {
 export function buildLabelRegionMesh(shape: LabelRegionMeshShape, colour: readonly number[]): MeshGeometry | null {
   const { volume, labels, voxelToWorld: m } = shape;
   const dims = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
-  const inside = new Uint8Array(dims[0]! * dims[1]! * dims[2]!);
-  const lo = [Infinity, Infinity, Infinity];
-  const hi = [-1, -1, -1];
-  for (let v = 0, k = 0; k < dims[2]!; k++) {
-    for (let j = 0; j < dims[1]!; j++) {
-      for (let i = 0; i < dims[0]!; i++, v++) {
-        if (!voxelHoldsLabel(volume, v, labels)) continue;
-        inside[v] = 1;
-        const ijk = [i, j, k];
-        for (let a = 0; a < 3; a++) (lo[a] = Math.min(lo[a]!, ijk[a]!)), (hi[a] = Math.max(hi[a]!, ijk[a]!));
-      }
-    }
-  }
-  if (hi[0]! < 0) return null;
+  const mask = labelMask(volume, labels);
+  if (!mask) return null;
+  const { inside, lo, hi } = mask;
   const stride = [1, dims[0]!, dims[0]! * dims[1]!];
   // Voxel-space directions placed in the world: the linear part's columns; a mirroring affine turns faces inside out.
   const column = (a: number) => vec3.fromValues(m[a]!, m[4 + a]!, m[8 + a]!);

@@ -228,6 +228,25 @@ export function voxelHoldsLabel(volume: Volume, v: number, labels: ReadonlySet<n
   return labels ? labels.has(label) : label !== 0;
 }
 
+/** The voxels of frame 0 holding `labels` (null: any nonzero value) as a 0/1 mask, with their index box (inclusive); null when none does. */
+export function labelMask(volume: Volume, labels: ReadonlySet<number> | null): { inside: Uint8Array; lo: number[]; hi: number[] } | null {
+  const dims = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
+  const inside = new Uint8Array(dims[0]! * dims[1]! * dims[2]!);
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-1, -1, -1];
+  for (let v = 0, k = 0; k < dims[2]!; k++) {
+    for (let j = 0; j < dims[1]!; j++) {
+      for (let i = 0; i < dims[0]!; i++, v++) {
+        if (!voxelHoldsLabel(volume, v, labels)) continue;
+        inside[v] = 1;
+        const ijk = [i, j, k];
+        for (let a = 0; a < 3; a++) (lo[a] = Math.min(lo[a]!, ijk[a]!)), (hi[a] = Math.max(hi[a]!, ijk[a]!));
+      }
+    }
+  }
+  return hi[0]! < 0 ? null : { inside, lo, hi };
+}
+
 /** Whether voxel (i, j, k) is part of a label region. */
 function labelVoxelTest(shape: Extract<RegionShape, { kind: 'labels' }>): (i: number, j: number, k: number) => boolean {
   const { volume, labels } = shape;

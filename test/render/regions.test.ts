@@ -135,6 +135,21 @@ describe('regions (<bvv-roi>)', () => {
     expect([...viewer.selectedStreamlines()]).to.deep.equal([1]);
   });
 
+  it('a label volume whose region lies away from the tracts is refused (empty-region), the selection unchanged', async () => {
+    const viewer = viewerWithLines();
+    addRoi(viewer, { shape: 'sphere', center: '0 0 15', radius: '4', mode: 'include' });
+    await viewer.renderComplete;
+    // 100 mm to the right with the volume: label 2 then spans x 90.5..98.5 mm, the lines -25..25.
+    viewer.setAttribute('volume-transform', '1 0 0 100  0 1 0 0  0 0 1 0  0 0 0 1');
+    const refused = nextEvent<ErrorEventDetail>(viewer, 'error');
+    addRoi(viewer, { src: '/test/fixtures/colour/labels_int16.nii.gz', labels: '2', mode: 'include' }, true);
+    const detail = await refused;
+    expect([detail.code, detail.layer, detail.url]).to.deep.equal(['empty-region', 'regions', '/test/fixtures/colour/labels_int16.nii.gz']);
+    expect(detail.message).to.contain('90.5 -10.5 -6.5 to 98.5 8.5 5.5 mm');
+    await viewer.renderComplete;
+    expect([...viewer.selectedStreamlines()], 'the sphere alone still selects').to.deep.equal([2]);
+  });
+
   it('on the CPU the selection runs in the parse worker: streamlines and label volume sent once, a region moved sends the regions alone; the page gives the same answer without a worker', async () => {
     setSelectionDeviceForTesting('cpu');
     const run = async () => {
