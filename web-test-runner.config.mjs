@@ -10,7 +10,6 @@
 import { esbuildPlugin } from '@web/dev-server-esbuild';
 import { defaultReporter } from '@web/test-runner';
 import { playwrightLauncher } from '@web/test-runner-playwright';
-import { existsSync } from 'node:fs';
 import { dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromiumLaunchOptions, parseEngines, resolveEngine } from './scripts/browsers.mjs';
@@ -19,6 +18,7 @@ import { GL_PROBE_FILE, glInfoPlugin, noteGlInfo } from './scripts/gl-info.mjs';
 import { goldenPlugin } from './scripts/golden-plugin.mjs';
 import { saveRenderPlugin } from './scripts/save-render-plugin.mjs';
 import { sharedDataMiddleware } from './scripts/shared-data-middleware.mjs';
+import { sourceWorkerMiddleware } from './scripts/source-worker-middleware.mjs';
 import { heldDownloadMiddleware, rangeRouteMiddleware, secureFixtureMiddleware, slowFixtureMiddleware } from './scripts/test-server-routes.mjs';
 import { touchPlugin } from './scripts/touch-plugin.mjs';
 import { freePort } from './scripts/test-services.mjs';
@@ -143,17 +143,6 @@ const testFiles = process.env.BVV_RENDER_FILES
   ? process.env.BVV_RENDER_FILES.split(',')
   : ['test/render/*.test.ts', 'test/render/data/*.test.ts', 'docs/examples/user-test/*.test.js'];
 
-/**
- * The element starts its parse worker as `new URL('./parse-worker.js', import.meta.url)`: from the
- * sources that is /src/parse-worker.js, which is TypeScript here; serve the .ts (esbuild transforms it).
- */
-async function sourceWorkerMiddleware(context, next) {
-  if (context.path.startsWith('/src/') && context.path.endsWith('.js') && existsSync(`${rootDir}${context.path.slice(0, -3)}.ts`)) {
-    context.url = `${context.path.slice(0, -3)}.ts${context.search ?? ''}`;
-  }
-  return next();
-}
-
 /** `import 'brain-volume-viewer'` in the user test resolves to the built bundle, as in a user's project. */
 function selfReference() {
   return {
@@ -213,7 +202,7 @@ export default {
     esbuildPlugin({ ts: true, target: 'es2022', tsconfig: `${rootDir}/tsconfig.json` }),
   ],
   middleware: [
-    sourceWorkerMiddleware,
+    sourceWorkerMiddleware(rootDir),
     sharedDataMiddleware(rootDir),
     secureFixtureMiddleware(rootDir),
     slowFixtureMiddleware(rootDir),

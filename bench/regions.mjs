@@ -14,6 +14,7 @@ import { chromium } from 'playwright-core';
 import { chromiumLaunchOptions } from '../scripts/browsers.mjs';
 import { glslDevServer } from '../scripts/glsl-plugin.mjs';
 import { sharedDataMiddleware } from '../scripts/shared-data-middleware.mjs';
+import { sourceWorkerMiddleware } from '../scripts/source-worker-middleware.mjs';
 
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
 const movesArg = process.argv.find((a) => a.startsWith('--moves='));
@@ -25,7 +26,7 @@ const server = await startDevServer({
     rootDir: ROOT,
     port: 0,
     hostname: '127.0.0.1',
-    middleware: [sharedDataMiddleware(ROOT)],
+    middleware: [sharedDataMiddleware(ROOT), sourceWorkerMiddleware(ROOT)],
     plugins: [glslDevServer(ROOT), esbuildPlugin({ ts: true, target: 'es2022', tsconfig: join(ROOT, 'tsconfig.json') })],
     nodeResolve: true,
   },

@@ -10,8 +10,18 @@ varying vec4 v_farH;
 
 #include "../mosaic.glsl"
 
+#ifdef BVV_RGB_VOLUME
+// A colour volume's RGBA mosaic: the sample's texel is kept for its colour, A is the intensity.
+#include "../colour-volume.glsl"
+vec4 volumeTexel;
+float sampleVolume(vec3 p) {
+  volumeTexel = sampleMosaicTexel(p);
+  return volumeTexel.a;
+}
+#else
 float sampleVolume(vec3 p) {
   return sampleMosaic(p);
 }
+#endif
 
 #include "../raymarch-main.glsl"

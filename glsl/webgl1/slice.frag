@@ -6,8 +6,15 @@
 uniform sampler2D u_mosaic;
 #include "../mosaic.glsl"
 
+// A colour volume (an RGBA mosaic: R, G, B, and their largest in A as the intensity): its texel is kept for the colour.
+#define BVV_COLOUR_VOLUMES 1
+uniform bool u_rgbVolume;
+#include "../colour-volume.glsl"
+vec4 volumeTexel;
+
 float sampleVolume(vec3 p) {
-  return sampleMosaic(p);
+  volumeTexel = sampleMosaicTexel(p);
+  return u_rgbVolume ? volumeTexel.a : volumeTexel.r;
 }
 
 #include "../slice-frag-main.glsl"

@@ -2,10 +2,9 @@ import * as twgl from 'twgl.js';
 import type { Volume } from '../loaders/types.js';
 import { BRICK_VOXELS, brickDistances, buildBrickGrid, occupiedBox, type BrickGrid, type TextureBox } from '../volume/brick-grid.js';
 import { intensityStats, type IntensityWindow } from '../volume/intensity-window.js';
-import { buildMosaic, planMosaic, type MosaicLayout } from '../volume/mosaic.js';
+import { buildColourMosaic, buildMosaic, planMosaic, type MosaicLayout } from '../volume/mosaic.js';
 import { volumeTextureData, type VolumeTextureFormat } from '../volume/volume-texture.js';
 import { colourTexels } from '../volume/colour-volume.js';
-import { LoaderError } from '../loaders/errors.js';
 import { testHooks } from '../test-hooks.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 
@@ -201,10 +200,12 @@ const MOSAIC_MIN_WINDOW_FRACTION = 0.25;
  * `maxSize`). The 8 bits cover the window widened by half its width on each side (within the
  * data's range), and the shader applies the window after interpolation as on WebGL2, so edges
  * where the data crosses the window look the same on both paths. A window outside that range, or
- * much narrower than it, rebuilds the mosaic; other window changes upload nothing.
+ * much narrower than it, rebuilds the mosaic; other window changes upload nothing. A colour volume
+ * is an RGBA mosaic of the same bytes as WebGL2's RGBA8 texture (its largest channel in A), built once:
+ * the window applies to A in the shader.
  */
 export class MosaicSampler implements VolumeSampler {
-  readonly colour = false;
+  readonly colour: boolean;
   readonly layout: MosaicLayout;
   private readonly texture: WebGLTexture;
   private readonly dataRange: IntensityWindow;
@@ -216,31 +217,45 @@ export class MosaicSampler implements VolumeSampler {
     private readonly volume: Volume,
     private readonly maxSize: number,
   ) {
-    if ((volume.components ?? 1) !== 1) throw new LoaderError('unsupported', 'Colour volumes (RGB24, vectors) need WebGL2; this viewer draws with WebGL1.');
+    this.colour = (volume.components ?? 1) === 3;
     this.layout = planMosaic(volume.dims, maxSize);
+    const { textureWidth: width, textureHeight: height } = this.layout;
+    if (this.colour) {
+      const { texels, rawPerTexel } = buildColourMosaic(volume, maxSize);
+      // A texel 0..1 holds the largest channel 0..rawPerTexel (255 for RGB24 bytes, 1 for vectors).
+      this.dataRange = { min: 0, max: rawPerTexel };
+      this.texture = this.createTexture(gl.RGBA, width, height, texels);
+      registry.track('texture', this.texture, 4 * width * height);
+      return;
+    }
     const stats = intensityStats(volume);
     this.dataRange = { min: stats.min, max: stats.max };
-    this.texture = twgl.createTexture(gl, {
-      width: this.layout.textureWidth,
-      height: this.layout.textureHeight,
-      internalFormat: gl.LUMINANCE,
-      format: gl.LUMINANCE,
-      type: gl.UNSIGNED_BYTE,
-      auto: false,
-      minMag: gl.LINEAR,
-      wrap: gl.CLAMP_TO_EDGE,
-    });
-    registry.track('texture', this.texture, this.layout.textureWidth * this.layout.textureHeight);
+    this.texture = this.createTexture(gl.LUMINANCE, width, height, null);
+    registry.track('texture', this.texture, width * height);
+  }
+
+  private createTexture(format: number, width: number, height: number, texels: Uint8Array | null): WebGLTexture {
+    const gl = this.gl;
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+    const texture = twgl.createTexture(gl, { width, height, internalFormat: format, format, type: gl.UNSIGNED_BYTE, ...(texels ? { src: texels } : {}), auto: false, minMag: gl.LINEAR, wrap: gl.CLAMP_TO_EDGE });
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+    return texture;
   }
 
   uniforms(window: IntensityWindow): Record<string, unknown> {
+    if (this.colour) return this.layoutUniforms(this.dataRange, window);
     const wanted = this.rangeFor(window);
     const stored = this.stored;
     const widthWanted = window.max - window.min;
     if (!stored || wanted.min < stored.min || wanted.max > stored.max || widthWanted < (stored.max - stored.min) * MOSAIC_MIN_WINDOW_FRACTION) {
       this.upload(wanted);
     }
-    const range = this.stored!;
+    return this.layoutUniforms(this.stored!, window);
+  }
+
+  /** The mosaic's uniforms, its texels 0..1 holding `range`, under `window`. */
+  private layoutUniforms(range: IntensityWindow, window: IntensityWindow): Record<string, unknown> {
+    const widthWanted = window.max - window.min;
     const { tileWidth, tileHeight, slices, columns, textureWidth, textureHeight, scale } = this.layout;
     return {
       u_mosaic: this.texture,

@@ -1,5 +1,6 @@
 import type { Volume } from '../loaders/types.js';
 import type { MosaicLayout } from '../types.js';
+import { colourTexels } from './colour-volume.js';
 import type { IntensityWindow } from './intensity-window.js';
 
 export type { MosaicLayout } from '../types.js';
@@ -11,7 +12,7 @@ const MAX_DOWNSAMPLE = 32;
 /** Largest ratio between the box-filter factors of two axes that still counts as balanced. */
 const MAX_FACTOR_RATIO = 2;
 
-/** A mosaic: one 8-bit luminance texel per voxel, rows of `textureWidth`. */
+/** A mosaic: one 8-bit luminance texel per voxel (a colour volume's: four, RGBA), rows of `textureWidth`. */
 export interface Mosaic {
   layout: MosaicLayout;
   texels: Uint8Array;
@@ -90,18 +91,38 @@ function lexicallyLess(a: number[], b: number[]): boolean {
  */
 export function buildMosaic(volume: Volume, range: IntensityWindow, maxSize: number): Mosaic {
   const layout = planMosaic(volume.dims, maxSize);
-  const [sx, sy, sz] = layout.sourceDims;
-  const [fx, fy, fz] = layout.downsample;
-  const { tileWidth: nx, tileHeight: ny, slices: nz, columns, textureWidth } = layout;
-  const texels = new Uint8Array(layout.textureWidth * layout.textureHeight);
   const { data, slope, inter } = volume;
   const a = slope / (range.max - range.min);
   const b = (inter - range.min) / (range.max - range.min);
-  const windowed = (raw: number) => {
-    const v = raw * a + b;
+  const windowed = (index: number) => {
+    const v = data[index]! * a + b;
     // NaN and ±Inf land on 0, the bottom of the range, as the WebGL2 path draws them (docs/api.md).
     return v > 0 ? (v < 1 ? v : v === Infinity ? 0 : 1) : 0;
   };
+  return { layout, texels: packMosaic(layout, 1, windowed) };
+}
+
+/**
+ * Packs a colour volume (three components per voxel) into an RGBA mosaic of colourTexels' bytes
+ * (R, G, B and their largest in A), box-filtered per channel when the layout downsamples; the window
+ * does not change it (the shader applies it to A).
+ */
+export function buildColourMosaic(volume: Volume, maxSize: number): Mosaic & { rawPerTexel: number } {
+  const layout = planMosaic(volume.dims, maxSize);
+  const { texels, rawPerTexel } = colourTexels(volume);
+  return { layout, texels: packMosaic(layout, 4, (index) => texels[index]! / 255), rawPerTexel };
+}
+
+/**
+ * The mosaic's texels, `channels` a texel: texel (i, j) of tile k holds the mean over its source block
+ * of read(voxel * channels + c) (each 0..1), as 0..255.
+ */
+function packMosaic(layout: MosaicLayout, channels: number, read: (index: number) => number): Uint8Array {
+  const [sx, sy, sz] = layout.sourceDims;
+  const [fx, fy, fz] = layout.downsample;
+  const { tileWidth: nx, tileHeight: ny, slices: nz, columns, textureWidth } = layout;
+  const texels = new Uint8Array(layout.textureWidth * layout.textureHeight * channels);
+  const sums = new Float64Array(channels);
   const plane = sx * sy;
   for (let k = 0; k < nz; k++) {
     const tileX = (k % columns) * nx;
@@ -115,16 +136,17 @@ export function buildMosaic(volume: Volume, range: IntensityWindow, maxSize: num
       for (let i = 0; i < nx; i++) {
         const x0 = i * fx;
         const x1 = Math.min(sx, x0 + fx);
-        let sum = 0;
+        sums.fill(0);
         for (let z = z0; z < z1; z++) {
           for (let y = y0; y < y1; y++) {
             const base = z * plane + y * sx;
-            for (let x = x0; x < x1; x++) sum += windowed(data[base + x]!);
+            for (let x = x0; x < x1; x++) for (let c = 0; c < channels; c++) sums[c] += read((base + x) * channels + c);
           }
         }
-        texels[rowStart + i] = Math.round((sum / ((x1 - x0) * (y1 - y0) * (z1 - z0))) * 255);
+        const count = (x1 - x0) * (y1 - y0) * (z1 - z0);
+        for (let c = 0; c < channels; c++) texels[(rowStart + i) * channels + c] = Math.round((sums[c]! / count) * 255);
       }
     }
   }
-  return { layout, texels };
+  return texels;
 }

@@ -257,43 +257,46 @@ describe('overlay volumes', () => {
     expectMatch(await viewerPixels(viewer), reference(7), 'volume-frame', 'frame 7 kept');
   });
 
-  it('RGB24 colour FA as the volume: the ray caster as the reference draws it, and slice pixels carry the voxel colours', async () => {
-    const rgb = await fetchVolume('colour_fa_rgb24.nii.gz');
-    expect([rgb.datatype, rgb.components]).to.deep.equal(['rgb24', 3]);
-    const viewer = mountViewer({ window: '0 255', opacity: '3', steps: '64', light: '1', azimuth: '30', elevation: '20' });
-    const loaded = new Promise((resolve) => viewer.addEventListener('load', resolve, { once: true }));
-    viewer.src = `${FIXTURES}/colour_fa_rgb24.nii.gz`;
-    await loaded;
-    const gpu = await viewerPixels(viewer);
-    await saveImage('rgb24-volume', gpu);
-    const reference = referenceRender({ ...scene(rgb, []), volume: { data: rgb, window: { min: 0, max: 255 }, opacity: 3, light: 1, steps: 64 } });
-    await saveImage('rgb24-volume.reference', reference);
-    expectMatch(gpu, reference, 'overlay', 'RGB24 volume');
-    // Grey (the largest channel) instead of the voxels' colours is told apart.
-    const grey = { ...rgb, components: 1, datatype: 'uint8' as const, data: Uint8Array.from({ length: rgb.data.length / 3 }, (_, v) => Math.max(rgb.data[3 * v]!, rgb.data[3 * v + 1]!, rgb.data[3 * v + 2]!)) };
-    expectMismatch(gpu, referenceRender({ ...scene(grey, []), volume: { data: grey, window: { min: 0, max: 255 }, opacity: 3, light: 1, steps: 64 } }), 'overlay', 'RGB24 drawn grey');
-    // The axial slice through voxel layer k = 3 from above: at each voxel's centre, that voxel's colour.
-    viewer.setAttribute('show-slices', 'axial');
-    viewer.setAttribute('slices', '0 0 -1');
-    viewer.setAttribute('hide-volume', '');
-    viewer.elevation = 90;
-    viewer.azimuth = 0;
-    const slice = await viewerPixels(viewer);
-    await saveImage('rgb24-slice', slice);
-    const pose = { azimuthDeg: 0, elevationDeg: 90, zoom: 1 };
-    const at = (i: number, j: number) => projectToPixel({ ...scene(rgb, []), pose }, [-15 + 2 * i, -15 + 2 * j, -1])!;
-    let checked = 0;
-    for (const [i, j] of [[0, 0], [15, 0], [3, 12], [12, 4], [8, 8], [5, 10]] as [number, number][]) {
-      const [x, y] = at(i, j).map(Math.floor) as [number, number];
-      const o = 4 * (y * TEST_SIZE_PX + x);
-      const v = 3 * (i + 16 * (j + 16 * 3));
-      const expected = [rgb.data[v]!, rgb.data[v + 1]!, rgb.data[v + 2]!];
-      const got = [slice[o]!, slice[o + 1]!, slice[o + 2]!];
-      expect(got.every((c, ch) => Math.abs(c - expected[ch]!) <= 6), `voxel (${i}, ${j}, 3): ${got} vs ${expected}`).to.equal(true);
-      checked++;
-    }
-    expect(checked).to.equal(6);
-  });
+  for (const renderer of ['webgl2', 'webgl1'] as const) {
+    it(`RGB24 colour FA as the volume (${renderer}${renderer === 'webgl1' ? ': an RGBA mosaic' : ''}): the ray caster as the reference draws it, and slice pixels carry the voxel colours`, async () => {
+      const rgb = await fetchVolume('colour_fa_rgb24.nii.gz');
+      expect([rgb.datatype, rgb.components]).to.deep.equal(['rgb24', 3]);
+      const viewer = mountViewer({ renderer, window: '0 255', opacity: '3', steps: '64', light: '1', azimuth: '30', elevation: '20' });
+      const loaded = new Promise((resolve) => viewer.addEventListener('load', resolve, { once: true }));
+      viewer.src = `${FIXTURES}/colour_fa_rgb24.nii.gz`;
+      await loaded;
+      const gpu = await viewerPixels(viewer);
+      await saveImage(`rgb24-volume-${renderer}`, gpu);
+      expect(viewer.activeRenderer).to.equal(renderer);
+      const reference = referenceRender({ ...scene(rgb, []), volume: { data: rgb, window: { min: 0, max: 255 }, opacity: 3, light: 1, steps: 64 } });
+      await saveImage('rgb24-volume.reference', reference);
+      expectMatch(gpu, reference, 'overlay', 'RGB24 volume');
+      // Grey (the largest channel) instead of the voxels' colours is told apart.
+      const grey = { ...rgb, components: 1, datatype: 'uint8' as const, data: Uint8Array.from({ length: rgb.data.length / 3 }, (_, v) => Math.max(rgb.data[3 * v]!, rgb.data[3 * v + 1]!, rgb.data[3 * v + 2]!)) };
+      expectMismatch(gpu, referenceRender({ ...scene(grey, []), volume: { data: grey, window: { min: 0, max: 255 }, opacity: 3, light: 1, steps: 64 } }), 'overlay', 'RGB24 drawn grey');
+      // The axial slice through voxel layer k = 3 from above: at each voxel's centre, that voxel's colour.
+      viewer.setAttribute('show-slices', 'axial');
+      viewer.setAttribute('slices', '0 0 -1');
+      viewer.setAttribute('hide-volume', '');
+      viewer.elevation = 90;
+      viewer.azimuth = 0;
+      const slice = await viewerPixels(viewer);
+      await saveImage(`rgb24-slice-${renderer}`, slice);
+      const pose = { azimuthDeg: 0, elevationDeg: 90, zoom: 1 };
+      const at = (i: number, j: number) => projectToPixel({ ...scene(rgb, []), pose }, [-15 + 2 * i, -15 + 2 * j, -1])!;
+      let checked = 0;
+      for (const [i, j] of [[0, 0], [15, 0], [3, 12], [12, 4], [8, 8], [5, 10]] as [number, number][]) {
+        const [x, y] = at(i, j).map(Math.floor) as [number, number];
+        const o = 4 * (y * TEST_SIZE_PX + x);
+        const v = 3 * (i + 16 * (j + 16 * 3));
+        const expected = [rgb.data[v]!, rgb.data[v + 1]!, rgb.data[v + 2]!];
+        const got = [slice[o]!, slice[o + 1]!, slice[o + 2]!];
+        expect(got.every((c, ch) => Math.abs(c - expected[ch]!) <= 6), `voxel (${i}, ${j}, 3): ${got} vs ${expected}`).to.equal(true);
+        checked++;
+      }
+      expect(checked).to.equal(6);
+    });
+  }
 
   it('RGB24 colour FA as an overlay: its own colours over the grey block, as the reference', async () => {
     const volume = base();
@@ -331,7 +334,7 @@ describe('overlay volumes', () => {
     expectMatch(await viewerPixels(viewer), before, 'overlay', 'kept after the bad table');
   });
 
-  it('WebGL1: an overlay and a colour volume are refused with code unsupported, and the volume stays', async () => {
+  it('WebGL1: an overlay is refused with code unsupported, and the volume stays', async () => {
     const viewer = mountViewer({ ...VIEW, renderer: 'webgl1' });
     viewer.volume = base();
     const before = await viewerPixels(viewer);
@@ -340,10 +343,5 @@ describe('overlay volumes', () => {
     expect(detail.code).to.equal('unsupported');
     expect(detail.layer).to.equal('volume');
     expectMatch(await viewerPixels(viewer), before, 'overlay', 'WebGL1 kept');
-    // A colour volume too.
-    const colour = new Promise<ErrorEventDetail>((resolve) => viewer.addEventListener('error', (e) => resolve((e as CustomEvent<ErrorEventDetail>).detail), { once: true }));
-    viewer.src = `${FIXTURES}/colour_fa_rgb24.nii.gz`;
-    expect((await colour).code).to.equal('unsupported');
-    expectMatch(await viewerPixels(viewer), before, 'overlay', 'WebGL1 kept after the colour volume');
   });
 });

@@ -1,6 +1,6 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { buildMosaic, mosaicGrid, planMosaic } from '../../../src/volume/mosaic.js';
+import { buildColourMosaic, buildMosaic, mosaicGrid, planMosaic } from '../../../src/volume/mosaic.js';
 import type { Volume } from '../../../src/loaders/types.js';
 
 function ramp(dims: [number, number, number], value: (i: number, j: number, k: number) => number): Volume {
@@ -117,4 +117,22 @@ test('NaN and ±Inf voxels count as the bottom of the range (as on WebGL2); a vo
   const flipped = { ...ramp([2, 1, 1], (i) => (i === 0 ? -Infinity : -255)), slope: -1 };
   assert.deepEqual(Array.from(buildMosaic(flipped, { min: 0, max: 255 }, 2).texels), [0, 255]);
   assert.throws(() => planMosaic([100000, 100000, 100000], 64), RangeError);
+});
+
+test('a colour volume packs into an RGBA mosaic of its bytes (largest channel in A), each channel box-filtered; the layout is the one-value one', () => {
+  // 4 x 2 x 4 RGB24 voxels in a 4² mosaic: z halved, as for one value. Voxel (i, j, k): R = 10 i, G = 100 (k odd) or 0, B = 7.
+  const n = 4 * 2 * 4;
+  const data = new Uint8Array(3 * n);
+  for (let k = 0; k < 4; k++) for (let j = 0; j < 2; j++) for (let i = 0; i < 4; i++) data.set([10 * i, k % 2 ? 100 : 0, 7], 3 * (i + 4 * (j + 2 * k)));
+  const volume: Volume = { dims: [4, 2, 4], voxelSize: [1, 1, 1], datatype: 'rgb24', data, components: 3, slope: 1, inter: 0, affine: [], header: {} };
+  const { layout, texels, rawPerTexel } = buildColourMosaic(volume, 4);
+  assert.deepEqual(layout, planMosaic(volume.dims, 4));
+  assert.equal(rawPerTexel, 255);
+  assert.equal(texels.length, 4 * layout.textureWidth * layout.textureHeight);
+  // Texel (i, j) of either tile: R 10 i, G the mean of 0 and 100, B 7; A the mean of each voxel's largest (max(10 i, 0, 7) and max(10 i, 100, 7)).
+  for (let t = 0; t < texels.length / 4; t++) {
+    const i = t % 4;
+    const largest = (Math.max(10 * i, 7) + 100) / 2;
+    assert.deepEqual(Array.from(texels.subarray(4 * t, 4 * t + 4)), [10 * i, 50, 7, Math.round(largest)], `texel ${t}`);
+  }
 });
