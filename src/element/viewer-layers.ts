@@ -475,7 +475,9 @@ export class ViewerLayers {
       }
     }
     for (const layer of this.tractLayers) layer.reselect();
-    this.host.requestFrame();
+    // A selection now computed in the parse worker draws the frame when it arrives (in a tenth of the
+    // time of a large frame): drawing now would show the old selection, then draw it all again.
+    if (this.pendingSelections.size === 0) this.host.requestFrame();
   }
 
   /** The regions that apply to a tract layer now, and the key of what a selection of them is computed from. */
@@ -550,6 +552,8 @@ export class ViewerLayers {
         this.pendingSelections.delete(layer);
         // The layer takes the selection now kept, or starts one for what changed meanwhile (before the load ends, so renderComplete keeps waiting).
         if (this.tractLayers.includes(layer)) layer.reselect();
+        // The frame regionsChanged left to this (also when the selection failed or stayed the same).
+        this.host.requestFrame();
         this.loads.endLoad();
       });
     return showing;

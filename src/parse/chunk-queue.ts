@@ -3,7 +3,9 @@
 // the error given to fail().
 
 export class ChunkQueue implements AsyncIterable<Uint8Array> {
-  private readonly chunks: Uint8Array[] = [];
+  private chunks: Uint8Array[] = [];
+  /** The next chunk to read: taken chunks stay before it until half the array is taken (a read is O(1), not a shift). */
+  private head = 0;
   private closed = false;
   private failure: { error: unknown } | null = null;
   private wake: (() => void) | null = null;
@@ -23,7 +25,8 @@ export class ChunkQueue implements AsyncIterable<Uint8Array> {
   /** The reader throws `error` at its next read (queued chunks are dropped). */
   fail(error: unknown): void {
     this.failure ??= { error };
-    this.chunks.length = 0;
+    this.chunks = [];
+    this.head = 0;
     this.closed = true;
     this.notify();
   }
@@ -31,11 +34,21 @@ export class ChunkQueue implements AsyncIterable<Uint8Array> {
   async *[Symbol.asyncIterator](): AsyncGenerator<Uint8Array> {
     for (;;) {
       if (this.failure) throw this.failure.error;
-      const next = this.chunks.shift();
+      const next = this.take();
       if (next) yield next;
       else if (this.closed) return;
       else await new Promise<void>((resolve) => (this.wake = resolve));
     }
+  }
+
+  private take(): Uint8Array | undefined {
+    if (this.head >= this.chunks.length) return undefined;
+    const next = this.chunks[this.head++];
+    if (this.head * 2 >= this.chunks.length) {
+      this.chunks = this.chunks.slice(this.head);
+      this.head = 0;
+    }
+    return next;
   }
 
   private notify(): void {

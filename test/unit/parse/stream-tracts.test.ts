@@ -201,4 +201,19 @@ describe('ChunkQueue', () => {
       for await (const _chunk of failing) assert.fail('no chunk after fail');
     })(), /cancelled/);
   });
+
+  test('a long queue (a download ahead of the parser) comes out whole and in order, also while chunks keep arriving', async () => {
+    const queue = new ChunkQueue();
+    const chunk = (n: number) => Uint8Array.of(n & 255, n >> 8);
+    for (let n = 0; n < 1000; n++) queue.push(chunk(n));
+    const got: number[] = [];
+    let pushed = 1000;
+    for await (const c of queue) {
+      got.push(c[0]! + 256 * c[1]!);
+      // One more arrives for every other taken, until 1500; then the download ends and the rest is read.
+      if (got.length % 2 === 0 && pushed < 1500) queue.push(chunk(pushed++));
+      if (pushed === 1500) queue.close();
+    }
+    assert.deepStrictEqual(got, Array.from({ length: 1500 }, (_, n) => n));
+  });
 });
