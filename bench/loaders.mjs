@@ -49,6 +49,21 @@ const LABELS = { shape: { kind: 'labels', volume: labels, labels: new Set([10, 4
 const packed100k = geometry.buildFibreGeometry(tracts100k);
 const selected100k = selection.regionSelection(tracts100k, [SPHERE]);
 
+const meshes = await import(join(ROOT, 'src', 'render', 'mesh-geometry.ts'));
+/** A 256³ int16 atlas: a 180 x 200 x 160 voxel ellipsoid split into 40 labels (2..41) by 16-voxel blocks. */
+const atlas256 = (() => {
+  const n = 256;
+  const data = new Int16Array(n ** 3);
+  for (let k = 0; k < n; k++) {
+    for (let j = 0; j < n; j++) {
+      for (let i = 0; i < n; i++) {
+        if (((i - 128) / 90) ** 2 + ((j - 128) / 100) ** 2 + ((k - 128) / 80) ** 2 <= 1) data[i + n * (j + n * k)] = 2 + (((i >> 4) + 3 * (j >> 4) + 7 * (k >> 4)) % 40);
+      }
+    }
+  }
+  return { dims: [n, n, n], voxelSize: [1, 1, 1], datatype: 'int16', data, slope: 1, inter: 0, affine: [1, 0, 0, -128, 0, 1, 0, -128, 0, 0, 1, -128, 0, 0, 0, 1], header: {} };
+})();
+
 const cases = [
   // Virtual dissection (docs/api.md, "Regions"): the CPU selection a region change runs, and the byte per
   // vertex it becomes for the GPU, on 100k streamlines (7.15M points, 7.15M segments).
@@ -59,6 +74,10 @@ const cases = [
     geometry.vertexSelection(packed100k, packed100k.vertexStarts, selected100k);
     geometry.vertexSelection(packed100k, packed100k.simplifiedVertexStarts, selected100k);
   }],
+
+  // A label region's outline (drawn on the page when its label volume, labels, placement or mode change).
+  ['buildLabelRegionMesh 256³ int16 atlas (an ellipsoid of 40 labels): one label', () => meshes.buildLabelRegionMesh({ volume: atlas256, labels: new Set([2]), voxelToWorld: atlas256.affine }, [0, 1, 0])],
+  ['buildLabelRegionMesh 256³ int16 atlas: every nonzero voxel', () => meshes.buildLabelRegionMesh({ volume: atlas256, labels: null, voxelToWorld: atlas256.affine }, [0, 1, 0])],
 
   ['parseTrk synthetic_10k.trk (8.6 MB, 715k points)', () => loaders.parseTrk(read('tracts/synthetic_10k.trk'))],
   ['parseTck synthetic_10k.tck (8.7 MB)', () => loaders.parseTck(read('tracts/synthetic_10k.tck'))],

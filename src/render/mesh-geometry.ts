@@ -333,40 +333,49 @@ export function buildLabelRegionMesh(shape: LabelRegionMeshShape, colour: readon
   for (let d = 0; d < 3; d++) {
     const [u, w] = [(d + 1) % 3, (d + 2) % 3];
     const [nu, nw] = [hi[u]! - lo[u]! + 1, hi[w]! - lo[w]! + 1];
-    const open = new Uint8Array(nu * nw);
-    for (const side of [-1, 1]) {
+    const [sd, su, sw] = [stride[d]!, stride[u]!, stride[w]!];
+    // Per side: the slice's open faces (a voxel inside, its neighbour that way not) and which rows hold any.
+    const sides = [-1, 1].map((side) => ({
+      side,
+      open: new Uint8Array(nu * nw),
+      rows: new Uint8Array(nw),
       // e_u x e_w = e_d in voxel space: the outward normal is side * e_d, placed (and flipped when mirrored).
-      const normal = [...vec3.scale(vec3.create(), vec3.cross(vec3.create(), columns[u]!, columns[w]!), side * (mirrored ? -1 : 1))];
-      for (let slice = lo[d]!; slice <= hi[d]!; slice++) {
-        // The neighbour across the face is outside when it lies beyond the grid.
-        const edge = slice + side < 0 || slice + side >= dims[d]!;
-        const step = side * stride[d]!;
-        for (let b = 0; b < nw; b++) {
-          let v = slice * stride[d]! + (lo[w]! + b) * stride[w]! + lo[u]! * stride[u]!;
-          for (let a = 0; a < nu; a++, v += stride[u]!) open[a + nu * b] = inside[v] === 1 && (edge || inside[v + step] !== 1) ? 1 : 0;
+      normal: [...vec3.scale(vec3.create(), vec3.cross(vec3.create(), columns[u]!, columns[w]!), side * (mirrored ? -1 : 1))],
+      // Counter-clockwise about the outward normal: (0,0) (1,0) (1,1) (0,1) in (u, w) for +e_d.
+      order: (side > 0) !== mirrored ? CORNERS : CORNERS_REVERSED,
+    }));
+    const [{ open: openBelow, rows: rowsBelow }, { open: openAbove, rows: rowsAbove }] = sides as [(typeof sides)[0], (typeof sides)[0]];
+    for (let slice = lo[d]!; slice <= hi[d]!; slice++) {
+      // A neighbour beyond the grid is outside.
+      const [lowEdge, highEdge] = [slice === 0, slice === dims[d]! - 1];
+      for (const array of [openBelow, openAbove, rowsBelow, rowsAbove]) array.fill(0);
+      const first = slice * sd + lo[u]! * su + lo[w]! * sw;
+      // The inner loop walks the axis of the smaller stride (the grid's memory order): u, or w.
+      const innerU = su <= sw;
+      const [innerCount, outerCount] = innerU ? [nu, nw] : [nw, nu];
+      const [innerStride, outerStride] = innerU ? [su, sw] : [sw, su];
+      const [innerCell, outerCell] = innerU ? [1, nu] : [nu, 1];
+      for (let o = 0; o < outerCount; o++) {
+        for (let x = 0, v = first + o * outerStride, cell = o * outerCell; x < innerCount; x++, v += innerStride, cell += innerCell) {
+          if (inside[v] !== 1) continue;
+          const row = innerU ? o : x;
+          if (lowEdge || inside[v - sd] !== 1) (openBelow[cell] = 1), (rowsBelow[row] = 1);
+          if (highEdge || inside[v + sd] !== 1) (openAbove[cell] = 1), (rowsAbove[row] = 1);
         }
-        for (let b = 0; b < nw; b++) {
-          for (let a = 0; a < nu; a++) {
-            if (!open[a + nu * b]) continue;
-            let width = 1;
-            while (a + width < nu && open[a + width + nu * b]) width++;
-            let height = 1;
-            while (b + height < nw && rowOpen(open, nu, a, width, b + height)) height++;
-            for (let y = b; y < b + height; y++) open.fill(0, a + nu * y, a + width + nu * y);
-            const first = positions.length / 3;
-            const corner = [0, 0, 0];
-            corner[d] = slice + side / 2;
-            // Counter-clockwise about the outward normal: (0,0) (1,0) (1,1) (0,1) in (u, w) for +e_d.
-            const order = (side > 0) !== mirrored ? CORNERS : CORNERS_REVERSED;
-            for (const [i, j] of order) {
-              corner[u] = lo[u]! + a - 0.5 + i * width;
-              corner[w] = lo[w]! + b - 0.5 + j * height;
-              positions.push(...toWorld(corner));
-              normals.push(...normal);
-            }
-            faces.push(first, first + 1, first + 2, first, first + 2, first + 3);
+      }
+      for (const { side, open, rows, normal, order } of sides) {
+        mergeOpenCells(open, rows, nu, nw, (a, b, width, height) => {
+          const vertex = positions.length / 3;
+          const corner = [0, 0, 0];
+          corner[d] = slice + side / 2;
+          for (const [i, j] of order) {
+            corner[u] = lo[u]! + a - 0.5 + i * width;
+            corner[w] = lo[w]! + b - 0.5 + j * height;
+            positions.push(...toWorld(corner));
+            normals.push(...normal);
           }
-        }
+          faces.push(vertex, vertex + 1, vertex + 2, vertex, vertex + 2, vertex + 3);
+        });
       }
     }
   }
@@ -379,6 +388,26 @@ export function buildLabelRegionMesh(shape: LabelRegionMeshShape, colour: readon
 
 const CORNERS = [[0, 0], [1, 0], [1, 1], [0, 1]] as const;
 const CORNERS_REVERSED = [[0, 0], [0, 1], [1, 1], [1, 0]] as const;
+
+/**
+ * Greedy meshing of one slice: each open cell (rows flags the rows holding any) joins the widest run
+ * along its row, then as many following rows as hold the whole run; each rectangle is handed to `emit`
+ * (first cell, width, height) and its cells closed.
+ */
+function mergeOpenCells(open: Uint8Array, rows: Uint8Array, nu: number, nw: number, emit: (a: number, b: number, width: number, height: number) => void): void {
+  for (let b = 0; b < nw; b++) {
+    if (!rows[b]) continue;
+    for (let a = 0; a < nu; a++) {
+      if (!open[a + nu * b]) continue;
+      let width = 1;
+      while (a + width < nu && open[a + width + nu * b]) width++;
+      let height = 1;
+      while (b + height < nw && rows[b + height] && rowOpen(open, nu, a, width, b + height)) height++;
+      for (let y = b; y < b + height; y++) open.fill(0, a + nu * y, a + width + nu * y);
+      emit(a, b, width, height);
+    }
+  }
+}
 
 /** Whether cells a .. a + width - 1 of row `row` are all open. */
 function rowOpen(open: Uint8Array, nu: number, a: number, width: number, row: number): boolean {

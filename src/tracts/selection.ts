@@ -234,17 +234,46 @@ export function labelMask(volume: Volume, labels: ReadonlySet<number> | null): {
   const inside = new Uint8Array(dims[0]! * dims[1]! * dims[2]!);
   const lo = [Infinity, Infinity, Infinity];
   const hi = [-1, -1, -1];
+  const table = labelTable(volume, labels);
+  const { data } = volume;
+  const holds = table?.holds;
+  const offset = table?.offset ?? 0;
   for (let v = 0, k = 0; k < dims[2]!; k++) {
     for (let j = 0; j < dims[1]!; j++) {
       for (let i = 0; i < dims[0]!; i++, v++) {
-        if (!voxelHoldsLabel(volume, v, labels)) continue;
+        if (!(holds ? holds[data[v]! - offset] === 1 : voxelHoldsLabel(volume, v, labels))) continue;
         inside[v] = 1;
-        const ijk = [i, j, k];
-        for (let a = 0; a < 3; a++) (lo[a] = Math.min(lo[a]!, ijk[a]!)), (hi[a] = Math.max(hi[a]!, ijk[a]!));
+        if (i < lo[0]!) lo[0] = i;
+        if (i > hi[0]!) hi[0] = i;
+        if (j < lo[1]!) lo[1] = j;
+        if (j > hi[1]!) hi[1] = j;
+        if (k < lo[2]!) lo[2] = k;
+        if (k > hi[2]!) hi[2] = k;
       }
     }
   }
   return hi[0]! < 0 ? null : { inside, lo, hi };
+}
+
+/** Raw values of 8- and 16-bit integer volumes, by type: the smallest, and how many there are. */
+const SMALL_INTEGER_RANGES: Partial<Record<Volume['datatype'], { offset: number; size: number }>> = {
+  uint8: { offset: 0, size: 256 },
+  int8: { offset: -128, size: 256 },
+  uint16: { offset: 0, size: 65536 },
+  int16: { offset: -32768, size: 65536 },
+};
+
+/** For 8- and 16-bit integer data, voxelHoldsLabel for every raw value at once (raw - offset -> 0/1); else null. */
+function labelTable(volume: Volume, labels: ReadonlySet<number> | null): { holds: Uint8Array; offset: number } | null {
+  const range = (volume.components ?? 1) === 1 ? SMALL_INTEGER_RANGES[volume.datatype] : undefined;
+  if (!range) return null;
+  const probe: Volume = { ...volume, data: new Float64Array(1) };
+  const holds = new Uint8Array(range.size);
+  for (let r = 0; r < range.size; r++) {
+    probe.data[0] = r + range.offset;
+    holds[r] = voxelHoldsLabel(probe, 0, labels) ? 1 : 0;
+  }
+  return { holds, offset: range.offset };
 }
 
 /** Whether voxel (i, j, k) is part of a label region. */

@@ -9,7 +9,7 @@ import { join } from 'node:path';
 import { describe, test } from 'node:test';
 import { parseTractogram } from '../../../src/loaders/index.js';
 import type { Volume } from '../../../src/loaders/types.js';
-import { invertRowMajor, regionSelection, selectedIndices, walkVoxels, type Region, type RegionShape, type SelectionTracts } from '../../../src/tracts/selection.js';
+import { invertRowMajor, labelMask, regionSelection, selectedIndices, voxelHoldsLabel, walkVoxels, type Region, type RegionShape, type SelectionTracts } from '../../../src/tracts/selection.js';
 import { REPO_ROOT } from '../../helpers/shared-data.js';
 
 type P = [number, number, number];
@@ -163,4 +163,33 @@ describe('selection regions', () => {
     const count = selectedIndices(ours).length;
     assert.ok(count > 0 && count < 300, `${count} of 300 selected`);
   });
+});
+
+test('labelMask: the voxels voxelHoldsLabel picks, with their index box, for 8- and 16-bit data (a table of raw values) and others (voxel by voxel), slope and inter applied', () => {
+  const dims = [7, 5, 4];
+  const n = dims[0]! * dims[1]! * dims[2]!;
+  const raw = Array.from({ length: n }, (_, v) => ((v * 37) % 11) - 3);
+  const cases: Volume[] = [
+    { dims, voxelSize: [1, 1, 1], datatype: 'int16', data: Int16Array.from(raw), slope: 1, inter: 0, affine: [], header: {} },
+    { dims, voxelSize: [1, 1, 1], datatype: 'int8', data: Int8Array.from(raw), slope: 0.5, inter: 1, affine: [], header: {} },
+    { dims, voxelSize: [1, 1, 1], datatype: 'uint8', data: Uint8Array.from(raw, (r) => r + 3), slope: 2, inter: -6, affine: [], header: {} },
+    { dims, voxelSize: [1, 1, 1], datatype: 'float32', data: Float32Array.from(raw, (r, v) => (v % 13 === 0 ? NaN : r + 0.4)), slope: 1, inter: 0, affine: [], header: {} },
+  ];
+  for (const volume of cases) {
+    for (const labels of [new Set([2, 5]), new Set([-1]), null]) {
+      const expected = Array.from({ length: n }, (_, v) => (voxelHoldsLabel(volume, v, labels) ? 1 : 0));
+      const mask = labelMask(volume, labels);
+      const name = `${volume.datatype} ${labels ? [...labels] : 'nonzero'}`;
+      if (!expected.includes(1)) {
+        assert.equal(mask, null, name);
+        continue;
+      }
+      assert.deepEqual(Array.from(mask!.inside), expected, name);
+      const ijk = expected.flatMap((e, v) => (e ? [[v % 7, Math.floor(v / 7) % 5, Math.floor(v / 35)]] : []));
+      assert.deepEqual([mask!.lo, mask!.hi], [[0, 1, 2].map((a) => Math.min(...ijk.map((p) => p[a]!))), [0, 1, 2].map((a) => Math.max(...ijk.map((p) => p[a]!)))]);
+    }
+    assert.equal(labelMask(volume, new Set([999])), null);
+  }
+  // Every case holds some of its labels (the test is not empty).
+  assert.ok(cases.every((volume) => labelMask(volume, null) !== null));
 });
