@@ -8,12 +8,15 @@ import { mosaicGrid } from '../volume/mosaic.js';
 import {
   WEBGL2_MIN_3D_TEXTURE_SIZE,
   chooseLevel,
+  defaultMaxVolumeBytes,
   coarsestLevel,
   openOmeZarr,
   readOmeZarrLevel,
   type OmeZarrImage,
 } from '../volume/ome-zarr.js';
 import { LoaderError } from '../loaders/errors.js';
+import { credentialsFor } from '../net/fetch-bytes.js';
+import type { FetchBytesHook } from '../types.js';
 
 /**
  * Whether a `src` names an OME-Zarr image: its path (query and fragment left out) ends in `.zarr`
@@ -121,4 +124,56 @@ export async function readOmeZarrFrame(
   }
   const volume = await readOmeZarrLevel(source.image, source.levelIndex, { frame, signal: options.signal, onProgress: options.onProgress });
   return { volume, source: { ...source, frame } };
+}
+
+/** What a layer's OME-Zarr read takes from its element: the request options, or a hook that cannot serve one. */
+export interface OmeZarrRequestHost {
+  requestInit?: RequestInit | undefined;
+  crossorigin?: string | null | undefined;
+  fetchBytes?: FetchBytesHook | undefined;
+}
+
+/**
+ * The request options of a layer's OME-Zarr read (`crossorigin` as credentials). A `fetchBytes` hook
+ * hands over one file per URL, and an OME-Zarr image is read in many requests: `unsupported`.
+ */
+export function omeZarrRequestInit(host: OmeZarrRequestHost, url: string): RequestInit | undefined {
+  if (host.fetchBytes) {
+    throw new LoaderError('unsupported', `${url} is an OME-Zarr image, read in many requests; a fetchBytes hook hands over one file per URL. Pass the credentials in requestInit instead.`);
+  }
+  const credentials = credentialsFor(host.crossorigin);
+  return credentials ? { ...host.requestInit, credentials } : host.requestInit;
+}
+
+/** What a layer reading an OME-Zarr `src` gives: its request options, budget and GPU slot. */
+export interface OmeZarrLayerHost extends OmeZarrRequestHost {
+  readonly maxVolumeBytes?: number | undefined;
+  readonly slot: { readonly volumeTextureLimit: VolumeTextureLimit | null } | null;
+}
+
+/**
+ * A layer's OME-Zarr `src` as its loader's task: the coarsest level to `show` first, then the finest that
+ * fits `max-volume-mb` and the renderer, at `frameOf(frames)`; progress counts chunks over both levels.
+ * Each level read is recorded in `sources` (its image, level and frame).
+ */
+export async function loadOmeZarrLayer(
+  url: string,
+  host: OmeZarrLayerHost,
+  step: { signal: AbortSignal; progress(loaded: number, total: number, unit: 'chunks'): void },
+  read: { frameOf: (frames: number) => number; show: (coarse: Volume) => void; sources: WeakMap<Volume, OmeZarrVolumeSource> },
+): Promise<Volume> {
+  const { volume, source } = await loadOmeZarrVolume(url, {
+    signal: step.signal,
+    requestInit: omeZarrRequestInit(host, url),
+    maxVolumeBytes: host.maxVolumeBytes ?? defaultMaxVolumeBytes(),
+    limit: () => host.slot?.volumeTextureLimit ?? null,
+    frameOf: read.frameOf,
+    onProgress: (loaded, total) => step.progress(loaded, total, 'chunks'),
+    onCoarse: (coarse, coarseSource) => {
+      read.sources.set(coarse, coarseSource);
+      read.show(coarse);
+    },
+  });
+  read.sources.set(volume, source);
+  return volume;
 }

@@ -15,7 +15,8 @@ import type { LayerSource } from '../types.js';
 import { frameVoxelCount, volumeFrames } from '../volume/intensity-window.js';
 import { asColourVolume } from '../volume/colour-volume.js';
 import { DEFAULT_OVERLAY_STYLE, applyOverlayAttributes, overlayRange, type OverlayStyle } from '../volume/overlay-style.js';
-import { LayerLoader, isVolume, layerError, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
+import { LayerLoader, isVolume, layerError, type LayerLoaderHost, type LoadStep, type LoadTracker } from './layer-loader.js';
+import { isOmeZarrUrl, loadOmeZarrLayer, readOmeZarrFrame, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
 
 /** What overlay layers need from the viewer. */
 export interface OverlayLayersHost extends LayerLoaderHost {
@@ -26,6 +27,8 @@ export interface OverlayLayersHost extends LayerLoaderHost {
   ownsBytes(urls: string[]): boolean;
   /** The base volume the overlay is drawn over (null before it loaded). */
   readonly baseVolume: Volume | null;
+  /** Most bytes of one frame's voxels an OME-Zarr `src` may bring (`max-volume-mb`); absent: the default. */
+  readonly maxVolumeBytes?: number | undefined;
 }
 
 /** `<bvv-volume>` properties and the attributes they carry. */
@@ -69,6 +72,7 @@ export class OverlayLayer {
       isParsed: isVolume,
       parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, host.ownsBytes(urls)),
       apply: (volume) => this.setVolume(volume),
+      loadsItself: (url) => (isOmeZarrUrl(url) ? (step) => this.loadOmeZarr(url, step) : null),
     });
     this.lutLoader = new LayerLoader<LabelColourTable>(host, loads, {
       layer: 'volume',
@@ -112,15 +116,20 @@ export class OverlayLayer {
     for (const problem of problems) this.report('bad-attribute', `${problem.message}; the previous value stays.`, problem.attribute);
     let next = style;
     if (this.volume && next.frame !== this.style.frame) {
-      const frames = volumeFrames(this.volume);
+      const frames = this.frameCount(this.volume);
       if (next.frame >= frames) {
         this.report('bad-attribute', `frame: ${next.frame} is past the last frame of this ${frames}-frame volume (${frames - 1}); the previous frame stays.`, 'frame');
         next = { ...next, frame: this.style.frame };
       }
     }
-    const uploadChanged = next.frame !== this.style.frame || next.labels !== this.style.labels;
+    const frameChanged = next.frame !== this.style.frame;
+    const uploadChanged = frameChanged || next.labels !== this.style.labels;
     this.style = next;
-    if (uploadChanged) this.uploadOrReport();
+    // An OME-Zarr overlay holds the frame on show only: another is read (the one on show stays meanwhile);
+    // while its `src` loads, that load's setVolume reads it.
+    if (frameChanged && this.omeZarr) {
+      if (!this.loader.running || this.readingFrame) this.readOmeZarrFrame(this.omeZarr, next.frame);
+    } else if (uploadChanged) this.uploadOrReport();
     this.updateElement();
     this.host.requestFrame();
   }
@@ -155,29 +164,33 @@ export class OverlayLayer {
     }
     const base = this.host.baseVolume;
     if (base && !overlaps(base, volume)) throw new LoaderError('mismatch', noOverlapMessage());
+    const omeZarr = this.omeZarrSources.get(file) ?? null;
     let style = this.style;
-    const frames = volumeFrames(volume);
+    const frames = omeZarr ? omeZarr.frames : volumeFrames(volume);
     if (style.frame >= frames) {
       this.report('bad-attribute', `frame: ${style.frame} is past the last frame of this ${frames}-frame volume (${frames - 1}); frame 0 is shown.`, 'frame');
       style = { ...style, frame: 0 };
     }
-    this.host.slot?.setOverlay(this.key, this.uploadData(volume, style, this.table));
+    this.host.slot?.setOverlay(this.key, this.uploadData(volume, style, this.table, omeZarr));
     this.volume = volume;
+    this.omeZarr = omeZarr;
     this.style = style;
     this.largest.clear();
+    // The final level read with a frame that `frame` left meanwhile: the frame asked for is read now.
+    if (omeZarr && !this.showingCoarse && omeZarr.frame !== style.frame) queueMicrotask(() => this.readOmeZarrFrame(omeZarr, this.style.frame));
     this.updateElement();
     this.host.requestFrame();
   }
 
   private setTable(table: LabelColourTable | null): void {
-    if (this.volume) this.host.slot?.setOverlay(this.key, this.uploadData(this.volume, this.style, table));
+    if (this.volume) this.host.slot?.setOverlay(this.key, this.uploadData(this.volume, this.style, table, this.omeZarr));
     this.table = table;
     this.updateElement();
     this.host.requestFrame();
   }
 
-  /** What goes to the GPU: the shown frame, and the table's colours with the labels not shown made transparent. */
-  private uploadData(volume: Volume, style: OverlayStyle, table: LabelColourTable | null): { volume: Volume; frame: number; labelColours: Uint8Array | null } {
+  /** What goes to the GPU: the shown frame (an OME-Zarr overlay's only one), and the table's colours with the labels not shown made transparent. */
+  private uploadData(volume: Volume, style: OverlayStyle, table: LabelColourTable | null, omeZarr: OmeZarrVolumeSource | null): { volume: Volume; frame: number; labelColours: Uint8Array | null } {
     let labelColours: Uint8Array | null = null;
     if (table) {
       labelColours = labelColourTexture(table).rgba;
@@ -186,14 +199,14 @@ export class OverlayLayer {
         for (let label = 0; label < labelColours.length / 4; label++) if (!shown.has(label)) labelColours[label * 4 + 3] = 0;
       }
     }
-    return { volume, frame: style.frame, labelColours };
+    return { volume, frame: omeZarr ? 0 : style.frame, labelColours };
   }
 
   /** Uploads the current frame and table again (a frame or labels change); an upload the GPU refuses is reported. */
   private uploadOrReport(): void {
     if (!this.volume) return;
     try {
-      this.host.slot?.setOverlay(this.key, this.uploadData(this.volume, this.style, this.table));
+      this.host.slot?.setOverlay(this.key, this.uploadData(this.volume, this.style, this.table, this.omeZarr));
     } catch (error) {
       this.host.dispatchEvent(layerError('volume', error, { target: this.element }));
     }
@@ -201,7 +214,7 @@ export class OverlayLayer {
 
   /** Puts the overlay on a new GPU slot. */
   upload(slot: ViewerSlot): void {
-    if (this.volume) slot.setOverlay(this.key, this.uploadData(this.volume, this.style, this.table));
+    if (this.volume) slot.setOverlay(this.key, this.uploadData(this.volume, this.style, this.table, this.omeZarr));
   }
 
   /** The base volume changed: one that the overlay misses is reported (the overlay then shows nowhere). */
@@ -260,7 +273,7 @@ export class OverlayLayer {
   private largestMagnitude(): number {
     const volume = this.volume;
     if (!volume || volume.components === 3) return 0;
-    const frame = this.style.frame;
+    const frame = this.dataFrame();
     let largest = this.largest.get(frame);
     if (largest === undefined) {
       largest = 0;
@@ -293,7 +306,7 @@ export class OverlayLayer {
     const n = dims[0]! * dims[1]! * dims[2]!;
     const at = voxel[0] + dims[0]! * (voxel[1] + dims[1]! * voxel[2]);
     const c = volume.components ?? 1;
-    const base = this.style.frame * n * c + at * c;
+    const base = this.dataFrame() * n * c + at * c;
     let value = 0;
     for (let k = 0; k < c; k++) value = Math.max(value, c === 1 ? volume.data[base]! * volume.slope + volume.inter : Math.abs(volume.data[base + k]!));
     const pick: OverlayPick = { target: this.element, voxel, value };
@@ -302,6 +315,56 @@ export class OverlayLayer {
       if (i >= 0) pick.label = this.table.names[i]!;
     }
     return pick;
+  }
+
+  /** The OME-Zarr image and level the volume on show was read from (null: a file), and those of every volume read. */
+  private omeZarr: OmeZarrVolumeSource | null = null;
+  private readonly omeZarrSources = new WeakMap<Volume, OmeZarrVolumeSource>();
+
+  /** The frames of the overlay's file or image. */
+  private frameCount(volume: Volume): number {
+    return this.omeZarr ? this.omeZarr.frames : volumeFrames(volume);
+  }
+
+  /** The shown frame's index in `volume`'s data (an OME-Zarr overlay holds that frame alone). */
+  private dataFrame(): number {
+    return this.omeZarr ? 0 : this.style.frame;
+  }
+
+  /** An OME-Zarr `src`: the coarsest level first, then the finest that fits `max-volume-mb` and the renderer, at `frame`. */
+  private loadOmeZarr(url: string, step: LoadStep<Volume>): Promise<Volume> {
+    return loadOmeZarrLayer(url, this.host, step, {
+      // A frame past the image's last reads frame 0; setVolume reports it.
+      frameOf: (frames) => (this.style.frame < frames ? this.style.frame : 0),
+      show: (coarse) => {
+        this.showingCoarse = true;
+        try {
+          step.show(coarse);
+        } finally {
+          this.showingCoarse = false;
+        }
+      },
+      sources: this.omeZarrSources,
+    });
+  }
+
+  /** Whether a frame read (not a `src` load) is running. */
+  private readingFrame = false;
+
+  /** While the coarse level of a `src` load is put on show (the final level follows). */
+  private showingCoarse = false;
+
+  /** Reads another frame of the OME-Zarr level on show, with the overlay's `progress`, `load` and `abort` events. */
+  private readOmeZarrFrame(source: OmeZarrVolumeSource, frame: number): void {
+    this.readingFrame = true;
+    const run = this.loader.run(source.url, async (step) => {
+      const read = await readOmeZarrFrame(source, frame, { signal: step.signal, onProgress: (loaded, total) => step.progress(loaded, total, 'chunks') });
+      this.omeZarrSources.set(read.volume, read.source);
+      return read.volume;
+    });
+    void run.then((outcome) => {
+      if (outcome !== 'replaced') this.readingFrame = false;
+    });
   }
 
   /** Stops loads and frees the GPU data (the child left the viewer). */
@@ -315,7 +378,7 @@ export class OverlayLayer {
   private updateElement(): void {
     const volume = this.volume;
     const summary: VolumeLayerSummary | null = volume
-      ? { frames: volumeFrames(volume), frame: this.style.frame, range: this.table || volume.components === 3 ? null : this.range(), labels: this.table ? this.table.labels.length : null }
+      ? { frames: this.frameCount(volume), frame: this.style.frame, range: this.table || volume.components === 3 ? null : this.range(), labels: this.table ? this.table.labels.length : null }
       : null;
     this.element.showing(volume, summary);
   }

@@ -129,12 +129,17 @@ export class RegionLayer {
   /** Uploads the shape's mesh (in the mode's colour) to a slot, or removes it when there is none. */
   uploadShape(slot: ViewerSlot | null): void {
     const shape = this.meshShape();
-    this.drawn = shape ? buildRegionMesh(shape, REGION_COLOURS[this.spec.mode]) : this.labelMesh();
-    slot?.setMesh(this.meshKey, this.drawn);
+    const mesh = shape ? buildRegionMesh(shape, REGION_COLOURS[this.spec.mode]) : this.labelMesh();
+    // A label region's cached outline already on this slot (an attribute it does not read changed) is not uploaded again.
+    if (mesh === this.drawn && slot === this.drawnOn) return;
+    this.drawn = mesh;
+    this.drawnOn = slot;
+    slot?.setMesh(this.meshKey, mesh);
   }
 
-  /** The mesh on the GPU (null: nothing drawn, e.g. while the label volume loads). */
+  /** The mesh on the GPU (null: nothing drawn, e.g. while the label volume loads), and the slot it went to. */
   private drawn: MeshGeometry | null = null;
+  private drawnOn: ViewerSlot | null = null;
   /** The label region's voxel outline, kept while the volume, labels, placement and mode stay the same (it walks the whole grid). */
   private labelMeshCache: { key: string; volume: Volume; mesh: MeshGeometry | null } | null = null;
 
@@ -180,6 +185,7 @@ export class RegionLayer {
   dispose(): void {
     this.loader.abort();
     this.drawn = null;
+    this.drawnOn = null;
     this.labelMeshCache = null;
     this.host.slot?.setMesh(this.meshKey, null);
   }

@@ -24,9 +24,7 @@ import { gpuBudgetBytes } from '../tracts/gpu-budget.js';
 import { draftTracts, tractsInFrame } from '../tracts/fibre-geometry.js';
 import { deviceMemoryGiB } from './device-memory.js';
 import { LayerLoader, errorCode, isVolume, layerError, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadStep, type LoadTracker } from './layer-loader.js';
-import { credentialsFor } from '../net/fetch-bytes.js';
-import { defaultMaxVolumeBytes } from '../volume/ome-zarr.js';
-import { isOmeZarrUrl, loadOmeZarrVolume, readOmeZarrFrame, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
+import { isOmeZarrUrl, loadOmeZarrLayer, readOmeZarrFrame, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, type TractLayerStyle } from '../tracts/tract-layer-style.js';
 import { TractLayer, tractLayersBounds, tractProblemDetail, type TractLayerProblem, type TractLayersHost } from './tract-layers.js';
@@ -123,6 +121,9 @@ export class ViewerLayers {
       get baseVolume() {
         return layers.shownVolume;
       },
+      get maxVolumeBytes() {
+        return host.maxVolumeBytes;
+      },
       dispatchEvent: (event: Event) => host.dispatchEvent(event),
       requestFrame: () => host.requestFrame(),
       parseVolumeBytes: (bytes: Uint8Array, owned: boolean) => host.parseVolumeBytes(bytes, owned),
@@ -217,30 +218,16 @@ export class ViewerLayers {
    * An OME-Zarr `src`: the coarsest level shown first, then the finest that fits `max-volume-mb` and
    * the renderer (ome-zarr-volume.ts); progress counts chunks over both levels.
    */
-  private async loadOmeZarr(url: string, step: LoadStep<Volume>): Promise<Volume> {
-    if (this.host.fetchBytes) {
-      throw new LoaderError('unsupported', `${url} is an OME-Zarr image, read in many requests; a fetchBytes hook hands over one file per URL. Pass the credentials in requestInit instead.`);
-    }
-    const credentials = credentialsFor(this.host.crossorigin);
-    const requestInit = credentials ? { ...this.host.requestInit, credentials } : this.host.requestInit;
-    const { volume, source } = await loadOmeZarrVolume(url, {
-      signal: step.signal,
-      requestInit,
-      maxVolumeBytes: this.host.maxVolumeBytes ?? defaultMaxVolumeBytes(),
-      limit: () => this.host.slot?.volumeTextureLimit ?? null,
+  private loadOmeZarr(url: string, step: LoadStep<Volume>): Promise<Volume> {
+    return loadOmeZarrLayer(url, this.host, step, {
       frameOf: (frames) => {
         if (this.requestedFrame < frames) return this.requestedFrame;
         this.reportFrame(this.requestedFrame, frames, 'frame 0 is shown');
         return 0;
       },
-      onProgress: (loaded, total) => step.progress(loaded, total, 'chunks'),
-      onCoarse: (coarse, coarseSource) => {
-        this.omeZarrSources.set(coarse, coarseSource);
-        step.show(coarse);
-      },
+      show: (coarse) => step.show(coarse),
+      sources: this.omeZarrSources,
     });
-    this.omeZarrSources.set(volume, source);
-    return volume;
   }
 
   /**

@@ -12,7 +12,7 @@ import type { Volume } from '../../src/loaders/types.js';
 import { expectMatch, expectMismatch, expectNotBlank, expectSameAsGpu, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { nextEvent } from './support/events.js';
 import { referenceRender } from './support/reference-raycaster.js';
-import { syntheticVolume } from './support/synthetic.js';
+import { syntheticVolume, uniformVolume } from './support/synthetic.js';
 
 const MNI_NIFTI = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
 const ZARR = '/range/ome-zarr';
@@ -175,6 +175,48 @@ describe('OME-Zarr as src', function () {
     expect(await refused).to.deep.include({ code: 'bad-attribute', attribute: 'frame' });
     expectSameAsGpu(await viewerPixels(viewer), gpu, SAME_SCENE, 'frame 1 kept');
     expect(viewer.volume?.data[0]).to.equal(1000);
+  });
+
+  it('an OME-Zarr overlay (<bvv-volume src=".zarr">): the picture of the same frame given as a volume; frame reads another t; frames is the image\'s', async () => {
+    // tczyx_v04 (above) over a uniform block, through `hot` from 0 to 2300: frames 1 and 2 colour apart.
+    const volumeOf = (t: number): Volume => {
+      const data = new Uint16Array(16 * 24 * 20);
+      for (let z = 0; z < 20; z++) for (let y = 0; y < 24; y++) for (let x = 0; x < 16; x++) data[(z * 24 + y) * 16 + x] = 1000 * t + ((x + 2 * y + 3 * z) % 97);
+      return { dims: [16, 24, 20], voxelSize: [2, 2, 2], datatype: 'uint16', data, slope: 1, inter: 0, affine: [2, 0, 0, -16, 0, 2, 0, -24, 0, 0, 2, -20, 0, 0, 0, 1], header: {} };
+    };
+    const overlaid = async (source: string | Volume, frame: number) => {
+      const viewer = mountViewer({ ...VIEW, window: '0 1', opacity: '1.5' });
+      viewer.volume = uniformVolume(0.5, [16, 16, 16], [3, 3, 3]);
+      const child = document.createElement('bvv-volume');
+      for (const [name, value] of Object.entries({ colormap: 'hot', range: '0 2300', opacity: '0.8', frame: String(frame) })) child.setAttribute(name, value);
+      if (typeof source === 'string') child.setAttribute('src', source);
+      else child.volume = source;
+      const loaded = new Promise<void>((resolve) => viewer.addEventListener('load', (e) => (e as CustomEvent).detail.target === child && resolve()));
+      viewer.append(child);
+      await loaded;
+      return { viewer, child, pixels: await viewerPixels(viewer) };
+    };
+    const fromZarr = await overlaid(`${ZARR}/tczyx_v04.ome.zarr`, 2);
+    await saveImage('ome-zarr-overlay-frame2', fromZarr.pixels);
+    expect(fromZarr.child.frames).to.equal(3);
+    expect(fromZarr.child.volume?.dims).to.deep.equal([16, 24, 20]);
+    const asVolume = await overlaid(volumeOf(2), 0);
+    expectSameAsGpu(fromZarr.pixels, asVolume.pixels, SAME_SCENE, 'frame 2 from the image and as a volume');
+    // Another frame: one read of that t, with the overlay's load event.
+    const log = recordEvents(fromZarr.viewer, ['load']);
+    fromZarr.child.setAttribute('frame', '1');
+    await fromZarr.viewer.renderComplete;
+    expect(log.filter((e) => (e.detail as { target?: Element }).target === fromZarr.child).length).to.equal(1);
+    expect(fromZarr.child.volume?.data[0]).to.equal(1000);
+    const frame1 = await viewerPixels(fromZarr.viewer);
+    await saveImage('ome-zarr-overlay-frame1', frame1);
+    expectSameAsGpu(frame1, (await overlaid(volumeOf(1), 0)).pixels, SAME_SCENE, 'frame 1 from the image and as a volume');
+    expectMismatch(frame1, fromZarr.pixels, ZARR_FRAME, 'frame 1 vs frame 2');
+    // Past the last frame: refused, frame 1 stays.
+    const refused = nextEvent<ErrorEventDetail>(fromZarr.viewer, 'error');
+    fromZarr.child.setAttribute('frame', '3');
+    expect(await refused).to.deep.include({ code: 'bad-attribute', attribute: 'frame' });
+    expectSameAsGpu(await viewerPixels(fromZarr.viewer), frame1, SAME_SCENE, 'frame 1 kept');
   });
 
   it('a new src during a read aborts it: abort fires, its chunk requests stop, the new volume is shown', async () => {
