@@ -233,7 +233,9 @@ export async function runNotebookChecks({ base, token, notebook, prefix, outDir,
     const page = await context.newPage();
     const consoleErrors = [];
     page.on('pageerror', (error) => consoleErrors.push(error.message));
-    const { runCell } = await openNotebook(page, `${base}/lab/tree/${notebook}?token=${token}`);
+    // `reset`: a fresh workspace. The server keeps the layout of the run before (the source notebook, whose
+    // kernel still runs); restored beside this notebook, its viewer would be the page's first one.
+    const { runCell } = await openNotebook(page, `${base}/lab/tree/${notebook}?reset&token=${token}`);
     const setupOutput = await runCell(0);
     if (expectModuleUnder) {
       const where = /MODULE (.*)/.exec(setupOutput)?.[1] ?? '';
