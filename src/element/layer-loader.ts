@@ -39,8 +39,8 @@ export interface LayerSpec<T> {
   inflatesItself?: boolean;
   /** What bounds a gzip stream of this layer's files; by default the guard of the layer's kind of file (SIZE_GUARDS). */
   sizeGuard?: () => SizeGuard;
-  /** Puts the data on screen; throwing keeps the previous data and reports the error. */
-  apply: (value: T) => void;
+  /** Puts the data on screen (`final` false: a task's intermediate `show`, more follows); throwing keeps the previous data and reports the error. */
+  apply: (value: T, final: boolean) => void;
   /**
    * Parses a file while it downloads (one URL the element fetches itself; a portal's fetchBytes hook
    * and several URLs go through `parse`). The chunks are the download's, gzip or not.
@@ -115,6 +115,8 @@ export class LayerLoader<T> {
   private controller: AbortController | null = null;
   /** The URL of the load running (empty for data handed over directly). */
   private url = '';
+  /** What the running task was started as (`run`'s `kind`), or null with none running. */
+  private kind: string | null = null;
 
   constructor(
     private readonly host: LayerLoaderHost,
@@ -145,16 +147,22 @@ export class LayerLoader<T> {
     return this.controller !== null;
   }
 
+  /** The `kind` the running task was started with (`load` for a source), or null when none runs. */
+  get runningKind(): string | null {
+    return this.controller ? this.kind : null;
+  }
+
   /**
    * Runs a load task under this loader's contract (`url` names it in the events): a newer load
    * aborts it, its result is applied and `load` fires, a failure fires `error` and leaves what is on
-   * screen (including what the task showed on the way). Never rejects.
+   * screen (including what the task showed on the way). `kind` names the task for `runningKind`. Never rejects.
    */
-  async run(url: string, task: LoadTask<T>): Promise<'applied' | 'failed' | 'replaced'> {
+  async run(url: string, task: LoadTask<T>, kind = 'load'): Promise<'applied' | 'failed' | 'replaced'> {
     this.abort();
     const controller = new AbortController();
     this.controller = controller;
     this.url = url;
+    this.kind = kind;
     this.loads.beginLoad();
     const signal = controller.signal;
     const step: LoadStep<T> = {
@@ -166,7 +174,7 @@ export class LayerLoader<T> {
         this.emit('progress', detail);
       },
       show: (value) => {
-        if (!signal.aborted) this.spec.apply(value);
+        if (!signal.aborted) this.spec.apply(value, false);
       },
     };
     try {
@@ -174,7 +182,7 @@ export class LayerLoader<T> {
       // A task that returns its value (parsed data) applies it before run() returns its promise.
       const value = result instanceof Promise ? await result : result;
       if (signal.aborted) return 'replaced';
-      this.spec.apply(value);
+      this.spec.apply(value, true);
       this.emit('load', { layer: this.spec.layer, url });
       return 'applied';
     } catch (error) {

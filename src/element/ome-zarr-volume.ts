@@ -152,15 +152,15 @@ export interface OmeZarrLayerHost extends OmeZarrRequestHost {
 }
 
 /**
- * A layer's OME-Zarr `src` as its loader's task: the coarsest level to `show` first, then the finest that
+ * A layer's OME-Zarr `src` as its loader's task: the coarsest level put on show first (`step.show`), then the finest that
  * fits `max-volume-mb` and the renderer, at `frameOf(frames)`; progress counts chunks over both levels.
  * Each level read is recorded in `sources` (its image, level and frame).
  */
 export async function loadOmeZarrLayer(
   url: string,
   host: OmeZarrLayerHost,
-  step: { signal: AbortSignal; progress(loaded: number, total: number, unit: 'chunks'): void },
-  read: { frameOf: (frames: number) => number; show: (coarse: Volume) => void; sources: WeakMap<Volume, OmeZarrVolumeSource> },
+  step: { signal: AbortSignal; progress(loaded: number, total: number, unit: 'chunks'): void; show(coarse: Volume): void },
+  read: { frameOf: (frames: number) => number; sources: WeakMap<Volume, OmeZarrVolumeSource> },
 ): Promise<Volume> {
   const { volume, source } = await loadOmeZarrVolume(url, {
     signal: step.signal,
@@ -171,7 +171,7 @@ export async function loadOmeZarrLayer(
     onProgress: (loaded, total) => step.progress(loaded, total, 'chunks'),
     onCoarse: (coarse, coarseSource) => {
       read.sources.set(coarse, coarseSource);
-      read.show(coarse);
+      step.show(coarse);
     },
   });
   read.sources.set(volume, source);

@@ -71,7 +71,7 @@ export class OverlayLayer {
       inflatesItself: true,
       isParsed: isVolume,
       parse: ([bytes], urls) => host.parseVolumeBytes(bytes!, host.ownsBytes(urls)),
-      apply: (volume) => this.setVolume(volume),
+      apply: (volume, final) => this.setVolume(volume, final),
       loadsItself: (url) => (isOmeZarrUrl(url) ? (step) => this.loadOmeZarr(url, step) : null),
     });
     this.lutLoader = new LayerLoader<LabelColourTable>(host, loads, {
@@ -128,7 +128,7 @@ export class OverlayLayer {
     // An OME-Zarr overlay holds the frame on show only: another is read (the one on show stays meanwhile);
     // while its `src` loads, that load's setVolume reads it.
     if (frameChanged && this.omeZarr) {
-      if (!this.loader.running || this.readingFrame) this.readOmeZarrFrame(this.omeZarr, next.frame);
+      if (this.loader.runningKind !== 'load') this.readOmeZarrFrame(this.omeZarr, next.frame);
     } else if (uploadChanged) this.uploadOrReport();
     this.updateElement();
     this.host.requestFrame();
@@ -155,8 +155,11 @@ export class OverlayLayer {
     this.setTable(null);
   }
 
-  /** A new volume: refused (the previous one stays) when it has several values per voxel, misses the base or the GPU cannot hold it. */
-  private setVolume(file: Volume): void {
+  /**
+   * A new volume (`final` false: a coarse level, the final one follows): refused (the previous one stays)
+   * when it has several values per voxel, misses the base or the GPU cannot hold it.
+   */
+  private setVolume(file: Volume, final: boolean): void {
     // RGB24 and vector overlays are drawn in their own colours (three components per voxel).
     const volume = asColourVolume(file) ?? file;
     if ((volume.components ?? 1) !== 1 && volume.components !== 3) {
@@ -177,7 +180,7 @@ export class OverlayLayer {
     this.style = style;
     this.largest.clear();
     // The final level read with a frame that `frame` left meanwhile: the frame asked for is read now.
-    if (omeZarr && !this.showingCoarse && omeZarr.frame !== style.frame) queueMicrotask(() => this.readOmeZarrFrame(omeZarr, this.style.frame));
+    if (omeZarr && final && omeZarr.frame !== style.frame) queueMicrotask(() => this.readOmeZarrFrame(omeZarr, this.style.frame));
     this.updateElement();
     this.host.requestFrame();
   }
@@ -336,35 +339,21 @@ export class OverlayLayer {
     return loadOmeZarrLayer(url, this.host, step, {
       // A frame past the image's last reads frame 0; setVolume reports it.
       frameOf: (frames) => (this.style.frame < frames ? this.style.frame : 0),
-      show: (coarse) => {
-        this.showingCoarse = true;
-        try {
-          step.show(coarse);
-        } finally {
-          this.showingCoarse = false;
-        }
-      },
       sources: this.omeZarrSources,
     });
   }
 
-  /** Whether a frame read (not a `src` load) is running. */
-  private readingFrame = false;
-
-  /** While the coarse level of a `src` load is put on show (the final level follows). */
-  private showingCoarse = false;
-
   /** Reads another frame of the OME-Zarr level on show, with the overlay's `progress`, `load` and `abort` events. */
   private readOmeZarrFrame(source: OmeZarrVolumeSource, frame: number): void {
-    this.readingFrame = true;
-    const run = this.loader.run(source.url, async (step) => {
+    void this.loader.run(
+      source.url,
+      async (step) => {
       const read = await readOmeZarrFrame(source, frame, { signal: step.signal, onProgress: (loaded, total) => step.progress(loaded, total, 'chunks') });
       this.omeZarrSources.set(read.volume, read.source);
       return read.volume;
-    });
-    void run.then((outcome) => {
-      if (outcome !== 'replaced') this.readingFrame = false;
-    });
+      },
+      'frame',
+    );
   }
 
   /** Stops loads and frees the GPU data (the child left the viewer). */

@@ -2,9 +2,11 @@ import type { ViewerErrorCode } from '../events.js';
 import type { BvvRoi } from '../layers/bvv-roi.js';
 import type { Volume } from '../loaders/types.js';
 import { composeAffine } from '../scene/layer-transforms.js';
+import { fromRowMajor } from '../scene/camera.js';
+import { mappedBox } from '../scene/volume-space.js';
 import type { mat4 } from 'gl-matrix';
 import { DEFAULT_REGION, applyRegionAttributes, type RegionSpec } from '../tracts/region-attributes.js';
-import { invertRowMajor, labelMask, type Region, type RegionMode, type RegionShape } from '../tracts/selection.js';
+import { invertRowMajor, labelMask, type LabelMask, type Region, type RegionMode, type RegionShape } from '../tracts/selection.js';
 import type { MeshFrameState } from '../render/frame-state.js';
 import { buildLabelRegionMesh, buildRegionMesh, type MeshGeometry, type RegionMeshShape } from '../render/mesh-geometry.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
@@ -143,6 +145,18 @@ export class RegionLayer {
   /** The label region's voxel outline, kept while the volume, labels, placement and mode stay the same (it walks the whole grid). */
   private labelMeshCache: { key: string; volume: Volume; mesh: MeshGeometry | null } | null = null;
 
+  /** The label volume's voxels holding `labels`, kept for the volume and labels last asked (the check on load and the outline walk the grid once). */
+  private maskCache: { volume: Volume; labels: string; mask: LabelMask | null } | null = null;
+
+  private labelMaskOf(volume: Volume, labels: number[] | null): LabelMask | null {
+    const key = labels ? labels.join(' ') : '*';
+    const cached = this.maskCache;
+    if (cached && cached.volume === volume && cached.labels === key) return cached.mask;
+    const mask = labelMask(volume, labels ? new Set(labels) : null);
+    this.maskCache = { volume, labels: key, mask };
+    return mask;
+  }
+
   private labelMesh(): MeshGeometry | null {
     const region = this.region();
     if (!region || region.shape.kind !== 'labels') return null;
@@ -151,7 +165,7 @@ export class RegionLayer {
     const key = `${this.spec.mode}|${labels ? [...labels].join(' ') : '*'}|${voxelToWorld.join(' ')}`;
     const cached = this.labelMeshCache;
     if (cached && cached.volume === volume && cached.key === key) return cached.mesh;
-    const mesh = buildLabelRegionMesh({ volume, labels, voxelToWorld }, REGION_COLOURS[this.spec.mode]);
+    const mesh = buildLabelRegionMesh({ volume, labels, voxelToWorld }, REGION_COLOURS[this.spec.mode], this.labelMaskOf(volume, this.spec.labels));
     this.labelMeshCache = { key, volume, mesh };
     return mesh;
   }
@@ -230,7 +244,7 @@ export class RegionLayer {
    * do lies apart from the box of every loaded tract layer it applies to (with none loaded yet, not judged).
    */
   private emptyLabelRegion(volume: Volume, spec: RegionSpec): string | null {
-    const mask = labelMask(volume, spec.labels ? new Set(spec.labels) : null);
+    const mask = this.labelMaskOf(volume, spec.labels);
     if (!mask) return `no voxel holds ${describeLabels(spec.labels)}`;
     const tracts = this.host.tractBoxes(spec.target);
     if (tracts.length === 0) return null;
@@ -259,18 +273,9 @@ function regionAttributes(child: BvvRoi): Record<string, unknown> {
 }
 
 /** The world box of voxels lo..hi (inclusive, each spanning its index ± 1/2) placed by `voxelToWorld` (row-major). */
-function worldBoxOfVoxels(lo: number[], hi: number[], m: number[]): { min: number[]; max: number[] } {
-  const min = [Infinity, Infinity, Infinity];
-  const max = [-Infinity, -Infinity, -Infinity];
-  for (let c = 0; c < 8; c++) {
-    const p = [0, 1, 2].map((a) => ((c >> a) & 1 ? hi[a]! + 0.5 : lo[a]! - 0.5));
-    for (let r = 0; r < 3; r++) {
-      const w = m[4 * r]! * p[0]! + m[4 * r + 1]! * p[1]! + m[4 * r + 2]! * p[2]! + m[4 * r + 3]!;
-      min[r] = Math.min(min[r]!, w);
-      max[r] = Math.max(max[r]!, w);
-    }
-  }
-  return { min, max };
+function worldBoxOfVoxels(lo: number[], hi: number[], voxelToWorld: number[]): { min: number[]; max: number[] } {
+  const box = mappedBox(lo.map((v) => v - 0.5), hi.map((v) => v + 0.5), fromRowMajor(voxelToWorld));
+  return { min: [...box.min], max: [...box.max] };
 }
 
 function describeLabels(labels: number[] | null): string {

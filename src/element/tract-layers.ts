@@ -6,7 +6,8 @@ import type { Tractogram } from '../loaders/types.js';
 import { dropSelectionSet, parseTractsOffPage, streamTractsOffPage } from '../parse/client.js';
 import type { TractFrameState } from '../render/frame-state.js';
 import type { ViewerSlot } from '../render/viewer-slot.js';
-import { boundsOfBox } from '../scene/volume-space.js';
+import { mat4 } from 'gl-matrix';
+import { boundsOfBox, mappedBox } from '../scene/volume-space.js';
 import type { SceneBounds } from '../scene/camera.js';
 import { tractsShown, type FibreGeometry, type TractColouring } from '../tracts/fibre-geometry.js';
 import {
@@ -339,21 +340,10 @@ export class TractLayer {
   worldBox(): { min: number[]; max: number[] } | null {
     const fibres = this.fibres;
     if (!fibres || fibres.tractCount === 0) return null;
-    const min = [Infinity, Infinity, Infinity];
-    const max = [-Infinity, -Infinity, -Infinity];
-    const t = this.style.transform;
-    for (let c = 0; c < 8; c++) {
-      const p = [0, 1, 2].map((a) => fibres.boxMin[a]! + ((c >> a) & 1 ? fibres.boxSize[a]! : 0));
-      const world = t
-        ? [0, 1, 2].map((r) => t[r]! * p[0]! + t[4 + r]! * p[1]! + t[8 + r]! * p[2]! + t[12 + r]!)
-        : p;
-      for (let a = 0; a < 3; a++) {
-        const v = world[a]! + this.style.offsetMm[a]!;
-        min[a] = Math.min(min[a]!, v);
-        max[a] = Math.max(max[a]!, v);
-      }
-    }
-    return { min, max };
+    const hi = [0, 1, 2].map((a) => fibres.boxMin[a]! + fibres.boxSize[a]!);
+    const box = mappedBox(fibres.boxMin, hi, this.style.transform ?? mat4.create());
+    const offset = this.style.offsetMm;
+    return { min: [0, 1, 2].map((a) => box.min[a]! + offset[a]!), max: [0, 1, 2].map((a) => box.max[a]! + offset[a]!) };
   }
 
   /** Tells the element what it shows. */

@@ -225,7 +225,6 @@ export class ViewerLayers {
         this.reportFrame(this.requestedFrame, frames, 'frame 0 is shown');
         return 0;
       },
-      show: (coarse) => step.show(coarse),
       sources: this.omeZarrSources,
     });
   }
@@ -555,6 +554,7 @@ export class ViewerLayers {
       pending.settled = true;
       this.settleSelection(layer, tracts, key, regions.length > 0 ? regionSelection({ points: placedPoints(tracts.points, layer.style), offsets: tracts.offsets }, regions) : null);
       layer.reselect();
+      return this.keptSelection(layer, key);
     }
     return this.keptSelection(layer);
   }
@@ -563,9 +563,9 @@ export class ViewerLayers {
    * The selection last computed for the layer's tracts and regions as they are now (it reaches the layer
    * at its next reselect), else what the layer shows.
    */
-  private keptSelection(layer: TractLayer): Uint8Array | null {
+  private keptSelection(layer: TractLayer, key = this.selectionInputs(layer).key): Uint8Array | null {
     const kept = this.selections.get(layer);
-    return kept && kept.tracts === layer.tracts && kept.key === this.selectionInputs(layer).key ? kept.mask : layer.selection;
+    return kept && kept.tracts === layer.tracts && kept.key === key ? kept.mask : layer.selection;
   }
 
   /** Each tract layer's points in world mm as last computed, with the placement they were for (the GPU keeps its copy while they stay the same array). */

@@ -1,6 +1,6 @@
 import { vec3 } from 'gl-matrix';
 import type { Network, Surface, Volume } from '../loaders/types.js';
-import { labelMask } from '../tracts/selection.js';
+import { labelMask, type LabelMask } from '../tracts/selection.js';
 
 /** Bytes per mesh vertex: position float32 x3, normal snorm8 x4, colour unorm8 x4, scalar float32. */
 export const MESH_VERTEX_BYTES = 24;
@@ -315,10 +315,13 @@ export interface LabelRegionMeshShape {
  * rectangles (greedy meshing), so a region is drawn with as many quads as its outline needs, not one a
  * voxel face. Null when no voxel holds the labels.
  */
-export function buildLabelRegionMesh(shape: LabelRegionMeshShape, colour: readonly number[]): MeshGeometry | null {
-  const { volume, labels, voxelToWorld: m } = shape;
+export function buildLabelRegionMesh(
+  shape: LabelRegionMeshShape,
+  colour: readonly number[],
+  mask: LabelMask | null = labelMask(shape.volume, shape.labels),
+): MeshGeometry | null {
+  const { volume, voxelToWorld: m } = shape;
   const dims = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
-  const mask = labelMask(volume, labels);
   if (!mask) return null;
   const { inside, lo, hi } = mask;
   const stride = [1, dims[0]!, dims[0]! * dims[1]!];

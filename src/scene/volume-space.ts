@@ -33,11 +33,17 @@ export function volumeSpace(dims: readonly number[], affineRowMajor: ArrayLike<n
 
 /** The axis-aligned box (world mm) around the unit cube mapped by `m` (a volume's textureToWorld). */
 export function cubeBox(m: mat4): { min: vec3; max: vec3 } {
+  return mappedBox([0, 0, 0], [1, 1, 1], m);
+}
+
+/** The axis-aligned box around the box `lo`..`hi` mapped by `m` (column-major): the bounds of its 8 corners. */
+export function mappedBox(lo: ArrayLike<number>, hi: ArrayLike<number>, m: mat4): { min: vec3; max: vec3 } {
   const min = vec3.fromValues(Infinity, Infinity, Infinity);
   const max = vec3.fromValues(-Infinity, -Infinity, -Infinity);
   const corner = vec3.create();
   for (let c = 0; c < 8; c++) {
-    vec3.transformMat4(corner, [c & 1, (c >> 1) & 1, (c >> 2) & 1], m);
+    const p = [0, 1, 2].map((a) => ((c >> a) & 1 ? hi[a]! : lo[a]!));
+    vec3.transformMat4(corner, p as [number, number, number], m);
     vec3.min(min, min, corner);
     vec3.max(max, max, corner);
   }

@@ -228,8 +228,15 @@ export function voxelHoldsLabel(volume: Volume, v: number, labels: ReadonlySet<n
   return labels ? labels.has(label) : label !== 0;
 }
 
+/** A label volume's voxels holding the labels (1 in `inside`, in the grid's order) and their box of voxel indices, inclusive. */
+export interface LabelMask {
+  inside: Uint8Array;
+  lo: number[];
+  hi: number[];
+}
+
 /** The voxels of frame 0 holding `labels` (null: any nonzero value) as a 0/1 mask, with their index box (inclusive); null when none does. */
-export function labelMask(volume: Volume, labels: ReadonlySet<number> | null): { inside: Uint8Array; lo: number[]; hi: number[] } | null {
+export function labelMask(volume: Volume, labels: ReadonlySet<number> | null): LabelMask | null {
   const dims = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
   const inside = new Uint8Array(dims[0]! * dims[1]! * dims[2]!);
   const lo = [Infinity, Infinity, Infinity];
