@@ -1,14 +1,12 @@
 #version 300 es
 // One overlay resampled into one layer of the base volume's grid (src/render/overlay-pass.ts): each
 // fragment is a base voxel centre, carried into the overlay's texture space by the two affines. A
-// scalar overlay is sampled trilinearly and coloured by the sign of its value (colormap at or above
-// the threshold, negative-colormap at or below minus the threshold, the magnitude along the map from
-// range lo to hi); a label overlay (u_labels) is sampled at the nearest voxel (the texture is
-// NEAREST-filtered) and coloured by its colour table, label 0 and labels not in the table drawn as
-// nothing. The output is premultiplied by the overlay's opacity; blending (ONE, ONE_MINUS_SRC_ALPHA)
-// lays the overlays over each other in document order. A colour overlay (u_rgb: RGB24, vectors) gives
-// its own interpolated colour, its largest channel as its coverage. src/volume/overlay-style.ts is the same rule
-// on the CPU.
+// scalar overlay is sampled trilinearly and coloured as overlay-colour.glsl says; a label overlay
+// (u_labels) is sampled at the nearest voxel (the texture is NEAREST-filtered) and coloured by its
+// colour table, label 0 and labels not in the table drawn as nothing. The output is premultiplied by
+// the overlay's opacity; blending (ONE, ONE_MINUS_SRC_ALPHA) lays the overlays over each other in
+// document order. A colour overlay (u_rgb: RGB24, vectors) gives its own interpolated colour, its
+// largest channel as its coverage. webgl1/overlay-resample.frag is the same from mosaics.
 precision highp float;
 precision highp int;
 precision highp sampler3D;
@@ -24,14 +22,10 @@ uniform bool u_labels;
 uniform bool u_rgb;               // a colour overlay: RGBA8, its own colours, the largest channel its coverage
 uniform int u_lutWidth;
 uniform int u_lutSize;            // labels 0 .. u_lutSize - 1 have a texel
-uniform float u_threshold;        // magnitude
-uniform vec2 u_rangeMagnitude;    // magnitudes at the ends of the maps
-uniform float u_positiveRow;      // colour-map rows; -1: not drawn
-uniform float u_negativeRow;
-uniform float u_opacity;
 out vec4 o_colour;
 
 #include "colormap.glsl"
+#include "overlay-colour.glsl"
 
 void main() {
   vec3 p = vec3(gl_FragCoord.xy, u_layer + 0.5) / u_baseTexels;
@@ -46,16 +40,8 @@ void main() {
   if (u_labels) {
     int label = int(floor(value + 0.5));
     if (label <= 0 || label >= u_lutSize) return;
-    vec4 entry = texelFetch(u_lut, ivec2(label % u_lutWidth, label / u_lutWidth), 0);
-    float a = entry.a * u_opacity;
-    o_colour = vec4(entry.rgb * a, a);
+    o_colour = labelOverlayColour(texelFetch(u_lut, ivec2(label % u_lutWidth, label / u_lutWidth), 0));
     return;
   }
-  float magnitude = abs(value);
-  if (value == 0.0 || magnitude < u_threshold) return;
-  float row = value > 0.0 ? u_positiveRow : u_negativeRow;
-  if (row < 0.0) return;
-  float span = u_rangeMagnitude.y - u_rangeMagnitude.x;
-  float t = span > 0.0 ? (magnitude - u_rangeMagnitude.x) / span : 1.0;
-  o_colour = vec4(colormapLookup(row, t) * u_opacity, u_opacity);
+  o_colour = scalarOverlayColour(value, 0.0);
 }

@@ -57,7 +57,7 @@ uniform float u_volumeColormapRow;
 #define VOLUME_COLOUR(v) vec3(v)
 #endif
 // BVV_RGB_VOLUME (both paths): Vrgb of a colour volume is the sample's own hue at brightness v (the
-// projections show v through VOLUME_COLOUR). BVV_OVERLAYS (WebGL2; the including file includes
+// projections show v through VOLUME_COLOUR). BVV_OVERLAYS (the including file includes its
 // overlay.glsl): the overlay volumes' colour at the sample point replaces their opacity's share of
 // Vrgb. Opacity stays the base volume's.
 #ifdef BVV_RGB_VOLUME

@@ -24,4 +24,8 @@ float sampleVolume(vec3 p) {
 }
 #endif
 
+#ifdef BVV_OVERLAYS
+#include "overlay.glsl"
+#endif
+
 #include "../raymarch-main.glsl"

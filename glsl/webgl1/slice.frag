@@ -17,4 +17,8 @@ float sampleVolume(vec3 p) {
   return u_rgbVolume ? volumeTexel.a : volumeTexel.r;
 }
 
+// The overlay volumes' colour (src/render/overlay-mosaic.ts); u_hasOverlays false: none this frame.
+#define BVV_OVERLAY_TEXTURE 1
+#include "overlay.glsl"
+
 #include "../slice-frag-main.glsl"

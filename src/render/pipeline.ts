@@ -20,17 +20,17 @@ import type { FrameState } from './frame-state.js';
 import { GpuResourceRegistry } from './gpu-resources.js';
 import { MeshBuffers, MeshPass, clearTargets, type MeshDraw, type PeelInputs } from './mesh-pass.js';
 import type { MeshGeometry } from './mesh-geometry.js';
-import { OverlayComposite, OverlayPass, OverlaySource } from './overlay-pass.js';
+import { OverlayComposite, OverlayPass, OverlaySource, type OverlayColours, type OverlayUpload } from './overlay-pass.js';
+import { OverlayMosaicPass, OverlayMosaicSource, overlayMosaicLayout } from './overlay-mosaic.js';
 import { overlayGridDims } from '../volume/overlay-style.js';
-import { LoaderError } from '../loaders/errors.js';
 import { RaymarchPass } from './raymarch-pass.js';
 import { SlicePass } from './slice-pass.js';
 import { cutUniforms } from '../scene/scene-cuts.js';
 import { ColourDepthTargets, exitTarget, webgl1ExitTarget, type DepthStorage, type RenderTarget } from './render-targets.js';
 import { MosaicSampler, Texture3dSampler, type VolumeSampler } from './volume-samplers.js';
 
-/** Texture units the raymarch needs besides the layers: exit, geometry colour, geometry depth, volume, colour maps. */
-const RAYMARCH_BASE_UNITS = 5;
+/** Texture units the raymarch needs besides the layers: exit, geometry colour, geometry depth, volume, colour maps, overlay colours. */
+const RAYMARCH_BASE_UNITS = 6;
 
 /** One viewer's data on the GPU (in that viewer's registry), drawn by a shared pipeline. */
 export interface ViewerResources {
@@ -40,8 +40,8 @@ export interface ViewerResources {
   /** Surfaces and the network by key (matched to FrameState.meshes). */
   meshes: Map<string, MeshBuffers>;
   /** Overlay volumes by key (matched to FrameState.overlays). */
-  overlays: Map<string, OverlaySource>;
-  /** The overlays resampled into the volume's grid (WebGL2). */
+  overlays: Map<string, OverlayUpload>;
+  /** The overlays resampled into a grid over the volume's cube. */
   composite: OverlayComposite | null;
 }
 
@@ -115,15 +115,11 @@ export abstract class Pipeline {
   /** Uploads a viewer's volume into `registry`; throws RangeError if the device cannot hold it. */
   abstract createVolume(volume: Volume, registry: GpuResourceRegistry, maxMosaicSize: number | null): VolumeSampler;
 
-  /** An overlay volume's place on the GPU, in `registry` (its data is uploaded by OverlaySource.update). */
-  createOverlay(_registry: GpuResourceRegistry): OverlaySource {
-    throw new LoaderError('unsupported', 'Overlay volumes (<bvv-volume>) need WebGL2; this viewer draws with WebGL1.');
-  }
+  /** An overlay volume's place on the GPU, in `registry` (its data is uploaded by its update). */
+  abstract createOverlay(registry: GpuResourceRegistry): OverlayUpload;
 
-  /** The overlays' colour in the volume's grid for this frame, or null (none, or WebGL1). */
-  protected overlayColours(_resources: ViewerResources, _frame: FrameState): WebGLTexture | null {
-    return null;
-  }
+  /** The overlays' colour over the volume's grid for this frame, or null (none shown). */
+  protected abstract overlayColours(resources: ViewerResources, frame: FrameState): OverlayColours | null;
 
   /** The pass that evaluates the regions' selection on the GPU (WebGL2), made on first use; null on WebGL1. */
   selection(): SelectionPass | null {
@@ -274,22 +270,16 @@ export class Webgl2Pipeline extends Pipeline {
     return this.selectionPass;
   }
 
-  override createOverlay(registry: GpuResourceRegistry): OverlaySource {
+  createOverlay(registry: GpuResourceRegistry): OverlayUpload {
     return new OverlaySource(this.gl, registry, this.capabilities.floatLinear, this.capabilities.max3dTextureSize);
   }
 
-  protected override overlayColours(resources: ViewerResources, frame: FrameState): WebGLTexture | null {
+  protected overlayColours(resources: ViewerResources, frame: FrameState): OverlayColours | null {
     const base = resources.volume;
-    if (!resources.composite) return null;
-    if (!(base instanceof Texture3dSampler) || frame.overlays.length === 0 || !(frame.volume || frame.sliceSource)) {
-      // No overlay shown: the colour grid goes (a shown one comes back drawn anew).
-      resources.composite.dispose();
-      return null;
-    }
-    const space = (frame.volume ?? frame.sliceSource)!.space;
-    const m = space.textureToWorldLinear;
-    const edgesMm = [0, 1, 2].map((a) => Math.hypot(m[3 * a]!, m[3 * a + 1]!, m[3 * a + 2]!));
-    return this.overlayPass.update(resources.composite, resources.overlays, frame.overlays, overlayGridDims(base.dims, edgesMm, frame.overlays), base.id);
+    if (!(base instanceof Texture3dSampler)) return noOverlays(resources);
+    const dims = overlayGrid(base.dims, frame);
+    if (!dims) return noOverlays(resources);
+    return this.overlayPass.update(resources.composite!, resources.overlays, frame.overlays, dims, dims.join('x'), base.id);
   }
 
   volumeTextureLimit(): VolumeTextureLimit {
@@ -384,6 +374,24 @@ export class Webgl1Pipeline extends Pipeline {
     }
   }
 
+  /** Made with the first overlay shown. */
+  private overlayPass: OverlayMosaicPass | null = null;
+
+  /** An overlay's values go into a mosaic as large as the device allows (max-mosaic-size bounds the base volume's alone). */
+  createOverlay(registry: GpuResourceRegistry): OverlayUpload {
+    return new OverlayMosaicSource(this.gl, registry, this.mosaicSize(null));
+  }
+
+  protected overlayColours(resources: ViewerResources, frame: FrameState): OverlayColours | null {
+    const base = resources.volume;
+    if (!(base instanceof MosaicSampler)) return noOverlays(resources);
+    const dims = overlayGrid(base.layout.sourceDims, frame);
+    if (!dims) return noOverlays(resources);
+    const layout = overlayMosaicLayout(dims, this.mosaicSize(null));
+    this.overlayPass ??= new OverlayMosaicPass(this.gl, this.registry, this.colormaps, this.emptyTexture2d);
+    return this.overlayPass.update(resources.composite!, resources.overlays, frame.overlays, layout, `${layout.tileWidth}x${layout.tileHeight}x${layout.slices}`, base.id);
+  }
+
   /** The mosaic is no larger than `max-mosaic-size`, the device limit, and 4096 by default. */
   volumeTextureLimit(maxMosaicSize: number | null): VolumeTextureLimit {
     return { kind: 'mosaic', maxSize: this.mosaicSize(maxMosaicSize) };
@@ -397,6 +405,20 @@ export class Webgl1Pipeline extends Pipeline {
     const requested = maxMosaicSize && maxMosaicSize > 0 ? maxMosaicSize : DEFAULT_MAX_MOSAIC_SIZE;
     return Math.min(this.deviceMaxMosaicSize, requested);
   }
+}
+
+/** No overlay shown: the colour grid goes (a shown one comes back drawn anew). */
+function noOverlays(resources: ViewerResources): null {
+  resources.composite?.dispose();
+  return null;
+}
+
+/** The grid the overlays are resampled into over a base of `baseDims` (overlayGridDims), or null when none is shown or nothing shows the volume. */
+function overlayGrid(baseDims: readonly number[], frame: FrameState): [number, number, number] | null {
+  if (frame.overlays.length === 0 || !(frame.volume || frame.sliceSource)) return null;
+  const m = (frame.volume ?? frame.sliceSource)!.space.textureToWorldLinear;
+  const edgesMm = [0, 1, 2].map((a) => Math.hypot(m[3 * a]!, m[3 * a + 1]!, m[3 * a + 2]!));
+  return overlayGridDims(baseDims, edgesMm, frame.overlays);
 }
 
 /**

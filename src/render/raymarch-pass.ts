@@ -3,6 +3,7 @@ import { mat3, mat4 } from 'gl-matrix';
 import type { GL } from './capabilities.js';
 import type { FrameState, RenderMode } from './frame-state.js';
 import { COLORMAP_NAMES, colormapRow } from '../colour/colormaps.js';
+import type { OverlayColours } from './overlay-pass.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import type { RenderTarget } from './render-targets.js';
 import { withDefines } from './shader-source.js';
@@ -48,8 +49,8 @@ export interface RaymarchInputs {
   packedDepth: boolean;
   /** Peeled translucent layers, front to back: colour and depth textures. */
   layers: { colour: WebGLTexture; depth: WebGLTexture }[];
-  /** The overlay volumes' colour in the volume's grid (src/render/overlay-pass.ts), or null. */
-  overlays: WebGLTexture | null;
+  /** The overlay volumes' colour over the volume's grid (src/render/overlay-pass.ts), or null. */
+  overlays: OverlayColours | null;
 }
 
 /**
@@ -136,7 +137,7 @@ export class RaymarchPass {
       u_volumeColormapRow: colormapRow(colormap),
       ...this.emptyVolumeUniforms,
     };
-    if (overlays) uniforms.u_overlayColours = overlays;
+    if (overlays) Object.assign(uniforms, overlays.uniforms);
     // NOTE: every sampler gets a texture even when unused: an unset one stays on unit 0, and if a
     // sampler of another type (the 3D volume) sits there too, Firefox refuses the draw call.
     for (let i = 0; i < this.maxLayers; i++) {

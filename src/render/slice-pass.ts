@@ -9,6 +9,7 @@ import { cutUniforms, type SceneCuts } from '../scene/scene-cuts.js';
 import { cubeBox } from '../scene/volume-space.js';
 import type { GL } from './capabilities.js';
 import type { VolumeFrameState } from './frame-state.js';
+import type { OverlayColours } from './overlay-pass.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import { peelUniforms, type PeelInputs } from './mesh-pass.js';
 import { drawWithDepth, type ColourDepthTargets, type GeometryOutput } from './render-targets.js';
@@ -30,8 +31,8 @@ export interface SlicePassDraw {
   cuts: SceneCuts;
   /** Null: opaque slices (and the crosshair) into the geometry target; else one peel of translucent slices. */
   peel: PeelInputs | null;
-  /** The overlay volumes' colour in the volume's grid (WebGL2), or null. */
-  overlays: WebGLTexture | null;
+  /** The overlay volumes' colour over the volume's grid, or null. */
+  overlays: OverlayColours | null;
 }
 
 /** A rectangle (or, v zero, a line) in world mm: origin and two edges; `axis` is the world axis it is normal to (0 x, 1 y, 2 z). */
@@ -106,7 +107,8 @@ export class SlicePass {
         u_volumeColormapRow: colormapRow(request.volumeFrame.colormap),
         u_hasOverlays: request.overlays !== null,
         u_rgbVolume: request.volume.colour,
-        ...(this.emptyTexture3d ? { u_overlayColours: request.overlays ?? this.emptyTexture3d } : {}),
+        // Every sampler gets a texture of its type: no overlay binds an empty one.
+        ...(request.overlays?.uniforms ?? (this.emptyTexture3d ? { u_overlayColours: this.emptyTexture3d } : { u_overlayMosaic: this.emptyTexture2d })),
       });
       if (planes.length > 0) {
         twgl.setBuffersAndAttributes(gl, program, this.quad);

@@ -157,8 +157,7 @@ export class ViewerSlot implements ContextClient {
 
   /**
    * Uploads (or with null removes) an overlay volume's shown frame and colour table under `key`;
-   * what is already on the GPU is kept (another frame uploads that frame only). Throws LoaderError
-   * `unsupported` on WebGL1 and RangeError when the device cannot hold it; the previous upload stays then.
+   * what is already on the GPU is kept (another frame uploads that frame only). Throws RangeError when the device cannot hold it; the previous upload stays then.
    */
   setOverlay(key: string, data: OverlayData | null): void {
     const pipeline = this.context.pipeline;

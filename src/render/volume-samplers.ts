@@ -206,6 +206,8 @@ const MOSAIC_MIN_WINDOW_FRACTION = 0.25;
  */
 export class MosaicSampler implements VolumeSampler {
   readonly colour: boolean;
+  /** Tells this upload from any other (the overlay composite is redrawn for a new one). */
+  readonly id = `volume-${nextSamplerId++}`;
   readonly layout: MosaicLayout;
   private readonly texture: WebGLTexture;
   private readonly dataRange: IntensityWindow;

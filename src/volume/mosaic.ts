@@ -118,10 +118,16 @@ export function buildColourMosaic(volume: Volume, maxSize: number): Mosaic & { r
  * of read(voxel * channels + c) (each 0..1), as 0..255.
  */
 function packMosaic(layout: MosaicLayout, channels: number, read: (index: number) => number): Uint8Array {
+  const texels = new Uint8Array(layout.textureWidth * layout.textureHeight * channels);
+  forEachMosaicTexel(layout, channels, read, (texel, c, mean) => (texels[texel * channels + c] = Math.round(mean * 255)));
+  return texels;
+}
+
+/** Calls `write(texel, c, mean)` for each texel of the mosaic and channel: the mean over the texel's source block of read(voxel * channels + c). */
+function forEachMosaicTexel(layout: MosaicLayout, channels: number, read: (index: number) => number, write: (texel: number, c: number, mean: number) => void): void {
   const [sx, sy, sz] = layout.sourceDims;
   const [fx, fy, fz] = layout.downsample;
   const { tileWidth: nx, tileHeight: ny, slices: nz, columns, textureWidth } = layout;
-  const texels = new Uint8Array(layout.textureWidth * layout.textureHeight * channels);
   const sums = new Float64Array(channels);
   const plane = sx * sy;
   for (let k = 0; k < nz; k++) {
@@ -144,9 +150,61 @@ function packMosaic(layout: MosaicLayout, channels: number, read: (index: number
           }
         }
         const count = (x1 - x0) * (y1 - y0) * (z1 - z0);
-        for (let c = 0; c < channels; c++) texels[(rowStart + i) * channels + c] = Math.round((sums[c]! / count) * 255);
+        for (let c = 0; c < channels; c++) write(rowStart + i, c, sums[c]! / count);
       }
     }
   }
-  return texels;
+}
+
+/** Largest 16-bit code of a value mosaic (one code of 65535 left free so the range's rounding never clips). */
+const VALUE_CODES = 65534;
+
+/**
+ * One frame of a one-value volume as 16 bits a voxel in a LUMINANCE_ALPHA mosaic (high byte in L, low
+ * in A: linear filtering of both bytes interpolates the 16-bit value exactly), box-filtered when the
+ * layout downsamples. value = code * step + lo; the range holds 0 exactly as a code (an overlay's
+ * zero is "no value"), and NaN and ±Inf are stored as 0.
+ */
+export function buildValueMosaic(volume: Volume, maxSize: number): Mosaic & { step: number; lo: number } {
+  const layout = planMosaic(volume.dims, maxSize);
+  const { data, slope, inter } = volume;
+  let [lo, hi] = [0, 0];
+  const n = (volume.dims[0] ?? 1) * (volume.dims[1] ?? 1) * (volume.dims[2] ?? 1);
+  const scaled = (index: number) => {
+    const v = data[index]! * slope + inter;
+    return Number.isFinite(v) ? v : 0;
+  };
+  for (let i = 0; i < n; i++) {
+    const v = scaled(i);
+    if (v < lo) lo = v;
+    else if (v > hi) hi = v;
+  }
+  const step = hi > lo ? (hi - lo) / VALUE_CODES : 1;
+  lo = -Math.round(-lo / step) * step;
+  const texels = new Uint8Array(layout.textureWidth * layout.textureHeight * 2);
+  forEachMosaicTexel(layout, 1, scaled, (texel, _c, mean) => {
+    const code = Math.max(0, Math.min(65535, Math.round((mean - lo) / step)));
+    texels[2 * texel] = code >> 8;
+    texels[2 * texel + 1] = code & 255;
+  });
+  return { layout, texels, step, lo };
+}
+
+/**
+ * One frame of a label volume as RGBA8 texels for nearest sampling: label l (the scaled value rounded;
+ * NaN, ±Inf and negative labels are 0) in R + 256 G + 65536 B, exact below 2^24. Labels are never
+ * averaged, so a volume that does not fit without downsampling is refused (RangeError).
+ */
+export function buildLabelMosaic(volume: Volume, maxSize: number): Mosaic {
+  const layout = planMosaic(volume.dims, maxSize);
+  if (layout.downsample.some((f) => f !== 1)) {
+    throw new RangeError(`a label volume of ${layout.sourceDims.join('×')} voxels does not fit a ${maxSize}² mosaic without averaging its labels`);
+  }
+  const { data, slope, inter } = volume;
+  const texels = new Uint8Array(layout.textureWidth * layout.textureHeight * 4);
+  forEachMosaicTexel(layout, 1, (index) => data[index]! * slope + inter, (texel, _c, value) => {
+    const label = Number.isFinite(value) ? Math.max(0, Math.min(2 ** 24 - 1, Math.round(value))) : 0;
+    texels.set([label & 255, (label >> 8) & 255, label >> 16, 255], 4 * texel);
+  });
+  return { layout, texels };
 }

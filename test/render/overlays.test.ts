@@ -9,6 +9,7 @@ import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { BvvVolume } from '../../src/layers/bvv-volume.js';
 import { parseFreeSurferLut, parseVolume } from '../../src/loaders/index.js';
+import { planMosaic } from '../../src/volume/mosaic.js';
 import type { Volume } from '../../src/loaders/types.js';
 import type { ErrorEventDetail } from '../../src/events.js';
 import { expectMatch, expectMismatch, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
@@ -71,163 +72,184 @@ function errorOf(viewer: BrainVolumeViewer, child: Element): Promise<ErrorEventD
   });
 }
 
-function scene(volume: Volume, overlays: ReferenceOverlay[]): ReferenceScene {
+const RENDERERS = ['webgl2', 'webgl1'] as const;
+type Renderer = (typeof RENDERERS)[number];
+
+/** The scene of VIEW; on WebGL1 the base volume is stored as its 8-bit mosaic. */
+function scene(volume: Volume, overlays: ReferenceOverlay[], renderer: Renderer = 'webgl2'): ReferenceScene {
   return {
     widthPx: TEST_SIZE_PX,
     heightPx: TEST_SIZE_PX,
     pose: POSE,
     background: [0, 0, 0],
-    volume: { data: volume, window: { min: 0, max: 255 }, opacity: 1.5, light: 1, steps: 64, overlays },
+    volume: { data: volume, window: { min: 0, max: 255 }, opacity: 1.5, light: 1, steps: 64, overlays, ...(renderer === 'webgl1' ? { mosaic: { factors: [1, 1, 1] as P } } : {}) },
   };
 }
 
 describe('overlay volumes', () => {
   afterEach(unmountAll);
 
-  it('a z-map: hot above the threshold, cool below minus it, nothing between, as the reference', async () => {
-    const volume = base();
-    const viewer = mountViewer(VIEW);
-    viewer.volume = volume;
-    const child = addOverlay(viewer, { src: `${FIXTURES}/zstat_float32.nii.gz`, colormap: 'hot', 'negative-colormap': 'cool', threshold: '2', range: '2 8' });
-    await loadOf(viewer, child);
-    const gpu = await viewerPixels(viewer);
-    const zstat = await fetchVolume('zstat_float32.nii.gz');
-    const overlay: ReferenceOverlay = { data: zstat, colormap: 'hot', negativeColormap: 'cool', threshold: 2, range: [2, 8] };
-    const reference = referenceRender(scene(volume, [overlay]));
-    await saveImage('overlay-zstat', gpu);
-    await saveImage('overlay-zstat.reference', reference);
-    expectMatch(gpu, reference, 'overlay', 'z-map hot/cool threshold 2');
-    // A threshold of 4 instead of 2, no negative map, and the base alone are each told apart.
-    expectMismatch(gpu, referenceRender(scene(volume, [{ ...overlay, threshold: 4, range: [4, 8] }])), 'overlay', 'threshold 4');
-    expectMismatch(gpu, referenceRender(scene(volume, [{ ...overlay, negativeColormap: undefined }])), 'overlay', 'no negative map');
-    expectMismatch(gpu, referenceRender(scene(volume, [])), 'overlay', 'no overlay');
-    // Hidden: the base alone.
-    child.hidden = true;
-    expectMatch(await viewerPixels(viewer), referenceRender(scene(volume, [])), 'overlay', 'hidden');
-  });
+  for (const renderer of RENDERERS) {
+    it(`a z-map: hot above the threshold, cool below minus it, nothing between, as the reference (${renderer})`, async () => {
+      const volume = base();
+      const viewer = mountViewer({ ...VIEW, renderer });
+      viewer.volume = volume;
+      const child = addOverlay(viewer, { src: `${FIXTURES}/zstat_float32.nii.gz`, colormap: 'hot', 'negative-colormap': 'cool', threshold: '2', range: '2 8' });
+      await loadOf(viewer, child);
+      const gpu = await viewerPixels(viewer);
+      expect(viewer.activeRenderer).to.equal(renderer);
+      const zstat = await fetchVolume('zstat_float32.nii.gz');
+      const overlay: ReferenceOverlay = { data: zstat, colormap: 'hot', negativeColormap: 'cool', threshold: 2, range: [2, 8] };
+      const reference = referenceRender(scene(volume, [overlay], renderer));
+      await saveImage(`overlay-zstat-${renderer}`, gpu);
+      await saveImage(`overlay-zstat-${renderer}.reference`, reference);
+      expectMatch(gpu, reference, 'overlay', 'z-map hot/cool threshold 2');
+      // A threshold of 4 instead of 2, no negative map, and the base alone are each told apart.
+      expectMismatch(gpu, referenceRender(scene(volume, [{ ...overlay, threshold: 4, range: [4, 8] }], renderer)), 'overlay', 'threshold 4');
+      expectMismatch(gpu, referenceRender(scene(volume, [{ ...overlay, negativeColormap: undefined }], renderer)), 'overlay', 'no negative map');
+      expectMismatch(gpu, referenceRender(scene(volume, [], renderer)), 'overlay', 'no overlay');
+      // Hidden: the base alone.
+      child.hidden = true;
+      expectMatch(await viewerPixels(viewer), referenceRender(scene(volume, [], renderer)), 'overlay', 'hidden');
+    });
+  }
 
-  it('a label volume on a slice: its colour table, nearest voxel, only the labels asked for, at opacity 0.8', async () => {
-    // The base moved by 0.3 mm: its 1 mm colour grid would otherwise sample the labels exactly on
-    // their voxels' faces, where which side is nearest is float32 rounding.
-    const volume = base();
-    volume.affine = volume.affine.map((v, i) => (i === 3 || i === 7 || i === 11 ? v + 0.3 : v));
-    // The axial plane through the hippocampi and thalami (z = -3 .. -1 and 0 .. 1 mm), seen from 50 degrees up.
-    const pose = { azimuthDeg: 20, elevationDeg: 60, zoom: 1 };
-    const at = -2.5;
-    const viewer = mountViewer({ window: '0 255', azimuth: '20', elevation: '60', 'hide-volume': '', 'show-slices': 'axial', slices: `0 0 ${at}` });
-    viewer.volume = volume;
-    const child = addOverlay(viewer, { src: `${FIXTURES}/labels_int16.nii.gz`, lut: `${FIXTURES}/labels_lut.txt`, opacity: '0.8', labels: '17 53' });
-    await loadOf(viewer, child, 2);
-    const gpu = await viewerPixels(viewer);
-    const table = parseFreeSurferLut(await (await fetch(`${FIXTURES}/labels_lut.txt`)).text());
-    const colours = (shown: number[] | null) => {
-      const map = new Map<number, [number, number, number]>();
-      table.labels.forEach((label, i) => {
-        if (!shown || shown.includes(label)) map.set(label, [table.rgba[4 * i]!, table.rgba[4 * i + 1]!, table.rgba[4 * i + 2]!]);
-      });
-      return map;
-    };
-    const labels = await fetchVolume('labels_int16.nii.gz');
-    const overlay: ReferenceOverlay = { data: labels, labels: colours([17, 53]), opacity: 0.8 };
-    const reference = (overlays: ReferenceOverlay[]) => sliceReference(volume, [0, 255], pose, 2, at, 'webgl2', [1, 1, 1], {}, overlays);
-    await saveImage('overlay-labels', gpu);
-    await saveImage('overlay-labels.reference', reference([overlay]));
-    expectMatch(gpu, reference([overlay]), 'overlay-slice', 'labels 17 53');
-    expectMismatch(gpu, reference([{ ...overlay, labels: colours(null) }]), 'overlay-slice', 'every label');
-    expectMismatch(gpu, reference([{ ...overlay, opacity: 0.6 }]), 'overlay-slice', 'opacity 0.6');
-    expectMismatch(gpu, reference([{ ...overlay, data: { ...labels, affine: labels.affine.map((v, i) => (i === 3 ? v + 1 : v)) } }]), 'overlay-slice', 'one voxel off');
-    // A click on the left hippocampus (voxel 4 9 5 of the labels, world -6 -3 on this plane) reports it.
-    const [px, py] = projectToPixel({ ...scene(volume, []), pose }, [-6, -3, at])!;
-    const rect = viewer.getBoundingClientRect();
-    const picked = await viewer.pickAt(rect.left + px, rect.top + py);
-    expect(picked.layer).to.equal('slice');
-    expect(picked.overlayVolumes?.length).to.equal(1);
-    expect(picked.overlayVolumes![0]!.target).to.equal(child);
-    expect([picked.overlayVolumes![0]!.value, picked.overlayVolumes![0]!.label]).to.deep.equal([17, 'Left-Hippocampus']);
-    expect(picked.overlayVolumes![0]!.voxel.slice(0, 2)).to.deep.equal([4, 9]);
-    // Every label once `labels` is emptied.
-    child.labels = '';
-    const every = await viewerPixels(viewer);
-    await saveImage('overlay-labels-every', every);
-    expectMatch(every, reference([{ ...overlay, labels: colours(null) }]), 'overlay-slice', 'every label shown');
-  });
+  for (const renderer of RENDERERS) {
+    it(`a label volume on a slice: its colour table, nearest voxel, only the labels asked for, at opacity 0.8 (${renderer})`, async () => {
+      // The base moved by 0.3 mm: its 1 mm colour grid would otherwise sample the labels exactly on
+      // their voxels' faces, where which side is nearest is float32 rounding.
+      const volume = base();
+      volume.affine = volume.affine.map((v, i) => (i === 3 || i === 7 || i === 11 ? v + 0.3 : v));
+      // The axial plane through the hippocampi and thalami (z = -3 .. -1 and 0 .. 1 mm), seen from 50 degrees up.
+      const pose = { azimuthDeg: 20, elevationDeg: 60, zoom: 1 };
+      const at = -2.5;
+      const viewer = mountViewer({ renderer, window: '0 255', azimuth: '20', elevation: '60', 'hide-volume': '', 'show-slices': 'axial', slices: `0 0 ${at}` });
+      viewer.volume = volume;
+      const child = addOverlay(viewer, { src: `${FIXTURES}/labels_int16.nii.gz`, lut: `${FIXTURES}/labels_lut.txt`, opacity: '0.8', labels: '17 53' });
+      await loadOf(viewer, child, 2);
+      const gpu = await viewerPixels(viewer);
+      expect(viewer.activeRenderer).to.equal(renderer);
+      const table = parseFreeSurferLut(await (await fetch(`${FIXTURES}/labels_lut.txt`)).text());
+      const colours = (shown: number[] | null) => {
+        const map = new Map<number, [number, number, number]>();
+        table.labels.forEach((label, i) => {
+          if (!shown || shown.includes(label)) map.set(label, [table.rgba[4 * i]!, table.rgba[4 * i + 1]!, table.rgba[4 * i + 2]!]);
+        });
+        return map;
+      };
+      const labels = await fetchVolume('labels_int16.nii.gz');
+      const overlay: ReferenceOverlay = { data: labels, labels: colours([17, 53]), opacity: 0.8 };
+      const reference = (overlays: ReferenceOverlay[]) => sliceReference(volume, [0, 255], pose, 2, at, renderer, [1, 1, 1], {}, overlays);
+      await saveImage(`overlay-labels-${renderer}`, gpu);
+      await saveImage(`overlay-labels-${renderer}.reference`, reference([overlay]));
+      expectMatch(gpu, reference([overlay]), 'overlay-slice', 'labels 17 53');
+      expectMismatch(gpu, reference([{ ...overlay, labels: colours(null) }]), 'overlay-slice', 'every label');
+      expectMismatch(gpu, reference([{ ...overlay, opacity: 0.6 }]), 'overlay-slice', 'opacity 0.6');
+      expectMismatch(gpu, reference([{ ...overlay, data: { ...labels, affine: labels.affine.map((v, i) => (i === 3 ? v + 1 : v)) } }]), 'overlay-slice', 'one voxel off');
+      // A click on the left hippocampus (voxel 4 9 5 of the labels, world -6 -3 on this plane) reports it.
+      const [px, py] = projectToPixel({ ...scene(volume, [], renderer), pose }, [-6, -3, at])!;
+      const rect = viewer.getBoundingClientRect();
+      const picked = await viewer.pickAt(rect.left + px, rect.top + py);
+      expect(picked.layer).to.equal('slice');
+      expect(picked.overlayVolumes?.length).to.equal(1);
+      expect(picked.overlayVolumes![0]!.target).to.equal(child);
+      expect([picked.overlayVolumes![0]!.value, picked.overlayVolumes![0]!.label]).to.deep.equal([17, 'Left-Hippocampus']);
+      expect(picked.overlayVolumes![0]!.voxel.slice(0, 2)).to.deep.equal([4, 9]);
+      // Every label once `labels` is emptied.
+      child.labels = '';
+      const every = await viewerPixels(viewer);
+      await saveImage(`overlay-labels-every-${renderer}`, every);
+      expectMatch(every, reference([{ ...overlay, labels: colours(null) }]), 'overlay-slice', 'every label shown');
+    });
+  }
 
-  it('a one-voxel marker in a rotated 2.5 mm grid shows on the slice through it, at the pixel its RAS position projects to', async () => {
-    const volume = uniformVolume(0.15, [16, 16, 16], [4, 4, 4]);
-    const dims: P = [12, 12, 12];
-    const marker: P = [8, 3, 7];
-    const affine = affineFor(dims, [2.5, 2.5, 2.5], 30);
-    const data = new Float32Array(dims[0] * dims[1] * dims[2]);
-    data[marker[0] + dims[0] * (marker[1] + dims[1] * marker[2])] = 10;
-    const markerVolume: Volume = { dims, voxelSize: [2.5, 2.5, 2.5], datatype: 'float32', data, slope: 1, inter: 0, affine, header: { format: 'synthetic' } };
-    const rasMm = [0, 1, 2].map((r) => affine[4 * r]! * marker[0] + affine[4 * r + 1]! * marker[1] + affine[4 * r + 2]! * marker[2] + affine[4 * r + 3]!) as P;
-    const pose = { azimuthDeg: 0, elevationDeg: 90, zoom: 1 };
-    const viewer = mountViewer({ window: '0 255', elevation: '90', 'hide-volume': '', 'show-slices': 'axial', slices: rasMm.join(' ') });
-    viewer.volume = volume;
-    const child = addOverlay(viewer, { colormap: 'hot', range: '0 1' });
-    child.volume = markerVolume;
-    await loadOf(viewer, child);
-    const pixels = await viewerPixels(viewer);
-    await saveImage('overlay-marker', pixels);
-    // Where the overlay shows on the slice, and the centre of that.
-    let [sx, sy, count] = [0, 0, 0];
-    for (let y = 0; y < TEST_SIZE_PX; y++) {
-      for (let x = 0; x < TEST_SIZE_PX; x++) {
-        const o = 4 * (y * TEST_SIZE_PX + x);
-        // The slice's grey is 0.15 (38 of 255): the marker is white, its trilinear fringe red to yellow.
-        if (pixels[o]! > 80) {
-          sx += x + 0.5;
-          sy += y + 0.5;
-          count++;
+  for (const renderer of RENDERERS) {
+    it(`a one-voxel marker in a rotated 2.5 mm grid shows on the slice through it, at the pixel its RAS position projects to (${renderer})`, async () => {
+      const volume = uniformVolume(0.15, [16, 16, 16], [4, 4, 4]);
+      const dims: P = [12, 12, 12];
+      const marker: P = [8, 3, 7];
+      const affine = affineFor(dims, [2.5, 2.5, 2.5], 30);
+      const data = new Float32Array(dims[0] * dims[1] * dims[2]);
+      data[marker[0] + dims[0] * (marker[1] + dims[1] * marker[2])] = 10;
+      const markerVolume: Volume = { dims, voxelSize: [2.5, 2.5, 2.5], datatype: 'float32', data, slope: 1, inter: 0, affine, header: { format: 'synthetic' } };
+      const rasMm = [0, 1, 2].map((r) => affine[4 * r]! * marker[0] + affine[4 * r + 1]! * marker[1] + affine[4 * r + 2]! * marker[2] + affine[4 * r + 3]!) as P;
+      const pose = { azimuthDeg: 0, elevationDeg: 90, zoom: 1 };
+      const viewer = mountViewer({ renderer, window: '0 255', elevation: '90', 'hide-volume': '', 'show-slices': 'axial', slices: rasMm.join(' ') });
+      viewer.volume = volume;
+      const child = addOverlay(viewer, { colormap: 'hot', range: '0 1' });
+      child.volume = markerVolume;
+      await loadOf(viewer, child);
+      const pixels = await viewerPixels(viewer);
+      await saveImage(`overlay-marker-${renderer}`, pixels);
+      // Where the overlay shows on the slice, and the centre of that.
+      let [sx, sy, count] = [0, 0, 0];
+      for (let y = 0; y < TEST_SIZE_PX; y++) {
+        for (let x = 0; x < TEST_SIZE_PX; x++) {
+          const o = 4 * (y * TEST_SIZE_PX + x);
+          // The slice's grey is 0.15 (38 of 255): the marker is white, its trilinear fringe red to yellow.
+          if (pixels[o]! > 80) {
+            sx += x + 0.5;
+            sy += y + 0.5;
+            count++;
+          }
         }
       }
-    }
-    expect(count, 'red pixels').to.be.greaterThan(0);
-    const expected = projectToPixel({ widthPx: TEST_SIZE_PX, heightPx: TEST_SIZE_PX, pose, background: [0, 0, 0], volume: { data: volume, window: { min: 0, max: 255 }, opacity: 1, light: 1, steps: 50 } }, rasMm)!;
-    const off = Math.hypot(sx / count - expected[0], sy / count - expected[1]);
-    // 2 px a mm here: the colour grid (2.46 mm) may move the blob's centre by up to half its voxel.
-    expect(off, `marker centre (${sx / count}, ${sy / count}) vs ${expected}`).to.be.lessThan(3);
-    expect(count, 'red pixels: the marker and its trilinear fringe').to.be.lessThan(120);
-    // And pixel for pixel as the reference resamples it; the marker half a voxel off is told apart.
-    const overlay: ReferenceOverlay = { data: markerVolume, colormap: 'hot', range: [0, 1] };
-    expectMatch(pixels, sliceReference(volume, [0, 255], pose, 2, rasMm[2], 'webgl2', [1, 1, 1], {}, [overlay]), 'overlay-slice', 'marker');
-    const shifted = { ...markerVolume, affine: affine.map((v, i) => (i === 3 ? v + 1.25 : v)) };
-    expectMismatch(pixels, sliceReference(volume, [0, 255], pose, 2, rasMm[2], 'webgl2', [1, 1, 1], {}, [{ ...overlay, data: shifted }]), 'overlay-slice', 'marker half a voxel off');
-  });
+      expect(count, 'red pixels').to.be.greaterThan(0);
+      const expected = projectToPixel({ widthPx: TEST_SIZE_PX, heightPx: TEST_SIZE_PX, pose, background: [0, 0, 0], volume: { data: volume, window: { min: 0, max: 255 }, opacity: 1, light: 1, steps: 50 } }, rasMm)!;
+      const off = Math.hypot(sx / count - expected[0], sy / count - expected[1]);
+      // 2 px a mm here: the colour grid (2.46 mm) may move the blob's centre by up to half its voxel.
+      expect(off, `marker centre (${sx / count}, ${sy / count}) vs ${expected}`).to.be.lessThan(3);
+      expect(count, 'red pixels: the marker and its trilinear fringe').to.be.lessThan(120);
+      // And pixel for pixel as the reference resamples it; the marker half a voxel off is told apart.
+      const overlay: ReferenceOverlay = { data: markerVolume, colormap: 'hot', range: [0, 1] };
+      expectMatch(pixels, sliceReference(volume, [0, 255], pose, 2, rasMm[2], renderer, [1, 1, 1], {}, [overlay]), 'overlay-slice', 'marker');
+      const shifted = { ...markerVolume, affine: affine.map((v, i) => (i === 3 ? v + 1.25 : v)) };
+      expectMismatch(pixels, sliceReference(volume, [0, 255], pose, 2, rasMm[2], renderer, [1, 1, 1], {}, [{ ...overlay, data: shifted }]), 'overlay-slice', 'marker half a voxel off');
+    });
+  }
 
-  it('4D: each frame shows its own values, with one frame on the GPU; frame past the last is refused', async () => {
-    const volume = base();
-    const viewer = mountViewer(VIEW);
-    viewer.volume = volume;
-    const child = addOverlay(viewer, { src: `${FIXTURES}/zstat_4d_int16.nii.gz`, colormap: 'hot', 'negative-colormap': 'cool', threshold: '1', range: '1 8' });
-    await loadOf(viewer, child);
-    const zstat = await fetchVolume('zstat_4d_int16.nii.gz');
-    expect(child.frames).to.equal(3);
-    let bytesAtFrame0 = 0;
-    for (const frame of [0, 2, 1]) {
-      child.frame = frame;
-      const gpu = await viewerPixels(viewer);
-      await saveImage(`overlay-4d-frame${frame}`, gpu);
-      const overlay: ReferenceOverlay = { data: zstat, frame, colormap: 'hot', negativeColormap: 'cool', threshold: 1, range: [1, 8] };
-      expectMatch(gpu, referenceRender(scene(volume, [overlay])), 'overlay', `frame ${frame}`);
-      expectMismatch(gpu, referenceRender(scene(volume, [{ ...overlay, frame: (frame + 1) % 3 }])), 'overlay', `frame ${frame} vs ${(frame + 1) % 3}`);
-      // One frame of int16 values whatever the frame.
-      if (frame === 0) bytesAtFrame0 = viewer.gpuResources.bytes;
-      expect(viewer.gpuResources.bytes, `GPU bytes at frame ${frame}`).to.equal(bytesAtFrame0);
-    }
-    const refused = errorOf(viewer, child);
-    child.frame = 3;
-    const detail = await refused;
-    expect(detail.code).to.equal('bad-attribute');
-    expect(detail.attribute).to.equal('frame');
-    expect(child.summary?.frame).to.equal(1);
-    // What the overlay holds on the GPU: one frame (20 x 24 x 16 int16 values as half floats) and the
-    // colour grid (the base's 48 x 48 x 36 mm cube at the overlay's 2 mm: 24 x 24 x 18 RGBA8).
-    const withOverlay = viewer.gpuResources.bytes;
-    child.remove();
-    await viewerPixels(viewer);
-    expect(withOverlay - viewer.gpuResources.bytes).to.equal(20 * 24 * 16 * 2 + 24 * 24 * 18 * 4);
-  });
+  for (const renderer of RENDERERS) {
+    it(`4D: each frame shows its own values, with one frame on the GPU; frame past the last is refused (${renderer})`, async () => {
+      const volume = base();
+      const viewer = mountViewer({ ...VIEW, renderer });
+      viewer.volume = volume;
+      const child = addOverlay(viewer, { src: `${FIXTURES}/zstat_4d_int16.nii.gz`, colormap: 'hot', 'negative-colormap': 'cool', threshold: '1', range: '1 8' });
+      await loadOf(viewer, child);
+      const zstat = await fetchVolume('zstat_4d_int16.nii.gz');
+      expect(child.frames).to.equal(3);
+      let bytesAtFrame0 = 0;
+      for (const frame of [0, 2, 1]) {
+        child.frame = frame;
+        const gpu = await viewerPixels(viewer);
+        await saveImage(`overlay-4d-frame${frame}-${renderer}`, gpu);
+        const overlay: ReferenceOverlay = { data: zstat, frame, colormap: 'hot', negativeColormap: 'cool', threshold: 1, range: [1, 8] };
+        expectMatch(gpu, referenceRender(scene(volume, [overlay], renderer)), 'overlay', `frame ${frame}`);
+        expectMismatch(gpu, referenceRender(scene(volume, [{ ...overlay, frame: (frame + 1) % 3 }], renderer)), 'overlay', `frame ${frame} vs ${(frame + 1) % 3}`);
+        // One frame of int16 values whatever the frame.
+        if (frame === 0) bytesAtFrame0 = viewer.gpuResources.bytes;
+        expect(viewer.gpuResources.bytes, `GPU bytes at frame ${frame}`).to.equal(bytesAtFrame0);
+      }
+      const refused = errorOf(viewer, child);
+      child.frame = 3;
+      const detail = await refused;
+      expect(detail.code).to.equal('bad-attribute');
+      expect(detail.attribute).to.equal('frame');
+      expect(child.summary?.frame).to.equal(1);
+      // What the overlay holds on the GPU: one frame of 20 x 24 x 16 int16 values (WebGL2: half floats;
+      // WebGL1: 16 bits a voxel in a mosaic) and the colour grid (the base's 48 x 48 x 36 mm cube at the
+      // overlay's 2 mm: 24 x 24 x 18 RGBA8; WebGL1: a mosaic of those tiles).
+      const withOverlay = viewer.gpuResources.bytes;
+      child.remove();
+      await viewerPixels(viewer);
+      const texels = (dims: P) => {
+        if (renderer === 'webgl2') return dims[0] * dims[1] * dims[2];
+        const layout = planMosaic(dims, 4096);
+        expect(layout.downsample).to.deep.equal([1, 1, 1]);
+        return layout.textureWidth * layout.textureHeight;
+      };
+      expect(withOverlay - viewer.gpuResources.bytes).to.equal(texels([20, 24, 16]) * 2 + texels([24, 24, 18]) * 4);
+    });
+  }
 
   it('4D base volume (small_64D, a real diffusion series): frames, each frame as the reference draws it, one frame on the GPU', async () => {
     const viewer = mountViewer({ window: '0 600', opacity: '4', steps: '64', light: '1', azimuth: '30', elevation: '20' });
@@ -298,20 +320,22 @@ describe('overlay volumes', () => {
     });
   }
 
-  it('RGB24 colour FA as an overlay: its own colours over the grey block, as the reference', async () => {
-    const volume = base();
-    const viewer = mountViewer(VIEW);
-    viewer.volume = volume;
-    const child = addOverlay(viewer, { src: `${FIXTURES}/colour_fa_rgb24.nii.gz`, opacity: '0.9' });
-    await loadOf(viewer, child);
-    const gpu = await viewerPixels(viewer);
-    await saveImage('rgb24-overlay', gpu);
-    const rgb = await fetchVolume('colour_fa_rgb24.nii.gz');
-    const reference = referenceRender(scene(volume, [{ data: rgb, opacity: 0.9 }]));
-    await saveImage('rgb24-overlay.reference', reference);
-    expectMatch(gpu, reference, 'overlay', 'RGB24 overlay');
-    expectMismatch(gpu, referenceRender(scene(volume, [])), 'overlay', 'RGB24 overlay missing');
-  });
+  for (const renderer of RENDERERS) {
+    it(`RGB24 colour FA as an overlay: its own colours over the grey block, as the reference (${renderer})`, async () => {
+      const volume = base();
+      const viewer = mountViewer({ ...VIEW, renderer });
+      viewer.volume = volume;
+      const child = addOverlay(viewer, { src: `${FIXTURES}/colour_fa_rgb24.nii.gz`, opacity: '0.9' });
+      await loadOf(viewer, child);
+      const gpu = await viewerPixels(viewer);
+      await saveImage(`rgb24-overlay-${renderer}`, gpu);
+      const rgb = await fetchVolume('colour_fa_rgb24.nii.gz');
+      const reference = referenceRender(scene(volume, [{ data: rgb, opacity: 0.9 }], renderer));
+      await saveImage(`rgb24-overlay-${renderer}.reference`, reference);
+      expectMatch(gpu, reference, 'overlay', 'RGB24 overlay');
+      expectMismatch(gpu, referenceRender(scene(volume, [], renderer)), 'overlay', 'RGB24 overlay missing');
+    });
+  }
 
   it('hostile: an overlay that misses the base, a colour table with a bad line: coded errors, the picture kept', async () => {
     const volume = base();
@@ -334,14 +358,20 @@ describe('overlay volumes', () => {
     expectMatch(await viewerPixels(viewer), before, 'overlay', 'kept after the bad table');
   });
 
-  it('WebGL1: an overlay is refused with code unsupported, and the volume stays', async () => {
+  it('WebGL1: a label volume too large for a mosaic without averaging is refused with code too-large, the overlay on show stays', async () => {
     const viewer = mountViewer({ ...VIEW, renderer: 'webgl1' });
     viewer.volume = base();
+    const child = addOverlay(viewer, { src: `${FIXTURES}/labels_int16.nii.gz`, lut: `${FIXTURES}/labels_lut.txt` });
+    await loadOf(viewer, child, 2);
     const before = await viewerPixels(viewer);
-    const child = addOverlay(viewer, { src: `${FIXTURES}/zstat_float32.nii.gz` });
-    const detail = await errorOf(viewer, child);
-    expect(detail.code).to.equal('unsupported');
-    expect(detail.layer).to.equal('volume');
+    // 8192 x 2 x 2 labels: a tile 8192 texels wide, past the 4096 an overlay's mosaic holds at most.
+    const large: Volume = { ...uniformVolume(1, [8192, 2, 2], [0.01, 1, 1]), datatype: 'int16' };
+    large.data = new Int16Array(8192 * 4).fill(17);
+    const refused = errorOf(viewer, child);
+    child.volume = large;
+    const detail = await refused;
+    expect(detail.code).to.equal('too-large');
+    expect(detail.message).to.match(/without averaging its labels/);
     expectMatch(await viewerPixels(viewer), before, 'overlay', 'WebGL1 kept');
   });
 });

@@ -1,6 +1,6 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { buildColourMosaic, buildMosaic, mosaicGrid, planMosaic } from '../../../src/volume/mosaic.js';
+import { buildColourMosaic, buildLabelMosaic, buildMosaic, buildValueMosaic, mosaicGrid, planMosaic } from '../../../src/volume/mosaic.js';
 import type { Volume } from '../../../src/loaders/types.js';
 
 function ramp(dims: [number, number, number], value: (i: number, j: number, k: number) => number): Volume {
@@ -135,4 +135,46 @@ test('a colour volume packs into an RGBA mosaic of its bytes (largest channel in
     const largest = (Math.max(10 * i, 7) + 100) / 2;
     assert.deepEqual(Array.from(texels.subarray(4 * t, 4 * t + 4)), [10 * i, 50, 7, Math.round(largest)], `texel ${t}`);
   }
+});
+
+/** The 16-bit code of texel t of a value mosaic (high byte first). */
+const codeAt = (texels: Uint8Array, t: number) => texels[2 * t]! * 256 + texels[2 * t + 1]!;
+
+test('a value mosaic holds 16 bits a voxel over the range, 0 exactly, NaN and Inf as 0', () => {
+  // A z-map's values from -3 to 8, with a zero, a NaN and an Inf.
+  const values = [-3, 0, 2.5, 8, NaN, Infinity, -1.25, 4];
+  const volume = ramp([4, 2, 1], (i, j) => values[i + 4 * j]!);
+  const { layout, texels, step, lo } = buildValueMosaic(volume, 64);
+  assert.deepEqual(layout.downsample, [1, 1, 1]);
+  assert.equal(texels.length, 2 * layout.textureWidth * layout.textureHeight);
+  assert.ok(step <= 11 / 65534 + 1e-12 && step > 11 / 65536, `step ${step}`);
+  for (let t = 0; t < values.length; t++) {
+    const expected = Number.isFinite(values[t]!) ? values[t]! : 0;
+    const decoded = codeAt(texels, t) * step + lo;
+    assert.ok(Math.abs(decoded - expected) <= step / 2 + 1e-12, `voxel ${t}: ${decoded} vs ${expected}`);
+  }
+  // 0 is a code of its own, exactly.
+  assert.equal(codeAt(texels, 1) * step + lo, 0);
+  // Scaled values (slope 2, inter 1) and an all-positive range from 0.
+  const scaled = buildValueMosaic({ ...ramp([2, 1, 1], (i) => i * 10), slope: 2, inter: 1 }, 64);
+  assert.equal(scaled.lo, 0);
+  for (const [t, v] of [[0, 1], [1, 21]] as const) assert.ok(Math.abs(codeAt(scaled.texels, t) * scaled.step - v) <= scaled.step / 2 + 1e-12, `scaled voxel ${t}`);
+});
+
+test('a value mosaic box-filters the values before coding them (the mean of the 16-bit values, not of the bytes)', () => {
+  // 4 x 1 x 1 into a 2-texel-wide mosaic: each texel the mean of two voxels.
+  const volume = ramp([4, 1, 1], (i) => [0, 1000, 3, 5][i]!);
+  const { layout, texels, step, lo } = buildValueMosaic(volume, 2);
+  assert.deepEqual(layout.downsample, [2, 1, 1]);
+  assert.ok(Math.abs(codeAt(texels, 0) * step + lo - 500) <= step);
+  assert.ok(Math.abs(codeAt(texels, 1) * step + lo - 4) <= step);
+});
+
+test('a label mosaic holds each label in R + 256 G + 65536 B, and refuses a volume it would have to average', () => {
+  const labels = [0, 17, 53, 2035, 70000, -4, NaN, 2.6];
+  const volume = ramp([4, 2, 1], (i, j) => labels[i + 4 * j]!);
+  const { texels } = buildLabelMosaic(volume, 64);
+  const decoded = Array.from({ length: 8 }, (_, t) => texels[4 * t]! + 256 * texels[4 * t + 1]! + 65536 * texels[4 * t + 2]!);
+  assert.deepEqual(decoded, [0, 17, 53, 2035, 70000, 0, 0, 3]);
+  assert.throws(() => buildLabelMosaic(ramp([8, 1, 1], () => 1), 4), (error: unknown) => error instanceof RangeError && /without averaging its labels/.test(error.message));
 });
