@@ -20,8 +20,13 @@ vec4 mosaicTrilinear(sampler2D mosaic, vec3 tiles, float columns, vec2 texels, v
   return mix(mosaicTile(mosaic, tiles, columns, texels, texel.xy, k0), mosaicTile(mosaic, tiles, columns, texels, texel.xy, k1), w - k0);
 }
 
+// Voxel `voxel` (whole numbers, clamped to the grid) of a NEAREST-filtered mosaic.
+vec4 mosaicVoxel(sampler2D mosaic, vec3 tiles, float columns, vec2 texels, vec3 voxel) {
+  vec3 v = clamp(voxel, vec3(0.0), tiles - 1.0);
+  return mosaicTile(mosaic, tiles, columns, texels, v.xy + 0.5, v.z);
+}
+
 // The nearest voxel (a NEAREST-filtered mosaic of a grid not downsampled): labels, never interpolated.
 vec4 mosaicNearest(sampler2D mosaic, vec3 tiles, float columns, vec2 texels, vec3 p) {
-  vec3 voxel = clamp(floor(p * tiles), vec3(0.0), tiles - 1.0);
-  return mosaicTile(mosaic, tiles, columns, texels, voxel.xy + 0.5, voxel.z);
+  return mosaicVoxel(mosaic, tiles, columns, texels, floor(p * tiles));
 }

@@ -72,8 +72,8 @@ export const MUTATIONS = [
   {
     name: 'tile-clamp',
     what: 'WebGL1 mosaic: samples not clamped inside their tile (filtering bleeds across tiles)',
-    file: 'glsl/mosaic.glsl',
-    find: 'vec2 inTile = clamp(texel, vec2(0.5), u_volumeTexels.xy - 0.5);',
+    file: 'glsl/mosaic-sampling.glsl',
+    find: 'vec2 inTile = clamp(texel, vec2(0.5), tiles.xy - 0.5);',
     replace: 'vec2 inTile = texel;',
   },
   {

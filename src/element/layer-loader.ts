@@ -2,7 +2,7 @@ import { LoaderError } from '../loaders/errors.js';
 import { SIZE_GUARDS } from '../loaders/sniff.js';
 import type { SizeGuard } from '../loaders/size-guard.js';
 import { decompressIfGzip } from '../net/decompress.js';
-import { FetchError, fetchBytes, fetchChunks, toBytes } from '../net/fetch-bytes.js';
+import { FetchError, credentialsFor, fetchBytes, fetchChunks, toBytes } from '../net/fetch-bytes.js';
 import type { FetchBytesHook, LayerSource } from '../types.js';
 import type { ErrorEventDetail, LayerName, ProgressEventDetail, ProgressUnit, ViewerErrorCode } from '../events.js';
 import type { Volume } from '../loaders/types.js';
@@ -66,14 +66,20 @@ export interface StreamContext {
 /** What a layer's own load task is given: the abort signal, progress, and a way to show data before the end. */
 export interface LoadStep<T> {
   readonly signal: AbortSignal;
-  /** Fires `progress` (nothing once the load was replaced); `unit` says what is counted. */
-  progress(loaded: number, total: number, unit?: ProgressUnit): void;
+  /** Fires `progress` (nothing once the load was replaced); `unit` says what is counted, `streamlines` how many a tract layer has read. */
+  progress(loaded: number, total: number, unit?: ProgressUnit, streamlines?: number): void;
   /** Puts an intermediate result on screen (a coarse level) without `load`; nothing once replaced. */
   show(value: T): void;
 }
 
 /** Reads a source and gives the final data, or a promise of it (shown by the loader, which then fires `load`). */
 export type LoadTask<T> = (step: LoadStep<T>) => T | Promise<T>;
+
+/** The request options of a layer's own requests: the host's `requestInit`, with the credentials its `crossorigin` asks for. */
+export function requestInitOf(host: Pick<LayerLoaderHost, 'requestInit' | 'crossorigin'>): RequestInit | undefined {
+  const credentials = credentialsFor(host.crossorigin);
+  return credentials ? { ...host.requestInit, credentials } : host.requestInit;
+}
 
 /** Turns any thrown thing into the element's error codes. */
 export function errorCode(error: unknown): ViewerErrorCode {
@@ -167,10 +173,11 @@ export class LayerLoader<T> {
     const signal = controller.signal;
     const step: LoadStep<T> = {
       signal,
-      progress: (loaded, total, unit) => {
+      progress: (loaded, total, unit, streamlines) => {
         if (signal.aborted) return;
         const detail: ProgressEventDetail = { layer: this.spec.layer, loaded, total };
         if (unit) detail.unit = unit;
+        if (streamlines !== undefined) detail.streamlines = streamlines;
         this.emit('progress', detail);
       },
       show: (value) => {

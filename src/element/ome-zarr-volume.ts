@@ -15,7 +15,7 @@ import {
   type OmeZarrImage,
 } from '../volume/ome-zarr.js';
 import { LoaderError } from '../loaders/errors.js';
-import { credentialsFor } from '../net/fetch-bytes.js';
+import { requestInitOf } from './layer-loader.js';
 import type { FetchBytesHook } from '../types.js';
 
 /**
@@ -141,8 +141,7 @@ export function omeZarrRequestInit(host: OmeZarrRequestHost, url: string): Reque
   if (host.fetchBytes) {
     throw new LoaderError('unsupported', `${url} is an OME-Zarr image, read in many requests; a fetchBytes hook hands over one file per URL. Pass the credentials in requestInit instead.`);
   }
-  const credentials = credentialsFor(host.crossorigin);
-  return credentials ? { ...host.requestInit, credentials } : host.requestInit;
+  return requestInitOf(host);
 }
 
 /** What a layer reading an OME-Zarr `src` gives: its request options, budget and GPU slot. */

@@ -21,7 +21,8 @@ import {
 } from '../tracts/tract-layer-style.js';
 import { packTracts, resolveTractStyle, type ScalarFiles, type StyleIssue } from '../tracts/tract-style.js';
 import { fibreGpuBytes, geometryPrefix, tractsWithinBudget } from '../tracts/gpu-budget.js';
-import { LayerLoader, type LayerLoaderHost, type LoadTracker, type StreamContext } from './layer-loader.js';
+import { LayerLoader, requestInitOf, type LayerLoaderHost, type LoadTask, type LoadTracker, type StreamContext } from './layer-loader.js';
+import { readTrxUrl } from '../net/trx-range.js';
 import type { LayerSource } from '../types.js';
 
 /** What tract layers need from the viewer. */
@@ -100,6 +101,7 @@ export class TractLayer {
         return tracts;
       },
       streamParse: (chunks, context) => this.streamTracts(chunks, context),
+      loadsItself: (url) => this.groupReadTask(url),
       apply: (tracts) => this.setTracts(tracts),
     });
     this.scalarLoader = new LayerLoader<ScalarFiles>(host, loads, {
@@ -146,6 +148,12 @@ export class TractLayer {
       this.scalarLoader.abort();
       if (scalarUrl && colour.mode === 'scalar') void this.scalarLoader.load(colour.name);
     }
+    // Tracts read for their groups alone hold no others: other groups (or a dpv colour) read the file again.
+    const wanted = this.requestedUrl ? this.groupReadOf(this.requestedUrl) : null;
+    if (this.groupRead && this.requestedUrl && this.groupsRead !== (wanted ? wanted.join(' ') : null)) {
+      this.load(this.requestedUrl);
+      return;
+    }
     this.repackIfNeeded(false);
     this.refit();
     // A new placement (transform, offset) moves the tracts against the regions.
@@ -186,6 +194,49 @@ export class TractLayer {
       if (partial && !context.signal.aborted) this.setTracts(before);
       throw error;
     }
+  }
+
+  /** How the tracts on show were read when only their `groups` were (null: the whole file, or tracts handed over). */
+  private groupRead: NonNullable<TractLayerSummary['groupRead']> | null = null;
+  /** How each tractogram read for its groups alone was read. */
+  private readonly groupReads = new WeakMap<Tractogram, NonNullable<TractLayerSummary['groupRead']>>();
+  /** The groups the last load started reads alone: null for a whole file. */
+  private groupsRead: string | null = null;
+
+  /**
+   * The groups a load of `url` reads alone, or null for the whole file: a TRX URL with `groups` set.
+   * Not with a `fetchBytes` hook (it hands over whole files) or a `dpv:` colour (per-point arrays are
+   * not read by ranges).
+   */
+  private groupReadOf(url: string): string[] | null {
+    const groups = groupNames(this.style.groups);
+    const colour = this.style.colour;
+    if (groups.length === 0 || !/\.trx$/i.test(url.split(/[?#]/)[0]!) || this.host.fetchBytes || (colour.mode === 'scalar' && colour.source === 'dpv')) return null;
+    return groups;
+  }
+
+  /**
+   * A TRX URL with `groups`: only those groups' streamlines are read, by HTTP range requests where the
+   * server serves them (readTrxUrl: the directory, header, offsets, dps and groups first, then those
+   * streamlines' positions), else from one streamed download.
+   */
+  private groupReadTask(url: string): LoadTask<Tractogram> | null {
+    const groups = this.groupReadOf(url);
+    this.groupsRead = groups ? groups.join(' ') : null;
+    if (!groups) return null;
+    return async (step) => {
+      const requestInit = requestInitOf(this.host);
+      const result = await readTrxUrl(url, {
+        selection: { groups },
+        signal: step.signal,
+        ...(requestInit ? { requestInit } : {}),
+        onProgress: (bytes, streamlines) => step.progress(bytes, 0, undefined, streamlines),
+      });
+      const { via, bytesFetched, requests, fileBytes, fileStreamlines } = result;
+      const tracts: Tractogram = result.selection ? { ...result.tractogram, fileIndices: result.selection } : result.tractogram;
+      this.groupReads.set(tracts, { via, bytesFetched, requests, fileBytes, fileStreamlines });
+      return tracts;
+    };
   }
 
   /** The URL last asked for, and whether its load failed (setting the same URL again retries only then). */
@@ -233,6 +284,8 @@ export class TractLayer {
       this.fit = null;
     }
     this.host.slot?.setFibres(this.key, geometry, () => this.repack(), selection);
+    // Tracts of a group read carry that read; any other tracts (a partial picture, a whole file) none.
+    if (tracts !== this.tracts) this.groupRead = tracts ? (this.groupReads.get(tracts) ?? null) : null;
     this.tracts = tracts;
     this.selection = selection;
     this.packed = tracts ? packing : null;
@@ -364,10 +417,16 @@ export class TractLayer {
             scalar: fibres.scalarInfo && range ? { name: fibres.scalarInfo.name, range } : null,
             gpuMb: (this.fit?.gpuBytes ?? 0) / 2 ** 20,
             budget: this.fit && this.fit.kept < this.fit.of ? { kept: this.fit.kept, of: this.fit.of } : null,
+            groupRead: this.groupRead,
           }
         : null;
     element.showing(tracts, summary);
   }
+}
+
+/** The group names of a `groups` value. */
+function groupNames(groups: string): string[] {
+  return groups.trim().split(/\s+/).filter(Boolean);
 }
 
 /** Whether a style draws pulled segments (WebGL2's wide lines and tubes read a texture copy of the vertices). */

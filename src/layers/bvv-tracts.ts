@@ -19,6 +19,12 @@ export interface TractLayerSummary {
   gpuMb: number;
   /** When the viewer's `gpu-memory-budget` cut the layer: the tracts kept (then `drawn` = kept) of those packed; else null. */
   budget: { kept: number; of: number } | null;
+  /**
+   * A TRX read for its `groups` alone (by HTTP range requests, or one download when the server cannot
+   * serve ranges): how, the bytes and requests it took, and the file's size and streamline count
+   * (`streamlines` above counts those read); null for a file read whole.
+   */
+  groupRead: { via: 'ranges' | 'download'; bytesFetched: number; requests: number; fileBytes: number; fileStreamlines: number } | null;
 }
 
 /**

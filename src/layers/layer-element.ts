@@ -49,8 +49,15 @@ export abstract class BvvLayerElement extends ReactiveElement {
     this.dispatchEvent(new CustomEvent<LayerChangeDetail>(LAYER_CHANGE_EVENT, { bubbles: true, detail: { changed: ['data'] } }));
   }
 
+  private announcedFirst = false;
+
   protected override updated(changed: PropertyValues<this>): void {
     super.updated(changed);
-    this.dispatchEvent(new CustomEvent<LayerChangeDetail>(LAYER_CHANGE_EVENT, { bubbles: true, detail: { changed: [...changed.keys()].map(String) } }));
+    // The first update lists every property set at construction: an empty `src` then is no change (it
+    // would stop data assigned meanwhile from loading).
+    const first = !this.announcedFirst;
+    this.announcedFirst = true;
+    const names = [...changed.keys()].map(String).filter((name) => !(first && name === 'src' && this.src === ''));
+    this.dispatchEvent(new CustomEvent<LayerChangeDetail>(LAYER_CHANGE_EVENT, { bubbles: true, detail: { changed: names } }));
   }
 }

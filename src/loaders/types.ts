@@ -47,6 +47,12 @@ export interface Tractogram {
   dataPerPoint?: Record<string, { components: number; values: Float32Array }>;
   /** Per-streamline values by name, `components` floats per streamline. */
   dataPerStreamline?: Record<string, { components: number; values: Float32Array }>;
+  /**
+   * When these streamlines are a selection read alone from a file (a TRX's groups): each one's index
+   * in the file, ascending. `fraction` and `random` colours hash these, so the selection draws as it
+   * would from the whole file.
+   */
+  fileIndices?: Uint32Array;
 }
 
 /** Per-point values of an MRtrix track scalar file: streamline s has values offsets[s] .. offsets[s+1]-1. */

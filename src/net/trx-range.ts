@@ -64,6 +64,8 @@ export interface TrxRangeResult {
   via: 'ranges' | 'download';
   /** Why it was one download, when it was. */
   reason?: string;
+  /** Streamlines in the file. */
+  fileStreamlines: number;
   fileBytes: number;
   bytesFetched: number;
   requests: number;
@@ -162,7 +164,7 @@ async function downloadFallback(chunks: AsyncIterable<Uint8Array> | Iterable<Uin
     tractogram = { ...whole, dpv: {} };
     delete tractogram.dataPerPoint;
   }
-  return { tractogram, selection, via: 'download', reason, fileBytes: fetched(), bytesFetched: fetched(), requests: 1, skipped: Object.keys(end.dpv).map((n) => `dpv/${n}`) };
+  return { tractogram, selection, via: 'download', reason, fileStreamlines: end.streamlines, fileBytes: fetched(), bytesFetched: fetched(), requests: 1, skipped: Object.keys(end.dpv).map((n) => `dpv/${n}`) };
 }
 
 /** Reads the TRX of `source` by ranges; `tail` holds its bytes from `tailStart` to the end. */
@@ -302,6 +304,7 @@ export async function readTrxRanges(source: RangeSource, tail: Uint8Array, tailS
     tractogram,
     selection,
     via: 'ranges',
+    fileStreamlines: count,
     fileBytes: source.size,
     bytesFetched: source.bytesFetched,
     requests: source.requests,

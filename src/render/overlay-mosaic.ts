@@ -18,7 +18,7 @@ function layoutUniforms(prefix: string, layout: MosaicLayout): Record<string, un
 
 /**
  * WebGL1: one overlay's frame of values in a 2D mosaic of its own grid (planMosaic, box-filtered when
- * it does not fit `maxSize`): scalars as 16 bits a voxel (LUMINANCE_ALPHA, trilinear), labels as their
+ * it does not fit `maxSize`): scalars as 16 bits a voxel (LUMINANCE_ALPHA, interpolated in the shader), labels as their
  * value in RGB (NEAREST; never averaged, so a label volume too large for the mosaic is refused), colour
  * volumes as RGBA. The resample pass reads it at the overlay's own texture coordinates.
  */
@@ -67,6 +67,8 @@ export class OverlayMosaicSource extends OverlayUploadBase {
       const values = buildValueMosaic(shown, this.maxSize);
       mosaic = values;
       format = gl.LUMINANCE_ALPHA;
+      // The resample shader interpolates the decoded values itself (exactly, on any device).
+      filter = gl.NEAREST;
       this.texelToValue = [values.step, values.lo];
     }
     const { textureWidth: width, textureHeight: height } = mosaic.layout;

@@ -210,7 +210,7 @@ function pickTracts(layer: PickTracts, frame: FrameState, ray: PickRay, px: numb
               !clippedAway(clipTracts, point) && !outsideSlab(cuts, point) && !(threshold && (!Number.isFinite(scalar) || scalar < threshold[0] || scalar > threshold[1]));
             const distanceMm = rayDistance(ray, point, depthAt) - (tubes ? style.radiusMm : 0);
             if (kept && (!best || distanceMm < best.distanceMm)) {
-              best = { distanceMm, point, result: { layer: 'tracts', target: layer.target, streamline: s } };
+              best = { distanceMm, point, result: { layer: 'tracts', target: layer.target, streamline: tracts.fileIndices ? tracts.fileIndices[s]! : s } };
             }
           }
         }

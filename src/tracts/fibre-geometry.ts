@@ -115,6 +115,9 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   const streamlines = Math.max(0, offsets.length - 1);
   const include = options.include ?? null;
   const colouring = options.colouring ?? { kind: 'direction' };
+  // A selection read alone (a TRX's groups) hashes by the file's indices: it draws as from the whole file.
+  const fileIndices = tracts.fileIndices;
+  const hashOf = fileIndices ? (s: number) => fractionHash(fileIndices[s]!) : fractionHash;
   const finite = (p: number) =>
     Number.isFinite(points[3 * p]!) && Number.isFinite(points[3 * p + 1]!) && Number.isFinite(points[3 * p + 2]!);
 
@@ -163,7 +166,7 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   const boxMin = min as [number, number, number];
   const boxSize = [0, 1, 2].map((a) => Math.max(max[a]! - min[a]!, 1e-6)) as [number, number, number];
   const maxLengthMm = Math.max(maxLength, 1e-6);
-  const order = fractionOrder(finiteCount, tractCount);
+  const order = fractionOrder(finiteCount, tractCount, hashOf);
 
   // Pass 2: interleaved vertices (tracts in hash order) and line indices.
   const vertexCount = drawnPoints + 2 * PADDING_VERTICES;
@@ -194,7 +197,7 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
       if (first < 0) first = p;
       last = p;
     }
-    const colour = colouring.kind === 'random' ? randomTractColour(s) : tractColour(points, first, last);
+    const colour = colouring.kind === 'random' ? randomTractColour(fileIndices ? fileIndices[s]! : s) : tractColour(points, first, last);
     const lengthWord = Math.round((lengths[s]! / maxLengthMm) * UINT16_MAX);
     const streamlineValue = colouring.kind === 'scalar' && !colouring.perPoint ? colouring.values[s * colouring.components]! : Number.NaN;
     for (let p = offsets[s]!; p < offsets[s + 1]!; p++) {
@@ -221,7 +224,7 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
     simplifier.endTract(firstVertex - PADDING_VERTICES);
     lengthsMm[tract] = lengths[s]!;
     sourceStreamline[tract] = s;
-    tractHashes[tract] = fractionHash(s);
+    tractHashes[tract] = hashOf(s);
   }
   lineStarts[tractCount] = index;
   simplifiedStarts[tractCount] = simplifier.length;
@@ -291,20 +294,20 @@ function consecutiveVertices(
  * packs a 24-bit hash above a 24-bit index (exact in float64); past 2^24 streamlines the hash breaks
  * the ties of a comparator sort instead.
  */
-function fractionOrder(finiteCount: Uint32Array, tractCount: number): Uint32Array {
+function fractionOrder(finiteCount: Uint32Array, tractCount: number, hashOf: (s: number) => number): Uint32Array {
   const order = new Uint32Array(tractCount);
   const streamlines = finiteCount.length;
   if (streamlines <= 1 << 24) {
     const keys = new Float64Array(tractCount);
     let k = 0;
-    for (let s = 0; s < streamlines; s++) if (finiteCount[s]! >= 2) keys[k++] = Math.floor(fractionHash(s) * (1 << 24)) * (1 << 24) + s;
+    for (let s = 0; s < streamlines; s++) if (finiteCount[s]! >= 2) keys[k++] = Math.floor(hashOf(s) * (1 << 24)) * (1 << 24) + s;
     keys.sort();
     for (let i = 0; i < tractCount; i++) order[i] = keys[i]! % (1 << 24);
     return order;
   }
   let k = 0;
   for (let s = 0; s < streamlines; s++) if (finiteCount[s]! >= 2) order[k++] = s;
-  return order.sort((a, b) => fractionHash(a) - fractionHash(b) || a - b);
+  return order.sort((a, b) => hashOf(a) - hashOf(b) || a - b);
 }
 
 /** The range and default range of a scalar colouring's values (NaN ignored). */

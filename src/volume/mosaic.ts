@@ -161,7 +161,7 @@ const VALUE_CODES = 65534;
 
 /**
  * One frame of a one-value volume as 16 bits a voxel in a LUMINANCE_ALPHA mosaic (high byte in L, low
- * in A: linear filtering of both bytes interpolates the 16-bit value exactly), box-filtered when the
+ * in A; the WebGL1 resample shader decodes and interpolates them), box-filtered when the
  * layout downsamples. value = code * step + lo; the range holds 0 exactly as a code (an overlay's
  * zero is "no value"), and NaN and ±Inf are stored as 0.
  */
