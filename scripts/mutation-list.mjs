@@ -31,8 +31,8 @@ export const MUTATIONS = [
     name: 'step-length',
     what: 'samples 10 % further apart than longest edge / steps',
     file: 'src/render/raymarch-pass.ts',
-    find: 'u_stepMm: space.longestEdgeMm / steps,',
-    replace: 'u_stepMm: (1.1 * space.longestEdgeMm) / steps,',
+    find: 'u_stepMm: volumeFrame.stepEdgeMm / steps,',
+    replace: 'u_stepMm: (1.1 * volumeFrame.stepEdgeMm) / steps,',
   },
   {
     name: 'opacity-factor',

@@ -498,6 +498,15 @@ export class BrainVolumeViewer extends LitElement {
     return this.scheduler.framesDrawn;
   }
 
+  /**
+   * The detail region on show, zoomed in on an OME-Zarr `src` whose finest level does not fit
+   * `max-volume-mb` whole: the level index and its voxel box ([min, max) along i, j, k); null when the
+   * level that fits whole is drawn.
+   */
+  get detailRegion(): { level: number; box: { min: number[]; max: number[] } } | null {
+    return this.layers.detailRegion;
+  }
+
   /** Frames of the volume (1 for 3D, the fourth dimension and beyond for 4D; 0 before it loaded). */
   get frames(): number {
     return this.layers.frames;
@@ -909,6 +918,8 @@ export class BrainVolumeViewer extends LitElement {
     const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind, quality: scale < 1 ? 'interactive' : 'full', scale, tracts: this.layers.tractsDrawn(frame.tracts) };
     // A draft is followed by the full picture once the user stops (renderComplete waits for it).
     if (scale < 1) this.scheduler.requestFrameAfter(this.drafts.refineDelayMs());
+    // A settled view of an OME-Zarr `src` too large to show whole: the detail region it needs (renderComplete waits for it).
+    else this.layers.viewSettled(frame.camera.worldToClip, frame.camera.near);
     this.dispatchEvent(new CustomEvent('render', { detail }));
     return scale < 1 ? 'draft' : 'drawn';
   }

@@ -39,6 +39,8 @@ interface LayerTarget {
 export interface LoadEventDetail extends LayerTarget {
   layer: LayerName;
   url: string;
+  /** Set when a part of the layer's source was read: another `frame` of an OME-Zarr image, or a detail `region` of it. */
+  part?: 'frame' | 'region';
 }
 
 export interface ProgressEventDetail extends LayerTarget {

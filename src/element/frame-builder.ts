@@ -79,7 +79,8 @@ export function buildFrameState(
   const window = parseWindow(view.window) ?? layers.volumeStats?.robust ?? { min: 0, max: 1 };
   const volume = layers.volumePlacement
     ? {
-        space: layers.volumePlacement,
+        space: layers.drawnPlacement!,
+        stepEdgeMm: layers.volumePlacement.longestEdgeMm,
         window,
         opacity: Math.max(0, finiteOr(view.opacity, DEFAULT_OPACITY)),
         light: Math.max(0, finiteOr(view.light, 1)),

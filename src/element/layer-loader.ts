@@ -4,7 +4,7 @@ import type { SizeGuard } from '../loaders/size-guard.js';
 import { decompressIfGzip } from '../net/decompress.js';
 import { FetchError, credentialsFor, fetchBytes, fetchChunks, toBytes } from '../net/fetch-bytes.js';
 import type { FetchBytesHook, LayerSource } from '../types.js';
-import type { ErrorEventDetail, LayerName, ProgressEventDetail, ProgressUnit, ViewerErrorCode } from '../events.js';
+import type { ErrorEventDetail, LayerName, LoadEventDetail, ProgressEventDetail, ProgressUnit, ViewerErrorCode } from '../events.js';
 import type { Volume } from '../loaders/types.js';
 
 export type { LayerSource } from '../types.js';
@@ -190,7 +190,7 @@ export class LayerLoader<T> {
       const value = result instanceof Promise ? await result : result;
       if (signal.aborted) return 'replaced';
       this.spec.apply(value, true);
-      this.emit('load', { layer: this.spec.layer, url });
+      this.emit('load', kind === 'load' ? { layer: this.spec.layer, url } : { layer: this.spec.layer, url, part: kind as LoadEventDetail['part'] });
       return 'applied';
     } catch (error) {
       if (signal.aborted || (error instanceof FetchError && error.code === 'aborted')) return 'replaced';

@@ -1,4 +1,4 @@
-import type { mat4 } from 'gl-matrix';
+import { mat4 } from 'gl-matrix';
 import type { ErrorEventDetail, LayerName, SelectionEventDetail } from '../events.js';
 import { parseFreeSurferCurv, parseFreeSurferSurface, parseNetworkJson, parsePaperNetwork } from '../loaders/index.js';
 import { LoaderError } from '../loaders/errors.js';
@@ -25,6 +25,7 @@ import { draftTracts, tractsInFrame } from '../tracts/fibre-geometry.js';
 import { deviceMemoryGiB } from './device-memory.js';
 import { LayerLoader, errorCode, isVolume, layerError, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadStep, type LoadTracker } from './layer-loader.js';
 import { isOmeZarrUrl, loadOmeZarrLayer, readOmeZarrFrame, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
+import { DetailRegion, type ShownDetail } from './detail-region.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, type TractLayerStyle } from '../tracts/tract-layer-style.js';
 import { TractLayer, tractLayersBounds, tractProblemDetail, type TractLayerProblem, type TractLayersHost } from './tract-layers.js';
@@ -70,6 +71,10 @@ export class ViewerLayers {
   volumeStats: IntensityStats | null = null;
   /** The volume's cube in the world, after `volume-transform`. */
   volumePlacement: VolumeSpace | null = null;
+  /** The detail region's cube in the world when one is on show (the GPU then holds it, not the volume). */
+  private detailPlacement: VolumeSpace | null = null;
+  /** A box of a finer OME-Zarr level around what a zoomed-in view shows (detail-region.ts). */
+  private readonly detail: DetailRegion;
   readonly meshes = new MeshLayers();
   /** Parsed layer transforms (the last valid value of each attribute). */
   readonly transforms: Record<TransformedLayer, mat4 | null> = { volume: null, surfaces: null, network: null };
@@ -141,6 +146,7 @@ export class ViewerLayers {
           return box ? [box] : [];
         }),
     };
+    this.detail = new DetailRegion(this.childHost, loads, (region) => this.showDetail(region));
     this.loaders = {
       volume: new LayerLoader<Volume>(host, loads, {
         layer: 'volume',
@@ -251,7 +257,7 @@ export class ViewerLayers {
         const read = await readOmeZarrFrame(source, frame, { signal: step.signal, onProgress: (loaded, total) => step.progress(loaded, total, 'chunks') });
         this.omeZarrSources.set(read.volume, read.source);
         return read.volume;
-      })
+      }, 'frame')
       .finally(() => {
         if (this.frameRead === token) this.frameRead = null;
       });
@@ -333,6 +339,7 @@ export class ViewerLayers {
     const stats = intensity ? intensityStats(intensity) : null;
     // Upload first: if the GPU refuses it, the previous volume stays on screen.
     this.host.slot?.setVolume(shown);
+    this.detail.clear();
     this.volume = volume;
     this.drawnVolume = drawn;
     this.shownVolume = shown;
@@ -765,7 +772,7 @@ export class ViewerLayers {
    * on its layer and is left off the GPU; the data stays, and the rest of the scene is drawn.
    */
   uploadAll(slot: ViewerSlot): void {
-    this.uploadOrReport('volume', () => slot.setVolume(this.shownVolume));
+    this.uploadOrReport('volume', () => slot.setVolume(this.detail.shown?.volume ?? this.shownVolume));
     this.uploadOrReport('tracts', () => {
       for (const layer of this.tractLayers) layer.upload(slot);
     });
@@ -814,7 +821,8 @@ export class ViewerLayers {
     }
     return {
       frame,
-      volume: this.intensityVolume && frame.sliceSource ? { data: this.intensityVolume, frame: frame.sliceSource } : null,
+      // The volume's own data where it sits (a detail region on show is the GPU's alone).
+      volume: this.intensityVolume && frame.sliceSource && this.volumePlacement ? { data: this.intensityVolume, frame: { ...frame.sliceSource, space: this.volumePlacement } } : null,
       volumeShown: frame.volume !== null,
       tracts,
       surfaces,
@@ -832,6 +840,43 @@ export class ViewerLayers {
   private placeVolume(): void {
     const volume = this.shownVolume;
     this.volumePlacement = volume ? volumeSpace(volume.dims, composeAffine(this.transforms.volume, volume.affine)) : null;
+    const region = this.detail.shown?.volume;
+    this.detailPlacement = region && volume ? volumeSpace(region.dims, composeAffine(this.transforms.volume, region.affine)) : null;
+  }
+
+  /** Where the GPU's volume texture sits: the detail region's cube while one is on show, else the volume's. */
+  get drawnPlacement(): VolumeSpace | null {
+    return this.detailPlacement ?? this.volumePlacement;
+  }
+
+  /** The detail region on show: the level and voxel box of the OME-Zarr image read, or null. */
+  get detailRegion(): { level: number; box: { min: number[]; max: number[] } } | null {
+    const shown = this.detail.shown;
+    return shown ? { level: shown.levelIndex, box: { min: [...shown.box.min], max: [...shown.box.max] } } : null;
+  }
+
+  /**
+   * A full frame was drawn with `worldToClip`: for an OME-Zarr volume whose finest level does not fit
+   * whole, the detail region that view needs is read (or the one on show kept, or dropped when the view
+   * left it). Not with overlays (they are resampled into the volume's own grid).
+   */
+  viewSettled(worldToClip: mat4, nearMm: number): void {
+    const placement = this.volumePlacement;
+    const base = this.shownVolume;
+    // Not while the volume loads (a coarse level on show, the final one coming) or a frame is read.
+    if (!this.omeZarr || !placement || !base || this.overlays.length > 0 || this.loaders.volume.running) {
+      if (this.detail.shown && this.overlays.length > 0) this.detail.drop();
+      return;
+    }
+    this.detail.viewSettled(this.omeZarr, base, mat4.multiply(mat4.create(), worldToClip, placement.textureToWorld), nearMm);
+  }
+
+  /** Puts a detail region on the GPU (null: the volume again); if the GPU refuses a region, the volume stays. */
+  private showDetail(region: ShownDetail | null): void {
+    this.host.slot?.setVolume(region ? region.volume : this.shownVolume);
+    const volume = region?.volume;
+    this.detailPlacement = volume ? volumeSpace(volume.dims, composeAffine(this.transforms.volume, volume.affine)) : null;
+    this.host.requestFrame();
   }
 }
 

@@ -66,7 +66,10 @@ export interface MeshFrameState {
 }
 
 export interface VolumeFrameState {
+  /** Where the GPU's volume texture sits (a detail region's cube while one is on show). */
   space: VolumeSpace;
+  /** The edge `steps` samples span, mm: the volume's longest (also while a detail region of it is drawn). */
+  stepEdgeMm: number;
   window: IntensityWindow;
   /** Of, Lf and s of the paper's equations. */
   opacity: number;

@@ -158,7 +158,7 @@ export class RaymarchPass {
       Object.assign(uniforms, volume.uniforms(volumeFrame.window), {
         u_hasVolume: true,
         u_textureToMm: this.textureToMm,
-        u_stepMm: space.longestEdgeMm / steps,
+        u_stepMm: volumeFrame.stepEdgeMm / steps,
         u_opacity: volumeFrame.opacity,
         u_light: volumeFrame.light,
         u_steps: steps,

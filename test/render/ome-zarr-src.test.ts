@@ -12,6 +12,7 @@ import type { Volume } from '../../src/loaders/types.js';
 import { expectMatch, expectMismatch, expectNotBlank, expectSameAsGpu, mountViewer, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { nextEvent } from './support/events.js';
 import { referenceRender } from './support/reference-raycaster.js';
+import { parseVolume } from '../../src/loaders/index.js';
 import { syntheticVolume, uniformVolume } from './support/synthetic.js';
 
 const MNI_NIFTI = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
@@ -21,6 +22,8 @@ const BAD = '/range/ome-zarr-bad';
 const ZARR_VS_NIFTI = 'ome-zarr-vs-nifti';
 /** support/tolerance.ts: a frame of the 5D image against the reference ray caster. */
 const ZARR_FRAME = 'ome-zarr-5d-frame';
+/** support/tolerance.ts: a detail region of level 0 against the NIfTI (the same voxels, the ray's samples placed from the region's cube). */
+const DETAIL_VS_NIFTI = 'ome-zarr-detail-vs-nifti';
 const SAME_SCENE = 'same-scene';
 const VIEW = { opacity: '3', steps: '64', azimuth: '30', elevation: '20' };
 /** MNI levels (ome-zarr-py's 2x2x2 means): 1, 2 and 4 mm. */
@@ -129,6 +132,64 @@ describe('OME-Zarr as src', function () {
     await small.renderComplete;
     expect(small.volume?.dims).to.deep.equal(MNI_DIMS[2]);
     expect(small.mosaicLayout?.downsample).to.deep.equal([1, 1, 1]);
+  });
+
+  it('zoomed in on an image too large to show whole: a box of the finer level around the view, read when the view settles; zoomed out, the whole level again', async () => {
+    // 6 MiB: level 1 fits whole, level 0 (8.3 MiB) does not; zoomed in 4x, level 0 around the view does.
+    // Opaque: the picture is the head's surface; one window for all (each volume's own robust window would differ).
+    const view = { ...VIEW, opacity: '20', steps: '1000', azimuth: '0', elevation: '0', window: '40 220' };
+    const image = 'mni_v04.ome.zarr';
+    const viewer = mountViewer({ ...view, 'max-volume-mb': '6', src: `${ZARR}/${image}` });
+    await nextEvent(viewer, 'load');
+    const whole = await viewerPixels(viewer);
+    expect(viewer.detailRegion, 'zoom 1: level 1 shows everything').to.equal(null);
+    const level1 = viewer.volume!;
+    expect(level1.dims).to.deep.equal(MNI_DIMS[1]);
+    const log = recordEvents(viewer, ['load']);
+    performance.setResourceTimingBufferSize(100000);
+    performance.clearResourceTimings();
+    viewer.zoom = 4;
+    // renderComplete waits for the region's read, started by the settled frame.
+    const zoomed = await viewerPixels(viewer);
+    await saveImage('ome-zarr-detail-zoom', zoomed);
+    const region = viewer.detailRegion!;
+    expect(region, 'a detail region').to.not.equal(null);
+    expect(region.level).to.equal(0);
+    const size = [0, 1, 2].map((a) => region.box.max[a]! - region.box.min[a]!);
+    expect(size[0]! * size[1]! * size[2]!, 'the region within the budget').to.be.at.most(6 * 2 ** 20);
+    expect(size.some((n, a) => n < MNI_DIMS[0]![a]!), 'a part of level 0').to.equal(true);
+    expect(log.map((e) => (e.detail as { part?: string }).part), 'one load: the region').to.deep.equal(['region']);
+    // The volume stays level 1 (its window, placement and picking); only the GPU draws the region.
+    expect(viewer.volume).to.equal(level1);
+    const regionChunks = chunkRequests(image, 's0');
+    expect(regionChunks).to.be.greaterThan(0);
+    // The picture: level 0's voxels (the NIfTI's) zoomed in, not level 1's. The reference is the NIfTI
+    // grown by one empty voxel along each axis, so that its box is level 1's (2 x 99 = 197 + 1 mm ...)
+    // and the camera frames both alike.
+    const file = parseVolume(new Uint8Array(await (await fetch(MNI_NIFTI)).arrayBuffer()));
+    const [nx, ny, nz] = MNI_DIMS[0]!;
+    const grown = new Uint8Array((nx + 1) * (ny + 1) * (nz + 1));
+    for (let k = 0; k < nz; k++) for (let j = 0; j < ny; j++) grown.set(file.data.subarray(nx * (j + ny * k), nx * (j + ny * k) + nx) as Uint8Array, (nx + 1) * (j + (ny + 1) * k));
+    const reference = mountViewer({ ...view, zoom: '4' });
+    reference.volume = { ...file, dims: [nx + 1, ny + 1, nz + 1], data: grown };
+    const fine = await viewerPixels(reference);
+    await saveImage('ome-zarr-detail-nifti-zoom', fine);
+    const coarse = mountViewer({ ...view, zoom: '4' });
+    coarse.volume = level1;
+    const coarsePixels = await viewerPixels(coarse);
+    await saveImage('ome-zarr-detail-level1-zoom', coarsePixels);
+    expectMatch(zoomed, fine, DETAIL_VS_NIFTI, 'detail region vs NIfTI');
+    expectMismatch(zoomed, coarsePixels, DETAIL_VS_NIFTI, 'detail region vs level 1');
+    // Zoomed out: level 1 again, at once (nothing read), the picture of before.
+    viewer.zoom = 1;
+    const back = await viewerPixels(viewer);
+    expect(viewer.detailRegion).to.equal(null);
+    expectSameAsGpu(back, whole, SAME_SCENE, 'zoomed out');
+    // Zoomed in again: the same region, its chunks from the cache (no request).
+    viewer.zoom = 4;
+    expectSameAsGpu(await viewerPixels(viewer), zoomed, SAME_SCENE, 'zoomed in again');
+    expect(viewer.detailRegion).to.deep.equal(region);
+    expect(chunkRequests(image, 's0'), 'chunks from the cache').to.equal(regionChunks);
   });
 
   it('a 5D image: frame selects t (channel 0), each frame as the reference draws it; frame past the last is refused', async () => {

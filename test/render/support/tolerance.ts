@@ -139,6 +139,8 @@ export const MEASURED: Record<string, Partial<Record<'chromium' | 'firefox' | 'w
   // (7 silhouette pixels of the cube in Chromium, off by at most 9 levels). Chromium only so far.
   'ome-zarr-vs-nifti': { chromium: [0.0, 0] },
   'ome-zarr-5d-frame': { chromium: [0.03, 7] },
+  // A detail region of level 0 against the NIfTI grown to level 1's box (the ray's samples start at the region's cube).
+  'ome-zarr-detail-vs-nifti': { chromium: [0.031, 0] },
 };
 
 /** BOUND_FACTOR × the worst engine's measurement, at least the floors; the mean rounded up to 0.01. */
