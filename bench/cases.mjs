@@ -175,6 +175,23 @@ export const ENGINES = [
     costLabel: 'no overlay',
     noPsnr: 'two overlays shown',
   },
+  // The same two overlays on the WebGL1 path (mosaics), against its frame without them.
+  {
+    id: 'ours-webgl1-overlay-2',
+    engine: 'ours',
+    steps: 50,
+    opacity: 6,
+    renderer: 'webgl1',
+    maxMosaicSize: 4096,
+    overlays: [
+      { src: '/shared-data/volumes/mni152_brain_mask_2mm.nii.gz', colormap: 'cool', threshold: '0.5', opacity: '0.5' },
+      { src: '/test/fixtures/colour/zstat_float32.nii.gz', colormap: 'hot', 'negative-colormap': 'cool', threshold: '2', range: '2 8' },
+    ],
+    cases: ['mni-t1'],
+    linesRow: 'ours-webgl1-4096',
+    costLabel: 'no overlay (WebGL1)',
+    noPsnr: 'two overlays shown',
+  },
   // Four samples per voxel: the picture the other rows' PSNR is taken against (its time is not compared).
   { id: 'ours-reference', engine: 'ours', steps: 'reference', opacity: 6, renderer: 'webgl2', tractDetail: 'full', qualityReference: true },
   { id: 'ours-reference-o1', engine: 'ours', steps: 'reference', opacity: 1, renderer: 'webgl2', tractDetail: 'full', qualityReference: true, cases: ['mni-t1', 'paper-t1-256'] },

@@ -182,8 +182,12 @@ export class ViewerLayers {
 
   /** Starts loading a layer from a source (URLs or data), or with null removes its data. */
   load<K extends keyof ViewerLayers['loaders']>(layer: K, source: LayerSource<unknown> | null): void {
-    // A new volume replaces a running read of another frame: that read is not the one to wait for.
-    if (layer === 'volume') this.frameRead = null;
+    // A new volume replaces a running read of another frame (that read is not the one to wait for) and
+    // the detail region of the old one (its level is drawn until the new volume is in).
+    if (layer === 'volume') {
+      this.frameRead = null;
+      this.detail.drop();
+    }
     if (source !== null) {
       void (this.loaders[layer] as LayerLoader<unknown>).load(source);
       return;
