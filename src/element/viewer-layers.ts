@@ -370,6 +370,8 @@ export class ViewerLayers {
     }
     for (const removed of previous.values()) removed.dispose();
     this.overlays = next;
+    // Overlays are resampled into the volume's own grid: no detail region under them.
+    if (next.length > 0) this.detail.drop();
     this.host.requestFrame();
   }
 

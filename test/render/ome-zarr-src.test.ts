@@ -190,6 +190,12 @@ describe('OME-Zarr as src', function () {
     expectSameAsGpu(await viewerPixels(viewer), zoomed, SAME_SCENE, 'zoomed in again');
     expect(viewer.detailRegion).to.deep.equal(region);
     expect(chunkRequests(image, 's0'), 'chunks from the cache').to.equal(regionChunks);
+    // An overlay child: no region under it (overlays are resampled into the volume's own grid).
+    const overlay = document.createElement('bvv-volume');
+    overlay.volume = level1;
+    viewer.append(overlay);
+    await viewerPixels(viewer);
+    expect(viewer.detailRegion, 'with an overlay').to.equal(null);
   });
 
   it('a 5D image: frame selects t (channel 0), each frame as the reference draws it; frame past the last is refused', async () => {
