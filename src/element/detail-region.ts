@@ -6,13 +6,12 @@
 import { fromRowMajor } from '../scene/camera.js';
 import { mappedBox } from '../scene/volume-space.js';
 import type { Volume } from '../loaders/types.js';
-import { mosaicGrid } from '../volume/mosaic.js';
 import { ChunkCache, defaultMaxVolumeBytes, readOmeZarrLevel, type VoxelBox } from '../volume/ome-zarr.js';
-import { detailLevelFor, visibleTextureBox, type FitsRenderer } from '../volume/view-region.js';
+import { detailLevelFor, finerLevels, visibleTextureBox } from '../volume/view-region.js';
 import type { mat4 } from 'gl-matrix';
 import type { VolumeTextureLimit } from '../render/pipeline.js';
 import { LayerLoader, type LayerLoaderHost, type LoadTracker } from './layer-loader.js';
-import type { OmeZarrVolumeSource } from './ome-zarr-volume.js';
+import { fitsVolumeTexture, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
 
 /**
  * Decoded chunks kept for detail regions, as a multiple of `max-volume-mb` (a zoom or pan back reads
@@ -28,6 +27,8 @@ export interface DetailRegionHost extends LayerLoaderHost {
 
 /** A box of a finer level on show instead of the base level. */
 export interface ShownDetail {
+  /** Image, frame, level and box: one region is read once. */
+  key: string;
   volume: Volume;
   levelIndex: number;
   box: VoxelBox;
@@ -38,8 +39,8 @@ export interface ShownDetail {
 export class DetailRegion {
   shown: ShownDetail | null = null;
   private readonly loader: LayerLoader<ShownDetail>;
-  /** The region read or on show (image, frame, level, box), so one settled view reads it once. */
-  private wanted = '';
+  /** The key of the region being read ('' when none is). */
+  private reading = '';
   private cache: ChunkCache | null = null;
   private cacheFor = '';
 
@@ -68,6 +69,8 @@ export class DetailRegion {
    * show that no longer covers the view goes at once (the base level is drawn until the new one is in).
    */
   viewSettled(source: OmeZarrVolumeSource, base: Volume, textureToClip: mat4, nearMm: number): void {
+    // The level on show is the finest: no region to read (the usual case, so every frame asks nothing more).
+    if (finerLevels(source.image, source.levelIndex).length === 0) return;
     const visible = visibleTextureBox(textureToClip, nearMm);
     if (!visible) return;
     const dims = base.dims;
@@ -75,7 +78,7 @@ export class DetailRegion {
     const seen = mappedBox(toVoxel(visible.min), toVoxel(visible.max), fromRowMajor(base.affine));
     const world = { min: [...seen.min], max: [...seen.max] };
     const maxBytes = this.host.maxVolumeBytes ?? defaultMaxVolumeBytes();
-    const target = detailLevelFor(source.image, source.levelIndex, world, maxBytes, fitsRenderer(this.host.slot?.volumeTextureLimit ?? null));
+    const target = detailLevelFor(source.image, source.levelIndex, world, maxBytes, fitsVolumeTexture(this.host.slot?.volumeTextureLimit ?? null));
     const shown = this.shown;
     const covers = shown !== null && [0, 1, 2].every((a) => shown.world.min[a]! <= world.min[a]! + 1e-6 && shown.world.max[a]! >= world.max[a]! - 1e-6);
     if (shown && !covers) this.drop();
@@ -86,8 +89,8 @@ export class DetailRegion {
     const levels = source.image.levels;
     if (this.shown && levels[target.levelIndex]!.voxelSize[0] >= levels[this.shown.levelIndex]!.voxelSize[0]) return;
     const key = `${source.url}|${source.frame}|${target.levelIndex}|${target.box.min.join(',')}|${target.box.max.join(',')}`;
-    if (key === this.wanted) return;
-    this.wanted = key;
+    if (key === this.reading || key === this.shown?.key) return;
+    this.reading = key;
     const cacheFor = `${source.url}|${maxBytes}`;
     if (cacheFor !== this.cacheFor || !this.cache) {
       this.cache = new ChunkCache(maxBytes * CACHE_BUDGETS);
@@ -105,10 +108,12 @@ export class DetailRegion {
           maxVolumeBytes: maxBytes,
           onProgress: (done, total) => step.progress(done, total, 'chunks'),
         });
-        return { volume, levelIndex: target.levelIndex, box: target.box, world: coveredWorld(volume, target.box, levels[target.levelIndex]!.dims) };
+        return { key, volume, levelIndex: target.levelIndex, box: target.box, world: coveredWorld(volume, target.box, levels[target.levelIndex]!.dims) };
       },
       'region',
-    );
+    ).then(() => {
+      if (this.reading === key) this.reading = '';
+    });
   }
 
   /** The base volume changed (a new `src`, frame or placement): the region goes, no upload (the caller shows the base). */
@@ -127,15 +132,8 @@ export class DetailRegion {
 
   private abort(): void {
     this.loader.abort();
-    this.wanted = this.shown ? this.wanted : '';
+    this.reading = '';
   }
-}
-
-/** Whether the renderer holds a volume of `dims`: WebGL2's 3D texture side, or WebGL1's mosaic without box filtering. */
-function fitsRenderer(limit: VolumeTextureLimit | null): FitsRenderer {
-  if (limit?.kind === 'mosaic') return (dims) => mosaicGrid(dims[0], dims[1], dims[2], limit.maxSize) !== null;
-  const side = limit?.maxSide ?? 256;
-  return (dims) => Math.max(...dims) <= side;
 }
 
 /**

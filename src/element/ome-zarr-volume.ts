@@ -15,7 +15,7 @@ import {
   type OmeZarrImage,
 } from '../volume/ome-zarr.js';
 import { LoaderError } from '../loaders/errors.js';
-import { requestInitOf } from './layer-loader.js';
+import { requestInitOf, type LoadTask } from './layer-loader.js';
 import type { FetchBytesHook } from '../types.js';
 
 /**
@@ -41,10 +41,21 @@ export function chooseVolumeLevel(image: OmeZarrImage, maxVolumeBytes: number, l
   }
   const withinBytes = image.levels.map((level, index) => ({ level, index })).filter(({ level }) => level.bytes <= maxVolumeBytes);
   if (withinBytes.length === 0) return chooseLevel(image, { maxVolumeBytes, max3dTextureSize: Infinity });
-  const unfiltered = withinBytes.filter(({ level }) => mosaicGrid(level.dims[0], level.dims[1], level.dims[2], limit.maxSize) !== null);
+  const fits = fitsVolumeTexture(limit);
+  const unfiltered = withinBytes.filter(({ level }) => fits(level.dims));
   const pick = (list: typeof withinBytes, finest: boolean) =>
     list.reduce((a, b) => ((finest ? b.level.bytes > a.level.bytes : b.level.bytes < a.level.bytes) ? b : a)).index;
   return unfiltered.length > 0 ? pick(unfiltered, true) : pick(withinBytes, false);
+}
+
+/**
+ * Whether the renderer holds a volume of `dims` as it is: WebGL2's 3D texture side (without a context,
+ * the side WebGL2 guarantees), or WebGL1's mosaic without box filtering.
+ */
+export function fitsVolumeTexture(limit: VolumeTextureLimit | null): (dims: readonly number[]) => boolean {
+  if (limit?.kind === 'mosaic') return (dims) => mosaicGrid(dims[0]!, dims[1]!, dims[2]!, limit.maxSize) !== null;
+  const side = limit?.maxSide ?? WEBGL2_MIN_3D_TEXTURE_SIZE;
+  return (dims) => Math.max(dims[0]!, dims[1]!, dims[2]!) <= side;
 }
 
 /** Chunks a whole level of one frame and channel is read in (what `progress` counts). */
@@ -124,6 +135,18 @@ export async function readOmeZarrFrame(
   }
   const volume = await readOmeZarrLevel(source.image, source.levelIndex, { frame, signal: options.signal, onProgress: options.onProgress });
   return { volume, source: { ...source, frame } };
+}
+
+/**
+ * Another frame of the OME-Zarr level on show as a layer loader's task (`progress` per chunk); the
+ * volume read is recorded in `sources`.
+ */
+export function omeZarrFrameTask(source: OmeZarrVolumeSource, frame: number, sources: WeakMap<Volume, OmeZarrVolumeSource>): LoadTask<Volume> {
+  return async (step) => {
+    const read = await readOmeZarrFrame(source, frame, { signal: step.signal, onProgress: (loaded, total) => step.progress(loaded, total, 'chunks') });
+    sources.set(read.volume, read.source);
+    return read.volume;
+  };
 }
 
 /** What a layer's OME-Zarr read takes from its element: the request options, or a hook that cannot serve one. */

@@ -16,7 +16,7 @@ import { frameVoxelCount, volumeFrames } from '../volume/intensity-window.js';
 import { asColourVolume } from '../volume/colour-volume.js';
 import { DEFAULT_OVERLAY_STYLE, applyOverlayAttributes, overlayRange, type OverlayStyle } from '../volume/overlay-style.js';
 import { LayerLoader, isVolume, layerError, type LayerLoaderHost, type LoadStep, type LoadTracker } from './layer-loader.js';
-import { isOmeZarrUrl, loadOmeZarrLayer, readOmeZarrFrame, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
+import { isOmeZarrUrl, loadOmeZarrLayer, omeZarrFrameTask, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
 
 /** What overlay layers need from the viewer. */
 export interface OverlayLayersHost extends LayerLoaderHost {
@@ -345,15 +345,7 @@ export class OverlayLayer {
 
   /** Reads another frame of the OME-Zarr level on show, with the overlay's `progress`, `load` and `abort` events. */
   private readOmeZarrFrame(source: OmeZarrVolumeSource, frame: number): void {
-    void this.loader.run(
-      source.url,
-      async (step) => {
-      const read = await readOmeZarrFrame(source, frame, { signal: step.signal, onProgress: (loaded, total) => step.progress(loaded, total, 'chunks') });
-      this.omeZarrSources.set(read.volume, read.source);
-      return read.volume;
-      },
-      'frame',
-    );
+    void this.loader.run(source.url, omeZarrFrameTask(source, frame, this.omeZarrSources), 'frame');
   }
 
   /** Stops loads and frees the GPU data (the child left the viewer). */

@@ -19,7 +19,7 @@ import {
   type TractLayerStyle,
   type TractPacking,
 } from '../tracts/tract-layer-style.js';
-import { packTracts, resolveTractStyle, type ScalarFiles, type StyleIssue } from '../tracts/tract-style.js';
+import { packTracts, parseGroupList, resolveTractStyle, type ScalarFiles, type StyleIssue } from '../tracts/tract-style.js';
 import { fibreGpuBytes, geometryPrefix, tractsWithinBudget } from '../tracts/gpu-budget.js';
 import { LayerLoader, requestInitOf, type LayerLoaderHost, type LoadTask, type LoadTracker, type StreamContext } from './layer-loader.js';
 import { readTrxUrl } from '../net/trx-range.js';
@@ -209,7 +209,7 @@ export class TractLayer {
    * not read by ranges).
    */
   private groupReadOf(url: string): string[] | null {
-    const groups = groupNames(this.style.groups);
+    const groups = parseGroupList(this.style.groups);
     const colour = this.style.colour;
     if (groups.length === 0 || !/\.trx$/i.test(url.split(/[?#]/)[0]!) || this.host.fetchBytes || (colour.mode === 'scalar' && colour.source === 'dpv')) return null;
     return groups;
@@ -422,11 +422,6 @@ export class TractLayer {
         : null;
     element.showing(tracts, summary);
   }
-}
-
-/** The group names of a `groups` value. */
-function groupNames(groups: string): string[] {
-  return groups.trim().split(/\s+/).filter(Boolean);
 }
 
 /** Whether a style draws pulled segments (WebGL2's wide lines and tubes read a texture copy of the vertices). */

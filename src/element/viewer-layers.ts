@@ -24,7 +24,7 @@ import { gpuBudgetBytes } from '../tracts/gpu-budget.js';
 import { draftTracts, tractsInFrame } from '../tracts/fibre-geometry.js';
 import { deviceMemoryGiB } from './device-memory.js';
 import { LayerLoader, errorCode, isVolume, layerError, parseEach, splitUrls, type LayerLoaderHost, type LayerSource, type LoadStep, type LoadTracker } from './layer-loader.js';
-import { isOmeZarrUrl, loadOmeZarrLayer, readOmeZarrFrame, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
+import { isOmeZarrUrl, loadOmeZarrLayer, omeZarrFrameTask, type OmeZarrVolumeSource } from './ome-zarr-volume.js';
 import { DetailRegion, type ShownDetail } from './detail-region.js';
 import { MeshLayers, type MeshLayerSettings } from './mesh-layers.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, type TractLayerStyle } from '../tracts/tract-layer-style.js';
@@ -257,11 +257,7 @@ export class ViewerLayers {
     const token = {};
     this.frameRead = token;
     void loader
-      .run(source.url, async (step) => {
-        const read = await readOmeZarrFrame(source, frame, { signal: step.signal, onProgress: (loaded, total) => step.progress(loaded, total, 'chunks') });
-        this.omeZarrSources.set(read.volume, read.source);
-        return read.volume;
-      }, 'frame')
+      .run(source.url, omeZarrFrameTask(source, frame, this.omeZarrSources), 'frame')
       .finally(() => {
         if (this.frameRead === token) this.frameRead = null;
       });

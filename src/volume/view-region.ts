@@ -93,6 +93,15 @@ export function levelVoxelBox(level: { dims: readonly number[]; affine: readonly
   return { min: lo as [number, number, number], max: hi as [number, number, number] };
 }
 
+/** The levels with smaller voxels than level `baseLevel` along every axis, finest first. */
+export function finerLevels(image: OmeZarrImage, baseLevel: number): { level: OmeZarrImage['levels'][number]; index: number }[] {
+  const base = image.levels[baseLevel]!;
+  return image.levels
+    .map((level, index) => ({ level, index }))
+    .filter(({ level }) => level.voxelSize.every((mm, a) => mm < base.voxelSize[a]! - 1e-9))
+    .sort((a, b) => a.level.voxelSize[0] - b.level.voxelSize[0]);
+}
+
 /** Whether a volume of `dims` fits the renderer (its 3D texture side, or a mosaic without box filtering). */
 export type FitsRenderer = (dims: [number, number, number]) => boolean;
 
@@ -110,11 +119,7 @@ export function detailLevelFor(
   fits: FitsRenderer,
   marginFraction = 0.15,
 ): { levelIndex: number; box: VoxelBox } | null {
-  const base = image.levels[baseLevel]!;
-  const finer = image.levels
-    .map((level, index) => ({ level, index }))
-    .filter(({ level }) => level.voxelSize.every((mm, a) => mm < base.voxelSize[a]! - 1e-9))
-    .sort((a, b) => a.level.voxelSize[0] - b.level.voxelSize[0]);
+  const finer = finerLevels(image, baseLevel);
   const grown = [0, 1, 2].map((a) => (world.max[a]! - world.min[a]!) * marginFraction);
   for (const { level, index } of finer) {
     for (const margin of [grown, [0, 0, 0]]) {
