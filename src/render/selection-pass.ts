@@ -7,7 +7,7 @@
 import * as twgl from 'twgl.js';
 import selectionVert from '../../glsl/selection.vert';
 import selectionFrag from '../../glsl/selection.frag';
-import { voxelHoldsLabel, type Region, type RegionShape, type SelectionTracts } from '../tracts/selection.js';
+import { labelMask as labelVoxels, type Region, type RegionShape, type SelectionTracts } from '../tracts/selection.js';
 import { fromRowMajor } from '../scene/camera.js';
 import type { GpuResourceRegistry } from './gpu-resources.js';
 import { disableAttributes, trackedBuffer, trackedProgram } from './twgl-tracking.js';
@@ -181,8 +181,8 @@ export class SelectionPass {
     if (cached?.labels === key) return cached;
     if (cached) this.registry.release(cached.texture);
     const [nx, ny, nz] = [volume.dims[0] ?? 1, volume.dims[1] ?? 1, volume.dims[2] ?? 1];
-    const inside = new Uint8Array(nx * ny * nz);
-    for (let v = 0; v < inside.length; v++) inside[v] = voxelHoldsLabel(volume, v, labels) ? 1 : 0;
+    // No voxel holding the labels: an all-zero mask.
+    const inside = labelVoxels(volume, labels)?.inside ?? new Uint8Array(nx * ny * nz);
     const mask = { labels: key, texture: this.labelTexture(inside, [nx, ny, nz]) };
     this.labelMasks.set(volume, mask);
     return mask;
