@@ -95,7 +95,7 @@ export class TractLayer {
       inflatesItself: true,
       isParsed: isTractogram,
       parse: async ([bytes], urls) => {
-        const packing = packingOf(this.style);
+        const packing = this.packing();
         const { tracts, geometry, problems } = await parseTractsOffPage(bytes!, packing, host.ownsBytes(urls));
         this.prepacked.set(tracts, { geometry, problems, packing });
         return tracts;
@@ -167,7 +167,7 @@ export class TractLayer {
    * picture brings the tracts shown before it back.
    */
   private async streamTracts(chunks: AsyncIterable<Uint8Array>, context: StreamContext): Promise<Tractogram> {
-    const packing = packingOf(this.style);
+    const packing = this.packing();
     const before = this.tracts;
     let partial = false;
     try {
@@ -270,15 +270,20 @@ export class TractLayer {
     this.scalarLoader.abort();
   }
 
+  /** What the style packs, cut to the GPU memory budget where it is packed. */
+  private packing(): TractPacking {
+    return { ...packingOf(this.style), budget: { bytes: this.host.gpuBudgetBytes, pulled: pullsSegments(this.style) } };
+  }
+
   setTracts(tracts: Tractogram | null): void {
     let geometry: FibreGeometry | null = null;
-    const packing = packingOf(this.style);
+    const packing = this.packing();
     const selection = tracts ? this.host.selectionFor(this, tracts) : null;
     if (tracts) {
       const early = this.prepacked.get(tracts);
       this.prepacked.delete(tracts);
       const result = early && samePacking(early.packing, packing) ? early : packTracts(tracts, packing, this.files);
-      geometry = this.withinBudget(result.geometry, true);
+      geometry = this.withinBudget(result.geometry, tracts, true);
       for (const problem of result.problems) this.report(this, { code: problem.code, attribute: 'color', message: problem.message });
     } else {
       this.fit = null;
@@ -312,22 +317,26 @@ export class TractLayer {
 
   /** The tracts packed again with the current style (no events: they fired when first packed). */
   private repack(): FibreGeometry | null {
-    return this.tracts ? this.withinBudget(packTracts(this.tracts, packingOf(this.style), this.files).geometry, false) : null;
+    return this.tracts ? this.withinBudget(packTracts(this.tracts, this.packing(), this.files).geometry, this.tracts, false) : null;
   }
 
   /**
    * The packed tracts cut to the GPU memory budget: the first tracts in fraction-hash order (a uniform
-   * random subset; a larger budget keeps a superset) whose buffers fit. With `announce`, a cut that
-   * differs from the last one fires `gpu-budget`.
+   * random subset; a larger budget keeps a superset) whose buffers fit. Tracts already cut where they
+   * were packed (the parse worker) keep their cut if it was to this budget, else `tracts` are packed
+   * again. With `announce`, a cut that differs from the last one fires `gpu-budget`.
    */
-  private withinBudget(geometry: FibreGeometry, announce: boolean): FibreGeometry {
+  private withinBudget(packed: FibreGeometry, tracts: Tractogram, announce: boolean): FibreGeometry {
     const pulled = pullsSegments(this.style);
     const budget = this.host.gpuBudgetBytes;
+    const cut = packed.budgetCut;
+    const geometry = cut && (cut.budget.bytes !== budget || cut.budget.pulled !== pulled) ? packTracts(tracts, this.packing(), this.files).geometry : packed;
+    const of = geometry.budgetCut?.of ?? geometry.tractCount;
     const kept = tractsWithinBudget(geometry, budget, pulled);
     const previous = this.fit;
-    this.fit = { kept, of: geometry.tractCount, gpuBytes: fibreGpuBytes(geometry, kept, pulled), pulled, budget };
-    if (announce && kept < geometry.tractCount && (previous?.kept !== kept || previous.of !== geometry.tractCount)) {
-      const detail = { layer: 'tracts', kept, of: geometry.tractCount, gpuMb: this.fit.gpuBytes / 2 ** 20, budgetMb: budget / 2 ** 20, ...(this.element ? { target: this.element } : {}) };
+    this.fit = { kept, of, gpuBytes: fibreGpuBytes(geometry, kept, pulled), pulled, budget };
+    if (announce && kept < of && (previous?.kept !== kept || previous.of !== of)) {
+      const detail = { layer: 'tracts', kept, of, gpuMb: this.fit.gpuBytes / 2 ** 20, budgetMb: budget / 2 ** 20, ...(this.element ? { target: this.element } : {}) };
       this.host.dispatchEvent(new CustomEvent('gpu-budget', { detail }));
     }
     return geometryPrefix(geometry, kept);

@@ -4,7 +4,7 @@ import { testHooks } from '../test-hooks.js';
 import { placedPoints, regionSelection, type Placement, type Region } from '../tracts/selection.js';
 import type { TractPacking } from '../tracts/tract-layer-style.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
-import type { MosaicCut, PackedTracts, ParseReply, ParseRequest, SelectRequest, StreamRequest, WireRegion } from './protocol.js';
+import { packedBuffers, type MosaicCut, type PackedTracts, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest, type WireRegion } from './protocol.js';
 import { streamPackedTracts, type StreamTractsCallbacks } from './stream-tracts.js';
 
 /** A worker that has not said it is ready by then is given up (the page parses itself). */
@@ -264,6 +264,21 @@ export async function parseVolumeOffPage(bytes: Uint8Array, owned: boolean, cut:
   return reply.volume;
 }
 
+/**
+ * Bytes of packed tract buffers (the FibreGeometry arrays, not the tractogram's points) the page has
+ * received from the parse worker since it started: what tests read to check that the worker sends
+ * only what the GPU keeps (a layer cut to its budget where it is packed).
+ */
+export const workerTraffic = { geometryBytes: 0 };
+
+/** Counts a packed reply's buffer bytes in workerTraffic. */
+function received(packed: PackedTracts): PackedTracts {
+  const { points, offsets } = packed.tracts;
+  const tractogram = new Set([points.buffer, offsets.buffer]);
+  for (const buffer of packedBuffers(packed)) if (!tractogram.has(buffer)) workerTraffic.geometryBytes += buffer.byteLength;
+  return packed;
+}
+
 /** Inflates, parses and packs a tractogram (a file's bytes, gzip or not) for the GPU in the parse worker, or here when there is none. */
 export async function parseTractsOffPage(bytes: Uint8Array, packing: TractPacking, owned = false): Promise<PackedTracts> {
   const worker = await parseWorker();
@@ -275,7 +290,7 @@ export async function parseTractsOffPage(bytes: Uint8Array, packing: TractPackin
   lastParseThread = 'worker';
   if (!reply.ok) throw errorFrom(reply);
   if (!('packed' in reply)) throw new Error('the parse worker answered a tracts request with a volume');
-  return reply.packed;
+  return received(reply.packed);
 }
 
 /**
@@ -298,10 +313,10 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
   const stream = worker.openStream(
     packing,
     (reply) => {
-      if ('partial' in reply) callbacks.onPartial?.(reply.partial);
+      if ('partial' in reply) callbacks.onPartial?.(received(reply.partial));
       else if ('streamlines' in reply) callbacks.onProgress?.(reply.streamlines);
       else if (!reply.ok) settle.reject(errorFrom(reply));
-      else if ('packed' in reply) settle.resolve(reply.packed);
+      else if ('packed' in reply) settle.resolve(received(reply.packed));
       else settle.reject(new Error('the parse worker answered a tracts stream with a volume'));
       return 'ok' in reply;
     },

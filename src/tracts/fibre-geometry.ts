@@ -1,3 +1,4 @@
+import type { GpuBudget } from './tract-layer-style.js';
 import type { Tractogram } from '../loaders/types.js';
 import { fractionHash, randomTractColour } from './tract-hash.js';
 
@@ -78,6 +79,14 @@ export interface FibreGeometry {
   tractCount: number;
   lengthsMm: Float32Array;
   sourceStreamline: Uint32Array;
+  /** Set when these are the first tracts of a packing cut to a GPU memory budget (src/tracts/gpu-budget.ts, cutToBudget). */
+  budgetCut?: BudgetCut;
+}
+
+/** What a packing cut to a GPU memory budget kept: `tractCount` of the `of` tracts it packed, for `budget`. */
+export interface BudgetCut {
+  of: number;
+  budget: GpuBudget;
 }
 
 /** A scalar colouring's values, summarised. */

@@ -2,6 +2,7 @@
 // (fibre-geometry.ts), so the first k of them are a uniform random subset that does not depend on the
 // budget's size (a larger budget keeps a superset), and their buffers are prefixes of the packed ones.
 import { FIBRE_VERTEX_BYTES, PADDING_VERTICES, type FibreGeometry } from './fibre-geometry.js';
+import type { GpuBudget } from './tract-layer-style.js';
 
 /** What the byte count reads of a packed layer (its starts survive when the packed arrays are dropped). */
 type BudgetGeometry = Pick<FibreGeometry, 'vertexStarts' | 'simplifiedVertexStarts' | 'lineStarts' | 'simplifiedStarts' | 'scalarInfo' | 'tractCount'>;
@@ -69,6 +70,16 @@ export function geometryPrefix(g: FibreGeometry, tracts: number): FibreGeometry 
     lengthsMm: g.lengthsMm.slice(0, tracts),
     sourceStreamline: g.sourceStreamline.slice(0, tracts),
   };
+}
+
+/**
+ * The first tracts of a packed layer that fit `budget`, as a packed layer of their own that says what
+ * it was cut from (`budgetCut`); the layer itself when all of it fits. Cutting where the tracts are
+ * packed (the parse worker) keeps the rest from ever reaching the page.
+ */
+export function cutToBudget(g: FibreGeometry, budget: GpuBudget): FibreGeometry {
+  const kept = tractsWithinBudget(g, budget.bytes, budget.pulled);
+  return kept < g.tractCount ? { ...geometryPrefix(g, kept), budgetCut: { of: g.tractCount, budget } } : g;
 }
 
 /** The padding, `vertices` vertices of `stride` elements, and the end padding as the packer writes it. */

@@ -193,6 +193,18 @@ export interface TractPacking {
   /** Baked vertex colours: direction (also for local and CSS colours) or random; or the scalar source. */
   bake: 'direction' | 'random' | `scalar:${ScalarSource}:${string}`;
   groups: string;
+  /**
+   * Cut the packed tracts to this GPU memory budget where they are packed (the parse worker), so that
+   * only what the GPU keeps comes to the page (src/tracts/gpu-budget.ts, cutToBudget). Not part of
+   * samePacking: a cut geometry says which budget it was cut to.
+   */
+  budget?: GpuBudget;
+}
+
+/** A GPU memory budget for a tract layer: its bytes, and whether the style draws pulled segments (their texture copy counts). */
+export interface GpuBudget {
+  bytes: number;
+  pulled: boolean;
 }
 
 /** The packing a style needs. */

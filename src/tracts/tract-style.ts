@@ -3,6 +3,7 @@ import type { TrackScalars, Tractogram, TrxTractogram } from '../loaders/types.j
 import { LoaderError } from '../loaders/errors.js';
 import { buildFibreGeometry, type FibreGeometry, type FibreGeometryOptions, type TractColouring } from './fibre-geometry.js';
 import type { TractPacking } from './tract-layer-style.js';
+import { cutToBudget } from './gpu-budget.js';
 
 /** Values from the files a `weights:URL` or `tsf:URL` colour names, once loaded. */
 export interface ScalarFiles {
@@ -103,8 +104,9 @@ function fileName(url: string): string {
   return url.split(/[/?#]/).filter(Boolean).pop() ?? url;
 }
 
-/** The tracts packed for the GPU as `packing` asks, and what could not be honoured. */
+/** The tracts packed for the GPU as `packing` asks (cut to its budget, if it has one), and what could not be honoured. */
 export function packTracts(tracts: Tractogram, packing: TractPacking, files: ScalarFiles = {}): { geometry: FibreGeometry; problems: StyleIssue[] } {
   const style = resolveTractStyle(tracts, packing, files);
-  return { geometry: buildFibreGeometry(tracts, style.options), problems: style.problems };
+  const geometry = buildFibreGeometry(tracts, style.options);
+  return { geometry: packing.budget ? cutToBudget(geometry, packing.budget) : geometry, problems: style.problems };
 }

@@ -7,6 +7,7 @@ import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail, GpuBudgetEventDetail } from '../../src/events.js';
 import type { BvvTracts } from '../../src/layers/bvv-tracts.js';
+import { lastParseThread, workerTraffic } from '../../src/parse/client.js';
 import { difference, expectSameAsGpu, mountViewer, unmountAll, viewerPixels } from './support/images.js';
 
 const TRACTS = '/shared-data/tracts/synthetic_10k.trk';
@@ -64,6 +65,23 @@ describe('gpu-memory-budget', function () {
     expect(cut.layer.summary!.budget).to.equal(null);
     expect(cut.layer.summary!.drawn).to.equal(all.drawn);
     expectSameAsGpu(back, wholePixels, SAME_SCENE, 'budget lifted vs whole');
+  });
+
+  it('the parse worker sends only the tracts the budget keeps', async () => {
+    const before = workerTraffic.geometryBytes;
+    const whole = await layerViewer({});
+    expect(lastParseThread).to.equal('worker');
+    const wholeBytes = workerTraffic.geometryBytes - before;
+    expect(wholeBytes).to.be.at.least(whole.layer.summary!.gpuMb * 2 ** 20 * 0.9);
+
+    const start = workerTraffic.geometryBytes;
+    const cut = await layerViewer({ 'gpu-memory-budget': '2' });
+    expect(cut.layer.summary!.budget!.kept).to.be.below(cut.layer.summary!.budget!.of);
+    // The whole file's cut, and a partial picture's if one was shown (each cut to 2 MB), with their
+    // per-tract tables (hashes, starts, lengths: 28 bytes a tract kept).
+    const sent = workerTraffic.geometryBytes - start;
+    expect(sent).to.be.above(0).and.at.most(2 * (2 * 2 ** 20 + 28 * cut.layer.summary!.budget!.kept));
+    expect(sent).to.be.below(wholeBytes / 3);
   });
 
   it('the controls panel says what the budget kept; tubes (a texture copy on WebGL2) keep fewer', async () => {

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { test } from 'node:test';
 import { parseTrk } from '../../../src/loaders/trk.js';
 import { FIBRE_VERTEX_BYTES, PADDING_VERTICES, vertexSelection, type FibreGeometry } from '../../../src/tracts/fibre-geometry.js';
-import { DEFAULT_GPU_BUDGET_MB, fibreGpuBytes, geometryPrefix, gpuBudgetBytes, tractsWithinBudget } from '../../../src/tracts/gpu-budget.js';
+import { DEFAULT_GPU_BUDGET_MB, cutToBudget, fibreGpuBytes, geometryPrefix, gpuBudgetBytes, tractsWithinBudget } from '../../../src/tracts/gpu-budget.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, packingOf } from '../../../src/tracts/tract-layer-style.js';
 import { packTracts } from '../../../src/tracts/tract-style.js';
 import { readShared } from '../../helpers/shared-data.js';
@@ -58,6 +58,24 @@ test('geometryPrefix: the first k tracts\' buffers, padded as packed; its bytes 
   const everything = new Uint8Array(tracts.offsets.length - 1).fill(1);
   assert.equal(vertexSelection(prefix, prefix.vertexStarts, everything).length, prefix.vertexCount);
   assert.equal(geometryPrefix(packed, packed.tractCount), packed);
+});
+
+test('cutToBudget (packing with a budget, as the parse worker does): the prefix that fits, saying what it was cut from', () => {
+  const whole = fibreGpuBytes(packed);
+  const budget = { bytes: Math.floor(whole * 0.3), pulled: false };
+  const kept = tractsWithinBudget(packed, budget.bytes);
+  const cut = packTracts(tracts, { ...packingOf(style), budget }).geometry;
+  assert.deepEqual(cut.budgetCut, { of: packed.tractCount, budget });
+  assert.equal(cut.tractCount, kept);
+  const prefix = geometryPrefix(packed, kept);
+  for (const key of ['vertices', 'lineIndices', 'simplifiedLines', 'simplifiedVertices', 'scalars', 'tractHashes', 'vertexStarts', 'sourceStreamline'] as const) {
+    assert.deepEqual(cut[key], prefix[key], key);
+  }
+  assert.ok(fibreGpuBytes(cut) <= budget.bytes);
+  // The pulled copy counts: fewer kept for the same bytes.
+  assert.ok(cutToBudget(packed, { ...budget, pulled: true }).tractCount < kept);
+  // All of it fits: the packed layer itself, no cut said.
+  assert.equal(cutToBudget(packed, { bytes: whole, pulled: false }), packed);
 });
 
 test('gpuBudgetBytes: MB as given; 0 is 1024 MB, or a quarter of the device memory when smaller', () => {
