@@ -12,6 +12,7 @@
  * @property {number} [frames]      measured frames for this case (default: run.mjs's MEASURED_FRAMES)
  * @property {number} [runTimeoutMs]  longest one engine may take on this case (default: run.mjs's RUN_TIMEOUT_MS)
  * @property {number} longestDimVoxels  largest of the volume's dims; the "one sample per voxel" step count
+ * @property {string[]} [engines]  only these engine ids run on this case (default: every engine whose `cases` allow it)
  */
 
 /** @type {BenchCase[]} */
@@ -46,6 +47,20 @@ export const CASES = [
     frames: 5,
     // Tubes of 7.16M points take minutes to build (NiiVue) and tens of seconds a frame here.
     runTimeoutMs: 1_200_000,
+  },
+  {
+    // make_synthetic_tracts.py --n 1000000 (issue 16; bench/prepare-scale.mjs makes it too): 823 MB,
+    // 71.6M points. Our default GPU memory budget (1 GB) keeps 59 % of it. NiiVue, the paper's
+    // setting, and the full-detail reference only: each load takes minutes (NiiVue's) and each frame
+    // seconds.
+    id: 'mni-t1-1m',
+    label: 'MNI152 T1 + 1M tracts (71.6M points, .trk)',
+    volume: 'volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz',
+    generatedTracts: 'synthetic_1m.trk',
+    longestDimVoxels: 233,
+    frames: 3,
+    runTimeoutMs: 1_800_000,
+    engines: ['niivue', 'ours-s50', 'ours-reference'],
   },
 ];
 

@@ -176,7 +176,8 @@ function ensureGenerated(caseDef) {
   const target = join(GENERATED_DIR, caseDef.generatedTracts);
   if (existsSync(target)) return null;
   const script = join(sharedDataDir(ROOT), 'make_synthetic_tracts.py');
-  const n = Number(/(\d+)k/.exec(caseDef.generatedTracts)?.[1]) * 1000;
+  const [, count, unit] = /(\d+)([km])/.exec(caseDef.generatedTracts) ?? [];
+  const n = Number(count) * (unit === 'm' ? 1_000_000 : 1000);
   mkdirSync(GENERATED_DIR, { recursive: true });
   const out = target.replace(/\.trk$/, '');
   console.log(`generating ${target} (${n} streamlines) with ${script} ...`);
@@ -464,13 +465,14 @@ async function main() {
     for (const caseDef of cases) {
       const generationError = ensureGenerated(caseDef);
       if (generationError) console.warn(generationError);
-      const timed = engines.filter((e) => !e.qualityReference && (!e.cases || e.cases.includes(caseDef.id)));
+      const runsHere = (e) => (!e.cases || e.cases.includes(caseDef.id)) && (!caseDef.engines || caseDef.engines.includes(e.id));
+      const timed = engines.filter((e) => !e.qualityReference && runsHere(e));
       const frames = caseDef.frames && args.frames === MEASURED_FRAMES ? caseDef.frames : args.frames;
       for (let pass = 0; pass < args.repeats; pass++) {
         // Alternate the order so that a burst of outside load does not always hit the same engine.
         // The quality reference runs once, last: only its picture is used.
         const order = pass % 2 ? [...timed].reverse() : timed;
-        if (pass === args.repeats - 1) order.push(...engines.filter((e) => e.qualityReference && (!e.cases || e.cases.includes(caseDef.id))));
+        if (pass === args.repeats - 1) order.push(...engines.filter((e) => e.qualityReference && runsHere(e)));
         for (const engine of order) {
           const t = performance.now();
           const run = await runOne(browser, baseUrl, caseDef, engine, engine.qualityReference ? 1 : frames);

@@ -22,6 +22,8 @@ const CASES = [
   { id: '10k', file: join(sharedDataDir(ROOT), 'tracts', 'synthetic_10k.trk') },
   { id: '100k', file: GENERATED.map((d) => join(d, 'synthetic_100k.trk')).find((f) => existsSync(f)), make: 'npm run bench (bench/run.mjs generates it)' },
   { id: '1m', file: GENERATED.map((d) => join(d, 'synthetic_1m.trk')).find((f) => existsSync(f)), make: 'node --import tsx bench/prepare-scale.mjs' },
+  // The same streamlines as TRX (float16 positions, stored zip), as bench/prepare-scale.mjs writes them.
+  { id: '1m-trx', file: GENERATED.map((d) => join(d, 'synthetic_1m_f16.trx')).find((f) => existsSync(f)), make: 'node --import tsx bench/prepare-scale.mjs' },
 ];
 const only = process.argv.find((a) => a.startsWith('--only='))?.slice(7).split(',');
 /** --shots: the largest case's first and last pictures (streamed) into docs/images/ for docs/large-data.md. */
