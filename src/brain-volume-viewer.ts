@@ -915,7 +915,7 @@ export class BrainVolumeViewer extends LitElement {
       labels ? (output) => meshes.drawLabels(output, frame.camera.worldToClip, this.layers.transforms.network, ratio) : undefined,
     );
     if (!drawn || !gpu.kind) return 'deferred';
-    const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind, quality: scale < 1 ? 'interactive' : 'full', scale, tracts: this.layers.tractsDrawn(frame.tracts) };
+    const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind, quality: scale < 1 ? 'interactive' : 'full', scale, tracts: this.layers.tractsDrawn(frame.tracts), saturated: frame.tracts.some((state) => state.saturated) };
     // A draft is followed by the full picture once the user stops (renderComplete waits for it).
     if (scale < 1) this.scheduler.requestFrameAfter(this.drafts.refineDelayMs());
     // A settled view of an OME-Zarr `src` too large to show whole: the detail region it needs (renderComplete waits for it).

@@ -95,6 +95,11 @@ export interface RenderEventDetail {
    * than the minimum length, and the regions' unselected ones).
    */
   tracts: number;
+  /**
+   * A refined frame drew fewer tracts than `fraction` and `max-tracts` ask for because their lines
+   * saturate the pixels they cover (`tract-detail="auto"`; `"full"` draws them all).
+   */
+  saturated: boolean;
 }
 
 /** The user moved the slices (keys, a plane's edge, the panel, a pick): the new crossing point and the plane moved. */

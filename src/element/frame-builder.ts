@@ -1,7 +1,9 @@
 import { DEFAULT_OPACITY, DEFAULT_STEPS, MAX_STEPS } from '../limits.js';
 import type { FrameState, RenderMode } from '../render/frame-state.js';
 import { colormapByName, type ColormapName } from '../colour/colormaps.js';
-import { cameraMatrices, type SceneBounds } from '../scene/camera.js';
+import { vec4 } from 'gl-matrix';
+import { cameraMatrices, type CameraMatrices, type SceneBounds } from '../scene/camera.js';
+import { SATURATION_OVERDRAW } from '../tracts/fibre-geometry.js';
 import { parseWindow } from '../volume/intensity-window.js';
 import { finiteOr, parseHexColour, parsePair } from './attributes.js';
 import { CutSettings } from './cut-settings.js';
@@ -97,7 +99,12 @@ export function buildFrameState(
     background: parseHexColour(view.background, BLACK),
     volume: view.hideVolume ? null : volume,
     sliceSource: volume,
-    tracts: layers.tractFrameStates(view.hideTracts, view.tractDetail === 'full', draft),
+    tracts: layers.tractFrameStates(
+      view.hideTracts,
+      view.tractDetail === 'full',
+      draft,
+      draft || view.tractDetail === 'full' ? null : (box) => saturationBudgetMm(box, camera, sizePx),
+    ),
     meshes: [
       ...layers.meshes.frameStates(meshes).filter((state) => !(state.key === MeshLayers.networkKey ? view.hideNetwork : view.hideSurfaces)),
       ...layers.regionFrameStates(),
@@ -105,4 +112,30 @@ export function buildFrameState(
     cuts: cutSettings.cuts(view, bounds.center),
     overlays: layers.overlayFrameStates(),
   };
+}
+
+/**
+ * The summed tract length (mm) whose lines cover a box's area on screen SATURATION_OVERDRAW times: the
+ * pixels of the box's projected corners' bounding rectangle (clipped to the viewport) over the pixels a
+ * millimetre spans at the box's centre. Infinity when a corner is at or behind the eye's plane (the
+ * camera is inside or at the box): no cap.
+ */
+export function saturationBudgetMm(box: { min: readonly number[]; max: readonly number[] }, camera: CameraMatrices, [widthPx, heightPx]: readonly [number, number]): number {
+  const corner = vec4.create();
+  let [x0, y0, x1, y1] = [Infinity, Infinity, -Infinity, -Infinity];
+  for (let c = 0; c < 8; c++) {
+    vec4.set(corner, c & 1 ? box.max[0]! : box.min[0]!, c & 2 ? box.max[1]! : box.min[1]!, c & 4 ? box.max[2]! : box.min[2]!, 1);
+    vec4.transformMat4(corner, corner, camera.worldToClip);
+    if (!(corner[3] > 0)) return Infinity;
+    x0 = Math.min(x0, corner[0] / corner[3]);
+    x1 = Math.max(x1, corner[0] / corner[3]);
+    y0 = Math.min(y0, corner[1] / corner[3]);
+    y1 = Math.max(y1, corner[1] / corner[3]);
+  }
+  const areaPx = Math.max(0, Math.min(1, x1) - Math.max(-1, x0)) * Math.max(0, Math.min(1, y1) - Math.max(-1, y0)) * (widthPx / 2) * (heightPx / 2);
+  const centre = vec4.fromValues((box.min[0]! + box.max[0]!) / 2, (box.min[1]! + box.max[1]!) / 2, (box.min[2]! + box.max[2]!) / 2, 1);
+  vec4.transformMat4(centre, centre, camera.view);
+  if (!(centre[2] < 0)) return Infinity;
+  const pxPerMm = (camera.projection[5]! * heightPx) / 2 / -centre[2];
+  return (SATURATION_OVERDRAW * areaPx) / pxPerMm;
 }

@@ -9,7 +9,7 @@ import type { ViewerSlot } from '../render/viewer-slot.js';
 import { mat4 } from 'gl-matrix';
 import { boundsOfBox, mappedBox } from '../scene/volume-space.js';
 import type { SceneBounds } from '../scene/camera.js';
-import { tractsShown, type FibreGeometry, type TractColouring } from '../tracts/fibre-geometry.js';
+import { lengthSums, saturatedTracts, tractsShown, type FibreGeometry, type TractColouring } from '../tracts/fibre-geometry.js';
 import {
   DEFAULT_TRACT_STYLE,
   applyTractAttributes,
@@ -295,6 +295,7 @@ export class TractLayer {
     this.selection = selection;
     this.packed = tracts ? packing : null;
     this.fibres = geometry ? withoutPackedArrays(geometry) : null;
+    this.lengthSums = geometry ? lengthSums(geometry.lengthsMm) : null;
     this.updateElement();
     this.host.requestFrame();
   }
@@ -388,14 +389,25 @@ export class TractLayer {
     return this.style.range ?? [info.low, info.high];
   }
 
-  /** This frame's state of the layer, or null when nothing of it is drawn. */
-  frameState(globallyHidden: boolean, fullDetail: boolean, draft: boolean): TractFrameState | null {
+  /** Running sums of the drawn tracts' lengths, for the saturation cap. */
+  private lengthSums: Float64Array | null = null;
+
+  /**
+   * This frame's state of the layer, or null when nothing of it is drawn. `saturation`: in a refined
+   * frame with `tract-detail="auto"`, the summed length (mm) that saturates a box's pixels
+   * (saturationBudgetMm): the tracts shown are cut to it (SATURATION_OVERDRAW), unless regions, a
+   * threshold or a minimum length hide some of them (the density they leave is not known here).
+   */
+  frameState(globallyHidden: boolean, fullDetail: boolean, draft: boolean, saturation: ((box: { min: number[]; max: number[] }) => number) | null = null): TractFrameState | null {
     const fibres = this.fibres;
     if (!fibres || fibres.tractCount === 0 || this.style.hidden || globallyHidden || this.style.opacity <= 0) return null;
-    const shown = tractsShown(fibres, this.style.fraction, this.style.maxTracts);
-    if (shown === 0) return null;
+    const asked = tractsShown(fibres, this.style.fraction, this.style.maxTracts);
+    if (asked === 0) return null;
+    const style = this.style;
+    const box = saturation && this.lengthSums && this.selection === null && style.threshold === null && style.minLengthMm <= 0 ? this.worldBox() : null;
+    const shown = box ? saturatedTracts(this.lengthSums!, asked, saturation!(box)) : asked;
     const range = this.scalarRange();
-    return { key: this.key, style: this.style, tractsShown: shown, scalarRange: range, fullDetail, draft };
+    return { key: this.key, style, tractsShown: shown, saturated: shown < asked, scalarRange: range, fullDetail, draft };
   }
 
   /** The box of the tracts in the world (transform and offset applied), or null. */

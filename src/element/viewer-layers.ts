@@ -272,7 +272,6 @@ export class ViewerLayers {
     return this.drawnVolume ? volumeFrames(this.drawnVolume) : 0;
   }
 
-  /** `frame`: shows that frame of the volume (uploading it alone); one past the last is refused and the frame on show stays. */
   /** Streamlines a frame of these tract states draws: those shown, or in a draft the draft's cap (the fibre pass's rule). */
   tractsDrawn(states: readonly TractFrameState[]): number {
     let drawn = 0;
@@ -708,9 +707,9 @@ export class ViewerLayers {
     this.host.requestFrame();
   }
 
-  /** This frame's tract layers. */
-  tractFrameStates(hideTracts: boolean, fullDetail: boolean, draft: boolean): TractFrameState[] {
-    return this.tractLayers.map((layer) => layer.frameState(hideTracts, fullDetail, draft)).filter((s): s is TractFrameState => s !== null);
+  /** This frame's tract layers (`saturation`: see TractLayer.frameState). */
+  tractFrameStates(hideTracts: boolean, fullDetail: boolean, draft: boolean, saturation: ((box: { min: number[]; max: number[] }) => number) | null = null): TractFrameState[] {
+    return this.tractLayers.map((layer) => layer.frameState(hideTracts, fullDetail, draft, saturation)).filter((s): s is TractFrameState => s !== null);
   }
 
   setSurfaces(surfaces: Surface[], overlays: Float32Array[]): void {

@@ -89,8 +89,10 @@ export interface TractFrameState {
   /** Its buffers in the viewer's slot. */
   key: string;
   style: TractLayerStyle;
-  /** Tracts drawn: the first this many of the buffers (fraction and max-tracts). */
+  /** Tracts drawn: the first this many of the buffers (fraction and max-tracts, and the saturation cap). */
   tractsShown: number;
+  /** The saturation cap drew fewer than fraction and max-tracts ask for (fibre-geometry.ts, SATURATION_OVERDRAW). */
+  saturated: boolean;
   /** The colour range of a scalar colouring, else null. */
   scalarRange: [number, number] | null;
   /** `tract-detail="full"`: never the simplified tracts. */

@@ -401,6 +401,34 @@ export function tractsInFrame(state: { tractsShown: number; draft: boolean }, dr
   return state.draft ? Math.min(state.tractsShown, draftCap) : state.tractsShown;
 }
 
+/**
+ * A refined frame with `tract-detail="auto"` draws at most the first tracts (in fraction-hash order: a
+ * uniform random subset, so the density of every bundle keeps its proportions) whose summed length,
+ * projected, covers the tracts' area on screen this many times over. Beyond that the pixels are
+ * saturated: each is covered by hundreds of lines, the nearest of which it shows.
+ */
+export const SATURATION_OVERDRAW = 256;
+
+/** Running sums of the tracts' lengths (tractCount + 1 entries, mm): what saturatedTracts searches. */
+export function lengthSums(lengthsMm: Float32Array): Float64Array {
+  const sums = new Float64Array(lengthsMm.length + 1);
+  for (let i = 0; i < lengthsMm.length; i++) sums[i + 1] = sums[i]! + lengthsMm[i]!;
+  return sums;
+}
+
+/** Most of the first `shown` tracts whose summed length (from lengthSums) is at most `budgetMm`; at least one. */
+export function saturatedTracts(sums: Float64Array, shown: number, budgetMm: number): number {
+  if (!(sums[shown]! > budgetMm)) return shown;
+  let lo = 1;
+  let hi = shown;
+  while (lo < hi) {
+    const mid = (lo + hi + 1) >>> 1;
+    if (sums[mid]! <= budgetMm) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
+}
+
 /** Tracts of the simplified buffer an interactive draft draws: as many as fit DRAFT_SEGMENT_BUDGET segments. */
 export function draftTracts(geometry: Pick<FibreGeometry, 'simplifiedStarts' | 'tractCount'>): number {
   const starts = geometry.simplifiedStarts;

@@ -2,11 +2,12 @@
 // layers left out), from real ViewerLayers in Node (no GPU slot).
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import { buildFrameState, type ViewSettings } from '../../../src/element/frame-builder.js';
+import { buildFrameState, saturationBudgetMm, type ViewSettings } from '../../../src/element/frame-builder.js';
 import { ViewerLayers } from '../../../src/element/viewer-layers.js';
 import { DEFAULT_OPACITY, MAX_STEPS } from '../../../src/limits.js';
 import { parseVolume } from '../../../src/loaders/index.js';
 import { cameraMatrices } from '../../../src/scene/camera.js';
+import { SATURATION_OVERDRAW } from '../../../src/tracts/fibre-geometry.js';
 import { readShared } from '../../helpers/shared-data.js';
 
 const VIEW: ViewSettings = {
@@ -66,4 +67,25 @@ test('the camera frames the volume at the aspect of the size; zoom 0 draws as MI
   assert.deepEqual(frame.background, [1, 0, 0]);
   assert.deepEqual(frame.tracts, [], 'no tracts loaded');
   assert.deepEqual(frame.meshes, []);
+});
+
+test('saturationBudgetMm: SATURATION_OVERDRAW times the box\'s pixels on screen, in mm at its centre; Infinity with the eye in the box', () => {
+  const box = { min: [-50, -50, -50], max: [50, 50, 50] };
+  const bounds = { center: [0, 0, 0] as [number, number, number], radius: 87, fitRadius: 87 };
+  const camera = cameraMatrices({ azimuthDeg: 0, elevationDeg: 0, zoom: 1 }, bounds, 1);
+  const budget = saturationBudgetMm(box, camera, [200, 200]);
+  // The box's front face spans about s px a side at the near face, less at the centre's depth: the
+  // budget lies between the centre face's pixels and the bounding rectangle's, over px per mm at the centre.
+  const eyeDistance = Math.hypot(...camera.eye);
+  const pxPerMm = (camera.projection[5]! * 100) / eyeDistance;
+  const centreFacePx = (100 * pxPerMm) ** 2;
+  assert.ok(budget >= (SATURATION_OVERDRAW * centreFacePx) / pxPerMm, `${budget}`);
+  assert.ok(budget <= (SATURATION_OVERDRAW * 200 * 200) / pxPerMm, `${budget}`);
+  // Twice the pixels (a canvas twice as wide and tall, the same view): four times the area, twice the px per mm.
+  const larger = saturationBudgetMm(box, camera, [400, 400]);
+  assert.ok(Math.abs(larger / budget - 2) < 1e-9, `${larger / budget}`);
+  // Zoomed in until the eye is inside the box: no cap.
+  const inside = cameraMatrices({ azimuthDeg: 0, elevationDeg: 0, zoom: 50 }, bounds, 1);
+  assert.ok(Math.hypot(...inside.eye) < 50 * Math.sqrt(3));
+  assert.equal(saturationBudgetMm(box, inside, [200, 200]), Infinity);
 });

@@ -10,6 +10,8 @@ import {
   buildFibreGeometry,
   draftTracts,
   keptPoints,
+  lengthSums,
+  saturatedTracts,
   lineChunks16,
   tractsShown,
   vertexSelection,
@@ -216,6 +218,26 @@ test('drafts: the first tracts of the simplified buffer, as many as fit the segm
   // A small tractogram is drawn whole in drafts.
   const small = buildFibreGeometry(parseTrk(readShared('tracts/tracks300.trk')));
   assert.equal(draftTracts(small), small.tractCount);
+});
+
+test('saturatedTracts: the most first tracts whose summed length fits the budget (at least one); lengthSums are the running sums', () => {
+  const g = buildFibreGeometry(parseTrk(readShared('tracts/synthetic_10k.trk')));
+  const sums = lengthSums(g.lengthsMm);
+  assert.equal(sums.length, g.tractCount + 1);
+  assert.equal(sums[0], 0);
+  let total = 0;
+  for (const length of g.lengthsMm) total += length;
+  assert.ok(Math.abs(sums[g.tractCount]! - total) < 1e-6 * total);
+  for (const share of [0.9, 0.5, 0.01]) {
+    const budget = share * total;
+    const n = saturatedTracts(sums, g.tractCount, budget);
+    assert.ok(sums[n]! <= budget && sums[n + 1]! > budget, `${share}: ${n}`);
+  }
+  // Within the budget: every tract shown; of fewer shown, no more than those.
+  assert.equal(saturatedTracts(sums, g.tractCount, total * 2), g.tractCount);
+  assert.equal(saturatedTracts(sums, 100, total / 2), 100);
+  assert.equal(saturatedTracts(sums, g.tractCount, 0), 1);
+  assert.equal(saturatedTracts(sums, g.tractCount, Infinity), g.tractCount);
 });
 
 test('vertexSelection: 255 on every vertex of a selected tract (in buffer order, through sourceStreamline), 0 elsewhere and on the padding', () => {
