@@ -84,6 +84,12 @@ test('saturationBudgetMm: SATURATION_OVERDRAW times the box\'s pixels on screen,
   // Twice the pixels (a canvas twice as wide and tall, the same view): four times the area, twice the px per mm.
   const larger = saturationBudgetMm(box, camera, [400, 400]);
   assert.ok(Math.abs(larger / budget - 2) < 1e-9, `${larger / budget}`);
+  // A flat square facing the eye: its pixels are (side × px per mm)², so the budget is exactly
+  // SATURATION_OVERDRAW × side² × px per mm.
+  const axis = [0, 1, 2].reduce((best, a) => (Math.abs(camera.eye[a]!) > Math.abs(camera.eye[best]!) ? a : best), 0);
+  const flat = { min: [-50, -50, -50].map((v, a) => (a === axis ? -1e-3 : v)), max: [50, 50, 50].map((v, a) => (a === axis ? 1e-3 : v)) };
+  const exact = SATURATION_OVERDRAW * 100 * 100 * pxPerMm;
+  assert.ok(Math.abs(saturationBudgetMm(flat, camera, [200, 200]) / exact - 1) < 1e-3, `${saturationBudgetMm(flat, camera, [200, 200])} vs ${exact}`);
   // Zoomed in until the eye is inside the box: no cap.
   const inside = cameraMatrices({ azimuthDeg: 0, elevationDeg: 0, zoom: 50 }, bounds, 1);
   assert.ok(Math.hypot(...inside.eye) < 50 * Math.sqrt(3));
