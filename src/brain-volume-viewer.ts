@@ -338,7 +338,7 @@ export class BrainVolumeViewer extends LitElement {
     super();
     // First: a Shift-press on a region's shape drags the region (not a slice, not the camera).
     new RegionDrag(this, {
-      worldToClip: () => buildFrameState(this, this.layers, this.size.sizePx, this.size.ratio, false, this.cutSettings)?.camera.worldToClip ?? null,
+      worldToClip: () => buildFrameState(this, this.layers, this.size.sizePx, this.size.ratio, null, this.cutSettings)?.camera.worldToClip ?? null,
       regions: () => this.layers.grabbableRegions(),
     });
     // Before the orbit controls: a press on a slice plane's edge drags the plane, not the camera.
@@ -619,7 +619,7 @@ export class BrainVolumeViewer extends LitElement {
     const none: PickResult = { x, y, rasMm: null, voxel: null, value: null, layer: null, target: null };
     const sizePx = this.size.sizePx;
     if (rect.width === 0 || rect.height === 0 || x < 0 || y < 0 || x > rect.width || y > rect.height) return none;
-    const frame = buildFrameState(this, this.layers, sizePx, this.size.ratio, false, this.cutSettings);
+    const frame = buildFrameState(this, this.layers, sizePx, this.size.ratio, null, this.cutSettings);
     if (!frame) return none;
     const found = pickScene(this.layers.pickScene(frame, this), (x / rect.width) * sizePx[0], (y / rect.height) * sizePx[1]);
     const overlays = found.rasMm ? this.layers.overlaysAt(found.rasMm) : [];
@@ -673,7 +673,7 @@ export class BrainVolumeViewer extends LitElement {
   private sliceView(): SliceView | null {
     const placement = this.layers.volumePlacement;
     if (!placement || !this.cutSettings.shown.some(Boolean)) return null;
-    const frame = buildFrameState(this, this.layers, this.size.sizePx, this.size.ratio, false, this.cutSettings);
+    const frame = buildFrameState(this, this.layers, this.size.sizePx, this.size.ratio, null, this.cutSettings);
     if (!frame) return null;
     return { worldToClip: frame.camera.worldToClip, textureToWorld: placement.textureToWorld, point: frame.cuts.slices.point, shown: this.cutSettings.shown };
   }
@@ -691,7 +691,7 @@ export class BrainVolumeViewer extends LitElement {
 
   /** The slices' crossing point now (RAS+ mm): the attribute's, else the scene's centre. */
   private slicePoint(): [number, number, number] {
-    const frame = buildFrameState(this, this.layers, [1, 1], 1, false, this.cutSettings);
+    const frame = buildFrameState(this, this.layers, [1, 1], 1, null, this.cutSettings);
     return frame ? frame.cuts.slices.point : [0, 0, 0];
   }
 
@@ -903,7 +903,7 @@ export class BrainVolumeViewer extends LitElement {
     if (size.sizePx[0] === 0 || size.sizePx[1] === 0) return size.measured ? 'empty' : 'deferred';
     const scale = this.drafts.scale(this.interactionScale);
     const sizePx = size.sizePx.map((n) => Math.max(1, Math.round(n * scale))) as [number, number];
-    const frame = buildFrameState(this, this.layers, sizePx, size.ratio * scale, scale < 1, this.cutSettings);
+    const frame = buildFrameState(this, this.layers, sizePx, size.ratio * scale, scale < 1 ? this.drafts.segments : null, this.cutSettings);
     if (!frame || gpu.contextLost) return 'deferred';
     gpu.resize(size.sizePx[0], size.sizePx[1]);
     const start = performance.now();
@@ -917,7 +917,11 @@ export class BrainVolumeViewer extends LitElement {
     if (!drawn || !gpu.kind) return 'deferred';
     const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind, quality: scale < 1 ? 'interactive' : 'full', scale, tracts: this.layers.tractsDrawn(frame.tracts), saturated: frame.tracts.some((state) => state.saturated) };
     // A draft is followed by the full picture once the user stops (renderComplete waits for it).
-    if (scale < 1) this.scheduler.requestFrameAfter(this.drafts.refineDelayMs());
+    if (scale < 1) {
+      const { segments, cut } = this.layers.draftSegmentsDrawn(frame.tracts);
+      this.drafts.drawn(detail.ms, segments, cut);
+      this.scheduler.requestFrameAfter(this.drafts.refineDelayMs());
+    }
     // A settled view of an OME-Zarr `src` too large to show whole: the detail region it needs (renderComplete waits for it).
     else this.layers.viewSettled(frame.camera.worldToClip, frame.camera.near);
     this.dispatchEvent(new CustomEvent('render', { detail }));

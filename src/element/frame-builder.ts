@@ -59,14 +59,15 @@ export function meshSettings(view: ViewSettings, layers: ViewerLayers): MeshLaye
 
 /**
  * The whole state of the next frame at `sizePx` (device pixels, `pixelRatio` of them per CSS pixel;
- * `draft`: an interactive draft), or null when there is nothing to draw into.
+ * `draftSegments`: an interactive draft of at most that many tract segments, DraftPolicy), or null when
+ * there is nothing to draw into.
  */
 export function buildFrameState(
   view: ViewSettings,
   layers: ViewerLayers,
   sizePx: [number, number],
   pixelRatio = 1,
-  draft = false,
+  draftSegments: number | null = null,
   cutSettings: CutSettings = new CutSettings(),
 ): FrameState | null {
   const [widthPx, heightPx] = sizePx;
@@ -102,8 +103,8 @@ export function buildFrameState(
     tracts: layers.tractFrameStates(
       view.hideTracts,
       view.tractDetail === 'full',
-      draft,
-      draft || view.tractDetail === 'full' ? null : (box) => saturationBudgetMm(box, camera, sizePx),
+      draftSegments,
+      draftSegments !== null || view.tractDetail === 'full' ? null : (box) => saturationBudgetMm(box, camera, sizePx),
     ),
     meshes: [
       ...layers.meshes.frameStates(meshes).filter((state) => !(state.key === MeshLayers.networkKey ? view.hideNetwork : view.hideSurfaces)),

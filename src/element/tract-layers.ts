@@ -407,7 +407,7 @@ export class TractLayer {
     const box = saturation && this.lengthSums && this.selection === null && style.threshold === null && style.minLengthMm <= 0 ? this.worldBox() : null;
     const shown = box ? saturatedTracts(this.lengthSums!, asked, saturation!(box)) : asked;
     const range = this.scalarRange();
-    return { key: this.key, style, tractsShown: shown, saturated: shown < asked, scalarRange: range, fullDetail, draft };
+    return { key: this.key, style, tractsShown: shown, saturated: shown < asked, scalarRange: range, fullDetail, draft, draftTracts: shown };
   }
 
   /** The box of the tracts in the world (transform and offset applied), or null. */

@@ -274,12 +274,23 @@ export class ViewerLayers {
 
   /** Streamlines a frame of these tract states draws: those shown, or in a draft the draft's cap (the fibre pass's rule). */
   tractsDrawn(states: readonly TractFrameState[]): number {
-    let drawn = 0;
+    return states.reduce((drawn, state) => drawn + tractsInFrame(state), 0);
+  }
+
+  /**
+   * What a draft's tracts took of its segments: the simplified segments drawn over every layer, and
+   * whether the draft's share left out tracts of some layer (`cut`).
+   */
+  draftSegmentsDrawn(states: readonly TractFrameState[]): { segments: number; cut: boolean } {
+    let segments = 0;
+    let cut = false;
     for (const state of states) {
       const fibres = this.tractLayers.find((layer) => layer.key === state.key)?.fibres;
-      drawn += tractsInFrame(state, fibres ? draftTracts(fibres) : state.tractsShown);
+      if (!state.draft || !fibres) continue;
+      segments += fibres.simplifiedStarts[tractsInFrame(state)]! / 2;
+      cut ||= state.draftTracts < state.tractsShown;
     }
-    return drawn;
+    return { segments, cut };
   }
 
   /** Most bytes of GPU buffers one tract layer may take (`gpu-memory-budget`; 0 MB: automatic). */
@@ -707,9 +718,19 @@ export class ViewerLayers {
     this.host.requestFrame();
   }
 
-  /** This frame's tract layers (`saturation`: see TractLayer.frameState). */
-  tractFrameStates(hideTracts: boolean, fullDetail: boolean, draft: boolean, saturation: ((box: { min: number[]; max: number[] }) => number) | null = null): TractFrameState[] {
-    return this.tractLayers.map((layer) => layer.frameState(hideTracts, fullDetail, draft, saturation)).filter((s): s is TractFrameState => s !== null);
+  /**
+   * This frame's tract layers (`saturation`: see TractLayer.frameState). In a draft of `draftSegments`
+   * segments (null: not a draft), each layer drawn gets an equal share of them.
+   */
+  tractFrameStates(hideTracts: boolean, fullDetail: boolean, draftSegments: number | null, saturation: ((box: { min: number[]; max: number[] }) => number) | null = null): TractFrameState[] {
+    const drawn = this.tractLayers
+      .map((layer) => ({ layer, state: layer.frameState(hideTracts, fullDetail, draftSegments !== null, saturation) }))
+      .filter((d): d is { layer: TractLayer; state: TractFrameState } => d.state !== null);
+    if (draftSegments !== null) {
+      const share = draftSegments / drawn.length;
+      for (const { layer, state } of drawn) state.draftTracts = draftTracts(layer.fibres!, share);
+    }
+    return drawn.map((d) => d.state);
   }
 
   setSurfaces(surfaces: Surface[], overlays: Float32Array[]): void {

@@ -20,7 +20,6 @@ import {
   FIBRE_SIMPLIFY_MM,
   FIBRE_VERTEX_BYTES,
   PADDING_VERTICES,
-  draftTracts,
   tractsInFrame,
   lineChunks16,
   vertexSelection,
@@ -72,8 +71,6 @@ export class FibreBuffers {
    */
   private selection: Map<WebGLBuffer, WebGLBuffer> | null = null;
   private readonly selectionTextures = new Map<WebGLBuffer, BufferTexture | null>();
-  /** Tracts an interactive draft draws from the simplified buffer. */
-  readonly draftTracts: number;
   /** The scalars are per point (dpv, TSF): the colour changes along a tract, which simplification would smear. */
   readonly perPointScalars: boolean;
   /** Vertices (padding included) in each vertex buffer. */
@@ -99,7 +96,6 @@ export class FibreBuffers {
     this.simplifiedScalars = geometry.simplifiedScalars ? trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.simplifiedScalars) : null;
     const { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, vertexStarts, simplifiedVertexStarts, tractCount, sourceStreamline } = geometry;
     this.geometry = { boxMin, boxSize, maxLengthMm, lineStarts, simplifiedStarts, vertexStarts, simplifiedVertexStarts, tractCount, sourceStreamline };
-    this.draftTracts = draftTracts(geometry);
     this.perPointScalars = geometry.scalarInfo?.perPoint ?? false;
     this.vertexCounts = new Map([
       [this.vertices, geometry.vertices.byteLength / FIBRE_VERTEX_BYTES],
@@ -315,7 +311,7 @@ export class FibrePass {
     const simplified =
       state.draft ||
       (testHooks.fibreSimplification && !state.fullDetail && !perVertexColour && pixelMm >= SIMPLIFIED_MIN_PIXEL_TOLERANCES * FIBRE_SIMPLIFY_MM);
-    const tracts = tractsInFrame(state, buffers.draftTracts);
+    const tracts = tractsInFrame(state);
     if (tracts === 0) return;
     const colour = style.colour;
     const range = state.scalarRange ?? [0, 1];

@@ -97,6 +97,8 @@ export interface TractFrameState {
   scalarRange: [number, number] | null;
   /** `tract-detail="full"`: never the simplified tracts. */
   fullDetail: boolean;
-  /** An interactive draft: the first tracts of the simplified buffer only (DRAFT_SEGMENT_BUDGET). */
+  /** An interactive draft: the first tracts of the simplified buffer only, `draftTracts` of them at most. */
   draft: boolean;
+  /** In a draft, the tracts of the simplified buffer that fit the draft's share of segments (draftTracts); else tractsShown. */
+  draftTracts: number;
 }

@@ -19,9 +19,10 @@ export const VERTEX_SELECTED = 255;
 /** Largest value of a normalised uint16. */
 const UINT16_MAX = 65535;
 /**
- * Segments drawn in an interactive draft (while the user drags): the fibre pass costs per segment
- * (about 0.5 µs on SwiftShader), so a draft draws the first tracts of the simplified buffer (a
- * uniform random subset: tracts are stored in fraction-hash order) within this budget.
+ * Segments a viewer's first interactive draft (while the user drags) draws: the fibre pass costs per
+ * segment (about 1 µs on SwiftShader here), so a draft draws the first tracts of the simplified buffer (a
+ * uniform random subset: tracts are stored in fraction-hash order) within a budget of segments, which
+ * later drafts fit to their time (src/element/drafts.ts, DraftPolicy).
  */
 export const DRAFT_SEGMENT_BUDGET = 50_000;
 /**
@@ -396,9 +397,9 @@ export function tractsShown(geometry: Pick<FibreGeometry, 'tractHashes' | 'tract
   return Math.min(lo, Math.max(0, Math.floor(maxTracts)));
 }
 
-/** Tracts a frame draws of a layer: those shown, in an interactive draft at most `draftCap` (draftTracts). */
-export function tractsInFrame(state: { tractsShown: number; draft: boolean }, draftCap: number): number {
-  return state.draft ? Math.min(state.tractsShown, draftCap) : state.tractsShown;
+/** Tracts a frame draws of a layer: those shown, in an interactive draft those that fit its segments (draftTracts). */
+export function tractsInFrame(state: { tractsShown: number; draft: boolean; draftTracts: number }): number {
+  return state.draft ? Math.min(state.tractsShown, state.draftTracts) : state.tractsShown;
 }
 
 /**
@@ -429,14 +430,14 @@ export function saturatedTracts(sums: Float64Array, shown: number, budgetMm: num
   return lo;
 }
 
-/** Tracts of the simplified buffer an interactive draft draws: as many as fit DRAFT_SEGMENT_BUDGET segments. */
-export function draftTracts(geometry: Pick<FibreGeometry, 'simplifiedStarts' | 'tractCount'>): number {
+/** Tracts of the simplified buffer an interactive draft draws: as many as fit `segments` segments. */
+export function draftTracts(geometry: Pick<FibreGeometry, 'simplifiedStarts' | 'tractCount'>, segments = DRAFT_SEGMENT_BUDGET): number {
   const starts = geometry.simplifiedStarts;
   let lo = 0;
   let hi = geometry.tractCount;
   while (lo < hi) {
     const mid = (lo + hi + 1) >>> 1;
-    if (starts[mid]! / 2 <= DRAFT_SEGMENT_BUDGET) lo = mid;
+    if (starts[mid]! / 2 <= segments) lo = mid;
     else hi = mid - 1;
   }
   return lo;

@@ -9,6 +9,9 @@ import { referenceOfViewer } from './support/viewer-reference.js';
 import { IDLE_REFINE_DELAY_MS } from '../../src/brain-volume-viewer.js';
 import { setClockForTesting } from '../../src/test-hooks.js';
 import { syntheticVolume } from './support/synthetic.js';
+import { nextDraftSegments } from '../../src/element/drafts.js';
+import { parseTrk } from '../../src/loaders/index.js';
+import { buildFibreGeometry, DRAFT_SEGMENT_BUDGET, draftTracts } from '../../src/tracts/fibre-geometry.js';
 
 /** What refinement may change against an untouched viewer: nothing beyond float rounding. */
 const REFINED_MAX_LEVELS = 1;
@@ -97,6 +100,33 @@ describe('interactive drafts and refinement', function () {
     const draftTracts = drawn.find(([quality]) => quality === 'interactive')![1];
     expect(draftTracts).to.be.above(0).and.below(10000);
     expect(drawn.at(-1)).to.deep.equal(['full', 10000]);
+  });
+
+  it('each draft draws the tracts that fit the segment budget its predecessors fitted to their time', async () => {
+    const url = '/shared-data/tracts/synthetic_10k.trk';
+    const geometry = buildFibreGeometry(parseTrk(new Uint8Array(await (await fetch(url)).arrayBuffer())));
+    const viewer = mountViewer({ src: '/test/fixtures/mni152_brain_mask_2mm.nii.gz', tracts: url, opacity: '1' });
+    await viewer.renderComplete;
+    const drafts: RenderEventDetail[] = [];
+    viewer.addEventListener('render', (e) => {
+      if (e.detail.quality === 'interactive') drafts.push(e.detail);
+    });
+    // The clock stands still: every frame below is a draft.
+    setClockForTesting(() => 0);
+    for (let i = 0; i < 5; i++) {
+      const before = drafts.length;
+      viewer.dispatchEvent(new KeyboardEvent('keydown', { key: i % 2 ? 'ArrowLeft' : 'ArrowRight', bubbles: true, composed: true }));
+      while (drafts.length === before) await animationFrames(1);
+    }
+    let budget = DRAFT_SEGMENT_BUDGET;
+    for (const [i, draft] of drafts.entries()) {
+      const tracts = draftTracts(geometry, budget);
+      expect(draft.tracts, `draft ${i} with a budget of ${budget} segments`).to.equal(tracts);
+      budget = nextDraftSegments(budget, geometry.simplifiedStarts[tracts]! / 2, tracts < geometry.tractCount, draft.ms);
+    }
+    expect(drafts[0]!.tracts).to.be.above(0).and.below(geometry.tractCount);
+    setClockForTesting(() => 10 * IDLE_REFINE_DELAY_MS);
+    await viewer.renderComplete;
   });
 
   it('interaction-scale="1" draws every frame in full', async () => {

@@ -147,7 +147,7 @@ test('pickScene: the nearer of two fibres crossing under the pixel, its streamli
   const geometry = buildFibreGeometry(tracts);
   const camera = cameraMatrices({ azimuthDeg: 0, elevationDeg: 0, zoom: 1 }, { center: [0, 0, 0], radius: 50, fitRadius: 40 }, 1);
   const frame = { widthPx: 128, heightPx: 128, pixelRatio: 1, camera, background: [0, 0, 0] as [number, number, number], volume: null, sliceSource: null, tracts: [], meshes: [], cuts: NO_CUTS, overlays: [] };
-  const state = { key: 'k', style: DEFAULT_TRACT_STYLE, tractsShown: geometry.tractCount, saturated: false, scalarRange: null, fullDetail: false, draft: false };
+  const state = { key: 'k', style: DEFAULT_TRACT_STYLE, tractsShown: geometry.tractCount, saturated: false, scalarRange: null, fullDetail: false, draft: false, draftTracts: geometry.tractCount };
   const viewer = {} as Element;
   const scene = { frame, volume: null, volumeShown: false, tracts: [{ state, tracts, geometry, colouring: null, target: viewer, selected: null }], surfaces: [], network: null, viewer };
   const centre = pickScene(scene, 64, 64);

@@ -215,6 +215,9 @@ test('drafts: the first tracts of the simplified buffer, as many as fit the segm
   assert.ok(g.simplifiedStarts[n]! / 2 <= DRAFT_SEGMENT_BUDGET, `${g.simplifiedStarts[n]! / 2} draft segments`);
   assert.ok(g.simplifiedStarts[n + 1]! / 2 > DRAFT_SEGMENT_BUDGET, 'one tract more would not fit');
   assert.ok(n > 1000 && n < g.tractCount, `${n} of ${g.tractCount} tracts`);
+  // Another budget: the tracts that fit it.
+  const m = draftTracts(g, 10_000);
+  assert.ok(g.simplifiedStarts[m]! / 2 <= 10_000 && g.simplifiedStarts[m + 1]! / 2 > 10_000 && m < n, `${m} tracts in 10 000 segments`);
   // A small tractogram is drawn whole in drafts.
   const small = buildFibreGeometry(parseTrk(readShared('tracts/tracks300.trk')));
   assert.equal(draftTracts(small), small.tractCount);
