@@ -158,7 +158,8 @@ export class TractLayer {
     this.refit();
     // A new placement (transform, offset) moves the tracts against the regions.
     this.reselect();
-    this.host.requestFrame();
+    // A layer with nothing on show yet (its file still loading) looks the same in any style.
+    if (this.fibres) this.host.requestFrame();
   }
 
   /**

@@ -375,10 +375,12 @@ export class ViewerLayers {
       next.push(overlay);
     }
     for (const removed of previous.values()) removed.dispose();
+    const same = sameItems(this.overlays, next);
     this.overlays = next;
     // Overlays are resampled into the volume's own grid: no detail region under them.
     if (next.length > 0) this.detail.drop();
-    this.host.requestFrame();
+    // Other children changed (a tract layer appended): the picture did not.
+    if (!same) this.host.requestFrame();
   }
 
   /** A `<bvv-volume>` child's properties changed. */
@@ -689,12 +691,14 @@ export class ViewerLayers {
       }
       next.push(layer);
     }
+    const drawnBefore = this.childTracts.filter((layer) => layer.fibres);
     for (const removed of previous.values()) {
       removed.dispose();
       removed.element!.showing(null, null);
     }
     this.childTracts = next;
-    this.host.requestFrame();
+    // Layers that show nothing yet (still loading) change nothing on screen when they come.
+    if (!sameItems(drawnBefore, next.filter((layer) => layer.fibres))) this.host.requestFrame();
   }
 
   /** A `<bvv-tracts>` child's properties changed (camelCase names; 'data' for assigned data). */
@@ -715,7 +719,7 @@ export class ViewerLayers {
       if (child.src) layer.loadUrl(child.src);
       else layer.abort();
     }
-    this.host.requestFrame();
+    if (layer.fibres) this.host.requestFrame();
   }
 
   /**
@@ -982,3 +986,7 @@ function placementKey(style: TractLayerStyle): string {
   return `${style.transform ? Array.from(style.transform).join(',') : ''}|${style.offsetMm.join(',')}`;
 }
 
+/** The same items in the same order. */
+function sameItems<T>(a: readonly T[], b: readonly T[]): boolean {
+  return a.length === b.length && a.every((item, i) => item === b[i]);
+}

@@ -10,7 +10,7 @@ import type { ErrorEventDetail, LoadEventDetail } from '../../src/events.js';
 import type { Tractogram } from '../../src/loaders/types.js';
 import { MAX_PEELED_LAYERS } from '../../src/limits.js';
 import { setDisabledExtensionsForTesting } from '../../src/test-hooks.js';
-import { difference, expectMatch, expectMismatch, expectNotBlank, mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
+import { animationFrames, difference, expectMatch, expectMismatch, expectNotBlank, mountViewer, pixelAt, saveImage, unmountAll, viewerPixels, TEST_SIZE_PX } from './support/images.js';
 import { straight, tractsFrom, uniformVolume } from './support/synthetic.js';
 import { referenceRender } from './support/reference-raycaster.js';
 import { referenceSceneOf, sceneAttributes, SCENES } from './support/scenes.js';
@@ -103,6 +103,30 @@ function lScene(): Tractogram {
 
 describe('tract layers', function () {
   afterEach(unmountAll);
+
+  it('a layer still loading draws no frame (appended, or styled): the next frame is the one with its tracts', async () => {
+    const viewer = mountViewer({ src: '/test/fixtures/mni152_brain_mask_2mm.nii.gz' });
+    await viewer.renderComplete;
+    let release!: () => void;
+    const held = new Promise<void>((resolve) => (release = resolve));
+    viewer.fetchBytes = async (url) => {
+      await held;
+      return (await fetch(url)).arrayBuffer();
+    };
+    const drawn: number[] = [];
+    viewer.addEventListener('render', (e) => drawn.push(e.detail.tracts));
+    const layer = document.createElement('bvv-tracts') as BvvTracts;
+    layer.setAttribute('src', '/shared-data/tracts/tracks300.trk');
+    viewer.append(layer);
+    await animationFrames(3);
+    layer.setAttribute('color', 'random');
+    await animationFrames(3);
+    expect(drawn, 'frames drawn while the layer loads').to.deep.equal([]);
+    release();
+    await viewer.renderComplete;
+    expect(drawn).to.have.length(1);
+    expect(drawn[0]).to.be.above(0);
+  });
 
   describe('colour modes against colours computed from the tracts', function () {
     const tracts = lScene();
