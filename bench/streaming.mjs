@@ -104,6 +104,9 @@ the first frame drawn with streamlines on show (a \`render\` event), \`load\`, a
 (download, then parse and pack in the worker): what every load did before tracts were streamed. The page's heap only
 (the parse worker's is not in it). The default \`gpu-memory-budget\` (1024 MB here) applies: "tracts on the GPU" says how
 many of the file's tracts it kept and the MB their buffers take.
+The parse worker cuts a layer to the budget before it sends it to the page. What stays on the page is the
+tractogram's Float32 points (859 MB for the 1M files' 71.6M points; \`tractogram\` hands them out) and, until
+they are uploaded, the kept tracts' buffers (about the 1024 MB budget): the 1M rows' peak heap.
 
 ${table}
 `;
