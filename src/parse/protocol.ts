@@ -84,7 +84,6 @@ export function packedBuffers({ tracts, geometry }: PackedTracts): ArrayBuffer[]
     tracts.points,
     tracts.offsets,
     geometry.vertices,
-    geometry.lineIndices,
     geometry.simplifiedLines,
     geometry.simplifiedVertices,
     geometry.simplifiedVertexStarts,
