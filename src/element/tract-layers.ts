@@ -486,5 +486,5 @@ function isTractogram(value: unknown): value is Tractogram {
 /** The summary of packed tracts (box, counts, lengths, hashes) without the arrays that went to the GPU. */
 function withoutPackedArrays(geometry: FibreGeometry): FibreGeometry {
   const none = new Uint32Array(0);
-  return { ...geometry, vertices: new Uint8Array(0), simplifiedLines: none, simplifiedVertices: new Uint8Array(0), simplifiedScalars: null, scalars: null };
+  return { ...geometry, vertices: new Uint8Array(0), lineIndices: none, simplifiedLines: none, simplifiedVertices: new Uint8Array(0), simplifiedScalars: null, scalars: null };
 }

@@ -84,6 +84,7 @@ export function packedBuffers({ tracts, geometry }: PackedTracts): ArrayBuffer[]
     tracts.points,
     tracts.offsets,
     geometry.vertices,
+    geometry.lineIndices,
     geometry.simplifiedLines,
     geometry.simplifiedVertices,
     geometry.simplifiedVertexStarts,

@@ -21,8 +21,6 @@ import {
   FIBRE_VERTEX_BYTES,
   PADDING_VERTICES,
   tractsInFrame,
-  lineIndicesOf,
-  tractRuns,
   lineChunks16,
   vertexSelection,
   type FibreGeometry,
@@ -35,7 +33,7 @@ import { drawWithDepth, type ColourDepthTargets, type GeometryOutput } from './r
 import type { TractFrameState } from './frame-state.js';
 import { withDefines } from './shader-source.js';
 import { byteTexture, createVertexTextures, type BufferTexture, type VertexTextures } from './vertex-textures.js';
-import { disableAttributes, trackedBuffer, trackedBufferInPieces, trackedProgram, type ShaderPair } from './twgl-tracking.js';
+import { disableAttributes, trackedBuffer, trackedProgram, type ShaderPair } from './twgl-tracking.js';
 
 /**
  * How the index buffer is drawn: LINES with 32-bit indices (WebGL2, or WebGL1 with
@@ -86,15 +84,12 @@ export class FibreBuffers {
     geometry: FibreGeometry,
     mode: FibreIndexMode,
   ) {
+    let indexData: Uint32Array | Uint16Array = geometry.lineIndices;
+    let chunks: IndexChunk[] | null = null;
+    if (mode === 'lines16') ({ indices: indexData, chunks } = lineChunks16(geometry.lineIndices));
     this.vertices = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.vertices);
-    if (mode === 'lines16') {
-      const { indices, chunks } = lineChunks16(lineIndicesOf(geometry, 0, geometry.tractCount));
-      this.indices = trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, indices);
-      this.chunks = chunks;
-    } else {
-      this.indices = uploadLineIndices(gl, registry, geometry);
-      this.chunks = null;
-    }
+    this.indices = trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, indexData);
+    this.chunks = chunks;
     this.simplified = mode === 'lines16' ? null : trackedBuffer(gl, registry, gl.ELEMENT_ARRAY_BUFFER, geometry.simplifiedLines);
     this.scalars = geometry.scalars ? trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.scalars) : null;
     this.simplifiedVertices = trackedBuffer(gl, registry, gl.ARRAY_BUFFER, geometry.simplifiedVertices);
@@ -551,15 +546,4 @@ export function tractPixelMm(buffers: FibreBuffers, state: TractFrameState, came
   const gap = [0, 1, 2].map((a) => Math.max(min[a]! - eye[a]!, 0, eye[a]! - max[a]!));
   const distance = Math.hypot(gap[0]!, gap[1]!, gap[2]!);
   return (2 * distance * Math.tan((FIELD_OF_VIEW_DEG * Math.PI) / 360)) / Math.max(1, heightPx);
-}
-
-/** LINES indices uploaded at most this many at a time (16 MB): they are made from vertexStarts as they go up. */
-const LINE_INDICES_PER_UPLOAD = 1 << 22;
-
-/** The tracts' LINES indices (lineIndicesOf) in a 32-bit index buffer, made and uploaded some tracts at a time. */
-function uploadLineIndices(gl: GL, registry: GpuResourceRegistry, geometry: FibreGeometry): WebGLBuffer {
-  const { lineStarts, tractCount } = geometry;
-  return trackedBufferInPieces(gl, registry, gl.ELEMENT_ARRAY_BUFFER, 4 * lineStarts[tractCount]!, (write) => {
-    for (const [from, to] of tractRuns(lineStarts, tractCount, LINE_INDICES_PER_UPLOAD)) write(4 * lineStarts[from]!, lineIndicesOf(geometry, from, to));
-  });
 }

@@ -47,25 +47,6 @@ export function trackedBuffer(gl: GL, registry: GpuResourceRegistry, target: num
 }
 
 /**
- * A new registered buffer of `byteLength` bytes, uploaded in pieces: `fill` calls `write(offset, data)`
- * for each (so the whole never has to exist on the page at once).
- */
-export function trackedBufferInPieces(
-  gl: GL,
-  registry: GpuResourceRegistry,
-  target: number,
-  byteLength: number,
-  fill: (write: (offsetBytes: number, data: ArrayBufferView) => void) => void,
-): WebGLBuffer {
-  const buffer = registry.track('buffer', gl.createBuffer()!, byteLength);
-  gl.bindBuffer(target, buffer);
-  gl.bufferData(target, byteLength, gl.STATIC_DRAW);
-  fill((offsetBytes, data) => gl.bufferSubData(target, offsetBytes, data));
-  gl.bindBuffer(target, null);
-  return buffer;
-}
-
-/**
  * Turns off the vertex arrays a program's draw turned on. Without VAOs (WebGL1) they stay enabled
  * for the next pass, pointing into this pass's buffers.
  */

@@ -50,14 +50,13 @@ export interface FibreGeometry {
   vertices: Uint8Array;
   /** Vertices in the buffer, the two padding vertices included. */
   vertexCount: number;
+  /** LINES indices, two per segment, counted from the first real vertex (LINE_STRIP with primitive restart drew 20 % slower here). */
+  lineIndices: Uint32Array;
   /** LINES indices of the tracts simplified to FIBRE_SIMPLIFY_MM, over the same vertices. */
   simplifiedLines: Uint32Array;
   /** Per drawn tract, in buffer order: its fraction hash in [0, 1), ascending. */
   tractHashes: Float32Array;
-  /**
-   * Where each drawn tract's indices start in the LINES indices (lineIndicesOf) and simplifiedLines, and
-   * its first vertex as an index (tractCount + 1 entries each).
-   */
+  /** Where each drawn tract's indices start in lineIndices and simplifiedLines, and its first vertex as an index (tractCount + 1 entries each). */
   lineStarts: Uint32Array;
   simplifiedStarts: Uint32Array;
   vertexStarts: Uint32Array;
@@ -183,6 +182,7 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   const vertexCount = drawnPoints + 2 * PADDING_VERTICES;
   const vertices = new Uint8Array(vertexCount * FIBRE_VERTEX_BYTES);
   const words = new Uint16Array(vertices.buffer);
+  const lineIndices = new Uint32Array(2 * (drawnPoints - tractCount));
   const lengthsMm = new Float32Array(tractCount);
   const sourceStreamline = new Uint32Array(tractCount);
   const tractHashes = new Float32Array(tractCount);
@@ -225,7 +225,10 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
       vertices[b + 3] = (p === first ? VERTEX_FIRST : 0) | (p === last ? VERTEX_LAST : 0);
       if (scalars && colouring.kind === 'scalar') scalars[v] = colouring.perPoint ? colouring.values[p * colouring.components]! : streamlineValue;
       simplifier.add(p);
-      if (v > firstVertex) index += 2;
+      if (v > firstVertex) {
+        lineIndices[index++] = v - 1 - PADDING_VERTICES;
+        lineIndices[index++] = v - PADDING_VERTICES;
+      }
       v++;
     }
     simplifier.endTract(firstVertex - PADDING_VERTICES);
@@ -241,6 +244,7 @@ export function buildFibreGeometry(tracts: Tractogram, options: FibreGeometryOpt
   return {
     vertices,
     vertexCount,
+    lineIndices,
     simplifiedLines,
     simplifiedVertices: consecutive.vertices,
     simplifiedVertexStarts: consecutive.starts,
@@ -437,42 +441,6 @@ export function draftTracts(geometry: Pick<FibreGeometry, 'simplifiedStarts' | '
     else hi = mid - 1;
   }
   return lo;
-}
-
-/**
- * The LINES indices of tracts `from` to `to` (exclusive), two per segment, counted from the first real
- * vertex: each tract's consecutive vertices joined in turn (LINE_STRIP with primitive restart drew 20 %
- * slower here). They follow from `vertexStarts`, so they are not packed with the tracts: they are made
- * where they are uploaded, some tracts at a time (a million streamlines' take 330 MB).
- */
-export function lineIndicesOf(g: Pick<FibreGeometry, 'vertexStarts' | 'lineStarts'>, from: number, to: number): Uint32Array {
-  const out = new Uint32Array(g.lineStarts[to]! - g.lineStarts[from]!);
-  let i = 0;
-  for (let tract = from; tract < to; tract++) {
-    const end = g.vertexStarts[tract + 1]!;
-    for (let v = g.vertexStarts[tract]! + 1; v < end; v++) {
-      out[i++] = v - 1;
-      out[i++] = v;
-    }
-  }
-  return out;
-}
-
-/**
- * Consecutive runs [from, to) of the tracts, in order and covering all of them, each holding at most
- * `most` of the indices that `starts` counts (tractCount + 1 running totals), or a single tract that
- * holds more.
- */
-export function tractRuns(starts: Uint32Array, tractCount: number, most: number): [number, number][] {
-  const runs: [number, number][] = [];
-  let from = 0;
-  while (from < tractCount) {
-    let to = from + 1;
-    while (to < tractCount && starts[to + 1]! - starts[from]! <= most) to++;
-    runs.push([from, to]);
-    from = to;
-  }
-  return runs;
 }
 
 /** A run of 16-bit line indices relative to `baseVertex`. */

@@ -56,6 +56,7 @@ export function geometryPrefix(g: FibreGeometry, tracts: number): FibreGeometry 
     ...g,
     vertices: paddedPrefix(g.vertices, full, FIBRE_VERTEX_BYTES),
     vertexCount: full + 2 * PADDING_VERTICES,
+    lineIndices: g.lineIndices.slice(0, g.lineStarts[tracts]),
     simplifiedLines: g.simplifiedLines.slice(0, g.simplifiedStarts[tracts]),
     tractHashes: g.tractHashes.slice(0, tracts),
     lineStarts: g.lineStarts.slice(0, tracts + 1),

@@ -72,12 +72,7 @@ describe('gpu-memory-budget', function () {
     const whole = await layerViewer({});
     expect(lastParseThread).to.equal('worker');
     const wholeBytes = workerTraffic.geometryBytes - before;
-    // All the GPU holds but what the page makes itself: the full tracts' LINES indices (8 bytes a
-    // segment, from vertexStarts) and the selection byte a vertex.
-    const { gpuMb, points, drawn } = whole.layer.summary!;
-    const madeOnPage = 8 * (points - drawn) + points;
-    expect(wholeBytes).to.be.at.least((gpuMb * 2 ** 20 - madeOnPage) * 0.9);
-    expect(wholeBytes).to.be.below(gpuMb * 2 ** 20 - 8 * (points - drawn));
+    expect(wholeBytes).to.be.at.least(whole.layer.summary!.gpuMb * 2 ** 20 * 0.9);
 
     const start = workerTraffic.geometryBytes;
     const cut = await layerViewer({ 'gpu-memory-budget': '2' });

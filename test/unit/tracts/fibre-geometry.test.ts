@@ -17,8 +17,6 @@ import {
   vertexSelection,
   VERTEX_SELECTED,
   type FibreGeometry,
-  lineIndicesOf,
-  tractRuns,
 } from '../../../src/tracts/fibre-geometry.js';
 import { buildLabelRegionMesh, buildRegionMesh, type MeshGeometry } from '../../../src/render/mesh-geometry.js';
 import { fractionHash, randomTractColour } from '../../../src/tracts/tract-hash.js';
@@ -68,10 +66,8 @@ test('packs 12 bytes a vertex: quantised position, length, the paper colour |end
     const ix = tractIndices(g, t);
     for (let k = 1; k < ix.length; k++) expected.push(ix[k - 1]!, ix[k]!);
   }
-  assert.deepEqual(Array.from(lineIndicesOf(g, 0, g.tractCount)), expected);
-  assert.deepEqual(Array.from(g.lineStarts), [0, 2 * (tractIndices(g, 0).length - 1), expected.length]);
-  // Some tracts at a time: the same indices, piece by piece.
-  assert.deepEqual([...lineIndicesOf(g, 0, 1), ...lineIndicesOf(g, 1, 2)], expected);
+  assert.deepEqual(Array.from(g.lineIndices), expected);
+  assert.deepEqual(Array.from(g.lineStarts), [0, 2 * (tractIndices(g, 0).length - 1), g.lineIndices.length]);
 });
 
 test('tracts are stored in ascending fraction hash: every fraction is a prefix, and 0.1 lies inside 0.2', () => {
@@ -122,25 +118,6 @@ test('drops non-finite points and tracts left with fewer than two points', () =>
   assert.equal(g.vertexCount, 2 + 2 * PADDING_VERTICES);
   assert.deepEqual(Array.from(g.sourceStreamline), [0]);
   assert.deepEqual(Array.from(g.lengthsMm), [5]);
-  // The dropped point leaves one segment, between the two kept vertices.
-  assert.deepEqual(Array.from(lineIndicesOf(g, 0, 1)), [0, 1]);
-  assert.deepEqual(Array.from(g.lineStarts), [0, 2]);
-});
-
-test('tractRuns: consecutive runs over every tract, each within the most indices or a single tract', () => {
-  // Tracts holding 4, 2, 6, 2, 10 and 2 indices.
-  const starts = new Uint32Array([0, 4, 6, 12, 14, 24, 26]);
-  assert.deepEqual(tractRuns(starts, 6, 6), [[0, 2], [2, 3], [3, 4], [4, 5], [5, 6]]);
-  assert.deepEqual(tractRuns(starts, 6, 8), [[0, 2], [2, 4], [4, 5], [5, 6]]);
-  assert.deepEqual(tractRuns(starts, 6, 100), [[0, 6]]);
-  assert.deepEqual(tractRuns(starts, 6, 1), [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5], [5, 6]]);
-  assert.deepEqual(tractRuns(starts, 0, 6), []);
-  // Whatever the size, the runs' indices are the whole layer's.
-  const g = buildFibreGeometry(parseTrk(readShared('tracts/tracks300.trk')));
-  const whole = Array.from(lineIndicesOf(g, 0, g.tractCount));
-  const pieces = tractRuns(g.lineStarts, g.tractCount, 500).flatMap(([from, to]) => Array.from(lineIndicesOf(g, from, to)));
-  assert.deepEqual(pieces, whole);
-  assert.equal(whole.length, g.lineStarts[g.tractCount]);
 });
 
 test('an empty tractogram packs to nothing but the padding', () => {
@@ -155,7 +132,7 @@ test('the 10k synthetic tractogram: one interleaved buffer of 12 bytes a vertex,
   assert.equal(g.vertexCount, 715034 + 2 * PADDING_VERTICES);
   assert.equal(g.vertices.byteLength / g.vertexCount, 12);
   // Plus the index buffers: 8 bytes a segment (LINES) and the simplified ones.
-  const total = (g.vertices.byteLength + 4 * g.lineStarts[g.tractCount]! + g.simplifiedLines.byteLength) / g.vertexCount;
+  const total = (g.vertices.byteLength + g.lineIndices.byteLength + g.simplifiedLines.byteLength) / g.vertexCount;
   assert.ok(total < 22, `GPU bytes a vertex: ${total.toFixed(2)}`);
   const step = Math.max(...g.boxSize) / 65535;
   assert.ok(step < 0.005, `quantisation step ${step} mm`);
@@ -212,7 +189,7 @@ test('simplification: a straight tract becomes one segment, a turn back is kept,
 test('simplification of the 10k tracts: no dropped point strays more than FIBRE_SIMPLIFY_MM from the kept polyline, and far fewer segments', () => {
   const t = parseTrk(readShared('tracts/synthetic_10k.trk'));
   const g = buildFibreGeometry(t);
-  const segments = g.lineStarts[g.tractCount]! / 2;
+  const segments = g.lineIndices.length / 2;
   const kept = g.simplifiedLines.length / 2;
   assert.ok(kept < segments / 2, `kept ${kept} of ${segments} segments`);
   // Buffer vertex -> source point: tracts are stored whole, in hash order.

@@ -4,7 +4,7 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
 import { parseTrk } from '../../../src/loaders/trk.js';
-import { FIBRE_VERTEX_BYTES, lineIndicesOf, PADDING_VERTICES, vertexSelection, type FibreGeometry } from '../../../src/tracts/fibre-geometry.js';
+import { FIBRE_VERTEX_BYTES, PADDING_VERTICES, vertexSelection, type FibreGeometry } from '../../../src/tracts/fibre-geometry.js';
 import { DEFAULT_GPU_BUDGET_MB, cutToBudget, fibreGpuBytes, geometryPrefix, gpuBudgetBytes, tractsWithinBudget } from '../../../src/tracts/gpu-budget.js';
 import { DEFAULT_TRACT_STYLE, applyTractAttributes, packingOf } from '../../../src/tracts/tract-layer-style.js';
 import { packTracts } from '../../../src/tracts/tract-style.js';
@@ -18,7 +18,7 @@ const packed: FibreGeometry = packTracts(tracts, packingOf(style)).geometry;
 test('the whole layer\'s bytes: both vertex buffers at 12 B + a 4 B scalar + a selection byte a vertex, both index buffers, the pulled copy', () => {
   assert.ok(packed.scalars && packed.tractCount > 100);
   const vertices = packed.vertices.byteLength / FIBRE_VERTEX_BYTES + packed.simplifiedVertices.byteLength / FIBRE_VERTEX_BYTES;
-  const indices = 4 * (packed.lineStarts[packed.tractCount]! + packed.simplifiedLines.length);
+  const indices = 4 * (packed.lineIndices.length + packed.simplifiedLines.length);
   assert.equal(fibreGpuBytes(packed), vertices * 17 + indices);
   assert.equal(fibreGpuBytes(packed, packed.tractCount, true), vertices * 33 + indices);
   assert.equal(fibreGpuBytes(packed, 0), 4 * PADDING_VERTICES * 17);
@@ -48,9 +48,9 @@ test('geometryPrefix: the first k tracts\' buffers, padded as packed; its bytes 
   assert.deepStrictEqual(prefix.vertices.subarray(-FIBRE_VERTEX_BYTES), packed.vertices.subarray(-FIBRE_VERTEX_BYTES));
   assert.equal(prefix.vertices.length, prefix.vertexCount * FIBRE_VERTEX_BYTES);
   assert.ok(Number.isNaN(prefix.scalars!.at(-1)!) === Number.isNaN(packed.scalars!.at(-1)!));
-  assert.deepStrictEqual(lineIndicesOf(prefix, 0, k), lineIndicesOf(packed, 0, k));
+  assert.deepStrictEqual(prefix.lineIndices, packed.lineIndices.slice(0, packed.lineStarts[k]));
   assert.deepStrictEqual(prefix.simplifiedLines, packed.simplifiedLines.slice(0, packed.simplifiedStarts[k]));
-  assert.equal(Math.max(...lineIndicesOf(prefix, 0, k)) < full, true);
+  assert.equal(Math.max(...prefix.lineIndices) < full, true);
   assert.deepStrictEqual(prefix.sourceStreamline, packed.sourceStreamline.slice(0, k));
   assert.deepStrictEqual(prefix.tractHashes, packed.tractHashes.slice(0, k));
   assert.equal(prefix.simplifiedVertices.length, (packed.simplifiedVertexStarts[k]! + 2 * PADDING_VERTICES) * FIBRE_VERTEX_BYTES);
@@ -68,7 +68,7 @@ test('cutToBudget (packing with a budget, as the parse worker does): the prefix 
   assert.deepEqual(cut.budgetCut, { of: packed.tractCount, budget });
   assert.equal(cut.tractCount, kept);
   const prefix = geometryPrefix(packed, kept);
-  for (const key of ['vertices', 'lineStarts', 'simplifiedLines', 'simplifiedVertices', 'scalars', 'tractHashes', 'vertexStarts', 'sourceStreamline'] as const) {
+  for (const key of ['vertices', 'lineIndices', 'simplifiedLines', 'simplifiedVertices', 'scalars', 'tractHashes', 'vertexStarts', 'sourceStreamline'] as const) {
     assert.deepEqual(cut[key], prefix[key], key);
   }
   assert.ok(fibreGpuBytes(cut) <= budget.bytes);
