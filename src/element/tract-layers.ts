@@ -290,6 +290,8 @@ export class TractLayer {
       this.fit = null;
     }
     this.host.slot?.setFibres(this.key, geometry, () => this.repack(), selection);
+    // Uploaded (or packed again from the tracts when a context comes): the packed arrays go now.
+    if (geometry) releasePackedArrays(geometry);
     // Tracts of a group read carry that read; any other tracts (a partial picture, a whole file) none.
     if (tracts !== this.tracts) this.groupRead = tracts ? (this.groupReads.get(tracts) ?? null) : null;
     this.tracts = tracts;
@@ -481,6 +483,21 @@ export function tractProblemDetail(layer: TractLayer, problem: TractLayerProblem
 
 function isTractogram(value: unknown): value is Tractogram {
   return typeof value === 'object' && value !== null && 'points' in value && 'offsets' in value;
+}
+
+/**
+ * Frees the memory of the packed arrays that went to the GPU at once (ArrayBuffer.prototype.transfer
+ * to a length of 0, where the browser has it) instead of when a garbage collection runs: their bytes
+ * are outside the JS heap, and a page that allocates little else may keep a million streamlines'
+ * (about 1 GB) for seconds after the upload. Only arrays that are the whole of their buffer; the
+ * arrays are unusable afterwards, so nothing may hold them (the layer keeps withoutPackedArrays').
+ */
+export function releasePackedArrays(geometry: FibreGeometry): void {
+  for (const array of [geometry.vertices, geometry.lineIndices, geometry.simplifiedLines, geometry.simplifiedVertices, geometry.simplifiedScalars, geometry.scalars]) {
+    const buffer = array?.buffer as (ArrayBuffer & { transfer?: (length: number) => ArrayBuffer; detached?: boolean }) | undefined;
+    if (!array || !buffer || typeof buffer.transfer !== 'function' || buffer.detached || array.byteOffset !== 0 || array.byteLength !== buffer.byteLength) continue;
+    buffer.transfer(0);
+  }
 }
 
 /** The summary of packed tracts (box, counts, lengths, hashes) without the arrays that went to the GPU. */

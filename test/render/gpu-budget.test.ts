@@ -8,6 +8,9 @@ import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail, GpuBudgetEventDetail } from '../../src/events.js';
 import type { BvvTracts } from '../../src/layers/bvv-tracts.js';
 import { lastParseThread, workerTraffic } from '../../src/parse/client.js';
+import { releasePackedArrays } from '../../src/element/tract-layers.js';
+import { parseTrk } from '../../src/loaders/index.js';
+import { buildFibreGeometry } from '../../src/tracts/fibre-geometry.js';
 import { difference, expectSameAsGpu, mountViewer, unmountAll, viewerPixels } from './support/images.js';
 
 const TRACTS = '/shared-data/tracts/synthetic_10k.trk';
@@ -65,6 +68,25 @@ describe('gpu-memory-budget', function () {
     expect(cut.layer.summary!.budget).to.equal(null);
     expect(cut.layer.summary!.drawn).to.equal(all.drawn);
     expectSameAsGpu(back, wholePixels, SAME_SCENE, 'budget lifted vs whole');
+  });
+
+  it('the packed arrays are freed once uploaded: those that own their buffer are detached, the rest kept', async function () {
+    if (typeof (ArrayBuffer.prototype as { transfer?: unknown }).transfer !== 'function') this.skip();
+    const bytes = new Uint8Array(await (await fetch('/shared-data/tracts/tracks300.trk')).arrayBuffer());
+    const geometry = buildFibreGeometry(parseTrk(bytes));
+    const starts = Array.from(geometry.vertexStarts);
+    const vertices = geometry.vertices.byteLength;
+    // A view into a larger buffer (as a structured clone of a view would give) is not this layer's to free.
+    const larger = new ArrayBuffer(geometry.simplifiedLines.byteLength + 64);
+    const view = new Uint32Array(larger, 64, geometry.simplifiedLines.length);
+    view.set(geometry.simplifiedLines);
+    const layer = { ...geometry, simplifiedLines: view };
+    releasePackedArrays(layer);
+    expect(vertices).to.be.above(0);
+    for (const name of ['vertices', 'lineIndices', 'simplifiedVertices'] as const) expect(layer[name].byteLength, name).to.equal(0);
+    expect(view.byteLength, 'a view into a larger buffer').to.equal(4 * geometry.simplifiedLines.length);
+    expect(Array.from(layer.vertexStarts), 'the per-tract tables stay').to.deep.equal(starts);
+    expect(layer.lengthsMm.length).to.equal(geometry.tractCount);
   });
 
   it('the parse worker sends only the tracts the budget keeps', async () => {
