@@ -105,8 +105,9 @@ the first frame drawn with streamlines on show (a \`render\` event), \`load\`, a
 (the parse worker's is not in it). The default \`gpu-memory-budget\` (1024 MB here) applies: "tracts on the GPU" says how
 many of the file's tracts it kept and the MB their buffers take.
 The parse worker cuts a layer to the budget before it sends it to the page. What stays on the page is the
-tractogram's Float32 points (859 MB for the 1M files' 71.6M points; \`tractogram\` hands them out) and, until
-they are uploaded, the kept tracts' buffers (about the 1024 MB budget): the 1M rows' peak heap.
+tractogram's Float32 points (859 MB for the 1M files' 71.6M points; \`tractogram\` hands them out). The kept
+tracts' buffers (about the 1024 MB budget) are freed as soon as they are uploaded: the heap is sampled once an
+animation frame, so the one task that holds both (receiving and uploading them) is not in the peak.
 
 ${table}
 `;
