@@ -719,7 +719,7 @@ export class ViewerLayers {
       if (child.src) layer.loadUrl(child.src);
       else layer.abort();
     }
-    if (layer.fibres) this.host.requestFrame();
+    // NOTE: no frame asked here: a style change asks for one in TractLayer.setStyle, new tracts in setTracts.
   }
 
   /**
