@@ -1,6 +1,7 @@
 // Benchmark page of bench/streaming.mjs, on the built bundle (dist/, with its parse worker).
 // window.streamBench({ url, whole, sizePx }) shows the MNI T1, then adds a <bvv-tracts src=url> and
-// measures from that moment: the first frame drawn with streamlines on show, the `load` event, and
+// measures from that moment: the first frame drawn with streamlines on show (a preview draft, or in
+// full with interaction-scale 1 or a file parsed at once), the first full frame with them, the `load` event, and
 // renderComplete (the whole file drawn). `whole` loads the file through a fetchBytes hook instead,
 // which takes the whole-file path (download, then parse and pack): the same file, not streamed.
 const MNI = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
@@ -19,6 +20,8 @@ window.streamBench = async ({ url, whole, sizePx, shots }) => {
   const layer = document.createElement('bvv-tracts');
   let firstPicture = null;
   let firstCount = 0;
+  let firstQuality = null;
+  let firstFull = null;
   let firstShot = null;
   let loadMs = null;
   const shownCounts = new Set();
@@ -30,15 +33,17 @@ window.streamBench = async ({ url, whole, sizePx, shots }) => {
   };
   sample();
   const t0 = performance.now();
-  viewer.addEventListener('render', () => {
+  viewer.addEventListener('render', (e) => {
     const n = layer.summary?.streamlines ?? 0;
     if (n === 0) return;
     shownCounts.add(n);
     if (firstPicture === null) {
       firstPicture = performance.now() - t0;
       firstCount = n;
+      firstQuality = e.detail.quality;
       if (shots) firstShot = canvasShot(viewer);
     }
+    if (firstFull === null && e.detail.quality === 'full') firstFull = performance.now() - t0;
   });
   const loaded = new Promise((resolve, reject) => {
     viewer.addEventListener('load', (e) => e.detail.layer === 'tracts' && resolve(undefined));
@@ -53,6 +58,8 @@ window.streamBench = async ({ url, whole, sizePx, shots }) => {
   return {
     firstPictureMs: firstPicture,
     firstCount,
+    firstQuality,
+    firstFullMs: firstFull,
     loadMs,
     allMs,
     pictures: shownCounts.size,

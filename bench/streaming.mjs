@@ -75,7 +75,7 @@ try {
       await page.close();
       rows.push({ c, whole, result });
       const r = result;
-      console.log(`${c.id} ${whole ? 'whole file' : 'streamed'}: first picture ${r.firstPictureMs.toFixed(0)} ms (${r.firstCount} streamlines), load ${r.loadMs.toFixed(0)} ms, all drawn ${r.allMs.toFixed(0)} ms, ${r.pictures} pictures, page heap ${r.peakPageHeapMb.toFixed(0)} MB`);
+      console.log(`${c.id} ${whole ? 'whole file' : 'streamed'}: first picture ${r.firstPictureMs.toFixed(0)} ms (${r.firstCount} streamlines, ${r.firstQuality}), first full ${r.firstFullMs.toFixed(0)} ms, load ${r.loadMs.toFixed(0)} ms, all drawn ${r.allMs.toFixed(0)} ms, ${r.pictures} pictures, page heap ${r.peakPageHeapMb.toFixed(0)} MB`);
     }
   }
 } finally {
@@ -85,12 +85,12 @@ try {
 
 const s = (ms) => (ms / 1000).toFixed(2);
 const table = [
-  '| tractogram | path | first picture, s (streamlines on it) | `load`, s | whole file drawn, s | pictures with tracts | tracts on the GPU (MB) | peak page JS heap, MB |',
-  '|---|---|---:|---:|---:|---:|---:|---:|',
+  '| tractogram | path | first picture, s (streamlines on it) | first full frame, s | `load`, s | whole file drawn, s | pictures with tracts | tracts on the GPU (MB) | peak page JS heap, MB |',
+  '|---|---|---:|---:|---:|---:|---:|---:|---:|',
   ...rows.map(({ c, whole, result: r, missing }) =>
     missing
-      ? `| ${c.id} | | ${missing} | | | | | |`
-      : `| ${basename(c.file)} (${(statSync(c.file).size / 2 ** 20).toFixed(1)} MiB, ${r.streamlines} streamlines) | ${whole ? 'whole file (fetchBytes hook)' : 'streamed'} | ${s(r.firstPictureMs)} (${r.firstCount}) | ${s(r.loadMs)} | ${s(r.allMs)} | ${r.pictures} | ${r.drawn}${r.budget ? ` (budget: ${((100 * r.budget.kept) / r.budget.of).toFixed(0)} %)` : ''} (${r.gpuMb.toFixed(0)}) | ${r.peakPageHeapMb.toFixed(0)} |`,
+      ? `| ${c.id} | | ${missing} | | | | | | |`
+      : `| ${basename(c.file)} (${(statSync(c.file).size / 2 ** 20).toFixed(1)} MiB, ${r.streamlines} streamlines) | ${whole ? 'whole file (fetchBytes hook)' : 'streamed'} | ${s(r.firstPictureMs)} (${r.firstCount}${r.firstQuality === 'preview' ? ', preview' : ''}) | ${s(r.firstFullMs)} | ${s(r.loadMs)} | ${s(r.allMs)} | ${r.pictures} | ${r.drawn}${r.budget ? ` (budget: ${((100 * r.budget.kept) / r.budget.of).toFixed(0)} %)` : ''} (${r.gpuMb.toFixed(0)}) | ${r.peakPageHeapMb.toFixed(0)} |`,
   ),
 ].join('\n');
 const text = `# Tracts while they download (Chromium)
@@ -99,7 +99,9 @@ const text = `# Tracts while they download (Chromium)
 ${os.cpus().length} × ${os.cpus()[0]?.model ?? 'CPU'}, load average ${os.loadavg()[0].toFixed(2)} at the end, Chromium on SwiftShader
 (no GPU), the built bundle (dist/) with its parse worker, a ${SIZE_PX}×${SIZE_PX} viewer showing the MNI T1 (opacity 2). One
 run each, local server (127.0.0.1, Content-Length, no compression). Times from appending \`<bvv-tracts src>\` to the viewer:
-the first frame drawn with streamlines on show (a \`render\` event), \`load\`, and renderComplete (the whole file drawn).
+the first frame drawn with streamlines on show (a \`render\` event; "preview": the draft at \`interaction-scale\` 0.5 that
+the first streamlines of a download are drawn in before their full frame), the first full frame with streamlines, \`load\`,
+and renderComplete (the whole file drawn).
 "Whole file" loads the same URL through a \`fetchBytes\` hook, which the element treats as a file handed over whole
 (download, then parse and pack in the worker): what every load did before tracts were streamed. The page's heap only
 (the parse worker's is not in it). The default \`gpu-memory-budget\` (1024 MB here) applies: "tracts on the GPU" says how

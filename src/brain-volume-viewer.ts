@@ -402,6 +402,10 @@ export class BrainVolumeViewer extends LitElement {
           return this.dispatchEvent(event);
         },
         requestFrame: () => this.scheduler.requestFrame(),
+        requestPreview: () => {
+          this.drafts.preview();
+          this.scheduler.requestFrame();
+        },
         parseVolumeBytes: (bytes, owned) => parseVolumeBytes(bytes, owned, { slices: this.mosaicSlices, columns: this.mosaicColumns }),
         get maxVolumeBytes() {
           return viewer.volumeBudgetMb > 0 ? viewer.volumeBudgetMb * 2 ** 20 : defaultMaxVolumeBytes(deviceMemoryGiB());
@@ -901,7 +905,7 @@ export class BrainVolumeViewer extends LitElement {
     const size = this.size;
     // Before the first measurement a zero size means "not known yet", after it "no size".
     if (size.sizePx[0] === 0 || size.sizePx[1] === 0) return size.measured ? 'empty' : 'deferred';
-    const scale = this.drafts.scale(this.interactionScale);
+    const { scale, quality } = this.drafts.nextFrame(this.interactionScale);
     const sizePx = size.sizePx.map((n) => Math.max(1, Math.round(n * scale))) as [number, number];
     const frame = buildFrameState(this, this.layers, sizePx, size.ratio * scale, scale < 1 ? this.drafts.segments : null, this.cutSettings);
     if (!frame || gpu.contextLost) return 'deferred';
@@ -915,7 +919,7 @@ export class BrainVolumeViewer extends LitElement {
       labels ? (output) => meshes.drawLabels(output, frame.camera.worldToClip, this.layers.transforms.network, ratio) : undefined,
     );
     if (!drawn || !gpu.kind) return 'deferred';
-    const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind, quality: scale < 1 ? 'interactive' : 'full', scale, tracts: this.layers.tractsDrawn(frame.tracts), saturated: frame.tracts.some((state) => state.saturated) };
+    const detail: RenderEventDetail = { ms: performance.now() - start, renderer: gpu.kind, quality, scale, tracts: this.layers.tractsDrawn(frame.tracts), saturated: frame.tracts.some((state) => state.saturated) };
     // A draft is followed by the full picture once the user stops (renderComplete waits for it).
     if (scale < 1) {
       const { segments, cut } = this.layers.draftSegmentsDrawn(frame.tracts);

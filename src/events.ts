@@ -79,8 +79,11 @@ export interface AbortEventDetail extends LayerTarget {
   url: string;
 }
 
-/** 'interactive': a draft at reduced resolution while the user drags; 'full': the final picture. */
-export type RenderQuality = 'interactive' | 'full';
+/**
+ * 'interactive': a draft at reduced resolution while the user drags; 'preview': a draft of the first
+ * streamlines of a tract file still downloading; 'full': the final picture.
+ */
+export type RenderQuality = 'interactive' | 'preview' | 'full';
 
 export interface RenderEventDetail {
   /** Milliseconds from the start of the frame's draw calls until the GPU finished them. */

@@ -1,3 +1,4 @@
+import type { RenderQuality } from '../events.js';
 import { testHooks } from '../test-hooks.js';
 import { DRAFT_SEGMENT_BUDGET } from '../tracts/fibre-geometry.js';
 
@@ -30,10 +31,13 @@ export function nextDraftSegments(budget: number, drawn: number, cut: boolean, m
 /**
  * When frames are drafts: from each camera input by the user (drag, pinch, wheel, keys) until
  * IDLE_REFINE_DELAY_MS after the last one, frames are drawn at `interaction-scale`, with a budget of
- * tract segments fitted to DRAFT_TARGET_MS; the full picture follows when the user stops.
+ * tract segments fitted to DRAFT_TARGET_MS; the full picture follows when the user stops. A preview
+ * (the first streamlines of a download) is one such draft, its full picture drawn right after it.
  */
 export class DraftPolicy {
   private interactionEndsAt = 0;
+  /** The next frame is a preview: a draft drawn at once, with its full picture right after it. */
+  private previewNext = false;
   /** Tract segments the next draft may draw (DRAFT_SEGMENT_BUDGET at first, then fitted to DRAFT_TARGET_MS). */
   segments = DRAFT_SEGMENT_BUDGET;
 
@@ -47,10 +51,26 @@ export class DraftPolicy {
     this.interactionEndsAt = testHooks.now() + IDLE_REFINE_DELAY_MS;
   }
 
-  /** Resolution scale of the next frame: `interactionScale` (at least MIN_INTERACTION_SCALE) while the user interacts, else 1. */
-  scale(interactionScale: number): number {
-    if (!(interactionScale > 0 && interactionScale < 1) || testHooks.now() >= this.interactionEndsAt) return 1;
-    return Math.max(MIN_INTERACTION_SCALE, interactionScale);
+  /**
+   * The first streamlines of a tract file still downloading came: the next frame is a draft, so that
+   * they show as soon as a draft can be drawn (the full frame of the same state follows at once).
+   */
+  preview(): void {
+    this.previewNext = true;
+  }
+
+  /**
+   * The next frame's resolution scale and quality: `interactionScale` (at least MIN_INTERACTION_SCALE)
+   * while the user interacts ('interactive') or for a preview asked for since the last frame
+   * ('preview'), else 1 ('full'). `interaction-scale="1"` draws every frame in full.
+   */
+  nextFrame(interactionScale: number): { scale: number; quality: RenderQuality } {
+    const preview = this.previewNext;
+    this.previewNext = false;
+    const draft = interactionScale > 0 && interactionScale < 1;
+    if (draft && testHooks.now() < this.interactionEndsAt) return { scale: Math.max(MIN_INTERACTION_SCALE, interactionScale), quality: 'interactive' };
+    if (draft && preview) return { scale: Math.max(MIN_INTERACTION_SCALE, interactionScale), quality: 'preview' };
+    return { scale: 1, quality: 'full' };
   }
 
   /** Milliseconds until the interaction counts as over (0 when it is). */

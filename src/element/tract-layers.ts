@@ -29,6 +29,8 @@ import type { LayerSource } from '../types.js';
 export interface TractLayersHost extends LayerLoaderHost {
   readonly slot: ViewerSlot | null;
   requestFrame(): void;
+  /** The first streamlines of a file still downloading came: a quick draft of them now, the full frame after it. */
+  requestPreview(): void;
   /** The element owns these bytes (it fetched them): they may be handed to the parse worker outright. */
   ownsBytes(urls: string[]): boolean;
   /** The regions' selection of this layer's tracts (1 = shown), or null when no region applies. */
@@ -178,11 +180,12 @@ export class TractLayer {
         {
           onPartial: ({ tracts, geometry }) => {
             if (context.signal.aborted || !samePacking(packing, packingOf(this.style))) return;
+            const first = !partial;
             partial = true;
             // NOTE: no problems are reported for a partial picture: a colour naming TRX values that
             // only the end of the file holds is checked on the whole file.
             this.prepacked.set(tracts, { geometry, problems: [], packing });
-            this.setTracts(tracts);
+            this.setTracts(tracts, first);
           },
           onProgress: (count) => context.streamlines(count),
           expectedBytes: () => context.expectedBytes(),
@@ -276,7 +279,8 @@ export class TractLayer {
     return { ...packingOf(this.style), budget: { bytes: this.host.gpuBudgetBytes, pulled: pullsSegments(this.style) } };
   }
 
-  setTracts(tracts: Tractogram | null): void {
+  /** Shows `tracts` (null: none). `preview`: the first streamlines of a file still downloading, shown first in a quick draft. */
+  setTracts(tracts: Tractogram | null, preview = false): void {
     let geometry: FibreGeometry | null = null;
     const packing = this.packing();
     const selection = tracts ? this.host.selectionFor(this, tracts) : null;
@@ -300,7 +304,8 @@ export class TractLayer {
     this.fibres = geometry ? withoutPackedArrays(geometry) : null;
     this.lengthSums = geometry ? lengthSums(geometry.lengthsMm) : null;
     this.updateElement();
-    this.host.requestFrame();
+    if (preview && this.fibres) this.host.requestPreview();
+    else this.host.requestFrame();
   }
 
   /** Packs the tracts again when what the buffers hold no longer matches the style (or `force`: a scalar file arrived). */

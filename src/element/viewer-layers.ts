@@ -41,6 +41,8 @@ export interface ViewerLayersHost extends LayerLoaderHost {
   readonly slot: ViewerSlot | null;
   /** The picture is out of date. */
   requestFrame(): void;
+  /** The first streamlines of a tract file still downloading came: a quick draft of them now, the full frame after it. */
+  requestPreview(): void;
   /** Volume bytes to a Volume (NIfTI/MGH by content, or a mosaic image cut by the element's attributes). */
   parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume>;
   /** Most bytes of one frame's voxels an OME-Zarr `src` may bring (`max-volume-mb`), read when its load starts; absent: the default. */
@@ -131,6 +133,7 @@ export class ViewerLayers {
       },
       dispatchEvent: (event: Event) => host.dispatchEvent(event),
       requestFrame: () => host.requestFrame(),
+      requestPreview: () => host.requestPreview(),
       parseVolumeBytes: (bytes: Uint8Array, owned: boolean) => host.parseVolumeBytes(bytes, owned),
       ownsBytes: (urls: string[]) => this.ownsBytes(urls),
       selectionFor: (layer: TractLayer, tracts: Tractogram) => this.selectionFor(layer, tracts),

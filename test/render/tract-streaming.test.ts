@@ -5,7 +5,7 @@
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
-import type { ErrorEventDetail, ProgressEventDetail } from '../../src/events.js';
+import type { ErrorEventDetail, ProgressEventDetail, RenderEventDetail } from '../../src/events.js';
 import type { BvvTracts } from '../../src/layers/bvv-tracts.js';
 import { animationFrames, decodePng, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
 
@@ -88,6 +88,33 @@ describe('tracts streamed while they download', function () {
     expect(count(a)).to.be.above(50);
     expect(count(a)).to.be.below(0.9 * count(b));
     expect(outside).to.be.at.most(Math.ceil(0.01 * count(a)));
+  });
+
+  it('draws the first streamlines in a preview draft (interaction-scale), then in full without waiting for the rest', async () => {
+    for (const interactionScale of ['0.5', '1']) {
+      const { viewer, layer } = await scene();
+      viewer.setAttribute('interaction-scale', interactionScale);
+      await viewer.renderComplete;
+      const renders: RenderEventDetail[] = [];
+      viewer.addEventListener('render', (e) => renders.push((e as CustomEvent<RenderEventDetail>).detail));
+      const download = held();
+      layer.src = download.url;
+      // The download stays held: the full frame of the first streamlines must come without the rest.
+      while (!renders.some((r) => r.quality === 'full' && r.tracts > 0)) await animationFrames(1);
+      const withTracts = renders.filter((r) => r.tracts > 0);
+      if (interactionScale === '0.5') {
+        expect(withTracts.map((r) => r.quality), 'frames with streamlines, held download').to.deep.equal(['preview', 'full']);
+        expect(withTracts[0]!.scale).to.equal(0.5);
+      } else {
+        expect(withTracts.map((r) => r.quality), 'interaction-scale="1": no draft').to.deep.equal(['full']);
+      }
+      await download.release();
+      await viewer.renderComplete;
+      // The whole file is drawn in full: a preview only for the first streamlines of a download.
+      expect(renders.filter((r) => r.quality === 'preview').length).to.equal(interactionScale === '0.5' ? 1 : 0);
+      expect(renders.at(-1)).to.include({ quality: 'full', scale: 1, tracts: STREAMLINES });
+      unmountAll();
+    }
   });
 
   it('a file that ends early after a partial picture fires error (truncated) and shows the tracts from before again', async () => {

@@ -39,3 +39,25 @@ test('DraftPolicy: the first draft gets DRAFT_SEGMENT_BUDGET; steady times conve
   for (let i = 0; i < 40; i++) policy.drawn(30 + 0.002 * policy.segments, policy.segments, true);
   assert.ok(Math.abs(policy.segments - 25_000) < 250, `${policy.segments} segments`);
 });
+
+test('a preview makes the next frame, and only it, a draft at interaction-scale; interaction-scale 1 draws it in full', () => {
+  const policy = new DraftPolicy();
+  assert.deepEqual(policy.nextFrame(0.5), { scale: 1, quality: 'full' });
+  policy.preview();
+  assert.deepEqual(policy.nextFrame(0.5), { scale: 0.5, quality: 'preview' });
+  assert.deepEqual(policy.nextFrame(0.5), { scale: 1, quality: 'full' });
+  assert.equal(policy.refineDelayMs(), 0);
+  policy.preview();
+  assert.deepEqual(policy.nextFrame(0.1), { scale: 0.25, quality: 'preview' }, 'at least MIN_INTERACTION_SCALE');
+  policy.preview();
+  assert.deepEqual(policy.nextFrame(1), { scale: 1, quality: 'full' });
+  assert.deepEqual(policy.nextFrame(0.5), { scale: 1, quality: 'full' }, 'a preview drawn in full is not drafted later');
+});
+
+test('while the user interacts a frame is an interactive draft, a preview asked for then too', () => {
+  const policy = new DraftPolicy();
+  policy.interacted();
+  policy.preview();
+  assert.deepEqual(policy.nextFrame(0.5), { scale: 0.5, quality: 'interactive' });
+  assert.ok(policy.refineDelayMs() > 0);
+});
