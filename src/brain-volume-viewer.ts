@@ -405,6 +405,7 @@ export class BrainVolumeViewer extends LitElement {
         requestPreview: () => {
           this.drafts.preview();
           this.scheduler.requestFrame();
+          return this.scheduler.nextFrameDone();
         },
         parseVolumeBytes: (bytes, owned) => parseVolumeBytes(bytes, owned, { slices: this.mosaicSlices, columns: this.mosaicColumns }),
         get maxVolumeBytes() {

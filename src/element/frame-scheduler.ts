@@ -48,6 +48,8 @@ export class FrameScheduler implements ReactiveController {
   private requested = 0;
   /** Generation the last full frame (or the last "nothing to draw") showed. */
   private completed = -1;
+  /** Resolved when the frame being drawn or the next one is over, whatever became of it (nextFrameDone). */
+  private frameDone: (() => void)[] = [];
   /** Frames drawn to completion (full quality), for tests that count work instead of time. */
   framesDrawn = 0;
 
@@ -77,6 +79,22 @@ export class FrameScheduler implements ReactiveController {
     if (this.frameRequest) cancelAnimationFrame(this.frameRequest);
     this.frameRequest = 0;
     this.cancelRefine();
+    this.endFrame();
+  }
+
+  /**
+   * Settles once the next frame to start is over, whatever became of it (drawn, a draft, deferred), or
+   * the element left the page. A frame is drawn only on screen or for a waiter: off screen this waits
+   * until one is.
+   */
+  nextFrameDone(): Promise<void> {
+    return new Promise((resolve) => this.frameDone.push(resolve));
+  }
+
+  private endFrame(): void {
+    const done = this.frameDone;
+    this.frameDone = [];
+    for (const resolve of done) resolve();
   }
 
   /** Marks the picture out of date; one frame is drawn at the next animation frame. */
@@ -141,11 +159,14 @@ export class FrameScheduler implements ReactiveController {
     this.dirty = false;
     this.drawing = true;
     const generation = this.requested;
+    const done = this.frameDone;
+    this.frameDone = [];
     let outcome: FrameOutcome = 'deferred';
     try {
       outcome = await this.source.drawFrame();
     } finally {
       this.drawing = false;
+      for (const resolve of done) resolve();
     }
     if (outcome === 'deferred') {
       // Drawn again when the host asks (resize, restored context); until then renderComplete waits.

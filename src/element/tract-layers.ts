@@ -29,8 +29,11 @@ import type { LayerSource } from '../types.js';
 export interface TractLayersHost extends LayerLoaderHost {
   readonly slot: ViewerSlot | null;
   requestFrame(): void;
-  /** The first streamlines of a file still downloading came: a quick draft of them now, the full frame after it. */
-  requestPreview(): void;
+  /**
+   * The first streamlines of a file still downloading came: a quick draft of them now, the full frame
+   * after it. Settles once the next frame is finished (or the viewer left the page).
+   */
+  requestPreview(): Promise<void>;
   /** The element owns these bytes (it fetched them): they may be handed to the parse worker outright. */
   ownsBytes(urls: string[]): boolean;
   /** The regions' selection of this layer's tracts (1 = shown), or null when no region applies. */
@@ -185,7 +188,8 @@ export class TractLayer {
             // NOTE: no problems are reported for a partial picture: a colour naming TRX values that
             // only the end of the file holds is checked on the whole file.
             this.prepacked.set(tracts, { geometry, problems: [], packing });
-            this.setTracts(tracts, first);
+            // The first picture holds the download and its parsing until it is drawn.
+            return this.setTracts(tracts, first);
           },
           onProgress: (count) => context.streamlines(count),
           expectedBytes: () => context.expectedBytes(),
@@ -279,8 +283,11 @@ export class TractLayer {
     return { ...packingOf(this.style), budget: { bytes: this.host.gpuBudgetBytes, pulled: pullsSegments(this.style) } };
   }
 
-  /** Shows `tracts` (null: none). `preview`: the first streamlines of a file still downloading, shown first in a quick draft. */
-  setTracts(tracts: Tractogram | null, preview = false): void {
+  /**
+   * Shows `tracts` (null: none). `preview`: the first streamlines of a file still downloading, shown
+   * first in a quick draft; the promise settles once that frame is finished (see requestPreview).
+   */
+  setTracts(tracts: Tractogram | null, preview = false): Promise<void> | undefined {
     let geometry: FibreGeometry | null = null;
     const packing = this.packing();
     const selection = tracts ? this.host.selectionFor(this, tracts) : null;
@@ -304,8 +311,9 @@ export class TractLayer {
     this.fibres = geometry ? withoutPackedArrays(geometry) : null;
     this.lengthSums = geometry ? lengthSums(geometry.lengthsMm) : null;
     this.updateElement();
-    if (preview && this.fibres) this.host.requestPreview();
-    else this.host.requestFrame();
+    if (preview && this.fibres) return this.host.requestPreview();
+    this.host.requestFrame();
+    return undefined;
   }
 
   /** Packs the tracts again when what the buffers hold no longer matches the style (or `force`: a scalar file arrived). */

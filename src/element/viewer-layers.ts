@@ -41,8 +41,8 @@ export interface ViewerLayersHost extends LayerLoaderHost {
   readonly slot: ViewerSlot | null;
   /** The picture is out of date. */
   requestFrame(): void;
-  /** The first streamlines of a tract file still downloading came: a quick draft of them now, the full frame after it. */
-  requestPreview(): void;
+  /** The first streamlines of a tract file still downloading came: a quick draft of them now, the full frame after it; settles once the next frame is finished. */
+  requestPreview(): Promise<void>;
   /** Volume bytes to a Volume (NIfTI/MGH by content, or a mosaic image cut by the element's attributes). */
   parseVolumeBytes(bytes: Uint8Array, owned: boolean): Promise<Volume>;
   /** Most bytes of one frame's voxels an OME-Zarr `src` may bring (`max-volume-mb`), read when its load starts; absent: the default. */

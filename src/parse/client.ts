@@ -5,7 +5,7 @@ import { placedPoints, regionSelection, type Placement, type Region } from '../t
 import type { TractPacking } from '../tracts/tract-layer-style.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
 import { packedBuffers, type MosaicCut, type PackedTracts, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest, type WireRegion } from './protocol.js';
-import { streamPackedTracts, type StreamTractsCallbacks } from './stream-tracts.js';
+import { streamPackedTracts, withinHoldTime, type StreamTractsCallbacks } from './stream-tracts.js';
 
 /** A worker that has not said it is ready by then is given up (the page parses itself). */
 const WORKER_START_TIMEOUT_MS = 5000;
@@ -115,12 +115,13 @@ class ParseWorker {
    * Opens a stream: `take` gets every reply to it until it returns true. Returns the stream's id and
    * `send` for its chunks (transferred: they must be the caller's own), `end` and `cancel`.
    */
-  openStream(packing: TractPacking, take: ReplyHandler, fail: (error: Error) => void): { send(bytes: Uint8Array, expectedBytes: number): void; end(): void; cancel(): void } {
+  openStream(packing: TractPacking, take: ReplyHandler, fail: (error: Error) => void): { send(bytes: Uint8Array, expectedBytes: number): void; shown(): void; end(): void; cancel(): void } {
     const id = this.nextId++;
     this.handlers.set(id, { take, fail });
     this.worker.postMessage({ id, kind: 'tracts-stream', packing } satisfies StreamRequest);
     return {
       send: (bytes, expectedBytes) => this.worker.postMessage({ id, kind: 'chunk', bytes, expectedBytes } satisfies StreamRequest, ownBuffer(bytes)),
+      shown: () => this.worker.postMessage({ id, kind: 'shown' } satisfies StreamRequest),
       end: () => this.worker.postMessage({ id, kind: 'end' } satisfies StreamRequest),
       cancel: () => {
         this.handlers.delete(id);
@@ -310,10 +311,19 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
   const done = new Promise<PackedTracts>((resolve, reject) => (settle = { resolve, reject })).finally(() => (settled = true));
   // NOTE: the worker may refuse the file while chunks are still being sent; that is seen below.
   done.catch(() => undefined);
+  /** A partial picture being drawn: the download waits for it too (at most PICTURE_HOLD_MAX_MS). */
+  let hold: Promise<unknown> | null = null;
   const stream = worker.openStream(
     packing,
     (reply) => {
-      if ('partial' in reply) callbacks.onPartial?.(received(reply.partial));
+      if ('partial' in reply) {
+        const drawn = callbacks.onPartial?.(received(reply.partial));
+        if (!drawn) stream.shown();
+        else {
+          hold = withinHoldTime(drawn);
+          void hold.then(() => stream.shown());
+        }
+      }
       else if ('streamlines' in reply) callbacks.onProgress?.(reply.streamlines);
       else if (!reply.ok) settle.reject(errorFrom(reply));
       else if ('packed' in reply) settle.resolve(received(reply.packed));
@@ -332,6 +342,11 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
       // A refused file is not downloaded to its end (leaving the loop cancels the download).
       if (settled || signal.aborted) break;
       stream.send(chunk, callbacks.expectedBytes?.() ?? 0);
+      if (hold) {
+        const held = hold;
+        hold = null;
+        await held;
+      }
     }
     if (!settled) stream.end();
     return await done;

@@ -51,21 +51,26 @@ function failure(id: number, error: unknown): ParseReply {
   return reply;
 }
 
-/** Tractograms arriving chunk by chunk, by stream id. */
-const streams = new Map<number, { queue: ChunkQueue; abort: AbortController; expectedBytes: number }>();
+/** Tractograms arriving chunk by chunk, by stream id; `shown` ends the hold of the last partial picture sent. */
+const streams = new Map<number, { queue: ChunkQueue; abort: AbortController; expectedBytes: number; shown(): void }>();
 
 function onStream(request: StreamRequest): void {
   if (request.kind === 'tracts-stream') {
     const queue = new ChunkQueue();
     const abort = new AbortController();
-    const stream = { queue, abort, expectedBytes: 0 };
+    const stream: { queue: ChunkQueue; abort: AbortController; expectedBytes: number; shown(): void } = { queue, abort, expectedBytes: 0, shown: () => undefined };
+    // Parsing waits while the page draws a partial picture: until it answers `shown` (streamPackedTracts waits at most PICTURE_HOLD_MAX_MS).
+    const held = () => new Promise<void>((resolve) => (stream.shown = resolve));
     streams.set(request.id, stream);
     const { id } = request;
     streamPackedTracts(
       queue,
       request.packing,
       {
-        onPartial: (partial) => scope.postMessage({ id, partial }, packedBuffers(partial)),
+        onPartial: (partial) => {
+          scope.postMessage({ id, partial }, packedBuffers(partial));
+          return held();
+        },
         onProgress: (streamlines) => scope.postMessage({ id, streamlines }),
         expectedBytes: () => stream.expectedBytes,
       },
@@ -84,8 +89,10 @@ function onStream(request: StreamRequest): void {
     stream.expectedBytes = request.expectedBytes;
     stream.queue.push(request.bytes);
   }
+  else if (request.kind === 'shown') stream.shown();
   else if (request.kind === 'end') stream.queue.close();
   else {
+    stream.shown();
     stream.abort.abort();
     stream.queue.fail(new Error('cancelled'));
     streams.delete(request.id);

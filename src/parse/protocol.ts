@@ -44,10 +44,13 @@ export interface WireRegion {
 /**
  * A tractogram sent as it downloads: `tracts-stream` opens stream `id`, `chunk`s follow in order,
  * then `end` (the worker answers with the whole file) or `cancel` (the worker stops, answers nothing).
+ * After each `partial` reply the worker parses no further until `shown` (the page drew it, or will
+ * not wait for that) or PICTURE_HOLD_MAX_MS.
  */
 export type StreamRequest =
   | { id: number; kind: 'tracts-stream'; packing: TractPacking }
   | { id: number; kind: 'chunk'; bytes: Uint8Array; expectedBytes: number }
+  | { id: number; kind: 'shown' }
   | { id: number; kind: 'end' }
   | { id: number; kind: 'cancel' };
 

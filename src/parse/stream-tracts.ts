@@ -32,12 +32,32 @@ export interface PartialPolicy {
  * streamlines, partial pictures up to 1M doubled the time to `load` on two cores without a GPU.
  */
 export const PARTIAL_POLICY: PartialPolicy = { firstMs: 400, everyMs: 2000, growth: 4, firstMax: 5000, lastMax: 200_000, lastShare: 0.5 };
+/**
+ * The longest a partial picture holds the reading of a stream (see StreamTractsCallbacks.onPartial):
+ * a viewer that does not draw (off screen, hidden) does not stall its download for longer.
+ */
+export const PICTURE_HOLD_MAX_MS = 1000;
+/** Settles when `promise` does (fulfilled either way) or after PICTURE_HOLD_MAX_MS, whichever comes first. */
+export function withinHoldTime(promise: Promise<unknown>): Promise<void> {
+  return new Promise<void>((resolve) => {
+    const timer = setTimeout(resolve, PICTURE_HOLD_MAX_MS);
+    const done = () => {
+      clearTimeout(timer);
+      resolve();
+    };
+    promise.then(done, done);
+  });
+}
 /** Streamline counts go out at most this often. */
 const PROGRESS_EVERY_MS = 100;
 
 export interface StreamTractsCallbacks {
-  /** The streamlines so far, packed (their header is empty, their colours need only what came). */
-  onPartial?(packed: PackedTracts): void;
+  /**
+   * The streamlines so far, packed (their header is empty, their colours need only what came). A
+   * promise returned holds the reading of further chunks (and so the parsing) until it settles: the
+   * first picture is drawn without the rest of the file competing for the cores.
+   */
+  onPartial?(packed: PackedTracts): void | Promise<unknown>;
   /** Streamlines parsed so far. */
   onProgress?(streamlines: number): void;
   /** The file's length in bytes as the download says (Content-Length), 0 when unknown. */
@@ -58,10 +78,15 @@ export async function streamPackedTracts(
 ): Promise<PackedTracts> {
   const assembler = new TractogramAssembler();
   let received = 0;
+  /** What a partial picture holds the reading for (see onPartial). */
+  const gate: { hold: Promise<unknown> | null } = { hold: null };
   const counted = (async function* () {
     for await (const chunk of chunks) {
       received += chunk.length;
       yield chunk;
+      const held = gate.hold;
+      gate.hold = null;
+      if (held) await held;
     }
   })();
   const expected = () => callbacks.expectedBytes?.() ?? 0;
@@ -84,7 +109,8 @@ export async function streamPackedTracts(
     shown = tracts.offsets.length - 1;
     lastProgress = now;
     callbacks.onProgress?.(assembler.streamlines);
-    callbacks.onPartial!({ tracts, ...packTracts(tracts, packing) });
+    const held = callbacks.onPartial!({ tracts, ...packTracts(tracts, packing) });
+    if (held) gate.hold = withinHoldTime(held);
     // Packing takes a while: the next wait starts after it.
     lastPartial = performance.now();
   };

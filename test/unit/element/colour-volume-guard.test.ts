@@ -20,7 +20,7 @@ test('an RGB24 volume loads as a colour volume (window over its largest channel)
     viewer: {} as Element,
     slot: null,
     requestFrame: () => undefined,
-    requestPreview: () => undefined,
+    requestPreview: async () => undefined,
     parseVolumeBytes: async (bytes: Uint8Array) => parseVolume(bytes),
     dispatchEvent: (event: Event) => {
       events.push({ type: event.type, detail: (event as CustomEvent).detail });

@@ -37,7 +37,7 @@ const VIEW: ViewSettings = {
 };
 
 function layersWithVolume(): ViewerLayers {
-  const host = { viewer: {} as Element, slot: null, requestFrame: () => undefined, requestPreview: () => undefined, parseVolumeBytes: async () => { throw new Error('unused'); }, tractColor: 'direction', tractGroups: '', dispatchEvent: () => true };
+  const host = { viewer: {} as Element, slot: null, requestFrame: () => undefined, requestPreview: async () => undefined, parseVolumeBytes: async () => { throw new Error('unused'); }, tractColor: 'direction', tractGroups: '', dispatchEvent: () => true };
   const layers = new ViewerLayers(host, { beginLoad: () => undefined, endLoad: () => undefined });
   layers.setVolume(parseVolume(readShared('volumes/mni152_brain_mask_2mm.nii.gz')));
   return layers;

@@ -14,7 +14,7 @@ import { streamTractogram } from '../../../src/loaders/stream/stream-tractogram.
 import { ChunkQueue } from '../../../src/parse/chunk-queue.js';
 import { parseTractsFile } from '../../../src/parse/parse-files.js';
 import type { PackedTracts } from '../../../src/parse/protocol.js';
-import { streamPackedTracts } from '../../../src/parse/stream-tracts.js';
+import { PICTURE_HOLD_MAX_MS, streamPackedTracts } from '../../../src/parse/stream-tracts.js';
 import { DEFAULT_TRACT_STYLE, packingOf } from '../../../src/tracts/tract-layer-style.js';
 import { readShared, sharedDataDir } from '../../helpers/shared-data.js';
 import { prng, randomChunks } from '../../helpers/stream-feed.js';
@@ -96,7 +96,7 @@ describe('streamPackedTracts', () => {
     const bytes = readShared('tracts/synthetic_10k.trk');
     const partials: PackedTracts[] = [];
     const counts: number[] = [];
-    const whole = await streamPackedTracts(slowly(randomChunks(bytes, prng(5), 32 << 10)), PACKING, { onPartial: (p) => partials.push(p), onProgress: (n) => counts.push(n) }, undefined, EAGER);
+    const whole = await streamPackedTracts(slowly(randomChunks(bytes, prng(5), 32 << 10)), PACKING, { onPartial: (p) => void partials.push(p), onProgress: (n) => counts.push(n) }, undefined, EAGER);
     assert.ok(partials.length >= 3, `${partials.length} partial pictures`);
     for (let i = 1; i < partials.length; i++) assert.ok(streamlineCount(partials[i]!) >= 2 * streamlineCount(partials[i - 1]!));
     for (const partial of partials) {
@@ -116,17 +116,17 @@ describe('streamPackedTracts', () => {
     const policy = { firstMs: 0, everyMs: 0, growth: 4, firstMax: 100, lastMax: Infinity, lastShare: 1 };
     // A first chunk of ~2300 streamlines: the first picture still holds only 100.
     const chunks = [bytes.subarray(0, 2_000_000), ...randomChunks(bytes.subarray(2_000_000), prng(9), 256 << 10)];
-    await streamPackedTracts(slowly(chunks), PACKING, { onPartial: (p) => partials.push(streamlineCount(p)) }, undefined, policy);
+    await streamPackedTracts(slowly(chunks), PACKING, { onPartial: (p) => void partials.push(streamlineCount(p)) }, undefined, policy);
     assert.equal(partials[0], 100);
     assert.ok(partials.length >= 2, `${partials}`);
     for (let i = 1; i < partials.length; i++) assert.ok(partials[i]! >= 4 * partials[i - 1]!, `${partials}`);
     // None once lastMax have come.
     const capped: number[] = [];
-    await streamPackedTracts(slowly(randomChunks(bytes, prng(9), 64 << 10)), PACKING, { onPartial: (p) => capped.push(streamlineCount(p)) }, undefined, { ...policy, firstMax: Infinity, growth: 1.5, lastMax: 2000 });
+    await streamPackedTracts(slowly(randomChunks(bytes, prng(9), 64 << 10)), PACKING, { onPartial: (p) => void capped.push(streamlineCount(p)) }, undefined, { ...policy, firstMax: Infinity, growth: 1.5, lastMax: 2000 });
     assert.ok(capped.length >= 2 && capped.every((n) => n <= 2000), `${capped}`);
     // None once half the file's bytes have come (its length known).
     const halves: number[] = [];
-    await streamPackedTracts(slowly(randomChunks(bytes, prng(9), 64 << 10)), PACKING, { onPartial: (p) => halves.push(streamlineCount(p)), expectedBytes: () => bytes.length }, undefined, { ...policy, firstMax: Infinity, growth: 1.5, lastShare: 0.5 });
+    await streamPackedTracts(slowly(randomChunks(bytes, prng(9), 64 << 10)), PACKING, { onPartial: (p) => void halves.push(streamlineCount(p)), expectedBytes: () => bytes.length }, undefined, { ...policy, firstMax: Infinity, growth: 1.5, lastShare: 0.5 });
     assert.ok(halves.length >= 2 && halves.every((n) => n < 5200), `${halves}`);
   });
 
@@ -159,9 +159,52 @@ describe('streamPackedTracts', () => {
     assert.equal(streamlineCount(await done), 300);
   });
 
+  test('a partial picture\'s promise holds the reading of chunks (and so the parsing) until it settles', async () => {
+    const bytes = readShared('tracts/synthetic_10k.trk');
+    const chunks = randomChunks(bytes, prng(11), 16 << 10);
+    let pulled = 0;
+    async function* counted(): AsyncGenerator<Uint8Array> {
+      for (const chunk of chunks) {
+        await new Promise((resolve) => setImmediate(resolve));
+        pulled++;
+        yield chunk;
+      }
+    }
+    let release!: () => void;
+    const drawn = new Promise<void>((resolve) => (release = resolve));
+    let atPartial = -1;
+    const done = streamPackedTracts(counted(), PACKING, {
+      onPartial: () => {
+        atPartial = pulled;
+        return drawn;
+      },
+    }, undefined, { ...EAGER, growth: 1e9 });
+    while (atPartial < 0) await new Promise((resolve) => setImmediate(resolve));
+    for (let i = 0; i < 50; i++) await new Promise((resolve) => setImmediate(resolve));
+    // The chunk being parsed when the picture went out is finished; nothing more is read.
+    assert.ok(pulled <= atPartial + 1, `${pulled} chunks read, ${atPartial} at the partial picture`);
+    assert.ok(pulled < chunks.length);
+    release();
+    assert.equal(streamlineCount(await done), 10000);
+    assert.equal(pulled, chunks.length);
+  });
+
+  test(`a partial picture's promise that never settles holds the stream at most PICTURE_HOLD_MAX_MS (${PICTURE_HOLD_MAX_MS} ms)`, async () => {
+    const bytes = readShared('tracts/tracks300.trk');
+    let partials = 0;
+    const whole = await streamPackedTracts(slowly(randomChunks(bytes, prng(12), 4 << 10)), PACKING, {
+      onPartial: () => {
+        partials++;
+        return new Promise(() => undefined);
+      },
+    }, undefined, { ...EAGER, growth: 1e9 });
+    assert.equal(partials, 1);
+    assert.equal(streamlineCount(whole), 300);
+  });
+
   test('a file read in one go gets no partial picture under the default policy\'s wait', async () => {
     const partials: PackedTracts[] = [];
-    await streamPackedTracts(slowly([readShared('tracts/fornix.tck')]), PACKING, { onPartial: (p) => partials.push(p) });
+    await streamPackedTracts(slowly([readShared('tracts/fornix.tck')]), PACKING, { onPartial: (p) => void partials.push(p) });
     assert.equal(partials.length, 0);
   });
 
