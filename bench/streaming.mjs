@@ -26,7 +26,7 @@ const CASES = [
   { id: '1m-trx', file: GENERATED.map((d) => join(d, 'synthetic_1m_f16.trx')).find((f) => existsSync(f)), make: 'node --import tsx bench/prepare-scale.mjs' },
 ];
 const only = process.argv.find((a) => a.startsWith('--only='))?.slice(7).split(',');
-/** --shots: the largest case's first and last pictures (streamed) into docs/images/ for docs/large-data.md. */
+/** --shots: the last case's (of those run) first and last pictures (streamed) into docs/images/ for docs/large-data.md. */
 const shots = process.argv.includes('--shots');
 
 /** /bench-file/<id>: a case's file, with its Content-Length (a static server). */
@@ -62,7 +62,7 @@ try {
       page.setDefaultTimeout(0);
       await page.goto(`${base}/bench/streaming.html`);
       await page.waitForFunction(() => typeof window.streamBench === 'function' && customElements.get('brain-volume-viewer'));
-      const shoot = shots && !whole && c === CASES.filter((k) => k.file).at(-1);
+      const shoot = shots && !whole && c === CASES.filter((k) => k.file && (!only || only.includes(k.id))).at(-1);
       const result = await page.evaluate((params) => window.streamBench(params), { url: `/bench-file/${c.id}`, whole, sizePx: SIZE_PX, shots: shoot });
       if (shoot) {
         for (const [key, name] of [['firstShot', 'first'], ['wholeShot', 'whole']]) {

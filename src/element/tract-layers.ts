@@ -506,14 +506,18 @@ function isTractogram(value: unknown): value is Tractogram {
  * arrays are unusable afterwards, so nothing may hold them (the layer keeps withoutPackedArrays').
  */
 export function releasePackedArrays(geometry: FibreGeometry): void {
-  for (const array of [geometry.vertices, geometry.lineIndices, geometry.simplifiedLines, geometry.simplifiedVertices, geometry.simplifiedScalars, geometry.scalars]) {
+  for (const name of UPLOADED_ARRAYS) {
+    const array = geometry[name];
     const buffer = array?.buffer as (ArrayBuffer & { transfer?: (length: number) => ArrayBuffer; detached?: boolean }) | undefined;
     if (!array || !buffer || typeof buffer.transfer !== 'function' || buffer.detached || array.byteOffset !== 0 || array.byteLength !== buffer.byteLength) continue;
     buffer.transfer(0);
   }
 }
 
-/** The summary of packed tracts (box, counts, lengths, hashes) without the arrays that went to the GPU. */
+/** The packed arrays that go to the GPU and nowhere else (the per-tract tables stay with the layer). */
+const UPLOADED_ARRAYS = ['vertices', 'lineIndices', 'simplifiedLines', 'simplifiedVertices', 'simplifiedScalars', 'scalars'] as const satisfies readonly (keyof FibreGeometry)[];
+
+/** The summary of packed tracts (box, counts, lengths, hashes) without the arrays that went to the GPU (UPLOADED_ARRAYS). */
 function withoutPackedArrays(geometry: FibreGeometry): FibreGeometry {
   const none = new Uint32Array(0);
   return { ...geometry, vertices: new Uint8Array(0), lineIndices: none, simplifiedLines: none, simplifiedVertices: new Uint8Array(0), simplifiedScalars: null, scalars: null };
