@@ -1,4 +1,5 @@
 import type { RenderQuality } from '../events.js';
+import { PICTURE_HOLD_MAX_MS } from '../parse/stream-tracts.js';
 import { testHooks } from '../test-hooks.js';
 import { DRAFT_SEGMENT_BUDGET } from '../tracts/fibre-geometry.js';
 
@@ -36,8 +37,8 @@ export function nextDraftSegments(budget: number, drawn: number, cut: boolean, m
  */
 export class DraftPolicy {
   private interactionEndsAt = 0;
-  /** The next frame is a preview: a draft drawn at once, with its full picture right after it. */
-  private previewNext = false;
+  /** Until then the next frame is a preview: a draft drawn at once, with its full picture right after it. */
+  private previewUntil = 0;
   /** Tract segments the next draft may draw (DRAFT_SEGMENT_BUDGET at first, then fitted to DRAFT_TARGET_MS). */
   segments = DRAFT_SEGMENT_BUDGET;
 
@@ -53,10 +54,12 @@ export class DraftPolicy {
 
   /**
    * The first streamlines of a tract file still downloading came: the next frame is a draft, so that
-   * they show as soon as a draft can be drawn (the full frame of the same state follows at once).
+   * they show as soon as a draft can be drawn (the full frame of the same state follows at once). A
+   * viewer off screen draws no frame: a preview not drawn within PICTURE_HOLD_MAX_MS (as long as the
+   * download waits for it) is dropped, and the viewer draws in full once it shows.
    */
   preview(): void {
-    this.previewNext = true;
+    this.previewUntil = testHooks.now() + PICTURE_HOLD_MAX_MS;
   }
 
   /**
@@ -65,8 +68,8 @@ export class DraftPolicy {
    * ('preview'), else 1 ('full'). `interaction-scale="1"` draws every frame in full.
    */
   nextFrame(interactionScale: number): { scale: number; quality: RenderQuality } {
-    const preview = this.previewNext;
-    this.previewNext = false;
+    const preview = testHooks.now() < this.previewUntil;
+    this.previewUntil = 0;
     const draft = interactionScale > 0 && interactionScale < 1;
     if (draft && testHooks.now() < this.interactionEndsAt) return { scale: Math.max(MIN_INTERACTION_SCALE, interactionScale), quality: 'interactive' };
     if (draft && preview) return { scale: Math.max(MIN_INTERACTION_SCALE, interactionScale), quality: 'preview' };

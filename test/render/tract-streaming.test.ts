@@ -117,6 +117,32 @@ describe('tracts streamed while they download', function () {
     }
   });
 
+  it('an off-screen viewer draws no preview and does not stall its download: the hold ends after PICTURE_HOLD_MAX_MS', async () => {
+    const spacer = document.createElement('div');
+    spacer.style.height = '3000px';
+    document.body.prepend(spacer);
+    try {
+      const { viewer, layer, events } = await scene();
+      const renders: RenderEventDetail[] = [];
+      viewer.addEventListener('render', (e) => renders.push((e as CustomEvent<RenderEventDetail>).detail));
+      const download = held();
+      layer.src = download.url;
+      while ((layer.summary?.streamlines ?? 0) === 0) await animationFrames(1);
+      await download.release();
+      while (!events.some((e) => e.type === 'load' && (e.detail as { layer: string }).layer === 'tracts')) await animationFrames(1);
+      expect(layer.summary!.streamlines).to.equal(STREAMLINES);
+      expect(renders, 'frames drawn off screen').to.deep.equal([]);
+      viewer.scrollIntoView();
+      await viewer.renderComplete;
+      // The preview asked for off screen lapsed with the hold: the viewer draws in full once it shows.
+      expect(renders.map((r) => r.quality)).to.deep.equal(['full']);
+      expect(renders[0]!.tracts).to.equal(STREAMLINES);
+    } finally {
+      spacer.remove();
+      window.scrollTo(0, 0);
+    }
+  });
+
   it('a file that ends early after a partial picture fires error (truncated) and shows the tracts from before again', async () => {
     const { viewer, layer, events } = await scene();
     layer.src = BEFORE;

@@ -3,6 +3,8 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
 import { DRAFT_TARGET_MS, DraftPolicy, MAX_DRAFT_SEGMENTS, MIN_DRAFT_SEGMENTS, nextDraftSegments } from '../../../src/element/drafts.js';
+import { PICTURE_HOLD_MAX_MS } from '../../../src/parse/stream-tracts.js';
+import { setClockForTesting } from '../../../src/test-hooks.js';
 import { DRAFT_SEGMENT_BUDGET } from '../../../src/tracts/fibre-geometry.js';
 
 test('a slow draft whose budget cut tracts scales the budget by the target over its time', () => {
@@ -60,4 +62,20 @@ test('while the user interacts a frame is an interactive draft, a preview asked 
   policy.preview();
   assert.deepEqual(policy.nextFrame(0.5), { scale: 0.5, quality: 'interactive' });
   assert.ok(policy.refineDelayMs() > 0);
+});
+
+test('a preview not drawn within PICTURE_HOLD_MAX_MS (a viewer off screen) is dropped', () => {
+  let now = 1000;
+  setClockForTesting(() => now);
+  try {
+    const policy = new DraftPolicy();
+    policy.preview();
+    now += PICTURE_HOLD_MAX_MS - 1;
+    assert.deepEqual(policy.nextFrame(0.5), { scale: 0.5, quality: 'preview' });
+    policy.preview();
+    now += PICTURE_HOLD_MAX_MS;
+    assert.deepEqual(policy.nextFrame(0.5), { scale: 1, quality: 'full' });
+  } finally {
+    setClockForTesting(null);
+  }
 });
