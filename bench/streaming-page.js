@@ -6,6 +6,22 @@
 // which takes the whole-file path (download, then parse and pack): the same file, not streamed.
 const MNI = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
 
+/**
+ * The page's heap as each reply of the parse worker arrives (its transferred buffers are on the page
+ * then): the peak of a task, which a sample once a frame does not see. Our listener is added before
+ * the element's, so it samples before the reply is handled.
+ */
+let arrivalPeak = 0;
+const PageWorker = window.Worker;
+window.Worker = class extends PageWorker {
+  constructor(...args) {
+    super(...args);
+    this.addEventListener('message', () => {
+      arrivalPeak = Math.max(arrivalPeak, performance.memory?.usedJSHeapSize ?? 0);
+    });
+  }
+};
+
 /** The viewer's canvas as a PNG data URL (the context keeps its drawing buffer). */
 const canvasShot = (viewer) => viewer.shadowRoot.querySelector('canvas').toDataURL('image/png');
 
@@ -32,6 +48,7 @@ window.streamBench = async ({ url, whole, sizePx, shots }) => {
     if (sampling) requestAnimationFrame(sample);
   };
   sample();
+  arrivalPeak = 0;
   const t0 = performance.now();
   viewer.addEventListener('render', (e) => {
     const n = layer.summary?.streamlines ?? 0;
@@ -68,6 +85,7 @@ window.streamBench = async ({ url, whole, sizePx, shots }) => {
     gpuMb: layer.summary?.gpuMb ?? 0,
     budget: layer.summary?.budget ?? null,
     peakPageHeapMb: peakHeap / 2 ** 20,
+    arrivalPeakHeapMb: arrivalPeak / 2 ** 20,
     renderer: viewer.renderer,
     ...(shots ? { firstShot, wholeShot: canvasShot(viewer) } : {}),
   };

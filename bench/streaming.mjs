@@ -75,7 +75,7 @@ try {
       await page.close();
       rows.push({ c, whole, result });
       const r = result;
-      console.log(`${c.id} ${whole ? 'whole file' : 'streamed'}: first picture ${r.firstPictureMs.toFixed(0)} ms (${r.firstCount} streamlines, ${r.firstQuality}), first full ${r.firstFullMs.toFixed(0)} ms, load ${r.loadMs.toFixed(0)} ms, all drawn ${r.allMs.toFixed(0)} ms, ${r.pictures} pictures, page heap ${r.peakPageHeapMb.toFixed(0)} MB`);
+      console.log(`${c.id} ${whole ? 'whole file' : 'streamed'}: first picture ${r.firstPictureMs.toFixed(0)} ms (${r.firstCount} streamlines, ${r.firstQuality}), first full ${r.firstFullMs.toFixed(0)} ms, load ${r.loadMs.toFixed(0)} ms, all drawn ${r.allMs.toFixed(0)} ms, ${r.pictures} pictures, page heap ${r.peakPageHeapMb.toFixed(0)} MB (${r.arrivalPeakHeapMb.toFixed(0)} MB as a worker reply arrived)`);
     }
   }
 } finally {
@@ -85,12 +85,12 @@ try {
 
 const s = (ms) => (ms / 1000).toFixed(2);
 const table = [
-  '| tractogram | path | first picture, s (streamlines on it) | first full frame, s | `load`, s | whole file drawn, s | pictures with tracts | tracts on the GPU (MB) | peak page JS heap, MB |',
-  '|---|---|---:|---:|---:|---:|---:|---:|---:|',
+  '| tractogram | path | first picture, s (streamlines on it) | first full frame, s | `load`, s | whole file drawn, s | pictures with tracts | tracts on the GPU (MB) | peak page JS heap, MB | as a worker reply arrives, MB |',
+  '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|',
   ...rows.map(({ c, whole, result: r, missing }) =>
     missing
-      ? `| ${c.id} | | ${missing} | | | | | | |`
-      : `| ${basename(c.file)} (${(statSync(c.file).size / 2 ** 20).toFixed(1)} MiB, ${r.streamlines} streamlines) | ${whole ? 'whole file (fetchBytes hook)' : 'streamed'} | ${s(r.firstPictureMs)} (${r.firstCount}${r.firstQuality === 'preview' ? ', preview' : ''}) | ${s(r.firstFullMs)} | ${s(r.loadMs)} | ${s(r.allMs)} | ${r.pictures} | ${r.drawn}${r.budget ? ` (budget: ${((100 * r.budget.kept) / r.budget.of).toFixed(0)} %)` : ''} (${r.gpuMb.toFixed(0)}) | ${r.peakPageHeapMb.toFixed(0)} |`,
+      ? `| ${c.id} | | ${missing} | | | | | | | |`
+      : `| ${basename(c.file)} (${(statSync(c.file).size / 2 ** 20).toFixed(1)} MiB, ${r.streamlines} streamlines) | ${whole ? 'whole file (fetchBytes hook)' : 'streamed'} | ${s(r.firstPictureMs)} (${r.firstCount}${r.firstQuality === 'preview' ? ', preview' : ''}) | ${s(r.firstFullMs)} | ${s(r.loadMs)} | ${s(r.allMs)} | ${r.pictures} | ${r.drawn}${r.budget ? ` (budget: ${((100 * r.budget.kept) / r.budget.of).toFixed(0)} %)` : ''} (${r.gpuMb.toFixed(0)}) | ${r.peakPageHeapMb.toFixed(0)} | ${r.arrivalPeakHeapMb.toFixed(0)} |`,
   ),
 ].join('\n');
 const text = `# Tracts while they download (Chromium)
@@ -108,8 +108,10 @@ and renderComplete (the whole file drawn).
 many of the file's tracts it kept and the MB their buffers take.
 The parse worker cuts a layer to the budget before it sends it to the page. What stays on the page is the
 tractogram's Float32 points (859 MB for the 1M files' 71.6M points; \`tractogram\` hands them out). The kept
-tracts' buffers (about the 1024 MB budget) are freed as soon as they are uploaded: the heap is sampled once an
-animation frame, so the one task that holds both (receiving and uploading them) is not in the peak.
+tracts' buffers (about the 1024 MB budget) are freed as soon as they are uploaded. "Peak page JS heap" is sampled
+once an animation frame; the last column samples it as each reply of the parse worker arrives, inside the task that
+handles it: a streamed file's packed buffers come in a reply of their own, uploaded and freed before the reply with
+its tractogram; a whole file's come with it.
 
 ${table}
 `;

@@ -5,7 +5,7 @@ import { parseStreamlineWeights, parseTsf } from '../loaders/index.js';
 import type { Tractogram } from '../loaders/types.js';
 import { dropSelectionSet, parseTractsOffPage, streamTractsOffPage } from '../parse/client.js';
 import type { TractFrameState } from '../render/frame-state.js';
-import type { ViewerSlot } from '../render/viewer-slot.js';
+import type { StagedFibres, ViewerSlot } from '../render/viewer-slot.js';
 import { mat4 } from 'gl-matrix';
 import { boundsOfBox, mappedBox } from '../scene/volume-space.js';
 import type { SceneBounds } from '../scene/camera.js';
@@ -81,7 +81,9 @@ export class TractLayer {
   readonly loader: LayerLoader<Tractogram>;
   private readonly scalarLoader: LayerLoader<ScalarFiles>;
   /** Tracts packed together with parsing (in the parse worker), with the packing they got. */
-  private readonly prepacked = new WeakMap<Tractogram, { geometry: FibreGeometry; problems: StyleIssue[]; packing: TractPacking }>();
+  private readonly prepacked = new WeakMap<Tractogram, { geometry: FibreGeometry; problems: StyleIssue[]; packing: TractPacking; staged?: StagedFibres }>();
+  /** The whole file's packed tracts, uploaded ahead of its tractogram (their arrays gone), until setTracts shows them. */
+  private staged: StagedFibres | null = null;
 
   constructor(
     private readonly host: TractLayersHost,
@@ -176,6 +178,7 @@ export class TractLayer {
     const packing = this.packing();
     const before = this.tracts;
     let partial = false;
+    let staged: StagedFibres | null = null;
     try {
       const packed = await streamTractsOffPage(
         chunks,
@@ -193,15 +196,49 @@ export class TractLayer {
           },
           onProgress: (count) => context.streamlines(count),
           expectedBytes: () => context.expectedBytes(),
+          onGeometry: (geometry) => (staged = this.stage(geometry, packing, context.signal)),
         },
         context.signal,
       );
-      this.prepacked.set(packed.tracts, { geometry: packed.geometry, problems: packed.problems, packing });
+      this.prepacked.set(packed.tracts, { geometry: packed.geometry, problems: packed.problems, packing, ...(staged && staged === this.staged ? { staged } : {}) });
       return packed.tracts;
     } catch (error) {
+      if (staged && staged === this.staged) this.discardStaged();
       if (partial && !context.signal.aborted) this.setTracts(before);
       throw error;
     }
+  }
+
+  /**
+   * The whole file's packed tracts came ahead of their tractogram: when they will be shown as they
+   * are (the style packs the same, they fit the budget uncut), they go on the GPU now and their arrays
+   * are freed, so the page never holds them and the tractogram at once.
+   */
+  private stage(geometry: FibreGeometry, packing: TractPacking, signal: AbortSignal): StagedFibres | null {
+    this.discardStaged();
+    const slot = this.host.slot;
+    if (signal.aborted || !slot || !samePacking(packing, packingOf(this.style)) || !this.showsAsPacked(geometry)) return null;
+    this.staged = slot.stageFibres(geometry);
+    if (this.staged) {
+      releasePackedArrays(geometry);
+      arraysReleased.add(geometry);
+      tractStaging.staged++;
+    }
+    return this.staged;
+  }
+
+  private discardStaged(): void {
+    this.staged?.discard();
+    this.staged = null;
+  }
+
+  /** Packed tracts the budget keeps whole, as they are: withinBudget gives them back without reading their arrays. */
+  private showsAsPacked(geometry: FibreGeometry): boolean {
+    const pulled = pullsSegments(this.style);
+    const budget = this.host.gpuBudgetBytes;
+    const cut = geometry.budgetCut;
+    if (cut && (cut.budget.bytes !== budget || cut.budget.pulled !== pulled)) return false;
+    return tractsWithinBudget(geometry, budget, pulled) >= geometry.tractCount;
   }
 
   /** How the tracts on show were read when only their `groups` were (null: the whole file, or tracts handed over). */
@@ -291,16 +328,33 @@ export class TractLayer {
     let geometry: FibreGeometry | null = null;
     const packing = this.packing();
     const selection = tracts ? this.host.selectionFor(this, tracts) : null;
+    /** Tracts uploaded ahead (their arrays gone): shown only as they were staged, else packed again. */
+    let staged: StagedFibres | null = null;
     if (tracts) {
       const early = this.prepacked.get(tracts);
       this.prepacked.delete(tracts);
-      const result = early && samePacking(early.packing, packing) ? early : packTracts(tracts, packing, this.files);
+      if (early?.staged) {
+        if (early.staged === this.staged) this.staged = null;
+        if (samePacking(early.packing, packing) && this.showsAsPacked(early.geometry)) staged = early.staged;
+        else early.staged.discard();
+      }
+      // Packed tracts whose arrays went with a staging discarded since (a style change) are packed again.
+      const result = early && samePacking(early.packing, packing) && (staged || !arraysReleased.has(early.geometry)) ? early : packTracts(tracts, packing, this.files);
       geometry = this.withinBudget(result.geometry, tracts, true);
       for (const problem of result.problems) this.report(this, { code: problem.code, attribute: 'color', message: problem.message });
     } else {
       this.fit = null;
     }
-    this.host.slot?.setFibres(this.key, geometry, () => this.repack(), selection);
+    this.discardStaged();
+    const slot = this.host.slot;
+    if (staged && !(slot && slot.adoptFibres(this.key, staged, geometry!, () => this.repack(), selection))) {
+      // A lost context (or another slot) since: packed again from the tracts.
+      if (!slot) staged.discard();
+      geometry = this.withinBudget(packTracts(tracts!, packing, this.files).geometry, tracts!, false);
+      staged = null;
+    }
+    if (staged) tractStaging.shown++;
+    else slot?.setFibres(this.key, geometry, () => this.repack(), selection);
     // Uploaded (or packed again from the tracts when a context comes): the packed arrays go now.
     if (geometry) releasePackedArrays(geometry);
     // Tracts of a group read carry that read; any other tracts (a partial picture, a whole file) none.
@@ -394,6 +448,7 @@ export class TractLayer {
   /** Frees the layer's GPU buffers (the layer left the viewer). */
   dispose(): void {
     this.abort();
+    this.discardStaged();
     this.host.slot?.setFibres(this.key, null);
     dropSelectionSet(this);
   }
@@ -513,6 +568,12 @@ export function releasePackedArrays(geometry: FibreGeometry): void {
     buffer.transfer(0);
   }
 }
+
+/** Streamed files whose packed tracts went on the GPU ahead of their tractogram (`staged`), and were shown from there (`shown`): for tests. */
+export const tractStaging = { staged: 0, shown: 0 };
+
+/** Packed tracts whose arrays were freed when they were staged (ViewerSlot.stageFibres): shown only by their staged buffers. */
+const arraysReleased = new WeakSet<FibreGeometry>();
 
 /** The packed arrays that go to the GPU and nowhere else (the per-tract tables stay with the layer). */
 const UPLOADED_ARRAYS = ['vertices', 'lineIndices', 'simplifiedLines', 'simplifiedVertices', 'simplifiedScalars', 'scalars'] as const satisfies readonly (keyof FibreGeometry)[];

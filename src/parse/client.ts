@@ -2,9 +2,10 @@ import { LoaderError } from '../loaders/errors.js';
 import type { Tractogram, Volume } from '../loaders/types.js';
 import { testHooks } from '../test-hooks.js';
 import { placedPoints, regionSelection, type Placement, type Region } from '../tracts/selection.js';
+import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 import type { TractPacking } from '../tracts/tract-layer-style.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
-import { packedBuffers, type MosaicCut, type PackedTracts, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest, type WireRegion } from './protocol.js';
+import { geometryBuffers, packedBuffers, type MosaicCut, type PackedTracts, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest, type WireRegion } from './protocol.js';
 import { streamPackedTracts, withinHoldTime, type StreamTractsCallbacks } from './stream-tracts.js';
 
 /** A worker that has not said it is ready by then is given up (the page parses itself). */
@@ -280,6 +281,12 @@ function received(packed: PackedTracts): PackedTracts {
   return packed;
 }
 
+/** Counts packed tracts sent ahead of their tractogram (see received). */
+function receivedAhead(geometry: FibreGeometry): FibreGeometry {
+  for (const buffer of geometryBuffers(geometry)) workerTraffic.geometryBytes += buffer.byteLength;
+  return geometry;
+}
+
 /** Inflates, parses and packs a tractogram (a file's bytes, gzip or not) for the GPU in the parse worker, or here when there is none. */
 export async function parseTractsOffPage(bytes: Uint8Array, packing: TractPacking, owned = false): Promise<PackedTracts> {
   const worker = await parseWorker();
@@ -313,6 +320,8 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
   done.catch(() => undefined);
   /** A partial picture being drawn: the download waits for it too (at most PICTURE_HOLD_MAX_MS). */
   let hold: Promise<unknown> | null = null;
+  /** The whole file's packed tracts, sent ahead of its tractogram. */
+  let ahead: FibreGeometry | null = null;
   const stream = worker.openStream(
     packing,
     (reply) => {
@@ -325,9 +334,14 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
         }
       }
       else if ('streamlines' in reply) callbacks.onProgress?.(reply.streamlines);
+      else if ('geometry' in reply) {
+        ahead = receivedAhead(reply.geometry);
+        callbacks.onGeometry?.(ahead);
+      }
       else if (!reply.ok) settle.reject(errorFrom(reply));
       else if ('packed' in reply) settle.resolve(received(reply.packed));
-      else settle.reject(new Error('the parse worker answered a tracts stream with a volume'));
+      else if ('afterGeometry' in reply && ahead) settle.resolve({ ...reply.afterGeometry, geometry: ahead });
+      else settle.reject(new Error('the parse worker answered a tracts stream with something else'));
       return 'ok' in reply;
     },
     (error) => settle.reject(error),

@@ -5,7 +5,7 @@
 import { LoaderError } from '../loaders/errors.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
 import { ChunkQueue } from './chunk-queue.js';
-import { buffersOf, packedBuffers, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest } from './protocol.js';
+import { buffersOf, geometryBuffers, packedBuffers, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest } from './protocol.js';
 import { SelectionStore } from './selection-store.js';
 import { streamPackedTracts } from './stream-tracts.js';
 
@@ -76,7 +76,12 @@ function onStream(request: StreamRequest): void {
       },
       abort.signal,
     )
-      .then((packed) => scope.postMessage({ id, ok: true, packed }, packedBuffers(packed)))
+      .then(({ tracts, geometry, problems }) => {
+        // The packed arrays first (the page uploads them and lets them go), then the tractogram: the
+        // page never holds both, about 1.85 GB at a million streamlines.
+        scope.postMessage({ id, geometry }, geometryBuffers(geometry));
+        scope.postMessage({ id, ok: true, afterGeometry: { tracts, problems } }, buffersOf(tracts.points, tracts.offsets));
+      })
       .catch((error: unknown) => {
         if (!abort.signal.aborted) scope.postMessage(failure(id, error));
       })

@@ -71,6 +71,9 @@ export type ParseReply =
   | { id: number; streamlines: number }
   | { id: number; ok: true; volume: Volume }
   | { id: number; ok: true; packed: PackedTracts }
+  /** A stream's end in two replies, so that the page can upload the packed arrays and let them go before the tractogram comes. */
+  | { id: number; geometry: FibreGeometry }
+  | { id: number; ok: true; afterGeometry: Omit<PackedTracts, 'geometry'> }
   | { id: number; ok: true; selection: Uint8Array }
   | { id: number; ok: false; code: LoaderErrorCode | 'internal'; message: string; inflatedBytes?: number };
 
@@ -83,9 +86,12 @@ export function buffersOf(...views: (ArrayBufferView | null | undefined)[]): Arr
 
 /** The buffers a packed tractogram's arrays hold, to transfer them. */
 export function packedBuffers({ tracts, geometry }: PackedTracts): ArrayBuffer[] {
+  return [...new Set([...buffersOf(tracts.points, tracts.offsets), ...geometryBuffers(geometry)])];
+}
+
+/** The buffers of packed tracts' arrays, to transfer them. */
+export function geometryBuffers(geometry: FibreGeometry): ArrayBuffer[] {
   return buffersOf(
-    tracts.points,
-    tracts.offsets,
     geometry.vertices,
     geometry.lineIndices,
     geometry.simplifiedLines,

@@ -8,6 +8,7 @@ import { streamTractogram } from '../loaders/stream/stream-tractogram.js';
 import { packTracts } from '../tracts/tract-style.js';
 import type { TractPacking } from '../tracts/tract-layer-style.js';
 import type { PackedTracts } from './protocol.js';
+import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 
 /** When a partial picture is handed out while a tractogram streams in. */
 export interface PartialPolicy {
@@ -60,6 +61,11 @@ export interface StreamTractsCallbacks {
   onPartial?(packed: PackedTracts): void | Promise<unknown>;
   /** Streamlines parsed so far. */
   onProgress?(streamlines: number): void;
+  /**
+   * In the parse worker only: the whole file's packed tracts, before the promise gives them with
+   * their tractogram (uploaded now, their arrays can go before the tractogram arrives).
+   */
+  onGeometry?(geometry: FibreGeometry): void;
   /** The file's length in bytes as the download says (Content-Length), 0 when unknown. */
   expectedBytes?(): number;
 }

@@ -8,6 +8,7 @@ import type { FrameState } from './frame-state.js';
 import { GpuContext, type ContextClient } from './gpu-context.js';
 import { GpuResourceRegistry, type GpuResourceCounts } from './gpu-resources.js';
 import type { ViewerResources, VolumeTextureLimit } from './pipeline.js';
+import type { FibreBuffers } from './fibre-pass.js';
 import type { MeshGeometry } from './mesh-geometry.js';
 import { MosaicSampler } from './volume-samplers.js';
 import { OverlayComposite, type OverlayData } from './overlay-pass.js';
@@ -21,6 +22,23 @@ export interface SlotEvents {
 }
 
 /**
+ * A tract layer's packed tracts put on the GPU ahead of `setFibres` (ViewerSlot.stageFibres), so that
+ * their arrays can go before the tractogram they were packed from arrives: shown by adoptFibres, or
+ * freed by discard().
+ */
+export class StagedFibres {
+  constructor(
+    /** @internal */ readonly buffers: FibreBuffers,
+    /** @internal */ readonly slot: ViewerSlot,
+    /** @internal */ readonly generation: number,
+  ) {}
+
+  discard(): void {
+    this.buffers.dispose();
+  }
+}
+
+/**
  * One viewer's place on a shared GPU context: its own 2D canvas on the page, its data on the GPU (in
  * its own registry), and the CPU data it keeps so that a lost context is rebuilt without reloading.
  */
@@ -28,6 +46,8 @@ export class ViewerSlot implements ContextClient {
   readonly canvas: HTMLCanvasElement;
   private readonly output: CanvasRenderingContext2D;
   private readonly context: GpuContext;
+  /** Counts the lost contexts: tracts staged in an earlier one are not shown. */
+  private contextGeneration = 0;
   private readonly registry: GpuResourceRegistry;
   private readonly resources: ViewerResources;
   /** Per overlay: what it uploads (kept for a restored context). */
@@ -94,9 +114,38 @@ export class ViewerSlot implements ContextClient {
    * streamlines (see setFibreSelection); absent, the one set before stays.
    */
   setFibres(key: string, geometry: FibreGeometry | null, repack: (() => FibreGeometry | null) | null = null, selected?: Uint8Array | null): void {
+    const pipeline = this.context.pipeline;
+    const buffers = geometry && geometry.tractCount > 0 && pipeline ? pipeline.createFibres(geometry, this.registry) : null;
+    this.putFibres(key, geometry, buffers, repack ?? (() => geometry), selected);
+  }
+
+  /**
+   * Uploads packed tracts now, to be shown later under a key by adoptFibres: their arrays may go at
+   * once. Null where nothing can be uploaded (no pipeline, a lost context, no tracts).
+   */
+  stageFibres(geometry: FibreGeometry): StagedFibres | null {
+    const pipeline = this.context.pipeline;
+    if (!pipeline || this.context.isLost || geometry.tractCount === 0) return null;
+    return new StagedFibres(pipeline.createFibres(geometry, this.registry), this, this.contextGeneration);
+  }
+
+  /**
+   * Shows tracts staged on this slot under `key`, as setFibres(key, geometry, repack, selected) would
+   * (`geometry`: what they were staged from, its arrays gone). False, with the staged buffers freed,
+   * when they cannot be shown (staged on another slot, or lost with a context since): setFibres then.
+   */
+  adoptFibres(key: string, staged: StagedFibres, geometry: FibreGeometry, repack: () => FibreGeometry | null, selected?: Uint8Array | null): boolean {
+    if (staged.slot !== this || staged.generation !== this.contextGeneration) {
+      staged.discard();
+      return false;
+    }
+    this.putFibres(key, geometry, staged.buffers, repack, selected);
+    return true;
+  }
+
+  private putFibres(key: string, geometry: FibreGeometry | null, buffers: FibreBuffers | null, repack: () => FibreGeometry | null, selected?: Uint8Array | null): void {
     if (selected) this.fibreSelections.set(key, selected);
     else if (selected === null) this.fibreSelections.delete(key);
-    const pipeline = this.context.pipeline;
     this.resources.fibres.get(key)?.dispose();
     this.resources.fibres.delete(key);
     this.repackFibres.delete(key);
@@ -105,13 +154,12 @@ export class ViewerSlot implements ContextClient {
       this.releaseSelectionInputs(key);
       return;
     }
-    if (geometry.tractCount > 0 && pipeline) {
-      const buffers = pipeline.createFibres(geometry, this.registry);
+    if (buffers) {
       // A restored context's buffers take the selection they had.
       buffers.setSelection(this.fibreSelections.get(key) ?? null);
       this.resources.fibres.set(key, buffers);
     }
-    this.repackFibres.set(key, repack ?? (() => geometry));
+    this.repackFibres.set(key, repack);
   }
 
   /**
@@ -236,6 +284,8 @@ export class ViewerSlot implements ContextClient {
   }
 
   onContextLost(): void {
+    // Tracts staged before the loss are gone with it (adoptFibres refuses them).
+    this.contextGeneration++;
     this.registry.forgetAll();
     this.resources.volume = null;
     this.resources.fibres.clear();

@@ -4,11 +4,11 @@
 // every tract back. A budget that is not a size is refused.
 import { expect } from '@esm-bundle/chai';
 import '../../src/brain-volume-viewer.js';
-import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
+import { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail, GpuBudgetEventDetail } from '../../src/events.js';
 import type { BvvTracts } from '../../src/layers/bvv-tracts.js';
 import { lastParseThread, workerTraffic } from '../../src/parse/client.js';
-import { releasePackedArrays } from '../../src/element/tract-layers.js';
+import { releasePackedArrays, tractStaging } from '../../src/element/tract-layers.js';
 import { parseTrk } from '../../src/loaders/index.js';
 import { buildFibreGeometry } from '../../src/tracts/fibre-geometry.js';
 import { difference, expectSameAsGpu, mountViewer, unmountAll, viewerPixels } from './support/images.js';
@@ -87,6 +87,29 @@ describe('gpu-memory-budget', function () {
     expect(view.byteLength, 'a view into a larger buffer').to.equal(4 * geometry.simplifiedLines.length);
     expect(Array.from(layer.vertexStarts), 'the per-tract tables stay').to.deep.equal(starts);
     expect(layer.lengthsMm.length).to.equal(geometry.tractCount);
+  });
+
+  it('a streamed file\'s packed tracts go on the GPU ahead of its tractogram and are shown from there: the picture of the same tracts packed on the page', async () => {
+    const before = { ...tractStaging };
+    const streamed = await layerViewer({});
+    expect(lastParseThread).to.equal('worker');
+    expect(tractStaging.staged - before.staged, 'staged').to.equal(1);
+    expect(tractStaging.shown - before.shown, 'shown from the staged buffers').to.equal(1);
+    const streamedPixels = await viewerPixels(streamed.viewer);
+    const gpuBytes = BrainVolumeViewer.pageGpuResources.bytes;
+    unmountAll();
+    expect(BrainVolumeViewer.pageGpuResources.bytes, 'GPU bytes once the viewer left').to.be.below(gpuBytes);
+    // The same tracts handed over parsed: packed on the page, uploaded by setFibres.
+    const viewer = mountViewer({});
+    const layer = document.createElement('bvv-tracts') as BvvTracts;
+    layer.tractogram = parseTrk(new Uint8Array(await (await fetch(TRACTS)).arrayBuffer()));
+    viewer.append(layer);
+    await viewer.renderComplete;
+    expect(tractStaging.shown - before.shown).to.equal(1);
+    expect(layer.summary!.streamlines).to.equal(streamed.layer.summary!.streamlines);
+    const d = difference(await viewerPixels(viewer), streamedPixels);
+    expect(d.pixels, 'pixels compared').to.be.above(0);
+    expect(d.maxAbs, 'largest difference').to.equal(0);
   });
 
   it('the parse worker sends only the tracts the budget keeps', async () => {

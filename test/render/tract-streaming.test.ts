@@ -7,7 +7,8 @@ import '../../src/brain-volume-viewer.js';
 import type { BrainVolumeViewer } from '../../src/brain-volume-viewer.js';
 import type { ErrorEventDetail, ProgressEventDetail, RenderEventDetail } from '../../src/events.js';
 import type { BvvTracts } from '../../src/layers/bvv-tracts.js';
-import { animationFrames, decodePng, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
+import { tractStaging } from '../../src/element/tract-layers.js';
+import { animationFrames, decodePng, difference, expectNotBlank, mountViewer, saveImage, unmountAll, viewerPixels } from './support/images.js';
 
 const MNI_1MM = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz';
 const FILE = 'tracts/synthetic_10k.trk';
@@ -141,6 +142,28 @@ describe('tracts streamed while they download', function () {
       spacer.remove();
       window.scrollTo(0, 0);
     }
+  });
+
+  it('a colour that packs otherwise, set while the file streams, is packed again from the whole tractogram (not from the worker\'s buffers)', async () => {
+    const reference = await scene();
+    reference.layer.setAttribute('color', 'random');
+    reference.layer.src = `/shared-data/${FILE}`;
+    await reference.viewer.renderComplete;
+    const randomPixels = await viewerPixels(reference.viewer);
+    unmountAll();
+
+    const { viewer, layer } = await scene();
+    const before = { ...tractStaging };
+    const download = held();
+    layer.src = download.url;
+    while ((layer.summary?.streamlines ?? 0) === 0) await animationFrames(1);
+    layer.setAttribute('color', 'random');
+    await download.release();
+    await viewer.renderComplete;
+    expect(layer.summary!.streamlines).to.equal(STREAMLINES);
+    // The worker packed the file by direction: nothing of it went ahead to the GPU.
+    expect(tractStaging.staged - before.staged).to.equal(0);
+    expect(difference(await viewerPixels(viewer), randomPixels).maxAbs, 'largest difference from the file loaded in random colours').to.equal(0);
   });
 
   it('a file that ends early after a partial picture fires error (truncated) and shows the tracts from before again', async () => {
