@@ -9,14 +9,16 @@ const MNI = '/shared-data/volumes/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.
 /**
  * The page's heap as each reply of the parse worker arrives (its transferred buffers are on the page
  * then): the peak of a task, which a sample once a frame does not see. Our listener is added before
- * the element's, so it samples before the reply is handled.
+ * the element's, so it samples (once the reply's data is read) before the reply is handled.
  */
 let arrivalPeak = 0;
 const PageWorker = window.Worker;
 window.Worker = class extends PageWorker {
   constructor(...args) {
     super(...args);
-    this.addEventListener('message', () => {
+    this.addEventListener('message', (event) => {
+      // NOTE: a message's buffers come onto the page when its data is first read.
+      if (event.data === undefined) return;
       arrivalPeak = Math.max(arrivalPeak, performance.memory?.usedJSHeapSize ?? 0);
     });
   }
