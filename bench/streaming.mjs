@@ -110,8 +110,8 @@ The parse worker cuts a layer to the budget before it sends it to the page. What
 tractogram's Float32 points (859 MB for the 1M files' 71.6M points; \`tractogram\` hands them out). The kept
 tracts' buffers (about the 1024 MB budget) are freed as soon as they are uploaded. "Peak page JS heap" is sampled
 once an animation frame; the last column samples it as each reply of the parse worker arrives, inside the task that
-handles it: a streamed file's packed buffers come in a reply of their own, uploaded and freed before the reply with
-its tractogram; a whole file's come with it.
+handles it: the packed buffers come in a reply of their own, uploaded and freed before the reply with the
+tractogram (a whole file's, since after this table was measured: 1826 MB for the 1M TRK, in a run of \`--only=1m\`).
 
 ${table}
 `;

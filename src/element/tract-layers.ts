@@ -103,9 +103,15 @@ export class TractLayer {
       isParsed: isTractogram,
       parse: async ([bytes], urls) => {
         const packing = this.packing();
-        const { tracts, geometry, problems } = await parseTractsOffPage(bytes!, packing, host.ownsBytes(urls));
-        this.prepacked.set(tracts, { geometry, problems, packing });
-        return tracts;
+        let staged: StagedFibres | null = null;
+        try {
+          const { tracts, geometry, problems } = await parseTractsOffPage(bytes!, packing, host.ownsBytes(urls), (ahead) => (staged = this.stage(ahead, packing)));
+          this.prepacked.set(tracts, { geometry, problems, packing, ...(staged && staged === this.staged ? { staged } : {}) });
+          return tracts;
+        } catch (error) {
+          if (staged && staged === this.staged) this.discardStaged();
+          throw error;
+        }
       },
       streamParse: (chunks, context) => this.streamTracts(chunks, context),
       loadsItself: (url) => this.groupReadTask(url),
@@ -214,10 +220,10 @@ export class TractLayer {
    * are (the style packs the same, they fit the budget uncut), they go on the GPU now and their arrays
    * are freed, so the page never holds them and the tractogram at once.
    */
-  private stage(geometry: FibreGeometry, packing: TractPacking, signal: AbortSignal): StagedFibres | null {
+  private stage(geometry: FibreGeometry, packing: TractPacking, signal?: AbortSignal): StagedFibres | null {
     this.discardStaged();
     const slot = this.host.slot;
-    if (signal.aborted || !slot || !samePacking(packing, packingOf(this.style)) || !this.showsAsPacked(geometry)) return null;
+    if (signal?.aborted || !slot || !samePacking(packing, packingOf(this.style)) || !this.showsAsPacked(geometry)) return null;
     this.staged = slot.stageFibres(geometry);
     if (this.staged) {
       releasePackedArrays(geometry);

@@ -53,15 +53,16 @@ class ParseWorker {
    * Sends a request. The bytes are transferred only when `owned` (the element fetched them); a buffer
    * the page handed to the element (`viewer.volume = arrayBuffer`) is copied, never detached under it.
    */
-  request(message: Unsent<Extract<ParseRequest, { kind: 'volume' | 'tracts' }>>, owned: boolean): Promise<FinalReply> {
+  request(message: Unsent<Extract<ParseRequest, { kind: 'volume' | 'tracts' }>>, owned: boolean, before?: (reply: ParseReply) => void): Promise<FinalReply> {
     const buffer = message.bytes.buffer;
-    return this.ask(message, owned && buffer instanceof ArrayBuffer ? [buffer] : []);
+    return this.ask(message, owned && buffer instanceof ArrayBuffer ? [buffer] : [], before);
   }
 
-  private ask(message: Unsent<ParseRequest>, transfer: ArrayBuffer[] = []): Promise<FinalReply> {
+  /** Sends a request; `before` sees the replies that come before the last one (packed tracts ahead of their tractogram). */
+  private ask(message: Unsent<ParseRequest>, transfer: ArrayBuffer[] = [], before?: (reply: ParseReply) => void): Promise<FinalReply> {
     const id = this.nextId++;
     return new Promise((resolve, reject) => {
-      this.handlers.set(id, { take: (reply) => 'ok' in reply && (resolve(reply), true), fail: reject });
+      this.handlers.set(id, { take: (reply) => ('ok' in reply ? (resolve(reply), true) : (before?.(reply), false)), fail: reject });
       this.worker.postMessage({ ...message, id }, transfer);
     });
   }
@@ -288,17 +289,23 @@ function receivedAhead(geometry: FibreGeometry): FibreGeometry {
 }
 
 /** Inflates, parses and packs a tractogram (a file's bytes, gzip or not) for the GPU in the parse worker, or here when there is none. */
-export async function parseTractsOffPage(bytes: Uint8Array, packing: TractPacking, owned = false): Promise<PackedTracts> {
+export async function parseTractsOffPage(bytes: Uint8Array, packing: TractPacking, owned = false, onGeometry?: (geometry: FibreGeometry) => void): Promise<PackedTracts> {
   const worker = await parseWorker();
   if (!worker) {
     lastParseThread = 'page';
     return parseTractsFile(bytes, packing);
   }
-  const reply = await worker.request({ kind: 'tracts', bytes, packing }, owned);
+  /** The packed tracts, sent ahead of their tractogram (see StreamTractsCallbacks.onGeometry). */
+  let ahead: FibreGeometry | null = null;
+  const reply = await worker.request({ kind: 'tracts', bytes, packing }, owned, (early) => {
+    if (!('geometry' in early)) return;
+    ahead = receivedAhead(early.geometry);
+    onGeometry?.(ahead);
+  });
   lastParseThread = 'worker';
   if (!reply.ok) throw errorFrom(reply);
-  if (!('packed' in reply)) throw new Error('the parse worker answered a tracts request with a volume');
-  return received(reply.packed);
+  if (!('afterGeometry' in reply) || !ahead) throw new Error('the parse worker answered a tracts request with something else');
+  return { ...reply.afterGeometry, geometry: ahead };
 }
 
 /**
@@ -339,7 +346,6 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
         callbacks.onGeometry?.(ahead);
       }
       else if (!reply.ok) settle.reject(errorFrom(reply));
-      else if ('packed' in reply) settle.resolve(received(reply.packed));
       else if ('afterGeometry' in reply && ahead) settle.resolve({ ...reply.afterGeometry, geometry: ahead });
       else settle.reject(new Error('the parse worker answered a tracts stream with something else'));
       return 'ok' in reply;

@@ -5,7 +5,7 @@
 import { LoaderError } from '../loaders/errors.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
 import { ChunkQueue } from './chunk-queue.js';
-import { buffersOf, geometryBuffers, packedBuffers, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest } from './protocol.js';
+import { buffersOf, geometryBuffers, packedBuffers, type PackedTracts, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest } from './protocol.js';
 import { SelectionStore } from './selection-store.js';
 import { streamPackedTracts } from './stream-tracts.js';
 
@@ -33,11 +33,19 @@ async function answer(request: Extract<ParseRequest, { kind: 'volume' | 'tracts'
       scope.postMessage({ id: request.id, ok: true, volume }, buffersOf(volume.data));
       return;
     }
-    const packed = await parseTractsFile(request.bytes, request.packing);
-    scope.postMessage({ id: request.id, ok: true, packed }, packedBuffers(packed));
+    postPacked(request.id, await parseTractsFile(request.bytes, request.packing));
   } catch (error) {
     scope.postMessage(failure(request.id, error));
   }
+}
+
+/**
+ * Answers with packed tracts in two replies: the packed arrays first (the page uploads them and lets
+ * them go), then the tractogram, so that the page never holds both (about 1.85 GB at a million streamlines).
+ */
+function postPacked(id: number, { tracts, geometry, problems }: PackedTracts): void {
+  scope.postMessage({ id, geometry }, geometryBuffers(geometry));
+  scope.postMessage({ id, ok: true, afterGeometry: { tracts, problems } }, buffersOf(tracts.points, tracts.offsets));
 }
 
 function failure(id: number, error: unknown): ParseReply {
@@ -76,12 +84,7 @@ function onStream(request: StreamRequest): void {
       },
       abort.signal,
     )
-      .then(({ tracts, geometry, problems }) => {
-        // The packed arrays first (the page uploads them and lets them go), then the tractogram: the
-        // page never holds both, about 1.85 GB at a million streamlines.
-        scope.postMessage({ id, geometry }, geometryBuffers(geometry));
-        scope.postMessage({ id, ok: true, afterGeometry: { tracts, problems } }, buffersOf(tracts.points, tracts.offsets));
-      })
+      .then((packed) => postPacked(id, packed))
       .catch((error: unknown) => {
         if (!abort.signal.aborted) scope.postMessage(failure(id, error));
       })

@@ -70,8 +70,7 @@ export type ParseReply =
   | { id: number; partial: PackedTracts }
   | { id: number; streamlines: number }
   | { id: number; ok: true; volume: Volume }
-  | { id: number; ok: true; packed: PackedTracts }
-  /** A stream's end in two replies, so that the page can upload the packed arrays and let them go before the tractogram comes. */
+  /** Packed tracts in two replies, so that the page can upload the packed arrays and let them go before the tractogram comes. */
   | { id: number; geometry: FibreGeometry }
   | { id: number; ok: true; afterGeometry: Omit<PackedTracts, 'geometry'> }
   | { id: number; ok: true; selection: Uint8Array }

@@ -89,7 +89,7 @@ describe('gpu-memory-budget', function () {
     expect(layer.lengthsMm.length).to.equal(geometry.tractCount);
   });
 
-  it('a streamed file\'s packed tracts go on the GPU ahead of its tractogram and are shown from there: the picture of the same tracts packed on the page', async () => {
+  it('packed tracts (streamed, or a file handed over whole) go on the GPU ahead of their tractogram and are shown from there: the picture of the same tracts packed on the page', async () => {
     const before = { ...tractStaging };
     const streamed = await layerViewer({});
     expect(lastParseThread).to.equal('worker');
@@ -110,6 +110,18 @@ describe('gpu-memory-budget', function () {
     const d = difference(await viewerPixels(viewer), streamedPixels);
     expect(d.pixels, 'pixels compared').to.be.above(0);
     expect(d.maxAbs, 'largest difference').to.equal(0);
+    unmountAll();
+    // A file handed over whole (a fetchBytes hook) takes the same way: packed in the worker, sent ahead.
+    const hooked = mountViewer({});
+    hooked.fetchBytes = async (url) => new Uint8Array(await (await fetch(url)).arrayBuffer());
+    const hookedLayer = document.createElement('bvv-tracts') as BvvTracts;
+    hookedLayer.src = TRACTS;
+    hooked.append(hookedLayer);
+    await hooked.renderComplete;
+    expect(lastParseThread).to.equal('worker');
+    expect(tractStaging.staged - before.staged, 'staged, with the hook').to.equal(2);
+    expect(tractStaging.shown - before.shown, 'shown, with the hook').to.equal(2);
+    expect(difference(await viewerPixels(hooked), streamedPixels).maxAbs, 'largest difference, with the hook').to.equal(0);
   });
 
   it('the parse worker sends only the tracts the budget keeps', async () => {
