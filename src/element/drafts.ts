@@ -68,12 +68,12 @@ export class DraftPolicy {
    * ('preview'), else 1 ('full'). `interaction-scale="1"` draws every frame in full.
    */
   nextFrame(interactionScale: number): { scale: number; quality: RenderQuality } {
-    const preview = testHooks.now() < this.previewUntil;
+    const now = testHooks.now();
+    const preview = now < this.previewUntil;
     this.previewUntil = 0;
-    const draft = interactionScale > 0 && interactionScale < 1;
-    if (draft && testHooks.now() < this.interactionEndsAt) return { scale: Math.max(MIN_INTERACTION_SCALE, interactionScale), quality: 'interactive' };
-    if (draft && preview) return { scale: Math.max(MIN_INTERACTION_SCALE, interactionScale), quality: 'preview' };
-    return { scale: 1, quality: 'full' };
+    const quality = now < this.interactionEndsAt ? 'interactive' : preview ? 'preview' : 'full';
+    if (quality === 'full' || !(interactionScale > 0 && interactionScale < 1)) return { scale: 1, quality: 'full' };
+    return { scale: Math.max(MIN_INTERACTION_SCALE, interactionScale), quality };
   }
 
   /** Milliseconds until the interaction counts as over (0 when it is). */

@@ -79,7 +79,7 @@ export class FrameScheduler implements ReactiveController {
     if (this.frameRequest) cancelAnimationFrame(this.frameRequest);
     this.frameRequest = 0;
     this.cancelRefine();
-    this.endFrame();
+    this.takeFrameDone()();
   }
 
   /**
@@ -91,10 +91,13 @@ export class FrameScheduler implements ReactiveController {
     return new Promise((resolve) => this.frameDone.push(resolve));
   }
 
-  private endFrame(): void {
+  /** Settles the nextFrameDone promises asked for so far (when their frame is over: `settle()`). */
+  private takeFrameDone(): () => void {
     const done = this.frameDone;
     this.frameDone = [];
-    for (const resolve of done) resolve();
+    return () => {
+      for (const resolve of done) resolve();
+    };
   }
 
   /** Marks the picture out of date; one frame is drawn at the next animation frame. */
@@ -159,14 +162,13 @@ export class FrameScheduler implements ReactiveController {
     this.dirty = false;
     this.drawing = true;
     const generation = this.requested;
-    const done = this.frameDone;
-    this.frameDone = [];
+    const frameDone = this.takeFrameDone();
     let outcome: FrameOutcome = 'deferred';
     try {
       outcome = await this.source.drawFrame();
     } finally {
       this.drawing = false;
-      for (const resolve of done) resolve();
+      frameDone();
     }
     if (outcome === 'deferred') {
       // Drawn again when the host asks (resize, restored context); until then renderComplete waits.

@@ -4,6 +4,7 @@ import type { BvvTracts, TractLayerSummary } from '../layers/bvv-tracts.js';
 import { parseStreamlineWeights, parseTsf } from '../loaders/index.js';
 import type { Tractogram } from '../loaders/types.js';
 import { dropSelectionSet, parseTractsOffPage, streamTractsOffPage } from '../parse/client.js';
+import type { PackedTracts } from '../parse/protocol.js';
 import type { TractFrameState } from '../render/frame-state.js';
 import type { StagedFibres, ViewerSlot } from '../render/viewer-slot.js';
 import { mat4 } from 'gl-matrix';
@@ -105,11 +106,10 @@ export class TractLayer {
         const packing = this.packing();
         let staged: StagedFibres | null = null;
         try {
-          const { tracts, geometry, problems } = await parseTractsOffPage(bytes!, packing, host.ownsBytes(urls), (ahead) => (staged = this.stage(ahead, packing)));
-          this.prepacked.set(tracts, { geometry, problems, packing, ...(staged && staged === this.staged ? { staged } : {}) });
-          return tracts;
+          const packed = await parseTractsOffPage(bytes!, packing, host.ownsBytes(urls), (ahead) => (staged = this.stage(ahead, packing)));
+          return this.keepPacked(packed, packing, staged);
         } catch (error) {
-          if (staged && staged === this.staged) this.discardStaged();
+          this.dropStaged(staged);
           throw error;
         }
       },
@@ -206,10 +206,9 @@ export class TractLayer {
         },
         context.signal,
       );
-      this.prepacked.set(packed.tracts, { geometry: packed.geometry, problems: packed.problems, packing, ...(staged && staged === this.staged ? { staged } : {}) });
-      return packed.tracts;
+      return this.keepPacked(packed, packing, staged);
     } catch (error) {
-      if (staged && staged === this.staged) this.discardStaged();
+      this.dropStaged(staged);
       if (partial && !context.signal.aborted) this.setTracts(before);
       throw error;
     }
@@ -238,13 +237,26 @@ export class TractLayer {
     this.staged = null;
   }
 
+  /** The staging of a load that failed, if it is still the layer's. */
+  private dropStaged(staged: StagedFibres | null): void {
+    if (staged && staged === this.staged) this.discardStaged();
+  }
+
+  /** Keeps a load's packed tracts (and their staging, if it is still the layer's) for setTracts; the tracts. */
+  private keepPacked({ tracts, geometry, problems }: PackedTracts, packing: TractPacking, staged: StagedFibres | null): Tractogram {
+    this.prepacked.set(tracts, { geometry, problems, packing, ...(staged && staged === this.staged ? { staged } : {}) });
+    return tracts;
+  }
+
   /** Packed tracts the budget keeps whole, as they are: withinBudget gives them back without reading their arrays. */
   private showsAsPacked(geometry: FibreGeometry): boolean {
-    const pulled = pullsSegments(this.style);
-    const budget = this.host.gpuBudgetBytes;
+    return !this.cutToOtherBudget(geometry) && tractsWithinBudget(geometry, this.host.gpuBudgetBytes, pullsSegments(this.style)) >= geometry.tractCount;
+  }
+
+  /** Tracts cut where they were packed to another budget (or shape) than the layer's now: packed again to be shown. */
+  private cutToOtherBudget(geometry: FibreGeometry): boolean {
     const cut = geometry.budgetCut;
-    if (cut && (cut.budget.bytes !== budget || cut.budget.pulled !== pulled)) return false;
-    return tractsWithinBudget(geometry, budget, pulled) >= geometry.tractCount;
+    return cut !== undefined && (cut.budget.bytes !== this.host.gpuBudgetBytes || cut.budget.pulled !== pullsSegments(this.style));
   }
 
   /** How the tracts on show were read when only their `groups` were (null: the whole file, or tracts handed over). */
@@ -356,7 +368,7 @@ export class TractLayer {
     if (staged && !(slot && slot.adoptFibres(this.key, staged, geometry!, () => this.repack(), selection))) {
       // A lost context (or another slot) since: packed again from the tracts.
       if (!slot) staged.discard();
-      geometry = this.withinBudget(packTracts(tracts!, packing, this.files).geometry, tracts!, false);
+      geometry = this.repack(tracts);
       staged = null;
     }
     if (staged) tractStaging.shown++;
@@ -392,9 +404,9 @@ export class TractLayer {
     return resolveTractStyle(this.tracts, this.packed, this.files).options.colouring ?? null;
   }
 
-  /** The tracts packed again with the current style (no events: they fired when first packed). */
-  private repack(): FibreGeometry | null {
-    return this.tracts ? this.withinBudget(packTracts(this.tracts, this.packing(), this.files).geometry, this.tracts, false) : null;
+  /** The tracts (the layer's, or `tracts` about to be) packed again with the current style (no events: they fired when first packed). */
+  private repack(tracts = this.tracts): FibreGeometry | null {
+    return tracts ? this.withinBudget(packTracts(tracts, this.packing(), this.files).geometry, tracts, false) : null;
   }
 
   /**
@@ -406,8 +418,7 @@ export class TractLayer {
   private withinBudget(packed: FibreGeometry, tracts: Tractogram, announce: boolean): FibreGeometry {
     const pulled = pullsSegments(this.style);
     const budget = this.host.gpuBudgetBytes;
-    const cut = packed.budgetCut;
-    const geometry = cut && (cut.budget.bytes !== budget || cut.budget.pulled !== pulled) ? packTracts(tracts, this.packing(), this.files).geometry : packed;
+    const geometry = this.cutToOtherBudget(packed) ? packTracts(tracts, this.packing(), this.files).geometry : packed;
     const of = geometry.budgetCut?.of ?? geometry.tractCount;
     const kept = tractsWithinBudget(geometry, budget, pulled);
     const previous = this.fit;

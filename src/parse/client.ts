@@ -5,7 +5,7 @@ import { placedPoints, regionSelection, type Placement, type Region } from '../t
 import type { FibreGeometry } from '../tracts/fibre-geometry.js';
 import type { TractPacking } from '../tracts/tract-layer-style.js';
 import { parseTractsFile, parseVolumeFile } from './parse-files.js';
-import { geometryBuffers, packedBuffers, type MosaicCut, type PackedTracts, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest, type WireRegion } from './protocol.js';
+import { geometryBuffers, type MosaicCut, type PackedTracts, type ParseReply, type ParseRequest, type SelectRequest, type StreamRequest, type WireRegion } from './protocol.js';
 import { streamPackedTracts, withinHoldTime, type StreamTractsCallbacks } from './stream-tracts.js';
 
 /** A worker that has not said it is ready by then is given up (the page parses itself). */
@@ -276,16 +276,29 @@ export const workerTraffic = { geometryBytes: 0 };
 
 /** Counts a packed reply's buffer bytes in workerTraffic. */
 function received(packed: PackedTracts): PackedTracts {
-  const { points, offsets } = packed.tracts;
-  const tractogram = new Set([points.buffer, offsets.buffer]);
-  for (const buffer of packedBuffers(packed)) if (!tractogram.has(buffer)) workerTraffic.geometryBytes += buffer.byteLength;
+  receivedGeometry(packed.geometry);
   return packed;
 }
 
-/** Counts packed tracts sent ahead of their tractogram (see received). */
-function receivedAhead(geometry: FibreGeometry): FibreGeometry {
+/** Counts packed tracts' buffer bytes in workerTraffic. */
+function receivedGeometry(geometry: FibreGeometry): FibreGeometry {
   for (const buffer of geometryBuffers(geometry)) workerTraffic.geometryBytes += buffer.byteLength;
   return geometry;
+}
+
+/**
+ * Packed tracts the worker sends in two replies (parse-worker.ts, postPacked): `geometry` takes the
+ * first (handed to `onGeometry` as it comes), `join` puts it together with the tractogram that follows.
+ */
+function packedInTwo(onGeometry?: (geometry: FibreGeometry) => void): { geometry(geometry: FibreGeometry): void; join(after: Omit<PackedTracts, 'geometry'>): PackedTracts | null } {
+  let ahead: FibreGeometry | null = null;
+  return {
+    geometry: (geometry) => {
+      ahead = receivedGeometry(geometry);
+      onGeometry?.(ahead);
+    },
+    join: (after) => (ahead ? { ...after, geometry: ahead } : null),
+  };
 }
 
 /** Inflates, parses and packs a tractogram (a file's bytes, gzip or not) for the GPU in the parse worker, or here when there is none. */
@@ -295,17 +308,15 @@ export async function parseTractsOffPage(bytes: Uint8Array, packing: TractPackin
     lastParseThread = 'page';
     return parseTractsFile(bytes, packing);
   }
-  /** The packed tracts, sent ahead of their tractogram (see StreamTractsCallbacks.onGeometry). */
-  let ahead: FibreGeometry | null = null;
+  const packed = packedInTwo(onGeometry);
   const reply = await worker.request({ kind: 'tracts', bytes, packing }, owned, (early) => {
-    if (!('geometry' in early)) return;
-    ahead = receivedAhead(early.geometry);
-    onGeometry?.(ahead);
+    if ('geometry' in early) packed.geometry(early.geometry);
   });
   lastParseThread = 'worker';
   if (!reply.ok) throw errorFrom(reply);
-  if (!('afterGeometry' in reply) || !ahead) throw new Error('the parse worker answered a tracts request with something else');
-  return { ...reply.afterGeometry, geometry: ahead };
+  const whole = 'afterGeometry' in reply ? packed.join(reply.afterGeometry) : null;
+  if (!whole) throw new Error('the parse worker answered a tracts request with something else');
+  return whole;
 }
 
 /**
@@ -327,8 +338,7 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
   done.catch(() => undefined);
   /** A partial picture being drawn: the download waits for it too (at most PICTURE_HOLD_MAX_MS). */
   let hold: Promise<unknown> | null = null;
-  /** The whole file's packed tracts, sent ahead of its tractogram. */
-  let ahead: FibreGeometry | null = null;
+  const packed = packedInTwo(callbacks.onGeometry);
   const stream = worker.openStream(
     packing,
     (reply) => {
@@ -341,13 +351,13 @@ export async function streamTractsOffPage(chunks: AsyncIterable<Uint8Array>, pac
         }
       }
       else if ('streamlines' in reply) callbacks.onProgress?.(reply.streamlines);
-      else if ('geometry' in reply) {
-        ahead = receivedAhead(reply.geometry);
-        callbacks.onGeometry?.(ahead);
-      }
+      else if ('geometry' in reply) packed.geometry(reply.geometry);
       else if (!reply.ok) settle.reject(errorFrom(reply));
-      else if ('afterGeometry' in reply && ahead) settle.resolve({ ...reply.afterGeometry, geometry: ahead });
-      else settle.reject(new Error('the parse worker answered a tracts stream with something else'));
+      else {
+        const whole = 'afterGeometry' in reply ? packed.join(reply.afterGeometry) : null;
+        if (whole) settle.resolve(whole);
+        else settle.reject(new Error('the parse worker answered a tracts stream with something else'));
+      }
       return 'ok' in reply;
     },
     (error) => settle.reject(error),

@@ -59,14 +59,22 @@ function failure(id: number, error: unknown): ParseReply {
   return reply;
 }
 
-/** Tractograms arriving chunk by chunk, by stream id; `shown` ends the hold of the last partial picture sent. */
-const streams = new Map<number, { queue: ChunkQueue; abort: AbortController; expectedBytes: number; shown(): void }>();
+/** A tractogram arriving chunk by chunk; `shown` ends the hold of the last partial picture sent. */
+interface TractStream {
+  queue: ChunkQueue;
+  abort: AbortController;
+  expectedBytes: number;
+  shown(): void;
+}
+
+/** The streams, by id. */
+const streams = new Map<number, TractStream>();
 
 function onStream(request: StreamRequest): void {
   if (request.kind === 'tracts-stream') {
     const queue = new ChunkQueue();
     const abort = new AbortController();
-    const stream: { queue: ChunkQueue; abort: AbortController; expectedBytes: number; shown(): void } = { queue, abort, expectedBytes: 0, shown: () => undefined };
+    const stream: TractStream = { queue, abort, expectedBytes: 0, shown: () => undefined };
     // Parsing waits while the page draws a partial picture: until it answers `shown` (streamPackedTracts waits at most PICTURE_HOLD_MAX_MS).
     const held = () => new Promise<void>((resolve) => (stream.shown = resolve));
     streams.set(request.id, stream);
